@@ -1,0 +1,53 @@
+"""The ``rollover`` command: one entry point, one module per subcommand under `commands`."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from collections.abc import Sequence
+
+from fit.errors import RolloverError
+from rollover_ros.commands import model, table3
+
+DESCRIPTION = """\
+Rollover-crash analysis on the pseudo-cylindrical model of Funk et al. (SAE 2012-01-0605):
+airborne -> sliding -> rolling -> rest, fitted to and checked against the paper's Table 3.
+
+Units: SI inside (m, s, rad); options and reports name their unit (ft, mph, deg, rolls, g as in
+the paper, or SI). Times are from roll initiation (end of tire marks), distances from the trip
+point. g is standard gravity (9.80665 m/s²) unless a command says it uses the paper's 32.2 ft/s².
+"""
+
+SUBCOMMANDS = (table3, model)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The argument parser with every subcommand."""
+    parser = argparse.ArgumentParser(
+        prog="rollover", description=DESCRIPTION,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+        epilog="Run 'rollover COMMAND --help' for a command's options and units.",
+    )
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
+    for module in SUBCOMMANDS:
+        module.add_parser(sub)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run the command line; returns the exit status (0 ok, 1 error in the data, 2 usage)."""
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        status: int = args.run(args)
+    except RolloverError as exc:
+        print(f"rollover {args.command}: error: {exc}", file=sys.stderr)
+        return 1
+    except OSError as exc:
+        print(f"rollover {args.command}: error: {exc}", file=sys.stderr)
+        return 1
+    return status
+
+
+if __name__ == "__main__":
+    sys.exit(main())
