@@ -78,10 +78,11 @@ class InsufficientFrictionError(ModelError):
 
 
 class StopsWhileSlidingError(ModelError):
-    """``ω <= 0`` in the sliding phase: the roll stops (or reverses) before sliding ends.
+    """``ω2 <= 0``: the roll rate is zero or reversed when sliding ends.
 
     Not in the paper's list: with a strongly negative α1 the roll stops while the vehicle
-    still slides; the model (rolling in one direction, ``v2 = ω2·r > 0``) does not apply.
+    still slides, and the rolling phase (``v2 = ω2·r > 0``) cannot start. (Inside a split
+    sliding phase ω may dip below zero and recover: S0's printed parameters do.)
     """
 
     condition = Condition.STOPS_WHILE_SLIDING

@@ -282,9 +282,8 @@ def _raise_first(
         )
     else:
         msg = (
-            "ω <= 0 during sliding: the roll stops (or reverses) before sliding ends, so the "
-            f"model's rolling phase cannot follow (least ω = {deg(v('omega_min')):.4g} deg/s; "
-            f"sliding would end at t2 = {v('t2'):.4g} s)"
+            "ω2 <= 0: the roll stops (or reverses) before sliding ends, so rolling cannot "
+            f"start (ω2 = {deg(v('omega2')):.4g} deg/s at t2 = {v('t2'):.4g} s)"
         )
     if failure.ndim:
         msg += f" [parameter set {idx}; {count} of {failure.size} sets fail this condition]"
@@ -351,8 +350,7 @@ def solve(params: RolloverParams, *, invalid: Literal["raise", "mask"] = "raise"
         SlidingNeverEndsError: α1·r + f_s·g <= 0 (in the last sliding segment).
         NeverStopsRollingError: h2 <= 0.
         InsufficientFrictionError: f2 > f_s.
-        StopsWhileSlidingError: ω <= 0 at some time in the sliding phase (the roll stops or
-            reverses before sliding ends).
+        StopsWhileSlidingError: ω2 <= 0 (the roll stops or reverses before sliding ends).
     """
     if not (np.isfinite(params.g_m_s2) and params.g_m_s2 > 0):
         raise ERROR_FOR_CONDITION[Condition.INVALID_PARAMETER](
@@ -439,12 +437,11 @@ def solve(params: RolloverParams, *, invalid: Literal["raise", "mask"] = "raise"
         tau2 = t2 - t1
         v2 = v0 + a1 * tau2
         d2 = d1 + v0 * tau2 + 0.5 * a1 * tau2**2
-        # ω is piecewise linear: its least value in the sliding phase is at a segment end.
-        w_seg_end = w0[..., np.newaxis] + np.cumsum(alpha1 * seg_len, axis=-1)
-        w2 = w_seg_end[..., -1]
+        w2 = w0 + (alpha1 * seg_len).sum(axis=-1)
         th2 = th0 + w0 * t2 + (alpha1 * _ramp_integral(t2[..., np.newaxis], seg_start, seg_len)).sum(axis=-1)
-        w_min = w_seg_end.min(axis=-1)
-        mark(Condition.STOPS_WHILE_SLIDING, ~(w_min > 0))
+        # ω may dip below zero inside a split sliding phase (S0's printed parameters do, by
+        # 8 deg/s, as its roll "nearly stopped"); it must be positive when rolling starts.
+        mark(Condition.STOPS_WHILE_SLIDING, ~(w2 > 0))
 
         a2 = -f2 * g
         alpha2 = -g * h2 / (r**2 + k**2)
@@ -455,7 +452,7 @@ def solve(params: RolloverParams, *, invalid: Literal["raise", "mask"] = "raise"
 
     valid = failure == Condition.OK
     if not valid.all() and invalid == "raise":
-        values = {**sv, "omega_min": w_min, "t2": t2, "f2": f2, "alpha_last": alpha1[..., -1],
+        values = {**sv, "omega2": w2, "t2": t2, "f2": f2, "alpha_last": alpha1[..., -1],
                   "rate_last": rate[..., -1]}
         _raise_first(failure, values, _domain_messages(domain, finite, sv, seg_start))
 
