@@ -20,7 +20,7 @@ from fit.errors import (
     SlidingNeverEndsError,
     StopsWhileSlidingError,
 )
-from fit.model import History, Phase, RolloverParams, Solution, history, sliding_velocity, solve
+from fit.model import History, Phase, RolloverParams, Solution, history, solve
 from fit.vehicle import Vehicle
 
 __all__ = [
@@ -39,6 +39,5 @@ __all__ = [
     "StopsWhileSlidingError",
     "Vehicle",
     "history",
-    "sliding_velocity",
     "solve",
 ]

@@ -426,7 +426,7 @@ def solve(params: RolloverParams, *, invalid: Literal["raise", "mask"] = "raise"
             length = seg_start[..., i + 1] - start if i + 1 < n_seg else np.full(shape, np.inf)
             c = rate[..., i]
             tau = np.where(c > 0, u / c, np.inf)
-            here = ~ended & (tau <= length)
+            here = ~ended & np.isfinite(tau) & (tau <= length)
             t2 = np.where(here, start + tau, t2)
             end_seg = np.where(here, i, end_seg)
             ended |= here
@@ -438,7 +438,8 @@ def solve(params: RolloverParams, *, invalid: Literal["raise", "mask"] = "raise"
         v2 = v0 + a1 * tau2
         d2 = d1 + v0 * tau2 + 0.5 * a1 * tau2**2
         w2 = w0 + (alpha1 * seg_len).sum(axis=-1)
-        th2 = th0 + w0 * t2 + (alpha1 * _ramp_integral(t2[..., np.newaxis], seg_start, seg_len)).sum(axis=-1)
+        th2 = th0 + w0 * t2 + (
+            alpha1 * _ramp_integral(t2[..., np.newaxis], seg_start, seg_len)).sum(axis=-1)
         # ω may dip below zero inside a split sliding phase (S0's printed parameters do, by
         # 8 deg/s, as its roll "nearly stopped"); it must be positive when rolling starts.
         mark(Condition.STOPS_WHILE_SLIDING, ~(w2 > 0))
@@ -500,6 +501,8 @@ class History:
         d_m: CG distance from the trip point, m.
         omega_rad_s: roll rate, rad/s.
         theta_rad: roll angle, rad (total, including θ0).
+        sliding_velocity_m_s: v − ω·r, the perimeter's sliding velocity over the ground, m/s
+            (the paper's Figure 3; zero from t2 on).
         phase: `Phase` code at each time.
     """
 
@@ -508,19 +511,24 @@ class History:
     d_m: FloatArray
     omega_rad_s: FloatArray
     theta_rad: FloatArray
+    sliding_velocity_m_s: FloatArray
     phase: npt.NDArray[np.int8]
 
 
 def history(solution: Solution, t_s: ArrayLike) -> History:
-    """Evaluate v(t), d(t), ω(t), θ(t) and the phase at the given times.
+    """Evaluate v(t), d(t), ω(t), θ(t), v − ω·r and the phase at the given times.
 
-    ``t_s`` (s from roll initiation) broadcasts against the parameter shape: for one parameter
-    set any array of times works; for P sets, pass times of shape (P, T) or (T,) with
-    parameters of shape (P, 1). Before t = 0 the roll-initiation state is extrapolated (v = v0,
-    ω = ω0); after tf the state at rest holds (v = ω = 0, d = df, θ = θf).
+    Times ``t_s`` are in s from roll initiation. For one parameter set (a solution of shape
+    ``()``) any array of times works and the results have its shape. For a solution of shape
+    S, the times broadcast against ``S + (1,)``: pass ``(T,)`` for the same times for every
+    set, or ``S + (T,)`` for times of each set's own; the results have shape ``S + (T,)``.
+
+    Before t = 0 the roll-initiation state is extrapolated (v = v0, ω = ω0); after tf the state
+    at rest holds (v = ω = 0, d = df, θ = θf).
 
     Raises:
-        ModelError: a time is NaN or infinite, or the solution holds invalid parameter sets.
+        ModelError: a time is NaN or infinite, the times do not broadcast, or the solution
+            holds parameter sets outside the model.
     """
     t = _as_float(t_s)
     if not np.isfinite(t).all():
@@ -531,26 +539,38 @@ def history(solution: Solution, t_s: ArrayLike) -> History:
             "the model (see Solution.failure); evaluate only the valid ones"
         )
     sol = solution
-    shape = np.broadcast_shapes(sol.shape, t.shape)
+    many = sol.shape != ()
+
+    def p(x: FloatArray) -> FloatArray:
+        """A per-set array, aligned with the time axis."""
+        return x[..., np.newaxis] if many else x
+
+    def seg(x: FloatArray, i: int) -> FloatArray:
+        """Segment i of a per-segment array, aligned with the time axis."""
+        return p(x[..., i])
+
+    try:
+        shape = np.broadcast_shapes((*sol.shape, 1) if many else (), t.shape)
+    except ValueError:
+        raise ModelError(f"history: times of shape {t.shape} do not broadcast against the "
+                         f"parameter shape {sol.shape} + (1,)") from None
     t = np.broadcast_to(t, shape)
-    tf = sol.tf_s
-    tc = np.minimum(t, tf)  # clock stops at rest
-    t1, t2 = sol.t1_s, sol.t2_s
+    t1, t2, tf = p(sol.t1_s), p(sol.t2_s), p(sol.tf_s)
+    v0, w0, r = p(sol.v0_m_s), p(sol.omega0_rad_s), p(sol.r_m)
+    a1, a2, alpha2 = p(sol.a1_m_s2), p(sol.a2_m_s2), p(sol.alpha2_rad_s2)
+    tc = np.minimum(t, tf)  # the clock stops at rest
 
     # Translation: v0 until t1, a1 until t2, a2 until tf.
-    slide = t2 - t1
-    roll = tf - t2
-    v = sol.v0_m_s + sol.a1_m_s2 * _ramp(tc, t1, slide) + sol.a2_m_s2 * _ramp(tc, t2, roll)
-    d = (sol.v0_m_s * tc + sol.a1_m_s2 * _ramp_integral(tc, t1, slide)
-         + sol.a2_m_s2 * _ramp_integral(tc, t2, roll))
+    slide, roll = t2 - t1, tf - t2
+    v = v0 + a1 * _ramp(tc, t1, slide) + a2 * _ramp(tc, t2, roll)
+    d = v0 * tc + a1 * _ramp_integral(tc, t1, slide) + a2 * _ramp_integral(tc, t2, roll)
 
-    # Rotation: ω0 until t1, α1 of each segment until t2, α2 until tf.
-    seg_start, seg_len = sol.segment_start_s, sol.segment_sliding_s
-    omega = sol.omega0_rad_s + sol.alpha2_rad_s2 * _ramp(tc, t2, roll)
-    theta = (sol.theta0_rad + sol.omega0_rad_s * tc
-             + sol.alpha2_rad_s2 * _ramp_integral(tc, t2, roll))
-    for i in range(seg_start.shape[-1]):
-        alpha, start, length = (x[..., i] for x in (sol.alpha1_rad_s2, seg_start, seg_len))
+    # Rotation: ω0 until t1, α1 of each sliding segment until t2, α2 until tf.
+    omega = w0 + alpha2 * _ramp(tc, t2, roll)
+    theta = p(sol.theta0_rad) + w0 * tc + alpha2 * _ramp_integral(tc, t2, roll)
+    for i in range(sol.segment_start_s.shape[-1]):
+        alpha = seg(sol.alpha1_rad_s2, i)
+        start, length = seg(sol.segment_start_s, i), seg(sol.segment_sliding_s, i)
         omega = omega + alpha * _ramp(tc, start, length)
         theta = theta + alpha * _ramp_integral(tc, start, length)
 
@@ -563,9 +583,4 @@ def history(solution: Solution, t_s: ArrayLike) -> History:
         default=Phase.REST,
     ).astype(np.int8)
     return History(t_s=np.array(t), v_m_s=v, d_m=d, omega_rad_s=omega, theta_rad=theta,
-                   phase=phase)
-
-
-def sliding_velocity(hist: History, solution: Solution) -> FloatArray:
-    """Relative sliding velocity v − ω·r of the perimeter over the ground, m/s (paper Fig. 3)."""
-    return hist.v_m_s - hist.omega_rad_s * solution.r_m
+                   sliding_velocity_m_s=v - omega * r, phase=phase)

@@ -1,0 +1,107 @@
+"""The `rollover` command line: help, table3, model, errors without tracebacks."""
+
+from __future__ import annotations
+
+import csv
+import json
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+from rollover_ros.cli import main
+
+
+def run(capsys: pytest.CaptureFixture[str], *argv: str) -> tuple[int, str, str]:
+    status = main(list(argv))
+    out = capsys.readouterr()
+    return status, out.out, out.err
+
+
+def test_help_explains_every_subcommand(capsys: pytest.CaptureFixture[str]) -> None:
+    with pytest.raises(SystemExit) as info:
+        main(["--help"])
+    assert info.value.code == 0
+    text = capsys.readouterr().out
+    for word in ("table3", "model", "SI inside", "9.80665", "32.2 ft/s²"):
+        assert word in text
+    for sub, words in (("table3", ["--from-paper", "--csv", "ft, s, mph"]),
+                       ("model", ["--v0-mph", "--v0-m-s", "--split-s", "--history", "--g"])):
+        with pytest.raises(SystemExit):
+            main([sub, "--help"])
+        text = capsys.readouterr().out
+        for word in words:
+            assert word in text, (sub, word)
+
+
+def test_table3_from_paper_prints_published_and_model(capsys: pytest.CaptureFixture[str]
+                                                      ) -> None:
+    status, out, _ = run(capsys, "table3", "--from-paper")
+    assert status == 0
+    df = next(line for line in out.splitlines() if line.startswith("df (ft)"))
+    assert df.split()[2:5] == ["90", "65", "69"]
+    assert "Ave ± SD" in out and "Cells outside tolerance: 4 of" in out
+    assert "! O6 θ1" in out
+
+
+def test_table3_csv_to_file_is_complete(capsys: pytest.CaptureFixture[str],
+                                        tmp_path: Path) -> None:
+    target = tmp_path / "t3.csv"
+    status, _, err = run(capsys, "table3", "--from-paper", "--csv", str(target))
+    assert status == 0 and "wrote" in err
+    rows = list(csv.DictReader(target.open(encoding="utf-8")))
+    assert [r["test_id"] for r in rows][:3] == ["O5", "O6", "T6"]
+    assert float(rows[3]["t2_s"]) == pytest.approx(1.78, abs=1e-5)
+    assert list(tmp_path.iterdir()) == [target]  # no temporary file left
+
+
+def test_table3_csv_into_a_missing_folder_fails_cleanly(capsys: pytest.CaptureFixture[str],
+                                                        tmp_path: Path) -> None:
+    status, _, err = run(capsys, "table3", "--from-paper", "--csv",
+                         str(tmp_path / "nope" / "t.csv"))
+    assert status == 1 and "error" in err and "Traceback" not in err
+
+
+def test_table3_without_from_paper_says_what_to_do(capsys: pytest.CaptureFixture[str]) -> None:
+    status, _, err = run(capsys, "table3")
+    assert status == 1 and "--from-paper" in err
+
+
+def test_model_from_a_test_json(capsys: pytest.CaptureFixture[str]) -> None:
+    status, out, _ = run(capsys, "model", "--test", "o5", "--json")
+    assert status == 0
+    res = json.loads(out)["results"]
+    assert res["df"]["paper_unit"] == "ft" and res["df"]["paper"] == pytest.approx(90, rel=0.03)
+    assert res["df"]["si"] == pytest.approx(res["df"]["paper"] * 0.3048, rel=1e-12)
+    assert res["thetaf"]["paper"] == pytest.approx(3.5, rel=0.03)
+
+
+def test_model_override_and_history(capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
+    out_csv = tmp_path / "h.csv"
+    status, out, _ = run(capsys, "model", "--test", "S0", "--v0-m-s", "16",
+                         "--history", str(out_csv), "--dt", "0.05")
+    assert status == 0 and "split at" in out
+    rows = list(csv.DictReader(out_csv.open(encoding="utf-8")))
+    assert rows[0]["phase"] == "airborne" and rows[-1]["phase"] == "rest"
+    assert float(rows[0]["v_m_s"]) == 16.0
+
+
+def test_model_errors_are_messages(capsys: pytest.CaptureFixture[str]) -> None:
+    status, _, err = run(capsys, "model", "--test", "O5", "--h2-ft", "0")
+    assert status == 1 and "h2 <= 0: the vehicle never stops rolling" in err
+    status, _, err = run(capsys, "model", "--r-ft", "3")
+    assert status == 1 and "missing inputs" in err and "--v0-mph" in err
+    status, _, err = run(capsys, "model", "--test", "ZZ")
+    assert status == 1 and "no test 'ZZ'" in err
+    status, _, err = run(capsys, "model", "--test", "O5", "--h1-ft", "1", "2")
+    assert status == 1 and "need 1 split time" in err
+
+
+def test_installed_console_script() -> None:
+    exe = shutil.which("rollover", path=str(Path(sys.executable).parent))
+    assert exe is not None, "the rollover console script is not installed in this venv"
+    out = subprocess.run([exe, "model", "--test", "A1"], capture_output=True, text=True,
+                         check=True)
+    assert "rest distance from trip" in out.stdout
