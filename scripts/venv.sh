@@ -21,12 +21,16 @@ if [ ! -x .venv/bin/python ]; then
     exit 1
   fi
 fi
-stamp=".venv/.installed-$( (cat pyproject.toml; echo "extras=$extras") | sha256sum | cut -c1-16)"
-if [ ! -f "$stamp" ]; then
-  .venv/bin/python -m pip install --quiet --upgrade pip
-  spec="."
-  [ -n "$extras" ] && spec=".[$extras]"
-  .venv/bin/python -m pip install --quiet -e "$spec"
-  rm -f .venv/.installed-*
-  touch "$stamp"
+# One stamp per install: .venv/.installed-<hash of pyproject.toml>-<extras>. An install with
+# the dev extras also serves a plain one, so ./run.sh after ./test.sh installs nothing.
+hash=$(sha256sum pyproject.toml | cut -c1-16)
+stamp=".venv/.installed-$hash-${extras:-base}"
+if [ -f "$stamp" ] || { [ -z "$extras" ] && compgen -G ".venv/.installed-$hash-*" >/dev/null; }; then
+  exit 0
 fi
+.venv/bin/python -m pip install --quiet --upgrade pip
+spec="."
+[ -n "$extras" ] && spec=".[$extras]"
+.venv/bin/python -m pip install --quiet -e "$spec"
+rm -f .venv/.installed-*
+touch "$stamp"
