@@ -6,6 +6,8 @@ import os
 import re
 from pathlib import Path
 
+from fit.model import Solution
+
 ROOT = Path(__file__).resolve().parents[1]
 README = (ROOT / "README.md").read_text(encoding="utf-8")
 
@@ -17,6 +19,7 @@ def test_python_examples_run() -> None:
         namespace: dict[str, object] = {}
         exec(compile(block, "README.md", "exec"), namespace)
         sol = namespace["sol"]
+        assert isinstance(sol, Solution)
         assert float(sol.df_m) > 0
 
 
