@@ -105,3 +105,11 @@ def test_installed_console_script() -> None:
     out = subprocess.run([exe, "model", "--test", "A1"], capture_output=True, text=True,
                          check=True)
     assert "rest distance from trip" in out.stdout
+
+
+def test_model_plot_writes_a_png(capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
+    target = tmp_path / "s0.png"
+    status, _, err = run(capsys, "model", "--test", "S0", "--plot", str(target))
+    assert status == 0 and "wrote" in err
+    assert target.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert list(tmp_path.iterdir()) == [target]

@@ -104,6 +104,9 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
                    help="write the time history v, d, ω, θ and the phase (SI columns) to a CSV")
     p.add_argument("--dt", type=float, default=0.01, metavar="S",
                    help="time step of --history in s (default 0.01)")
+    p.add_argument("--plot", metavar="OUT.png",
+                   help="draw speed, roll rate and sliding velocity v − ω·r vs time, phases "
+                        "shaded (PNG)")
     p.set_defaults(run=run)
 
 
@@ -231,4 +234,10 @@ def run(args: argparse.Namespace) -> int:
     if args.history:
         write_text_atomic(args.history, _history_csv(sol, args.dt))
         print(f"wrote {args.history}", file=sys.stderr)
+    if args.plot:
+        from fit.figures import model_figure, save_png
+
+        title = f"Test {args.test.upper()} (Table 3 parameters)" if args.test else "Model"
+        save_png(model_figure(sol, title), args.plot)
+        print(f"wrote {args.plot}", file=sys.stderr)
     return 0
