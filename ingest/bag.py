@@ -1,0 +1,176 @@
+"""ROS bags (rosbag2 MCAP or sqlite3, ROS 1) through rosbags' AnyReader.
+
+Roll rate from ``sensor_msgs/msg/Imu`` (``angular_velocity.x``, REP 103) or from CAN frames
+recorded as ``can_msgs/msg/Frame`` (ros2_socketcan layout) decoded with the DBC; GPS from
+``sensor_msgs/msg/NavSatFix`` (its fix status) and ``geometry_msgs/msg/TwistStamped``
+(horizontal speed). Topics are found by message type; where a bag has several topics of one
+type, name the one to read (`BagTopics`). Times are the header stamps (the log time where a
+stamp is zero).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from rosbags.highlevel import AnyReader, AnyReaderError
+from rosbags.interfaces import Connection
+
+from ingest import ros_types as rt
+from ingest.can_decode import decode
+from ingest.can_frames import FrameCollector
+from ingest.errors import IngestError
+from ingest.part import Part
+from ingest.quality import QualityOptions, assess, describe
+from ingest.record import Channel, SampleFlag
+from ingest.signal_map import SignalMap
+
+BAG_SUFFIXES = (".mcap", ".db3", ".bag")
+
+
+@dataclass(frozen=True)
+class BagTopics:
+    """Which topic to read for each kind; None: the only topic of that message type."""
+
+    imu: str | None = None
+    can: str | None = None
+    navsatfix: str | None = None
+    twist: str | None = None
+
+
+def _pick(conns: list[Connection], msgtype: str, wanted: str | None, path: Path,
+          option: str) -> Connection | None:
+    of_type = [c for c in conns if c.msgtype == msgtype]
+    if wanted is not None:
+        found = [c for c in conns if c.topic == wanted]
+        if not found:
+            raise IngestError(f"{path}: no topic {wanted!r}; topics: "
+                              f"{', '.join(sorted({c.topic for c in conns}))}")
+        if found[0].msgtype != msgtype:
+            raise IngestError(f"{path}: topic {wanted!r} is {found[0].msgtype}, not {msgtype}")
+        return found[0]
+    topics = sorted({c.topic for c in of_type})
+    if len(topics) > 1:
+        raise IngestError(f"{path}: several {msgtype} topics ({', '.join(topics)}); choose one "
+                          f"with {option}")
+    return of_type[0] if of_type else None
+
+
+def _time(msg: Any, log_ns: int) -> float:
+    ns = rt.stamp_ns(msg)
+    return (ns if ns else log_ns) / 1e9
+
+
+def read_bag(path: str | Path, topics: BagTopics = BagTopics(),
+             signal_map: SignalMap | None = None,
+             options: QualityOptions = QualityOptions()) -> Part:
+    """Read roll rate and GPS channels from a ROS bag.
+
+    Raises:
+        IngestError: unreadable or truncated bag, ambiguous or missing topics, CAN frames
+            without a DBC, time going backwards within a topic.
+    """
+    path = Path(path)
+    store = rt.typestore()
+    warnings: list[str] = []
+    imu: tuple[list[float], list[float]] = ([], [])
+    fixes: tuple[list[float], list[bool]] = ([], [])
+    twist: tuple[list[float], list[float]] = ([], [])
+    collector = FrameCollector(f"{path}")
+    try:
+        with AnyReader([path], default_typestore=store) as reader:
+            if not reader.connections:
+                raise IngestError(f"{path}: the bag has no topics")
+            conns = list(reader.connections)
+            picked = {
+                "imu": _pick(conns, rt.IMU, topics.imu, path, "--imu-topic"),
+                "can": _pick(conns, rt.CAN_FRAME, topics.can, path, "--can-topic"),
+                "fix": _pick(conns, rt.NAVSATFIX, topics.navsatfix, path, "--fix-topic"),
+                "twist": _pick(conns, rt.TWIST_STAMPED, topics.twist, path, "--twist-topic"),
+            }
+            chosen = [c for c in picked.values() if c is not None]
+            if not chosen:
+                raise IngestError(f"{path}: no topic of a type this reads (sensor_msgs/msg/Imu, "
+                                  "can_msgs/msg/Frame, sensor_msgs/msg/NavSatFix, "
+                                  "geometry_msgs/msg/TwistStamped)")
+            if picked["can"] is not None and signal_map is None:
+                raise IngestError(f"{path}: topic {picked['can'].topic} holds CAN frames; give "
+                                  "a DBC (--dbc) or a signal map (--map) to decode them")
+            by_id = {id(c): k for k, c in picked.items() if c is not None}
+            for conn, log_ns, raw in reader.messages(connections=chosen):
+                kind = by_id[id(conn)]
+                msg: Any = reader.deserialize(raw, conn.msgtype)
+                t = _time(msg, log_ns)
+                if kind == "imu":
+                    imu[0].append(t)
+                    imu[1].append(float(msg.angular_velocity.x))
+                elif kind == "can":
+                    n = min(int(msg.dlc), 8)
+                    collector.add(t, int(msg.id), bool(msg.is_extended),
+                                  bytes(np.asarray(msg.data, dtype=np.uint8)[:n]),
+                                  is_error=bool(msg.is_error), is_remote=bool(msg.is_rtr))
+                elif kind == "fix":
+                    fixes[0].append(t)
+                    fixes[1].append(int(msg.status.status) >= 0)
+                else:
+                    twist[0].append(t)
+                    twist[1].append(float(np.hypot(msg.twist.linear.x, msg.twist.linear.y)))
+    except IngestError:
+        raise
+    except (AnyReaderError, OSError, ValueError, IndexError, KeyError, AssertionError) as exc:
+        raise IngestError(f"{path}: cannot read the bag: {type(exc).__name__}: {exc}") from None
+
+    channels: dict[str, Channel] = {}
+    if imu[0]:
+        topic = picked["imu"].topic if picked["imu"] else ""
+        ti, vi = _sorted(imu, f"{path}: {topic}")
+        flags = assess(ti, vi, is_rate=True, options=options)
+        source = f"{path}: {topic} (sensor_msgs/msg/Imu angular_velocity.x)"
+        warnings += describe(source, ti, flags & ~np.uint8(SampleFlag.DROPOUT))
+        channels["roll_rate"] = Channel(t_s=ti, values=vi, unit="rad/s", source=source,
+                                        flags=flags)
+    frames = collector.frames()
+    if len(frames) and signal_map is not None:
+        decoded, report = decode(frames, signal_map, options)
+        if "roll_rate" in decoded and "roll_rate" in channels:
+            raise IngestError(f"{path}: roll rate both from Imu and from CAN frames; choose one "
+                              "with --imu-topic or --can-topic")
+        channels.update(decoded)
+        warnings += report.warnings
+    if twist[0]:
+        topic = picked["twist"].topic if picked["twist"] else ""
+        tw, vw = _sorted(twist, f"{path}: {topic}")
+        flags = np.zeros(tw.size, np.uint8)
+        if fixes[0]:
+            ft, ok = np.array(fixes[0]), np.array(fixes[1])
+            order = np.argsort(ft, kind="stable")
+            ft, ok = ft[order], ok[order]
+            last = np.searchsorted(ft, tw, side="right") - 1
+            no_fix = (last < 0) | ~ok[np.clip(last, 0, None)]
+            flags[no_fix] |= np.uint8(SampleFlag.NO_FIX)
+            if no_fix.all():
+                raise IngestError(f"{path}: no GPS fix: every NavSatFix on "
+                                  f"{picked['fix'].topic if picked['fix'] else ''} before a "
+                                  "speed sample reports STATUS_NO_FIX")
+            if no_fix.any():
+                warnings.append(f"{path}: {int(no_fix.sum())} GPS speed sample(s) without a fix")
+        channels["gps_speed"] = Channel(t_s=tw, values=vw, unit="m/s", flags=flags,
+                                        source=f"{path}: {topic} (TwistStamped, horizontal)")
+    return Part(source=str(path), channels=channels, warnings=tuple(warnings))
+
+
+def _sorted(samples: tuple[list[float], list[float]], where: str
+            ) -> tuple[np.ndarray[Any, np.dtype[np.float64]],
+                       np.ndarray[Any, np.dtype[np.float64]]]:
+    """Samples in time order. Raises IngestError if stamps go backwards or repeat."""
+    t = np.array(samples[0], dtype=np.float64)
+    v = np.array(samples[1], dtype=np.float64)
+    dt = np.diff(t)
+    if np.any(dt <= 0):
+        i = int(np.flatnonzero(dt <= 0)[0])
+        what = "repeats" if dt[i] == 0 else "goes backwards"
+        raise IngestError(f"{where}: header time {what} at message {i + 1} "
+                          f"(t = {t[i + 1]:.6f} s after {t[i]:.6f} s)")
+    return t, v

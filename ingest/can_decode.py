@@ -1,0 +1,191 @@
+"""Decoding mapped CAN signals in bulk: bit extraction vectorised with numpy.
+
+cantools supplies the database and each signal's layout (start bit, length, byte order, sign,
+scale, offset, limits); the bits are pulled out of all frames of a message at once by viewing
+the 8 data bytes of every frame as one 64-bit integer. `tests/test_can_decode.py` checks the
+result against cantools' own per-frame decode.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import numpy.typing as npt
+from cantools.database.can import Signal
+
+from ingest.can_frames import Frames
+from ingest.errors import IngestError
+from ingest.quality import QualityOptions, assess, describe
+from ingest.record import CHANNEL_UNITS, Channel, SampleFlag
+from ingest.signal_map import SignalMap, SignalSpec
+from ingest.unit_names import si_factor
+
+IntArray = npt.NDArray[np.int64]
+
+
+def raw_values(data: npt.NDArray[np.uint8], signal: Signal) -> IntArray:
+    """The raw integer of ``signal`` in each frame (rows of 8 data bytes), sign-extended.
+
+    Raises:
+        IngestError: the signal does not fit in 8 bytes.
+    """
+    length = int(signal.length)
+    if length > 63:
+        raise IngestError(f"signal {signal.name}: {length}-bit signals are not supported")
+    words = np.ascontiguousarray(data, dtype=np.uint8)
+    if signal.byte_order == "little_endian":
+        shift = int(signal.start)
+        value = words.view("<u8").reshape(-1)
+    else:  # Motorola: DBC start bit is the MSB, numbered bit 7..0 within each byte
+        msb_from_top = (int(signal.start) // 8) * 8 + (7 - int(signal.start) % 8)
+        shift = 64 - msb_from_top - length
+        value = words.view(">u8").reshape(-1)
+    if shift < 0 or shift + length > 64:
+        raise IngestError(f"signal {signal.name}: bits {signal.start}+{length} do not fit in "
+                          "8 bytes")
+    raw = ((value >> np.uint64(shift)) & np.uint64((1 << length) - 1)).astype(np.int64)
+    if signal.is_signed:
+        raw = np.where(raw >= (1 << (length - 1)), raw - (1 << length), raw)
+    return raw
+
+
+def physical(raw: IntArray, signal: Signal) -> npt.NDArray[np.float64]:
+    """Scaled value: raw · scale + offset (the signal's unit)."""
+    return np.asarray(raw * float(signal.scale) + float(signal.offset), dtype=np.float64)
+
+
+def at_range_limit(raw: IntArray, signal: Signal) -> npt.NDArray[np.bool_]:
+    """Samples at the signal's range limit: the raw type's extremes or the DBC min/max."""
+    length = int(signal.length)
+    lo, hi = ((-(1 << (length - 1)), (1 << (length - 1)) - 1) if signal.is_signed
+              else (None, (1 << length) - 1))
+    out = raw == hi
+    if lo is not None:
+        out |= raw == lo
+    phys = physical(raw, signal)
+    if signal.minimum is not None and signal.maximum is not None and \
+            signal.minimum < signal.maximum:
+        out |= (phys <= float(signal.minimum)) | (phys >= float(signal.maximum))
+    return np.asarray(out)
+
+
+@dataclass(frozen=True)
+class DecodeReport:
+    """What decoding noticed, in words, and the counts behind it."""
+
+    warnings: tuple[str, ...]
+    skipped_unmapped: dict[int, int]
+    wrong_length: int
+
+
+def _counter_gaps(counter: IntArray, bits: int) -> tuple[npt.NDArray[np.bool_], int]:
+    """Samples preceded by missing frames according to a rolling counter; frames missing."""
+    step = np.diff(counter) % (1 << bits)
+    gap = np.zeros(counter.size, dtype=bool)
+    gap[1:] = step != 1
+    missing = int(np.sum((step - 1) % (1 << bits)))
+    return gap, missing
+
+
+def decode_channel(frames: Frames, spec: SignalSpec,
+                   options: QualityOptions = QualityOptions()) -> tuple[Channel, list[str], int]:
+    """Decode one mapped channel from the frames of its message.
+
+    Returns the channel (SI, REP 103 sign), the warnings, and the frames skipped for a
+    wrong length.
+
+    Raises:
+        IngestError: no frames of the message, every frame of the wrong length, time going
+            backwards, or a unit that cannot be converted.
+    """
+    msg, sig = spec.message, spec.signal
+    name = f"0x{msg.frame_id:X} {msg.name}.{sig.name}"
+    where = f"{frames.source}: {name}"
+    sel = frames.select(frames.arbitration_id == msg.frame_id)
+    if len(sel) == 0:
+        raise IngestError(f"{frames.source}: no frames of {msg.name} (0x{msg.frame_id:X}), "
+                          f"which the signal map reads {spec.channel} from")
+    warnings: list[str] = []
+    right = sel.dlc == msg.length
+    wrong = int(np.count_nonzero(~right))
+    if wrong:
+        lengths = sorted({int(x) for x in sel.dlc[~right]})
+        if wrong == len(sel):
+            raise IngestError(f"{where}: every frame has DLC {lengths}, the DBC says "
+                              f"{msg.length}")
+        warnings.append(f"{where}: skipped {wrong} frame(s) with DLC {lengths} (the DBC says "
+                        f"{msg.length})")
+        sel = sel.select(right)
+    t = sel.t_s
+    dt = np.diff(t)
+    if np.any(dt < 0):
+        i = int(np.flatnonzero(dt < 0)[0])
+        raise IngestError(f"{where}: time goes backwards at frame {i + 1} of this message "
+                          f"(t = {t[i + 1]:.6f} s after {t[i]:.6f} s)")
+    if np.any(dt == 0):
+        dup = np.concatenate([[False], dt == 0])
+        same = np.all(sel.data[1:][dt == 0] == sel.data[:-1][dt == 0], axis=1)
+        if not np.all(same):
+            i = int(np.flatnonzero(dt == 0)[0])
+            raise IngestError(f"{where}: two frames with the same time t = {t[i]:.6f} s and "
+                              "different data")
+        warnings.append(f"{where}: dropped {int(dup.sum())} duplicated frame(s)")
+        sel = sel.select(~dup)
+        t = sel.t_s
+
+    raw = raw_values(sel.data, sig)
+    factor, si_unit = si_factor(sig.unit, where)
+    if si_unit != CHANNEL_UNITS[spec.channel]:
+        raise IngestError(f"{where}: unit {sig.unit!r} is not a unit of {spec.channel} "
+                          f"({CHANNEL_UNITS[spec.channel]})")
+    values = physical(raw, sig) * factor * spec.sign
+    status_bad = None
+    if spec.status is not None:
+        status = raw_values(sel.data, spec.status)
+        status_bad = ~np.isin(status, spec.status_ok)
+    flags = assess(t, values, raw=raw, clipped=at_range_limit(raw, sig), status_bad=status_bad,
+                   is_rate=spec.channel == "roll_rate", options=options)
+    if spec.counter is not None:
+        counter = raw_values(sel.data, spec.counter)
+        gap, missing = _counter_gaps(counter, int(spec.counter.length))
+        flags[gap] |= np.uint8(SampleFlag.DROPOUT)
+        if missing:
+            warnings.append(f"{where}: the rolling counter {spec.counter.name} shows {missing} "
+                            "missing frame(s)")
+    if dt.size and frames.t_s.max() - t[-1] > 10 * float(np.median(dt)):
+        warnings.append(f"{where}: the frames stop at t = {t[-1]:.3f} s, "
+                        f"{frames.t_s.max() - t[-1]:.3f} s before the log ends")
+    warnings += describe(f"{where}", t, flags & ~np.uint8(SampleFlag.DROPOUT))
+    return (Channel(t_s=t, values=values, unit=si_unit, source=where, flags=flags),
+            warnings, wrong)
+
+
+def decode(frames: Frames, signal_map: SignalMap,
+           options: QualityOptions = QualityOptions()) -> tuple[dict[str, Channel], DecodeReport]:
+    """Decode every mapped channel; count the frames of unmapped identifiers.
+
+    Raises:
+        IngestError: as `decode_channel`.
+    """
+    channels: dict[str, Channel] = {}
+    warnings: list[str] = []
+    wrong_total = 0
+    for spec in signal_map.specs:
+        channel, found, wrong = decode_channel(frames, spec, options)
+        channels[spec.channel] = channel
+        warnings += found
+        wrong_total += wrong
+    mapped = np.isin(frames.arbitration_id, list(signal_map.frame_ids))
+    ids, counts = np.unique(frames.arbitration_id[~mapped], return_counts=True)
+    skipped = {int(i): int(c) for i, c in zip(ids, counts, strict=True)}
+    if skipped:
+        listed = ", ".join(f"0x{i:X} ({c})" for i, c in list(skipped.items())[:8])
+        more = f" and {len(skipped) - 8} more" if len(skipped) > 8 else ""
+        warnings.append(f"{frames.source}: skipped {sum(skipped.values())} frame(s) with "
+                        f"identifiers not in the signal map: {listed}{more}")
+    for kind, n in (("error", frames.error_frames), ("remote", frames.remote_frames),
+                    ("CAN FD", frames.fd_frames)):
+        if n:
+            warnings.append(f"{frames.source}: skipped {n} {kind} frame(s)")
+    return channels, DecodeReport(tuple(warnings), skipped, wrong_total)

@@ -1,0 +1,161 @@
+"""CAN frames as numpy arrays, read from log files through python-can's readers.
+
+One reader per log format, as python-can has them: candump ``.log`` (CanutilsLogReader),
+Vector ``.asc`` (ASCReader, absolute timestamps) and ``.blf`` (BLFReader), PEAK ``.trc``
+(TRCReader). The readers yield frames; decoding the signals is `ingest.can_decode`'s job.
+"""
+
+from __future__ import annotations
+
+import struct
+from collections.abc import Iterable
+from dataclasses import dataclass
+from pathlib import Path
+
+import can
+import numpy as np
+import numpy.typing as npt
+
+from ingest.errors import IngestError
+
+CAN_LOG_SUFFIXES = (".log", ".asc", ".blf", ".trc")
+
+
+@dataclass(frozen=True)
+class Frames:
+    """Classic CAN frames (up to 8 data bytes) in arrival order.
+
+    Attributes:
+        t_s: timestamps, s (absolute POSIX time where the log has it).
+        arbitration_id: CAN identifiers.
+        is_extended: 29-bit identifiers.
+        dlc: data length of each frame, bytes.
+        data: the data bytes, zero-padded to 8: shape (N, 8).
+        source: the file (or topic) the frames came from.
+        error_frames, remote_frames, fd_frames: frames skipped, by kind.
+    """
+
+    t_s: npt.NDArray[np.float64]
+    arbitration_id: npt.NDArray[np.uint32]
+    is_extended: npt.NDArray[np.bool_]
+    dlc: npt.NDArray[np.uint8]
+    data: npt.NDArray[np.uint8]
+    source: str
+    error_frames: int = 0
+    remote_frames: int = 0
+    fd_frames: int = 0
+
+    def __len__(self) -> int:
+        return int(self.t_s.size)
+
+    def select(self, mask: npt.NDArray[np.bool_]) -> Frames:
+        """The frames where ``mask`` is True."""
+        return Frames(self.t_s[mask], self.arbitration_id[mask], self.is_extended[mask],
+                      self.dlc[mask], self.data[mask], self.source)
+
+
+class FrameCollector:
+    """Accumulates frames one by one (from any source) into `Frames`."""
+
+    def __init__(self, source: str) -> None:
+        self.source = source
+        self._t: list[float] = []
+        self._id: list[int] = []
+        self._ext: list[bool] = []
+        self._dlc: list[int] = []
+        self._data = bytearray()
+        self.error_frames = 0
+        self.remote_frames = 0
+        self.fd_frames = 0
+
+    def add(self, t_s: float, arbitration_id: int, is_extended: bool, data: bytes | bytearray,
+            *, is_error: bool = False, is_remote: bool = False) -> None:
+        """Add one frame; error, remote and CAN FD (> 8 bytes) frames are counted, not kept."""
+        if is_error:
+            self.error_frames += 1
+            return
+        if is_remote:
+            self.remote_frames += 1
+            return
+        n = len(data)
+        if n > 8:
+            self.fd_frames += 1
+            return
+        self._t.append(t_s)
+        self._id.append(arbitration_id)
+        self._ext.append(is_extended)
+        self._dlc.append(n)
+        self._data += data
+        if n < 8:
+            self._data += bytes(8 - n)
+
+    def frames(self) -> Frames:
+        """The frames collected so far."""
+        return Frames(
+            t_s=np.array(self._t, dtype=np.float64),
+            arbitration_id=np.array(self._id, dtype=np.uint32),
+            is_extended=np.array(self._ext, dtype=bool),
+            dlc=np.array(self._dlc, dtype=np.uint8),
+            data=np.frombuffer(bytes(self._data), dtype=np.uint8).reshape(-1, 8).copy(),
+            source=self.source,
+            error_frames=self.error_frames,
+            remote_frames=self.remote_frames,
+            fd_frames=self.fd_frames,
+        )
+
+
+def _reader(path: Path) -> Iterable[can.Message]:
+    suffix = path.suffix.lower()
+    if suffix == ".asc":
+        return can.ASCReader(path, relative_timestamp=False)
+    if suffix == ".blf":
+        return can.BLFReader(path)
+    if suffix == ".log":
+        return can.CanutilsLogReader(path)
+    if suffix == ".trc":
+        return can.TRCReader(path)
+    raise IngestError(f"{path}: not a CAN log this reads (suffixes: "
+                      f"{', '.join(CAN_LOG_SUFFIXES)})")
+
+
+def _check_blf_complete(path: Path) -> None:
+    """A BLF header states the file size; a shorter file was cut off while being written."""
+    with path.open("rb") as fh:
+        head = fh.read(48)
+    if len(head) < 48 or head[:4] != b"LOGG":
+        raise IngestError(f"{path}: not a BLF file (no LOGG header)")
+    (stated_size,) = struct.unpack_from("<Q", head, 16)
+    actual = path.stat().st_size
+    if stated_size and actual < stated_size:
+        raise IngestError(f"{path}: truncated BLF: the header says {stated_size} bytes, the file "
+                          f"has {actual}")
+
+
+def read_can_log(path: str | Path) -> Frames:
+    """Read every classic CAN frame of a log file.
+
+    Raises:
+        IngestError: unknown suffix, unreadable or truncated file, or no frames at all.
+    """
+    path = Path(path)
+    if not path.is_file():
+        raise IngestError(f"{path}: no such file")
+    if path.suffix.lower() == ".blf":
+        _check_blf_complete(path)
+    collector = FrameCollector(str(path))
+    count = 0
+    try:
+        reader = _reader(path)
+        for count, msg in enumerate(reader, start=1):  # noqa: B007 (count used after loop)
+            collector.add(msg.timestamp, msg.arbitration_id, msg.is_extended_id, msg.data,
+                          is_error=msg.is_error_frame, is_remote=msg.is_remote_frame)
+    except IngestError:
+        raise
+    except (ValueError, IndexError, struct.error, can.CanError, UnicodeDecodeError,
+            OSError, EOFError) as exc:
+        raise IngestError(f"{path}: cannot read CAN log after frame {count}: "
+                          f"{type(exc).__name__}: {exc}") from None
+    frames = collector.frames()
+    if len(frames) == 0:
+        raise IngestError(f"{path}: no CAN data frames in the log")
+    return frames

@@ -1,0 +1,135 @@
+"""Events of a rollover in a test record: roll initiation, peak roll rate, rest.
+
+Roll initiation (end of tire marks) is best given (``test.yaml``, ``--trip-time``). Otherwise
+it is detected as the first time the roll angle reaches `EventOptions.trip_angle_rad` (45° by
+default, below every θ0 of the paper's Table 3, 0.13-0.25 rolls), from the roll-angle channel or
+the roll rate integrated from the start of the data (the vehicle level at the start).
+The peak roll rate is the largest CFC 60 filtered roll rate (raw where the rate is too low for
+the filter); rest is the first time after the peak the roll rate stays below `rest_rate_rad_s`
+for `rest_hold_s`, else the time the roll angle or distance reaches its final value.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import numpy.typing as npt
+from scipy.integrate import cumulative_trapezoid
+
+from fit.units import deg_to_rad
+from ingest.cfc import cfc_filter
+from ingest.errors import IngestError
+from ingest.record import Channel, SampleFlag, TestRecord
+
+FloatArray = npt.NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class EventOptions:
+    """Thresholds of event detection (SI)."""
+
+    trip_angle_rad: float = deg_to_rad(45.0)
+    rest_rate_rad_s: float = deg_to_rad(10.0)
+    rest_hold_s: float = 0.5
+    settle_angle_rad: float = deg_to_rad(2.0)
+    settle_distance_m: float = 0.05
+
+
+@dataclass(frozen=True)
+class Events:
+    """Event times on the record's clock (None where not known) and how each was found."""
+
+    roll_initiation_s: float | None
+    roll_initiation_source: str
+    first_contact_s: float | None
+    peak_roll_rate_s: float | None
+    peak_roll_rate_rad_s: float | None
+    peak_clipped: bool
+    rest_s: float | None
+    rest_source: str
+
+
+def integrated_angle(rate: Channel) -> FloatArray | None:
+    """Roll angle from the roll rate integrated from its first sample (rad), or None if any
+    sample is unusable (an integral through bad samples would be wrong)."""
+    if rate.t_s.size < 2 or not rate.usable.all():
+        return None
+    out: FloatArray = cumulative_trapezoid(rate.values, rate.t_s, initial=0)
+    return out
+
+
+def smoothed_rate(rate: Channel) -> FloatArray:
+    """CFC 60 filtered roll rate (usable samples only, interpolated over the others), or the
+    raw usable values where the sample rate is too low for CFC 60."""
+    good = rate.usable
+    if good.sum() < 3:
+        return np.where(good, rate.values, np.nan)
+    x = np.interp(rate.t_s, rate.t_s[good], rate.values[good])
+    dt = float(np.median(np.diff(rate.t_s)))
+    try:
+        return cfc_filter(x, dt, 60)
+    except IngestError:
+        return x
+
+
+def detect_trip(record: TestRecord, options: EventOptions = EventOptions()
+                ) -> tuple[float, str] | None:
+    """Detected roll initiation time and how it was found, or None."""
+    if record.roll_angle is not None:
+        ch = record.roll_angle
+        good = ch.usable
+        above = np.flatnonzero(good & (ch.values - ch.values[good][0] >= options.trip_angle_rad))
+        if above.size:
+            return float(ch.t_s[above[0]]), (f"detected: roll angle reached "
+                                             f"{np.degrees(options.trip_angle_rad):.0f} deg")
+    if record.roll_rate is not None:
+        theta = integrated_angle(record.roll_rate)
+        if theta is not None:
+            above = np.flatnonzero(theta >= options.trip_angle_rad)
+            if above.size:
+                return float(record.roll_rate.t_s[above[0]]), (
+                    f"detected: integrated roll rate reached "
+                    f"{np.degrees(options.trip_angle_rad):.0f} deg")
+    return None
+
+
+def detect_events(record: TestRecord, options: EventOptions = EventOptions()) -> Events:
+    """Every event the record holds or its data show."""
+    ri = record.roll_initiation
+    t0, t0_src = (ri.t_s, ri.source) if ri else (None, "unknown")
+    if t0 is None and (found := detect_trip(record, options)):
+        t0, t0_src = found
+    peak_t = peak_v = None
+    clipped = False
+    rest_t, rest_src = None, "unknown"
+    rate = record.roll_rate
+    if rate is not None and rate.usable.sum() >= 3:
+        smooth = smoothed_rate(rate)
+        i = int(np.nanargmax(smooth))
+        peak_t, peak_v = float(rate.t_s[i]), float(smooth[i])
+        near = np.abs(rate.t_s - peak_t) < 0.05
+        clipped = bool((rate.flags[near] & SampleFlag.CLIPPED).any())
+        quiet = np.abs(smooth) < options.rest_rate_rad_s
+        dt = float(np.median(np.diff(rate.t_s)))
+        hold = max(1, round(options.rest_hold_s / dt))
+        if quiet.size >= hold:
+            # quiet_from[j]: the `hold` samples from j on are all quiet
+            quiet_from = np.convolve(quiet.astype(np.int32), np.ones(hold, np.int32),
+                                     "valid") == hold
+            start = np.flatnonzero(quiet_from[i + 1:])
+            if start.size:
+                rest_t = float(rate.t_s[i + 1 + start[0]])
+                rest_src = (f"roll rate below {np.degrees(options.rest_rate_rad_s):.0f} deg/s "
+                            f"for {options.rest_hold_s:g} s")
+    for ch, tol, what in ((record.roll_angle, options.settle_angle_rad, "roll angle"),
+                          (record.distance, options.settle_distance_m, "distance")):
+        if rest_t is None and ch is not None and ch.usable.sum() >= 2:
+            good = ch.usable
+            final = ch.values[good][-1]
+            settled = np.flatnonzero(good & (np.abs(ch.values - final) <= tol))
+            rest_t, rest_src = float(ch.t_s[settled[0]]), f"{what} reached its final value"
+    return Events(roll_initiation_s=t0, roll_initiation_source=t0_src,
+                  first_contact_s=record.first_contact_s, peak_roll_rate_s=peak_t,
+                  peak_roll_rate_rad_s=peak_v, peak_clipped=clipped, rest_s=rest_t,
+                  rest_source=rest_src)

@@ -1,0 +1,240 @@
+"""A test record on disk: a rosbag2 MCAP file that Foxglove, rosbags and ``ros2 bag`` open.
+
+Channels are standard messages, stamped with their sample times:
+
+=============  ==============  ===================================  ==========================
+channel        topic           type                                 field (SI, REP 103)
+=============  ==============  ===================================  ==========================
+roll_rate      /roll_rate      sensor_msgs/msg/Imu                  angular_velocity.x, rad/s
+roll_angle     /roll_angle     geometry_msgs/msg/Vector3Stamped     vector.x, rad (total)
+distance       /distance       geometry_msgs/msg/PointStamped       point.x, m from trip point
+speed          /speed          geometry_msgs/msg/TwistStamped       twist.linear.x, m/s
+gps_speed      /gps/speed      geometry_msgs/msg/TwistStamped       twist.linear.x, m/s
+=============  ==============  ===================================  ==========================
+
+Everything else (test metadata, events, the sources, each channel's unit and per-sample flags
+as runs) is JSON in the bag's custom data (rosbag2 metadata, keys `RECORD_KEY` and
+`CHANNELS_KEY`). Roll rate and angle are written in REP 103 (roll positive right side down);
+inside a `TestRecord` they are positive in the direction of the roll (``roll_direction``).
+"""
+
+from __future__ import annotations
+
+import itertools
+import json
+import os
+import shutil
+import tempfile
+from dataclasses import asdict
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import yaml
+from mcap.exceptions import McapError
+from mcap.reader import make_reader
+from rosbags.interfaces import Connection
+from rosbags.rosbag2 import Reader, ReaderError, Writer, WriterError
+from rosbags.rosbag2.enums import StoragePlugin
+
+from ingest import ros_types as rt
+from ingest.errors import IngestError
+from ingest.record import CHANNEL_UNITS, Channel, FlagArray, RollInitiation, TestRecord, Vehicle
+
+RECORD_KEY = "rollover.record"
+CHANNELS_KEY = "rollover.channels"
+FORMAT_VERSION = 1
+
+CHANNEL_TOPICS = {
+    "roll_rate": ("/roll_rate", rt.IMU),
+    "roll_angle": ("/roll_angle", rt.VECTOR3_STAMPED),
+    "distance": ("/distance", rt.POINT_STAMPED),
+    "speed": ("/speed", rt.TWIST_STAMPED),
+    "gps_speed": ("/gps/speed", rt.TWIST_STAMPED),
+}
+ROTATION = ("roll_rate", "roll_angle")
+
+
+def _runs(flags: FlagArray) -> list[list[int]]:
+    """Flags as runs [first index, count, bits] of equal non-zero bits."""
+    if flags.size == 0:
+        return []
+    edges = np.flatnonzero(np.diff(flags.astype(np.int16), prepend=-1, append=-1))
+    return [[int(a), int(b - a), int(flags[a])] for a, b in itertools.pairwise(edges) if flags[a]]
+
+
+def _unruns(runs: list[list[int]], n: int) -> FlagArray:
+    flags = np.zeros(n, dtype=np.uint8)
+    for start, count, bits in runs:
+        flags[start:start + count] = bits
+    return flags
+
+
+def _message(channel: str, t_ns: int, value: float) -> Any:
+    ts = rt.typestore().types
+    if channel == "roll_rate":
+        return rt.imu(t_ns, value)
+    head = rt.header(t_ns, "base_link")
+    if channel == "roll_angle":
+        return ts[rt.VECTOR3_STAMPED](header=head, vector=rt.vector3(value))
+    if channel == "distance":
+        point = ts["geometry_msgs/msg/Point"](x=float(value), y=0.0, z=0.0)
+        return ts[rt.POINT_STAMPED](header=head, point=point)
+    twist = ts["geometry_msgs/msg/Twist"](linear=rt.vector3(value), angular=rt.vector3(0.0))
+    return ts[rt.TWIST_STAMPED](header=head, twist=twist)
+
+
+def _value(channel: str, msg: Any) -> float:
+    if channel == "roll_rate":
+        return float(msg.angular_velocity.x)
+    if channel == "roll_angle":
+        return float(msg.vector.x)
+    if channel == "distance":
+        return float(msg.point.x)
+    return float(msg.twist.linear.x)
+
+
+def _metadata(record: TestRecord, offset_ns: int) -> dict[str, Any]:
+    return {
+        "format_version": FORMAT_VERSION,
+        "test_id": record.test_id,
+        "vehicle": asdict(record.vehicle) if record.vehicle else None,
+        "surface": record.surface,
+        "source": record.source,
+        "synthetic": record.synthetic,
+        "provenance": dict(record.provenance),
+        "roll_initiation": asdict(record.roll_initiation) if record.roll_initiation else None,
+        "first_contact_s": record.first_contact_s,
+        "rest_distance_m": record.rest_distance_m,
+        "total_roll_rad": record.total_roll_rad,
+        "roll_direction": record.roll_direction,
+        "warnings": list(record.warnings),
+        "clock_offset_ns": offset_ns,
+    }
+
+
+def write_record(record: TestRecord, path: str | os.PathLike[str]) -> None:
+    """Write a test record as a rosbag2 MCAP file, atomically (nothing is left half-written).
+
+    Raises:
+        IngestError: the record has no channel, or the file cannot be written.
+    """
+    target = Path(path)
+    channels = record.channels()
+    if not channels:
+        raise IngestError(f"{record.test_id}: the record has no channel to write")
+    t_min = min(float(ch.t_s[0]) for ch in channels.values())
+    offset_ns = 0 if t_min >= 0 else int(np.ceil(-t_min)) * 1_000_000_000
+    store = rt.typestore()
+    try:
+        tmpdir = Path(tempfile.mkdtemp(prefix=f".{target.name}.", dir=target.parent))
+    except OSError as exc:
+        raise IngestError(f"{target}: cannot write: {exc}") from None
+    try:
+        bag = tmpdir / "record"
+        with Writer(bag, version=9, storage_plugin=StoragePlugin.MCAP) as writer:
+            channel_meta = {}
+            for name, ch in channels.items():
+                topic, msgtype = CHANNEL_TOPICS[name]
+                conn = writer.add_connection(topic, msgtype, typestore=store)
+                sign = record.roll_direction if name in ROTATION else 1
+                t_ns = np.round(ch.t_s * 1e9).astype(np.int64) + offset_ns
+                for t, v in zip(t_ns.tolist(), (ch.values * sign).tolist(), strict=True):
+                    writer.write(conn, t, store.serialize_cdr(_message(name, t, v), msgtype))
+                channel_meta[name] = {"topic": topic, "unit": ch.unit, "source": ch.source,
+                                      "samples": int(ch.t_s.size), "flags": _runs(ch.flags)}
+            writer.set_custom_data(RECORD_KEY, json.dumps(_metadata(record, offset_ns)))
+            writer.set_custom_data(CHANNELS_KEY, json.dumps(channel_meta))
+        os.replace(bag / "record.mcap", target)
+    except (WriterError, OSError) as exc:
+        raise IngestError(f"{target}: cannot write the record: {exc}") from None
+    finally:
+        shutil.rmtree(tmpdir, ignore_errors=True)
+
+
+def custom_data(path: str | os.PathLike[str]) -> dict[str, str]:
+    """The rosbag2 custom data embedded in an MCAP file ({} if it has none).
+
+    Raises:
+        IngestError: not a readable MCAP file (truncated, corrupt).
+    """
+    try:
+        with Path(path).open("rb") as fh:
+            reader = make_reader(fh)
+            for meta in reader.iter_metadata():
+                if meta.name == "rosbag2" and "serialized_metadata" in meta.metadata:
+                    info = yaml.safe_load(meta.metadata["serialized_metadata"]) or {}
+                    return dict(info.get("custom_data") or {})
+    except (McapError, OSError, ValueError, EOFError, yaml.YAMLError) as exc:
+        raise IngestError(f"{path}: not a readable MCAP file: {type(exc).__name__}: "
+                          f"{exc}") from None
+    return {}
+
+
+def is_record(path: str | os.PathLike[str]) -> bool:
+    """True for an MCAP file written by `write_record`."""
+    try:
+        return RECORD_KEY in custom_data(path)
+    except IngestError:
+        return False
+
+
+def read_record(path: str | os.PathLike[str]) -> TestRecord:
+    """Read a test record written by `write_record`.
+
+    Raises:
+        IngestError: not a record, or a truncated or corrupt file (names the file and topic).
+    """
+    data = custom_data(path)
+    if RECORD_KEY not in data:
+        raise IngestError(f"{path}: an MCAP file, but not a rollover test record (no "
+                          f"{RECORD_KEY!r} in its custom data)")
+    try:
+        meta = json.loads(data[RECORD_KEY])
+        chan_meta = json.loads(data[CHANNELS_KEY])
+    except (KeyError, json.JSONDecodeError) as exc:
+        raise IngestError(f"{path}: damaged record metadata: {exc}") from None
+    offset_ns = int(meta.get("clock_offset_ns", 0))
+    direction = int(meta.get("roll_direction", 1))
+    store = rt.typestore()
+    samples: dict[str, tuple[list[float], list[float]]] = {name: ([], []) for name in chan_meta}
+    topic_to_name = {m["topic"]: name for name, m in chan_meta.items()}
+    try:
+        with Reader(Path(path)) as reader:
+            conns: list[Connection] = [c for c in reader.connections
+                                       if c.topic in topic_to_name]
+            for conn, _, raw in reader.messages(connections=conns):
+                name = topic_to_name[conn.topic]
+                msg = store.deserialize_cdr(raw, conn.msgtype)
+                samples[name][0].append((rt.stamp_ns(msg) - offset_ns) / 1e9)
+                samples[name][1].append(_value(name, msg))
+    except (ReaderError, OSError, ValueError, IndexError, AssertionError) as exc:
+        raise IngestError(f"{path}: cannot read the record's messages: "
+                          f"{type(exc).__name__}: {exc}") from None
+    channels: dict[str, Channel] = {}
+    for name, m in chan_meta.items():
+        t, v = samples[name]
+        if len(t) != m["samples"]:
+            raise IngestError(f"{path}: topic {m['topic']} has {len(t)} messages, the record "
+                              f"says {m['samples']} (truncated?)")
+        sign = direction if name in ROTATION else 1
+        channels[name] = Channel(t_s=np.array(t), values=np.array(v) * sign,
+                                 unit=m.get("unit", CHANNEL_UNITS[name]), source=m["source"],
+                                 flags=_unruns(m["flags"], len(t)))
+    veh = meta.get("vehicle")
+    ri = meta.get("roll_initiation")
+    record = TestRecord(
+        test_id=meta["test_id"],
+        vehicle=Vehicle(**veh) if veh else None,
+        surface=meta.get("surface"),
+        source=meta.get("source", ""),
+        synthetic=bool(meta.get("synthetic", False)),
+        provenance=meta.get("provenance", {}),
+        roll_initiation=RollInitiation(**ri) if ri else None,
+        first_contact_s=meta.get("first_contact_s"),
+        rest_distance_m=meta.get("rest_distance_m"),
+        total_roll_rad=meta.get("total_roll_rad"),
+        roll_direction=direction,
+        warnings=tuple(meta.get("warnings", [])),
+    )
+    return record.with_channels(channels)

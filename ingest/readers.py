@@ -1,0 +1,254 @@
+"""Reading inputs into a test record: pick the reader for each input, merge, assemble.
+
+Inputs and their readers (by suffix, or by content where a suffix is ambiguous):
+
+=====================================  ===================================================
+input                                  reader
+=====================================  ===================================================
+folder with ``test.yaml``              `ingest.video` (video analysis / spreadsheet CSVs)
+folder with ``*.mme`` (or ``.mme``)    `ingest.isomme` (ISO-MME)
+``.mcap`` written by rollover ingest   `ingest.mcap_record` (a test record)
+``.mcap``, ``.db3``, ``.bag``, folder  `ingest.bag` (rosbag2 MCAP or sqlite3, ROS 1)
+with ``metadata.yaml``
+``.asc``, ``.blf``, ``.trc``           `ingest.can_log` (CAN, decoded with the DBC)
+``.log``                               candump CAN log, or NMEA if its lines are sentences
+``.nmea``, ``.txt``                    `ingest.nmea` (GPS speed)
+=====================================  ===================================================
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass, field, replace
+from pathlib import Path
+
+import numpy as np
+
+from ingest.bag import BagTopics, read_bag
+from ingest.can_log import read_can_part
+from ingest.errors import IngestError
+from ingest.events import EventOptions, detect_trip, integrated_angle
+from ingest.isomme import is_isomme, read_isomme
+from ingest.mcap_record import is_record, read_record
+from ingest.nmea import looks_like_nmea, read_nmea
+from ingest.part import Part, merge
+from ingest.quality import QualityOptions
+from ingest.record import Channel, RollInitiation, SampleFlag, TestRecord
+from ingest.signal_map import SignalMap, load_signal_map
+from ingest.video import is_video_folder, read_video_folder
+
+
+@dataclass(frozen=True)
+class IngestOptions:
+    """Everything the readers may need besides the inputs.
+
+    Attributes:
+        dbc, signal_map: the DBC (path, or rr3k / oxts) and signal map for CAN inputs.
+        topics: bag topics to read where a type has several.
+        quality, events: thresholds.
+        test_id: the test's id where no input gives it (default: the first input's name).
+        trip_time_s: roll initiation time on the record's clock, overriding detection.
+        roll_direction: +1 right side down, −1 left side down; None: from the data.
+    """
+
+    dbc: str | None = None
+    signal_map: str | None = None
+    topics: BagTopics = field(default_factory=BagTopics)
+    quality: QualityOptions = field(default_factory=QualityOptions)
+    events: EventOptions = field(default_factory=EventOptions)
+    test_id: str | None = None
+    trip_time_s: float | None = None
+    roll_direction: int | None = None
+
+
+def kind_of(path: Path) -> str:
+    """Which reader an input needs: video, isomme, record, bag, can, nmea.
+
+    Raises:
+        IngestError: the input does not exist or is of no known kind.
+    """
+    if not path.exists():
+        raise IngestError(f"{path}: no such file or folder")
+    suffix = path.suffix.lower()
+    if path.is_dir():
+        if is_video_folder(path):
+            return "video"
+        if is_isomme(path):
+            return "isomme"
+        if (path / "metadata.yaml").is_file():
+            return "bag"
+        raise IngestError(f"{path}: a folder, but not a video-analysis export (test.yaml), an "
+                          "ISO-MME data set (*.mme) or a rosbag2 bag (metadata.yaml)")
+    if suffix == ".mme":
+        return "isomme"
+    if suffix == ".mcap":
+        return "record" if is_record(path) else "bag"
+    if suffix in (".db3", ".bag"):
+        return "bag"
+    if suffix in (".asc", ".blf", ".trc"):
+        return "can"
+    if suffix == ".log":
+        return "nmea" if looks_like_nmea(path) else "can"
+    if suffix in (".nmea", ".txt") and looks_like_nmea(path):
+        return "nmea"
+    raise IngestError(f"{path}: unknown kind of input (suffix {suffix!r}); see "
+                      "'rollover ingest --help' for the formats read")
+
+
+def read_part(path: str | Path, options: IngestOptions, signal_map: SignalMap | None,
+              kind: str | None = None) -> Part:
+    """One input's contribution (``kind`` from `kind_of` if not given).
+
+    Raises:
+        IngestError: bad input, naming the input.
+    """
+    path = Path(path)
+    kind = kind or kind_of(path)
+    if kind == "video":
+        return read_video_folder(path)
+    if kind == "isomme":
+        return read_isomme(path, options.quality)
+    if kind == "nmea":
+        return read_nmea(path)
+    if kind == "record":
+        return record_part(read_record(path), str(path))
+    if kind == "bag":
+        return read_bag(path, options.topics, signal_map, options.quality)
+    if signal_map is None:
+        raise IngestError(f"{path}: a CAN log needs a DBC (--dbc FILE, or rr3k / oxts for the "
+                          "shipped ones) or a signal map (--map FILE)")
+    return read_can_part(path, signal_map, options.quality)
+
+
+def record_part(record: TestRecord, source: str) -> Part:
+    """A record read back, as a contribution (its channels in REP 103 sign again)."""
+    channels = {}
+    for name, ch in record.channels().items():
+        sign = record.roll_direction if name in ("roll_rate", "roll_angle") else 1
+        channels[name] = replace(ch, values=ch.values * sign)
+    return Part(source=source, channels=channels, test_id=record.test_id,
+                vehicle=record.vehicle, surface=record.surface, synthetic=record.synthetic,
+                provenance=record.provenance, roll_initiation=record.roll_initiation,
+                first_contact_s=record.first_contact_s, rest_distance_m=record.rest_distance_m,
+                total_roll_rad=record.total_roll_rad, warnings=record.warnings)
+
+
+def read_inputs(inputs: Sequence[str | Path], options: IngestOptions = IngestOptions()
+                ) -> TestRecord:
+    """Read every input and assemble one test record.
+
+    Raises:
+        IngestError: bad input (names the file, topic or frame), or inputs that disagree.
+    """
+    paths = [Path(p) for p in inputs]
+    if not paths:
+        raise IngestError("no input given")
+    kinds = [kind_of(p) for p in paths]
+    signal_map = None
+    if options.dbc is not None or options.signal_map is not None:
+        signal_map = load_signal_map(options.signal_map, options.dbc)
+    part = merge([read_part(p, options, signal_map, k) for p, k in zip(paths, kinds,
+                                                                         strict=True)])
+    return assemble(part, options, default_id=paths[0].stem)
+
+
+def _roll_direction(part: Part, given: int | None) -> tuple[int, str]:
+    if given is not None:
+        if given not in (1, -1):
+            raise IngestError(f"roll direction must be +1 or -1, got {given}")
+        return given, "given"
+    rate = part.channels.get("roll_rate")
+    if rate is not None and rate.usable.sum() > 1:
+        good = rate.usable
+        area = float(np.trapezoid(rate.values[good], rate.t_s[good]))
+        if area != 0:
+            return (1 if area > 0 else -1), "sign of the integrated roll rate"
+    angle = part.channels.get("roll_angle")
+    if angle is not None and angle.usable.sum() > 1:
+        v = angle.values[angle.usable]
+        if v[-1] != v[0]:
+            return (1 if v[-1] > v[0] else -1), "sign of the roll angle change"
+    return 1, "no rotation data: right side down assumed"
+
+
+def _at(ch: Channel | None, t: float) -> float | None:
+    """A channel's usable value at t by linear interpolation (None outside its data)."""
+    if ch is None or ch.usable.sum() < 2:
+        return None
+    good = ch.usable
+    if not (ch.t_s[good][0] <= t <= ch.t_s[good][-1]):
+        return None
+    return float(np.interp(t, ch.t_s[good], ch.values[good]))
+
+
+def assemble(part: Part, options: IngestOptions = IngestOptions(),
+             default_id: str = "test") -> TestRecord:
+    """Make the record: roll direction, roll initiation (given or detected) and its state,
+    GPS after trip flagged, measured totals where the data give them.
+
+    Raises:
+        IngestError: an invalid roll direction.
+    """
+    direction, direction_src = _roll_direction(part, options.roll_direction)
+    channels = {name: (replace(ch, values=ch.values * direction)
+                       if name in ("roll_rate", "roll_angle") else ch)
+                for name, ch in part.channels.items()}
+    provenance = dict(part.provenance)
+    provenance["roll_direction"] = direction_src
+    warnings = list(part.warnings)
+    record = TestRecord(test_id=part.test_id or options.test_id or default_id,
+                        vehicle=part.vehicle, surface=part.surface, source=part.source,
+                        synthetic=bool(part.synthetic), roll_direction=direction,
+                        first_contact_s=part.first_contact_s).with_channels(channels)
+
+    ri = part.roll_initiation
+    if options.trip_time_s is not None:
+        ri = RollInitiation(t_s=options.trip_time_s, source="given (--trip-time)")
+    if ri is None and (found := detect_trip(record, options.events)):
+        ri = RollInitiation(t_s=found[0], source=found[1])
+    if ri is not None:
+        theta_int = (integrated_angle(record.roll_rate)
+                     if record.roll_rate is not None else None)
+        angle = ri.roll_angle_rad
+        if angle is None:
+            angle = _at(record.roll_angle, ri.t_s)
+        if angle is None and theta_int is not None and record.roll_rate is not None:
+            angle = float(np.interp(ri.t_s, record.roll_rate.t_s, theta_int))
+        speed = ri.speed_m_s
+        gps = channels.get("gps_speed")
+        if speed is None and gps is not None:
+            before = gps.usable & (gps.t_s < ri.t_s) & (gps.t_s >= ri.t_s - 0.5)
+            if before.any():
+                speed = float(np.mean(gps.values[before]))
+        if speed is None:
+            speed = _at(record.speed, ri.t_s)
+        rate = ri.roll_rate_rad_s if ri.roll_rate_rad_s is not None else _at(record.roll_rate,
+                                                                             ri.t_s)
+        ri = RollInitiation(t_s=ri.t_s, speed_m_s=speed, roll_rate_rad_s=rate,
+                            roll_angle_rad=angle, source=ri.source)
+        if gps is not None:
+            after = gps.t_s >= ri.t_s
+            if after.any():
+                channels["gps_speed"] = gps.with_flags(after, SampleFlag.AFTER_TRIP)
+    else:
+        warnings.append("roll initiation neither given nor detected (no roll angle or "
+                        "usable roll rate reaches the trip angle): give it with --trip-time")
+
+    rest = part.rest_distance_m
+    if rest is None and record.distance is not None and record.distance.usable.any():
+        rest = float(record.distance.values[record.distance.usable][-1])
+        provenance["rest_distance"] = "last usable position"
+    total = part.total_roll_rad
+    if total is None and record.roll_angle is not None and record.roll_angle.usable.any():
+        total = float(record.roll_angle.values[record.roll_angle.usable][-1])
+        provenance["total_roll"] = "last usable roll angle"
+    if total is None and record.roll_rate is not None:
+        theta = integrated_angle(record.roll_rate)
+        if theta is not None:
+            total = float(theta[-1])
+            provenance["total_roll"] = "roll rate integrated from the first sample"
+        else:
+            warnings.append("total roll angle not known: the roll rate has unusable samples "
+                            "and no roll angle is given")
+    return replace(record, roll_initiation=ri, rest_distance_m=rest, total_roll_rad=total,
+                   provenance=provenance, warnings=tuple(warnings)).with_channels(channels)

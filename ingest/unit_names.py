@@ -1,0 +1,40 @@
+"""Unit strings as instruments write them (DBC signals, CSV columns, ISO-MME) to SI."""
+
+from __future__ import annotations
+
+import numpy as np
+import numpy.typing as npt
+
+from fit.units import DEG_RAD, FT_M, KMH_M_S, KNOT_M_S, MPH_M_S, ROLL_RAD
+from ingest.errors import IngestError
+
+_TO_SI: dict[str, tuple[float, str]] = {
+    "rad/s": (1.0, "rad/s"), "deg/s": (DEG_RAD, "rad/s"), "°/s": (DEG_RAD, "rad/s"),
+    "dps": (DEG_RAD, "rad/s"), "rolls/s": (ROLL_RAD, "rad/s"),
+    "rad": (1.0, "rad"), "deg": (DEG_RAD, "rad"), "°": (DEG_RAD, "rad"),
+    "rolls": (ROLL_RAD, "rad"),
+    "m/s": (1.0, "m/s"), "km/h": (KMH_M_S, "m/s"), "kph": (KMH_M_S, "m/s"),
+    "kmh": (KMH_M_S, "m/s"), "mph": (MPH_M_S, "m/s"), "ft/s": (FT_M, "m/s"),
+    "kn": (KNOT_M_S, "m/s"), "knots": (KNOT_M_S, "m/s"), "knot": (KNOT_M_S, "m/s"),
+    "m": (1.0, "m"), "ft": (FT_M, "m"), "s": (1.0, "s"), "ms": (1e-3, "s"),
+}
+
+
+def si_factor(unit: str | None, where: str) -> tuple[float, str]:
+    """The factor that turns ``unit`` into SI, and the SI unit.
+
+    Raises:
+        IngestError: the unit is missing or unknown (``where`` names the file and signal).
+    """
+    key = (unit or "").strip().lower().replace("sec", "s")
+    if key not in _TO_SI:
+        known = ", ".join(sorted(_TO_SI))
+        raise IngestError(f"{where}: unit {unit!r} is not one this reads ({known})")
+    return _TO_SI[key]
+
+
+def to_si(values: npt.ArrayLike, unit: str | None, where: str
+          ) -> tuple[npt.NDArray[np.float64], str]:
+    """Convert values in ``unit`` to SI. Raises IngestError as `si_factor`."""
+    factor, si = si_factor(unit, where)
+    return np.asarray(values, dtype=np.float64) * factor, si

@@ -1,0 +1,166 @@
+"""A video-analysis (or spreadsheet) export: a folder with ``test.yaml`` and CSV files.
+
+Column names and keys carry their units (``t_s``, ``distance_ft``, ``roll_angle_deg``; SI
+``_m``, ``_rad_s``, ``_m_s`` too). The files, each optional:
+
+- ``roll_rate.csv``: ``t_s,roll_rate_deg_s``
+- ``roll_angle.csv``: ``t_s,roll_angle_deg`` (often quarter-roll steps; also ``_rolls``)
+- ``position.csv``: ``t_s,distance_ft`` (CG distance from the trip point; often 3-4 points)
+- ``speed.csv``: ``t_s,speed_mph``
+- ``gps_speed.csv``: ``t_s,speed_mph`` (pre-trip GPS speed)
+
+``test.yaml`` holds the test: ``test_id``, ``vehicle`` (``name``, ``r_ft`` or ``height_ft`` +
+``width_ft``, ``k_ft``), ``surface``, ``source``, ``synthetic``, ``provenance``,
+``roll_initiation`` (``t_s``, ``speed_mph``, ``roll_rate_deg_s``, ``roll_angle_rolls``),
+``first_contact_s``, ``rest_distance_ft``, ``total_roll_rolls``. See the README for an example.
+"""
+
+from __future__ import annotations
+
+import csv
+import math
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import yaml
+
+from ingest import quantities as q
+from ingest.errors import IngestError
+from ingest.part import Part
+from ingest.record import Channel, RollInitiation, SampleFlag, Vehicle
+
+CSV_FILES = {
+    "roll_rate.csv": ("roll_rate", "roll_rate", "rate"),
+    "roll_angle.csv": ("roll_angle", "roll_angle", "angle"),
+    "position.csv": ("distance", "distance", "length"),
+    "speed.csv": ("speed", "speed", "speed"),
+    "gps_speed.csv": ("gps_speed", "speed", "speed"),
+}
+"""File → (record channel, column quantity, kind)."""
+
+
+def is_video_folder(path: Path) -> bool:
+    """A folder with a test.yaml."""
+    return path.is_dir() and (path / "test.yaml").is_file()
+
+
+def _vehicle(spec: Any, where: str) -> Vehicle | None:
+    if spec is None:
+        return None
+    if not isinstance(spec, dict):
+        raise IngestError(f"{where}: vehicle must be a mapping (name, r_ft or height_ft + "
+                          "width_ft, k_ft)")
+    k = q.value(spec, "k", "length", where)
+    r = q.value(spec, "r", "length", where)
+    h = q.value(spec, "height", "length", where)
+    w = q.value(spec, "width", "length", where)
+    if r is None and h is not None and w is not None:
+        r = (h + w) / math.pi
+    if r is None or k is None:
+        raise IngestError(f"{where}: vehicle needs k (k_ft or k_m) and r (r_ft, r_m, or "
+                          "height and width)")
+    if not (r > 0 and k > 0):
+        raise IngestError(f"{where}: vehicle r and k must be > 0, got r = {r} m, k = {k} m")
+    return Vehicle(name=str(spec.get("name", "")), r_m=r, k_m=k, height_m=h, width_m=w)
+
+
+def _read_csv(path: Path, channel: str, base: str, kind: str) -> tuple[Channel, list[str]]:
+    where = str(path)
+    try:
+        with path.open(encoding="utf-8", newline="") as fh:
+            rows = list(csv.reader(fh))
+    except (OSError, UnicodeDecodeError) as exc:
+        raise IngestError(f"{where}: cannot read: {exc}") from None
+    rows = [r for r in rows if r and not r[0].lstrip().startswith("#")]
+    if not rows:
+        raise IngestError(f"{where}: empty file")
+    header = [h.strip() for h in rows[0]]
+    t_col = q.find(header, "t", "time", where)
+    v_col = q.find(header, base, kind, where)
+    if t_col is None:
+        raise IngestError(f"{where}: no time column (t_s); columns: {', '.join(header)}")
+    if v_col is None:
+        raise IngestError(f"{where}: no {base} column with a unit (e.g. {base}_"
+                          f"{q._example(kind)}); columns: {', '.join(header)}")
+    ti, vi = header.index(t_col[0]), header.index(v_col[0])
+    t_list, v_list = [], []
+    for number, row in enumerate(rows[1:], start=2):
+        try:
+            t_list.append(float(row[ti]))
+            v_list.append(float(row[vi]))
+        except (IndexError, ValueError):
+            raise IngestError(f"{where}: line {number}: not two numbers in columns "
+                              f"{t_col[0]}, {v_col[0]}: {row}") from None
+    if not t_list:
+        raise IngestError(f"{where}: no data rows")
+    t = np.array(t_list) * t_col[1]
+    v = np.array(v_list) * v_col[1]
+    if not np.all(np.isfinite(t)):
+        raise IngestError(f"{where}: a time is NaN or infinite (line "
+                          f"{int(np.flatnonzero(~np.isfinite(t))[0]) + 2})")
+    warnings = []
+    flags = np.zeros(t.size, np.uint8)
+    bad = ~np.isfinite(v)
+    if bad.any():
+        flags[bad] |= np.uint8(SampleFlag.NONFINITE)
+        warnings.append(f"{where}: {int(bad.sum())} value(s) NaN or infinite, marked invalid")
+    return Channel(t_s=t, values=v, unit=q.KIND_SI[kind], source=f"{where}: {v_col[0]}",
+                   flags=flags), warnings
+
+
+def read_video_folder(path: str | Path) -> Part:
+    """Read a video-analysis folder.
+
+    Raises:
+        IngestError: missing or invalid test.yaml, CSV files with missing or unit-less columns,
+            non-numeric values, times not increasing.
+    """
+    path = Path(path)
+    meta_path = path / "test.yaml"
+    where = str(meta_path)
+    try:
+        meta = yaml.safe_load(meta_path.read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise IngestError(f"{path}: no test.yaml") from None
+    except yaml.YAMLError as exc:
+        raise IngestError(f"{where}: not valid YAML: {exc}") from None
+    if not isinstance(meta, dict) or "test_id" not in meta:
+        raise IngestError(f"{where}: needs at least test_id")
+    channels: dict[str, Channel] = {}
+    warnings: list[str] = []
+    for name, (channel, base, kind) in CSV_FILES.items():
+        if (path / name).is_file():
+            ch, found = _read_csv(path / name, channel, base, kind)
+            channels[channel] = ch
+            warnings += found
+    if not channels:
+        raise IngestError(f"{path}: no data file ({', '.join(CSV_FILES)})")
+    ri_spec = meta.get("roll_initiation")
+    roll_initiation = None
+    if ri_spec is not None:
+        if not isinstance(ri_spec, dict):
+            raise IngestError(f"{where}: roll_initiation must be a mapping (t_s, speed_mph, ...)")
+        t0 = q.value(ri_spec, "t", "time", where)
+        if t0 is None:
+            raise IngestError(f"{where}: roll_initiation needs t_s")
+        roll_initiation = RollInitiation(
+            t_s=t0, speed_m_s=q.value(ri_spec, "speed", "speed", where),
+            roll_rate_rad_s=q.value(ri_spec, "roll_rate", "rate", where),
+            roll_angle_rad=q.value(ri_spec, "roll_angle", "angle", where), source=where)
+    synthetic = meta.get("synthetic", False)
+    if not isinstance(synthetic, bool):
+        raise IngestError(f"{where}: synthetic must be true or false, got {synthetic!r}")
+    provenance = {str(k): str(v) for k, v in (meta.get("provenance") or {}).items()}
+    if meta.get("source"):
+        provenance["test_source"] = str(meta["source"])
+    return Part(
+        source=str(path), channels=channels, test_id=str(meta["test_id"]),
+        vehicle=_vehicle(meta.get("vehicle"), where),
+        surface=str(meta["surface"]) if meta.get("surface") else None,
+        synthetic=synthetic, provenance=provenance, roll_initiation=roll_initiation,
+        first_contact_s=q.value(meta, "first_contact", "time", where),
+        rest_distance_m=q.value(meta, "rest_distance", "length", where),
+        total_roll_rad=q.value(meta, "total_roll", "angle", where),
+        warnings=tuple(warnings),
+    )
