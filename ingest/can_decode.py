@@ -171,7 +171,18 @@ def decode(frames: Frames, signal_map: SignalMap,
     channels: dict[str, Channel] = {}
     warnings: list[str] = []
     wrong_total = 0
+    present = set(np.unique(frames.arbitration_id).tolist())
+    absent = [s for s in signal_map.specs if s.message.frame_id not in present]
+    if len(absent) == len(signal_map.specs):
+        wanted = ", ".join(f"{s.message.name} (0x{s.message.frame_id:X}) for {s.channel}"
+                           for s in absent)
+        raise IngestError(f"{frames.source}: no frames of any mapped message: {wanted}")
+    for spec in absent:
+        warnings.append(f"{frames.source}: no frames of {spec.message.name} "
+                        f"(0x{spec.message.frame_id:X}): no {spec.channel} from this input")
     for spec in signal_map.specs:
+        if spec in absent:
+            continue
         channel, found, wrong = decode_channel(frames, spec, options)
         channels[spec.channel] = channel
         warnings += found

@@ -12,7 +12,9 @@ Column names and keys carry their units (``t_s``, ``distance_ft``, ``roll_angle_
 ``test.yaml`` holds the test: ``test_id``, ``vehicle`` (``name``, ``r_ft`` or ``height_ft`` +
 ``width_ft``, ``k_ft``), ``surface``, ``source``, ``synthetic``, ``provenance``,
 ``roll_initiation`` (``t_s``, ``speed_mph``, ``roll_rate_deg_s``, ``roll_angle_rolls``),
-``first_contact_s``, ``rest_distance_ft``, ``total_roll_rolls``. See the README for an example.
+``first_contact_s``, ``rest_distance_ft``, ``total_roll_rolls``, and ``clock_origin_s``: the
+POSIX time of this folder's t = 0, so that its times line up with CAN logs, bags or GPS of the
+same test (default 0: the folder's times as they are). See the README for an example.
 """
 
 from __future__ import annotations
@@ -65,7 +67,8 @@ def _vehicle(spec: Any, where: str) -> Vehicle | None:
     return Vehicle(name=str(spec.get("name", "")), r_m=r, k_m=k, height_m=h, width_m=w)
 
 
-def _read_csv(path: Path, channel: str, base: str, kind: str) -> tuple[Channel, list[str]]:
+def _read_csv(path: Path, base: str, kind: str, origin_s: float
+              ) -> tuple[Channel, list[str]]:
     where = str(path)
     try:
         with path.open(encoding="utf-8", newline="") as fh:
@@ -94,7 +97,7 @@ def _read_csv(path: Path, channel: str, base: str, kind: str) -> tuple[Channel, 
                               f"{t_col[0]}, {v_col[0]}: {row}") from None
     if not t_list:
         raise IngestError(f"{where}: no data rows")
-    t = np.array(t_list) * t_col[1]
+    t = np.array(t_list) * t_col[1] + origin_s
     v = np.array(v_list) * v_col[1]
     if not np.all(np.isfinite(t)):
         raise IngestError(f"{where}: a time is NaN or infinite (line "
@@ -107,6 +110,10 @@ def _read_csv(path: Path, channel: str, base: str, kind: str) -> tuple[Channel, 
         warnings.append(f"{where}: {int(bad.sum())} value(s) NaN or infinite, marked invalid")
     return Channel(t_s=t, values=v, unit=q.KIND_SI[kind], source=f"{where}: {v_col[0]}",
                    flags=flags), warnings
+
+
+def _shifted(t_s: float | None, origin_s: float) -> float | None:
+    return None if t_s is None else t_s + origin_s
 
 
 def read_video_folder(path: str | Path) -> Part:
@@ -127,11 +134,12 @@ def read_video_folder(path: str | Path) -> Part:
         raise IngestError(f"{where}: not valid YAML: {exc}") from None
     if not isinstance(meta, dict) or "test_id" not in meta:
         raise IngestError(f"{where}: needs at least test_id")
+    origin = q.value(meta, "clock_origin", "time", where) or 0.0
     channels: dict[str, Channel] = {}
     warnings: list[str] = []
     for name, (channel, base, kind) in CSV_FILES.items():
         if (path / name).is_file():
-            ch, found = _read_csv(path / name, channel, base, kind)
+            ch, found = _read_csv(path / name, base, kind, origin)
             channels[channel] = ch
             warnings += found
     if not channels:
@@ -145,7 +153,7 @@ def read_video_folder(path: str | Path) -> Part:
         if t0 is None:
             raise IngestError(f"{where}: roll_initiation needs t_s")
         roll_initiation = RollInitiation(
-            t_s=t0, speed_m_s=q.value(ri_spec, "speed", "speed", where),
+            t_s=t0 + origin, speed_m_s=q.value(ri_spec, "speed", "speed", where),
             roll_rate_rad_s=q.value(ri_spec, "roll_rate", "rate", where),
             roll_angle_rad=q.value(ri_spec, "roll_angle", "angle", where), source=where)
     synthetic = meta.get("synthetic", False)
@@ -159,7 +167,7 @@ def read_video_folder(path: str | Path) -> Part:
         vehicle=_vehicle(meta.get("vehicle"), where),
         surface=str(meta["surface"]) if meta.get("surface") else None,
         synthetic=synthetic, provenance=provenance, roll_initiation=roll_initiation,
-        first_contact_s=q.value(meta, "first_contact", "time", where),
+        first_contact_s=_shifted(q.value(meta, "first_contact", "time", where), origin),
         rest_distance_m=q.value(meta, "rest_distance", "length", where),
         total_roll_rad=q.value(meta, "total_roll", "angle", where),
         warnings=tuple(warnings),

@@ -1,0 +1,132 @@
+"""ROS bags through rosbags: rosbag2 sqlite3 and MCAP, ROS 1; Imu, CAN frames, GPS."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+from rosbags.rosbag1 import Writer as Writer1
+from rosbags.rosbag2 import Writer
+from rosbags.rosbag2.enums import StoragePlugin
+
+from ingest import ros_types as rt
+from ingest.bag import BagTopics, read_bag
+from ingest.errors import IngestError
+from ingest.record import SampleFlag
+from ingest.signal_map import load_signal_map
+from tests.ingest.helpers import T0, decoded_roll_rate, rr3k_messages
+
+N = 400
+
+
+def _ns(t: float) -> int:
+    return round(t * 1e9)
+
+
+def _frame(t_ns: int, frame_id: int, data: bytes) -> Any:
+    ts = rt.typestore().types
+    return ts[rt.CAN_FRAME](header=rt.header(t_ns, "can0"), id=frame_id, is_rtr=False,
+                            is_extended=False, is_error=False, dlc=len(data),
+                            data=np.frombuffer(data.ljust(8, b"\0"), dtype=np.uint8).copy())
+
+
+def _fix(t_ns: int, ok: bool) -> Any:
+    ts = rt.typestore().types
+    status = ts["sensor_msgs/msg/NavSatStatus"](status=0 if ok else -1, service=1)
+    return ts[rt.NAVSATFIX](header=rt.header(t_ns, "gps"), status=status, latitude=48.1,
+                            longitude=11.5, altitude=500.0,
+                            position_covariance=np.zeros(9), position_covariance_type=0)
+
+
+def _twist(t_ns: int, vx: float, vy: float) -> Any:
+    ts = rt.typestore().types
+    twist = ts["geometry_msgs/msg/Twist"](linear=rt.vector3(vx, vy), angular=rt.vector3(0.0))
+    return ts[rt.TWIST_STAMPED](header=rt.header(t_ns, "gps"), twist=twist)
+
+
+def write_bag2(path: Path, plugin: StoragePlugin, *, imu: bool = True, can: bool = False,
+               gps: bool = True, second_imu: bool = False) -> np.ndarray[Any, Any]:
+    """A rosbag2 with the requested topics; returns the Imu roll rates written."""
+    store = rt.typestore()
+    rates = np.sin(np.arange(N) / 50.0) * 5.0
+    with Writer(path, version=9, storage_plugin=plugin) as w:
+        conns = {}
+        if imu:
+            conns["imu"] = w.add_connection("/imu/data", rt.IMU, typestore=store)
+        if second_imu:
+            conns["imu2"] = w.add_connection("/imu/other", rt.IMU, typestore=store)
+        if can:
+            conns["can"] = w.add_connection("/from_can_bus", rt.CAN_FRAME, typestore=store)
+        if gps:
+            conns["fix"] = w.add_connection("/gps/fix", rt.NAVSATFIX, typestore=store)
+            conns["vel"] = w.add_connection("/gps/vel", rt.TWIST_STAMPED, typestore=store)
+        msgs = rr3k_messages(N)
+        for i in range(N):
+            t = _ns(T0 + i / 1000)
+            if imu:
+                w.write(conns["imu"], t, store.serialize_cdr(rt.imu(t, rates[i]), rt.IMU))
+            if second_imu:
+                w.write(conns["imu2"], t, store.serialize_cdr(rt.imu(t, 0.0), rt.IMU))
+            if can:
+                w.write(conns["can"], t, store.serialize_cdr(
+                    _frame(t, msgs[i].arbitration_id, bytes(msgs[i].data)), rt.CAN_FRAME))
+            if gps and i % 100 == 0:
+                w.write(conns["fix"], t, store.serialize_cdr(_fix(t, i < 300), rt.NAVSATFIX))
+                w.write(conns["vel"], t + 1, store.serialize_cdr(_twist(t + 1, 3.0, 4.0),
+                                                                 rt.TWIST_STAMPED))
+    return rates
+
+
+@pytest.mark.parametrize("plugin", [StoragePlugin.SQLITE3, StoragePlugin.MCAP])
+def test_rosbag2_imu_and_gps_round_trip(tmp_path: Path, plugin: StoragePlugin) -> None:
+    rates = write_bag2(tmp_path / "bag", plugin)
+    part = read_bag(tmp_path / "bag")
+    rr = part.channels["roll_rate"]
+    assert rr.values.tolist() == rates.tolist()
+    assert np.array_equal(np.round(rr.t_s * 1e9).astype(np.int64),
+                          [_ns(T0 + i / 1000) for i in range(N)])
+    gps = part.channels["gps_speed"]
+    assert gps.values.tolist() == [5.0] * 4  # horizontal speed of (3, 4)
+    assert np.flatnonzero(gps.flags & SampleFlag.NO_FIX).tolist() == [3]
+
+
+def test_bare_mcap_file_and_can_frames(tmp_path: Path) -> None:
+    write_bag2(tmp_path / "bag", StoragePlugin.MCAP, imu=False, can=True, gps=False)
+    mcap = tmp_path / "bag" / "bag.mcap"
+    part = read_bag(mcap, signal_map=load_signal_map(None, "rr3k"))
+    rr = part.channels["roll_rate"]
+    assert rr.t_s.size == N
+    expected = decoded_roll_rate("rr3k", "RollRate", rr3k_messages(N))
+    np.testing.assert_allclose(np.degrees(rr.values), expected, rtol=1e-12, atol=1e-9)
+    with pytest.raises(IngestError, match="holds CAN frames; give a DBC"):
+        read_bag(mcap)
+
+
+def test_ros1_bag(tmp_path: Path) -> None:
+    store = rt.typestore()
+    path = tmp_path / "x.bag"
+    with Writer1(path) as w:
+        conn = w.add_connection("/imu", "sensor_msgs/msg/Imu", typestore=store)
+        for i in range(50):
+            t = _ns(T0 + i / 100)
+            w.write(conn, t, store.serialize_ros1(rt.imu(t, 0.01 * i), rt.IMU))
+    rr = read_bag(path).channels["roll_rate"]
+    np.testing.assert_array_equal(rr.values, 0.01 * np.arange(50))
+
+
+def test_ambiguous_missing_and_truncated(tmp_path: Path) -> None:
+    write_bag2(tmp_path / "two", StoragePlugin.MCAP, second_imu=True, gps=False)
+    with pytest.raises(IngestError, match=r"several sensor_msgs/msg/Imu topics \(/imu/data, "
+                                          r"/imu/other\); choose one with --imu-topic"):
+        read_bag(tmp_path / "two")
+    part = read_bag(tmp_path / "two", BagTopics(imu="/imu/other"))
+    assert part.channels["roll_rate"].values.max() == 0.0
+    with pytest.raises(IngestError, match="no topic '/nope'"):
+        read_bag(tmp_path / "two", BagTopics(imu="/nope"))
+    mcap = tmp_path / "two" / "two.mcap"
+    cut = tmp_path / "cut.mcap"
+    cut.write_bytes(mcap.read_bytes()[: mcap.stat().st_size // 2])
+    with pytest.raises(IngestError, match=r"cut.mcap: cannot read the bag"):
+        read_bag(cut)
