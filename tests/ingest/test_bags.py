@@ -130,3 +130,26 @@ def test_ambiguous_missing_and_truncated(tmp_path: Path) -> None:
     cut.write_bytes(mcap.read_bytes()[: mcap.stat().st_size // 2])
     with pytest.raises(IngestError, match=r"cut.mcap: cannot read the bag"):
         read_bag(cut)
+
+
+def test_repeated_stamps_and_nan_rates(tmp_path: Path) -> None:
+    store = rt.typestore()
+    path = tmp_path / "rep"
+    with Writer(path, version=9, storage_plugin=StoragePlugin.MCAP) as w:
+        conn = w.add_connection("/imu", rt.IMU, typestore=store)
+        for i, t in enumerate([0, 1, 2, 2, 3]):
+            t_ns = _ns(T0 + t / 1000)
+            w.write(conn, t_ns + i, store.serialize_cdr(rt.imu(t_ns, 0.1), rt.IMU))
+    with pytest.raises(IngestError, match=r"/imu: header time repeats at message 3"):
+        read_bag(path)
+    path = tmp_path / "nan"
+    with Writer(path, version=9, storage_plugin=StoragePlugin.MCAP) as w:
+        conn = w.add_connection("/imu", rt.IMU, typestore=store)
+        for i in range(30):
+            t_ns = _ns(T0 + i / 1000)
+            value = float("nan") if i == 7 else 0.1 * np.sin(i)
+            w.write(conn, t_ns, store.serialize_cdr(rt.imu(t_ns, value), rt.IMU))
+    part = read_bag(path)
+    rr = part.channels["roll_rate"]
+    assert np.flatnonzero(rr.flags & SampleFlag.NONFINITE).tolist() == [7]
+    assert any("nonfinite" in w for w in part.warnings)
