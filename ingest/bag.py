@@ -32,12 +32,17 @@ BAG_SUFFIXES = (".mcap", ".db3", ".bag")
 
 @dataclass(frozen=True)
 class BagTopics:
-    """Which topic to read for each kind; None: the only topic of that message type."""
+    """Which topic to read for each kind; None: the only topic of that message type.
+
+    ``roll_rate`` names the topic the roll rate comes from (the Imu or the CAN topic) where a
+    bag has both; the other is then not used for roll rate.
+    """
 
     imu: str | None = None
     can: str | None = None
     navsatfix: str | None = None
     twist: str | None = None
+    roll_rate: str | None = None
 
 
 def _pick(conns: list[Connection], msgtype: str, wanted: str | None, path: Path,
@@ -95,6 +100,17 @@ def read_bag(path: str | Path, topics: BagTopics = BagTopics(),
                 raise IngestError(f"{path}: no topic of a type this reads (sensor_msgs/msg/Imu, "
                                   "can_msgs/msg/Frame, sensor_msgs/msg/NavSatFix, "
                                   "geometry_msgs/msg/TwistStamped)")
+            if topics.roll_rate is not None:
+                if topics.roll_rate not in {c.topic for c in chosen if c in
+                                            (picked["imu"], picked["can"])}:
+                    raise IngestError(f"{path}: --roll-rate-topic {topics.roll_rate!r} is not "
+                                      "an Imu or CAN frame topic of the bag")
+                if picked["can"] is not None and topics.roll_rate == picked["can"].topic \
+                        and picked["imu"] is not None:
+                    warnings.append(f"{path}: {picked['imu'].topic} not used: the roll rate "
+                                    f"comes from {topics.roll_rate}")
+                    picked["imu"] = None
+                    chosen = [c for c in picked.values() if c is not None]
             if picked["can"] is not None and signal_map is None:
                 raise IngestError(f"{path}: topic {picked['can'].topic} holds CAN frames; give "
                                   "a DBC (--dbc) or a signal map (--map) to decode them")
@@ -135,8 +151,12 @@ def read_bag(path: str | Path, topics: BagTopics = BagTopics(),
     if len(frames) and signal_map is not None:
         decoded, report = decode(frames, signal_map, options)
         if "roll_rate" in decoded and "roll_rate" in channels:
-            raise IngestError(f"{path}: roll rate both from Imu and from CAN frames; choose one "
-                              "with --imu-topic or --can-topic")
+            if topics.roll_rate is None:
+                raise IngestError(f"{path}: roll rate both from Imu and from CAN frames; choose "
+                                  "one with --roll-rate-topic")
+            del decoded["roll_rate"]
+            warnings.append(f"{path}: the CAN roll rate not used: the roll rate comes from "
+                            f"{topics.roll_rate}")
         channels.update(decoded)
         warnings += report.warnings
     if twist[0]:

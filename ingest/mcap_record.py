@@ -23,8 +23,6 @@ from __future__ import annotations
 import itertools
 import json
 import os
-import shutil
-import tempfile
 from dataclasses import asdict
 from pathlib import Path
 from typing import Any
@@ -33,10 +31,12 @@ import numpy as np
 import yaml
 from mcap.exceptions import McapError
 from mcap.reader import make_reader
+from mcap.writer import CompressionType
+from mcap.writer import Writer as McapWriter
 from rosbags.interfaces import Connection
-from rosbags.rosbag2 import Reader, ReaderError, Writer, WriterError
-from rosbags.rosbag2.enums import StoragePlugin
+from rosbags.rosbag2 import Reader, ReaderError
 
+from fit.atomic import atomic_output
 from ingest import ros_types as rt
 from ingest.errors import IngestError
 from ingest.record import CHANNEL_UNITS, Channel, FlagArray, RollInitiation, TestRecord, Vehicle
@@ -114,7 +114,11 @@ def _metadata(record: TestRecord, offset_ns: int) -> dict[str, Any]:
 
 
 def write_record(record: TestRecord, path: str | os.PathLike[str]) -> None:
-    """Write a test record as a rosbag2 MCAP file, atomically (nothing is left half-written).
+    """Write a test record as a rosbag2-profile MCAP file (zstd chunks), atomically: nothing
+    is left half-written.
+
+    The file holds what ``ros2 bag record`` would write for these topics (profile ``ros2``,
+    ``ros2msg`` schemas, CDR messages, the ``rosbag2`` metadata record with the custom data).
 
     Raises:
         IngestError: the record has no channel, or the file cannot be written.
@@ -126,30 +130,61 @@ def write_record(record: TestRecord, path: str | os.PathLike[str]) -> None:
     t_min = min(float(ch.t_s[0]) for ch in channels.values())
     offset_ns = 0 if t_min >= 0 else int(np.ceil(-t_min)) * 1_000_000_000
     store = rt.typestore()
+    channel_meta = {}
+    counts: dict[str, int] = {}
+    t_first, t_last = 2**63 - 1, 0
     try:
-        tmpdir = Path(tempfile.mkdtemp(prefix=f".{target.name}.", dir=target.parent))
-    except OSError as exc:
-        raise IngestError(f"{target}: cannot write: {exc}") from None
-    try:
-        bag = tmpdir / "record"
-        with Writer(bag, version=9, storage_plugin=StoragePlugin.MCAP) as writer:
-            channel_meta = {}
+        with atomic_output(target) as tmp, tmp.open("wb") as fh:
+            writer = McapWriter(fh, compression=CompressionType.ZSTD)
+            writer.start(profile="ros2", library="rollover")
+            schemas: dict[str, int] = {}
             for name, ch in channels.items():
                 topic, msgtype = CHANNEL_TOPICS[name]
-                conn = writer.add_connection(topic, msgtype, typestore=store)
+                if msgtype not in schemas:
+                    msgdef, _ = store.generate_msgdef(msgtype, ros_version=2)
+                    schemas[msgtype] = writer.register_schema(msgtype, "ros2msg",
+                                                              msgdef.encode())
+                chan = writer.register_channel(topic, "cdr", schemas[msgtype],
+                                               {"offered_qos_profiles": ""})
                 sign = record.roll_direction if name in ROTATION else 1
                 t_ns = np.round(ch.t_s * 1e9).astype(np.int64) + offset_ns
-                for t, v in zip(t_ns.tolist(), (ch.values * sign).tolist(), strict=True):
-                    writer.write(conn, t, store.serialize_cdr(_message(name, t, v), msgtype))
+                for i, (t, v) in enumerate(zip(t_ns.tolist(), (ch.values * sign).tolist(),
+                                               strict=True)):
+                    writer.add_message(chan, t, bytes(store.serialize_cdr(
+                        _message(name, t, v), msgtype)), t, sequence=i)
+                counts[topic] = int(t_ns.size)
+                t_first, t_last = min(t_first, int(t_ns[0])), max(t_last, int(t_ns[-1]))
                 channel_meta[name] = {"topic": topic, "unit": ch.unit, "source": ch.source,
                                       "samples": int(ch.t_s.size), "flags": _runs(ch.flags)}
-            writer.set_custom_data(RECORD_KEY, json.dumps(_metadata(record, offset_ns)))
-            writer.set_custom_data(CHANNELS_KEY, json.dumps(channel_meta))
-        os.replace(bag / "record.mcap", target)
-    except (WriterError, OSError) as exc:
+            info = _bag_info(channels, counts, t_first, t_last, {
+                RECORD_KEY: json.dumps(_metadata(record, offset_ns)),
+                CHANNELS_KEY: json.dumps(channel_meta)})
+            writer.add_metadata("rosbag2", {"serialized_metadata": info})
+            writer.finish()  # type: ignore[no-untyped-call]
+    except (OSError, McapError) as exc:
         raise IngestError(f"{target}: cannot write the record: {exc}") from None
-    finally:
-        shutil.rmtree(tmpdir, ignore_errors=True)
+
+
+def _bag_info(channels: dict[str, Channel], counts: dict[str, int], t_first: int,
+              t_last: int, custom: dict[str, str]) -> str:
+    """The rosbag2 bag information (as ``metadata.yaml`` holds it), with the custom data."""
+    info = {
+        "version": 9,
+        "storage_identifier": "mcap",
+        "duration": {"nanoseconds": t_last - t_first},
+        "starting_time": {"nanoseconds_since_epoch": t_first},
+        "message_count": sum(counts.values()),
+        "topics_with_message_count": [
+            {"topic_metadata": {"name": CHANNEL_TOPICS[n][0], "type": CHANNEL_TOPICS[n][1],
+                                "serialization_format": "cdr", "offered_qos_profiles": []},
+             "message_count": counts[CHANNEL_TOPICS[n][0]]} for n in channels],
+        "compression_format": "",
+        "compression_mode": "",
+        "custom_data": custom,
+        "ros_distro": "kilted",
+    }
+    text: str = yaml.safe_dump(info, sort_keys=False)
+    return text
 
 
 def custom_data(path: str | os.PathLike[str]) -> dict[str, str]:

@@ -37,6 +37,9 @@ def _add_input_options(p: argparse.ArgumentParser) -> None:
     p.add_argument("--can-topic", help="bag topic of can_msgs/msg/Frame")
     p.add_argument("--fix-topic", help="bag topic of sensor_msgs/msg/NavSatFix")
     p.add_argument("--twist-topic", help="bag topic of geometry_msgs/msg/TwistStamped (GPS)")
+    p.add_argument("--roll-rate-topic",
+                   help="where a bag has both Imu and CAN frames: the topic the roll rate "
+                        "comes from")
     p.add_argument("--test-id", help="test id where no input gives one")
     p.add_argument("--trip-time", type=float, metavar="S",
                    help="roll initiation time on the inputs' clock, s (else given by "
@@ -49,7 +52,7 @@ def _options(args: argparse.Namespace) -> IngestOptions:
     return IngestOptions(
         dbc=args.dbc, signal_map=args.signal_map,
         topics=BagTopics(imu=args.imu_topic, can=args.can_topic, navsatfix=args.fix_topic,
-                         twist=args.twist_topic),
+                         twist=args.twist_topic, roll_rate=args.roll_rate_topic),
         test_id=args.test_id, trip_time_s=args.trip_time,
         roll_direction={"right": 1, "left": -1}.get(args.roll_direction or ""),
     )

@@ -153,3 +153,20 @@ def test_repeated_stamps_and_nan_rates(tmp_path: Path) -> None:
     rr = part.channels["roll_rate"]
     assert np.flatnonzero(rr.flags & SampleFlag.NONFINITE).tolist() == [7]
     assert any("nonfinite" in w for w in part.warnings)
+
+
+def test_imu_and_can_in_one_bag_need_a_choice(tmp_path: Path) -> None:
+    rates = write_bag2(tmp_path / "both", StoragePlugin.SQLITE3, imu=True, can=True, gps=False)
+    smap = load_signal_map(None, "rr3k")
+    with pytest.raises(IngestError, match="roll rate both from Imu and from CAN frames; choose "
+                                          "one with --roll-rate-topic"):
+        read_bag(tmp_path / "both", signal_map=smap)
+    from_can = read_bag(tmp_path / "both", BagTopics(roll_rate="/from_can_bus"), smap)
+    expected = decoded_roll_rate("rr3k", "RollRate", rr3k_messages(N))
+    np.testing.assert_allclose(np.degrees(from_can.channels["roll_rate"].values), expected,
+                               rtol=1e-12, atol=1e-9)
+    assert any("/imu/data not used" in w for w in from_can.warnings)
+    from_imu = read_bag(tmp_path / "both", BagTopics(roll_rate="/imu/data"), smap)
+    assert from_imu.channels["roll_rate"].values.tolist() == rates.tolist()
+    with pytest.raises(IngestError, match="--roll-rate-topic '/gps' is not an Imu or CAN"):
+        read_bag(tmp_path / "both", BagTopics(roll_rate="/gps"), smap)
