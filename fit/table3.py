@@ -241,8 +241,8 @@ def reproduce(test: PublishedTest) -> Reproduction:
             half_digit=printed.half_digit,
             by_construction=test.two_part_sliding and q.column == "t2_s",
         ))
-    nominal_sol = solve(_params({c: values[c][:1] for c in rounded},
-                                None if split is None else split[:1]))
+    nominal_sol = solve(_params({c: values[c][0] for c in rounded},
+                                None if split is None else split[0]))
     return Reproduction(test=test, solution=nominal_sol,
                         split_s=None if split is None else float(split[0]),
                         cells=tuple(cells))

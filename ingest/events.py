@@ -45,17 +45,19 @@ class Events:
     first_contact_s: float | None
     peak_roll_rate_s: float | None
     peak_roll_rate_rad_s: float | None
-    peak_clipped: bool
+    peak_note: str
     rest_s: float | None
     rest_source: str
 
 
-def integrated_angle(rate: Channel) -> FloatArray | None:
-    """Roll angle from the roll rate integrated from its first sample (rad), or None if any
-    sample is unusable (an integral through bad samples would be wrong)."""
-    if rate.t_s.size < 2 or not rate.usable.all():
+def integrated_angle(rate: Channel, until_s: float | None = None) -> FloatArray | None:
+    """Roll angle from the roll rate integrated from its first sample (rad; the vehicle level
+    then), up to ``until_s`` (default: the last sample), or None if any sample in that span is
+    unusable (an integral through bad samples would be wrong)."""
+    span = rate.t_s <= (rate.t_s[-1] if until_s is None else until_s)
+    if span.sum() < 2 or not rate.usable[span].all():
         return None
-    out: FloatArray = cumulative_trapezoid(rate.values, rate.t_s, initial=0)
+    out: FloatArray = cumulative_trapezoid(rate.values[span], rate.t_s[span], initial=0)
     return out
 
 
@@ -101,7 +103,7 @@ def detect_events(record: TestRecord, options: EventOptions = EventOptions()) ->
     if t0 is None and (found := detect_trip(record, options)):
         t0, t0_src = found
     peak_t = peak_v = None
-    clipped = False
+    peak_note = ""
     rest_t, rest_src = None, "unknown"
     rate = record.roll_rate
     if rate is not None and rate.usable.sum() >= 3:
@@ -109,7 +111,13 @@ def detect_events(record: TestRecord, options: EventOptions = EventOptions()) ->
         i = int(np.nanargmax(smooth))
         peak_t, peak_v = float(rate.t_s[i]), float(smooth[i])
         near = np.abs(rate.t_s - peak_t) < 0.05
-        clipped = bool((rate.flags[near] & SampleFlag.CLIPPED).any())
+        if (rate.flags[near] & SampleFlag.CLIPPED).any():
+            peak_note = "CLIPPED: the true peak is higher"
+        elif not rate.usable[near].all():
+            bad = np.flatnonzero(~rate.usable)
+            peak_note = (f"uncertain: unusable samples next to it (from "
+                         f"{rate.t_s[bad[0]] - (t0 or 0.0):+.3f} s); the true peak may be "
+                         "later or higher")
         quiet = np.abs(smooth) < options.rest_rate_rad_s
         dt = float(np.median(np.diff(rate.t_s)))
         hold = max(1, round(options.rest_hold_s / dt))
@@ -131,5 +139,5 @@ def detect_events(record: TestRecord, options: EventOptions = EventOptions()) ->
             rest_t, rest_src = float(ch.t_s[settled[0]]), f"{what} reached its final value"
     return Events(roll_initiation_s=t0, roll_initiation_source=t0_src,
                   first_contact_s=record.first_contact_s, peak_roll_rate_s=peak_t,
-                  peak_roll_rate_rad_s=peak_v, peak_clipped=clipped, rest_s=rest_t,
+                  peak_roll_rate_rad_s=peak_v, peak_note=peak_note, rest_s=rest_t,
                   rest_source=rest_src)

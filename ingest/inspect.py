@@ -30,7 +30,11 @@ def describe_record(record: TestRecord, events: EventOptions = EventOptions()) -
         lines.append(f"  {key}: {value}")
     side, sign = ("right", "+") if record.roll_direction > 0 else ("left", "-")
     lines.append(f"  rolls {side} side down (REP 103 roll {sign})")
-    lines.append("channels:")
+    ev = detect_events(record, events)
+    t0 = ev.roll_initiation_s
+    zero = t0 if t0 is not None else 0.0
+    lines.append("channels:" + ("  (flag times from roll initiation)" if t0 is not None
+                                else "  (flag times on the record's clock)"))
     for name, ch in record.channels().items():
         show_unit, conv = _UNIT_SHOW.get(ch.unit, (ch.unit, lambda x: x))
         good = ch.usable
@@ -41,11 +45,12 @@ def describe_record(record: TestRecord, events: EventOptions = EventOptions()) -
                      f"{ch.t_s[-1] - ch.t_s[0]:8.3f} s  {rng}")
         lines.append(f"  {'':<11}from {ch.source}")
         for flag in SampleFlag:
-            for start, end, count in ch.flag_ranges(flag):
-                lines.append(f"  {'':<11}! {count} {str(flag.name).lower()} sample(s), "
-                             f"t = {start:.3f} to {end:.3f} s")
-    ev = detect_events(record, events)
-    t0 = ev.roll_initiation_s
+            runs = ch.flag_ranges(flag)
+            if runs:
+                count = sum(r[2] for r in runs)
+                lines.append(f"  {'':<11}! {count} {str(flag.name).lower()} sample(s)"
+                             + (f" in {len(runs)} runs" if len(runs) > 1 else "")
+                             + f", t = {runs[0][0] - zero:+.3f} to {runs[-1][1] - zero:+.3f} s")
     lines.append("events (s on the record's clock"
                  + (", and from roll initiation)" if t0 is not None else ")") + ":")
 
@@ -64,7 +69,7 @@ def describe_record(record: TestRecord, events: EventOptions = EventOptions()) -
     peak = (f"{rad_to_deg(ev.peak_roll_rate_rad_s):.0f} deg/s" if ev.peak_roll_rate_rad_s
             is not None else "")
     lines.append(f"  peak roll rate    {at(ev.peak_roll_rate_s)}  {peak}"
-                 + ("  (CLIPPED: the true peak is higher)" if ev.peak_clipped else ""))
+                 + (f"  ({ev.peak_note})" if ev.peak_note else ""))
     lines.append(f"  rest              {at(ev.rest_s)}  [{ev.rest_source}]")
     lines.append("measured totals:")
     lines.append(f"  rest distance     {_opt(record.rest_distance_m, '.1f', m_to_ft)} ft")

@@ -104,7 +104,7 @@ def assess(t_s: npt.NDArray[np.float64], values: npt.NDArray[np.float64], *,
 
     add(~np.isfinite(values), SampleFlag.NONFINITE)
     add(clipped, SampleFlag.CLIPPED)
-    add(status_bad, SampleFlag.STATUS)
+    add(status_bad, SampleFlag.FAULT)
     rate = 1.0 / float(np.median(np.diff(t_s))) if t_s.size > 2 else 0.0
     min_len = max(options.stuck_min_samples, round(options.stuck_s * rate))
     stuck = runs_of_equal(raw if raw is not None else values, min_len)

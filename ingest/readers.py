@@ -126,7 +126,8 @@ def record_part(record: TestRecord, source: str) -> Part:
     for name, ch in record.channels().items():
         sign = record.roll_direction if name in ("roll_rate", "roll_angle") else 1
         channels[name] = replace(ch, values=ch.values * sign)
-    return Part(source=source, channels=channels, test_id=record.test_id,
+    return Part(source=f"{source} (record of {record.source})", channels=channels,
+                test_id=record.test_id,
                 vehicle=record.vehicle, surface=record.surface, synthetic=record.synthetic,
                 provenance=record.provenance, roll_initiation=record.roll_initiation,
                 first_contact_s=record.first_contact_s, rest_distance_m=record.rest_distance_m,
@@ -207,13 +208,14 @@ def assemble(part: Part, options: IngestOptions = IngestOptions(),
     if ri is None and (found := detect_trip(record, options.events)):
         ri = RollInitiation(t_s=found[0], source=found[1])
     if ri is not None:
-        theta_int = (integrated_angle(record.roll_rate)
-                     if record.roll_rate is not None else None)
         angle = ri.roll_angle_rad
         if angle is None:
             angle = _at(record.roll_angle, ri.t_s)
-        if angle is None and theta_int is not None and record.roll_rate is not None:
-            angle = float(np.interp(ri.t_s, record.roll_rate.t_s, theta_int))
+        if angle is None and record.roll_rate is not None:
+            theta_int = integrated_angle(record.roll_rate, ri.t_s + 0.01)
+            if theta_int is not None:
+                angle = float(np.interp(ri.t_s, record.roll_rate.t_s[:theta_int.size],
+                                        theta_int))
         speed = ri.speed_m_s
         gps = channels.get("gps_speed")
         if speed is None and gps is not None:

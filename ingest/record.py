@@ -30,7 +30,7 @@ class SampleFlag(IntFlag):
     """Part of a run of identical values: a stuck or dead sensor."""
     DROPOUT = 4
     """Frames are missing before this sample (counter gap or time gap)."""
-    STATUS = 8
+    FAULT = 8
     """The sensor's own status field reports a fault."""
     IMPLAUSIBLE = 16
     """A jump no vehicle makes between two samples: garbage."""

@@ -100,7 +100,7 @@ def test_clipped_oxts_log_is_flagged_with_the_right_ranges(tmp_path: Path) -> No
 def test_dead_sensor_is_flagged_from_its_failure_on(tmp_path: Path) -> None:
     frames = read_can_log(write_log(tmp_path / "dead.log", rr3k_messages(1500, fail_at=900)))
     rate = decode(frames, load_signal_map(None, "rr3k"))[0]["roll_rate"]
-    status = np.flatnonzero(rate.flags & SampleFlag.STATUS)
+    status = np.flatnonzero(rate.flags & SampleFlag.FAULT)
     stuck = np.flatnonzero(rate.flags & SampleFlag.STUCK)
     assert status.tolist() == list(range(900, 1500))
     assert stuck.tolist() == list(range(900, 1500))

@@ -160,7 +160,7 @@ def test_ingest_and_inspect_commands(inputs: list[Path], tmp_path: Path,
     assert main(["ingest", *args, "--dbc", "rr3k", "-o", str(out)]) == 0
     text = capsys.readouterr().out
     assert "test E2E  [SYNTHETIC data]" in text
-    assert "status sample(s)" in text and "stuck sample(s)" in text
+    assert "fault sample(s)" in text and "stuck sample(s)" in text
     assert main(["inspect", str(out)]) == 0
     text = capsys.readouterr().out
     assert "roll_rate" in text and "after_trip" in text and "rest distance     120.0 ft" in text
