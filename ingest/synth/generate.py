@@ -243,7 +243,8 @@ def generate(out: str | Path = "bags", tests: Sequence[str] | None = None,
             from ingest.synth.figure import test_figure
 
             (out / "figures").mkdir(exist_ok=True)
-            test_figure(record, sol, motion, t_trip, out / "figures" / f"{test_id}.png")
+            zero = record.roll_initiation.t_s if record.roll_initiation else t_trip
+            test_figure(record, sol, motion, zero, out / "figures" / f"{test_id}.png")
         done.append(Generated(test_id, tuple(files), record_path, truth_path,
                               ("rollover", "ingest", *(str(f) for f in files), *args, "-o",
                                str(record_path)), record))
