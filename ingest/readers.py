@@ -172,6 +172,19 @@ def _roll_direction(part: Part, given: int | None) -> tuple[int, str]:
     return 1, "no rotation data: right side down assumed"
 
 
+def _airborne_rate(rate: Channel | None, t0: float, t1: float | None) -> float | None:
+    """The roll rate at roll initiation: the mean of the usable samples of the airborne phase
+    [t0, t1] where it lasts 20 ms or more (the roll rate is constant while airborne), else
+    the value at t0."""
+    if rate is None:
+        return None
+    if t1 is not None and t1 - t0 >= 0.02:
+        span = rate.usable & (rate.t_s >= t0) & (rate.t_s <= t1)
+        if span.sum() >= 3:
+            return float(np.mean(rate.values[span]))
+    return _at(rate, t0)
+
+
 def _at(ch: Channel | None, t: float) -> float | None:
     """A channel's usable value at t by linear interpolation (None outside its data)."""
     if ch is None or ch.usable.sum() < 2:
@@ -224,8 +237,9 @@ def assemble(part: Part, options: IngestOptions = IngestOptions(),
                 speed = float(np.mean(gps.values[before]))
         if speed is None:
             speed = _at(record.speed, ri.t_s)
-        rate = ri.roll_rate_rad_s if ri.roll_rate_rad_s is not None else _at(record.roll_rate,
-                                                                             ri.t_s)
+        rate = ri.roll_rate_rad_s
+        if rate is None:
+            rate = _airborne_rate(record.roll_rate, ri.t_s, part.first_contact_s)
         ri = RollInitiation(t_s=ri.t_s, speed_m_s=speed, roll_rate_rad_s=rate,
                             roll_angle_rad=angle, source=ri.source)
         if gps is not None:

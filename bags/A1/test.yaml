@@ -26,4 +26,4 @@ roll_initiation:
   roll_angle_rolls: 0.17
 first_contact_s: 0.44
 rest_distance_ft: 267.6
-total_roll_rolls: 10.575
+total_roll_rolls: 10.573

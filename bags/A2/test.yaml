@@ -24,4 +24,4 @@ roll_initiation:
   speed_mph: 46.0
 first_contact_s: 0.42
 rest_distance_ft: 185.8
-total_roll_rolls: 7.044
+total_roll_rolls: 7.043

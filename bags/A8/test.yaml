@@ -24,4 +24,4 @@ roll_initiation:
   speed_mph: 54.0
 first_contact_s: 0.43
 rest_distance_ft: 236.6
-total_roll_rolls: 8.59
+total_roll_rolls: 8.588

@@ -26,4 +26,4 @@ roll_initiation:
   roll_angle_rolls: 0.13
 first_contact_s: 0.28
 rest_distance_ft: 248.9
-total_roll_rolls: 6.052
+total_roll_rolls: 6.051

@@ -26,4 +26,4 @@ roll_initiation:
   roll_angle_rolls: 0.25
 first_contact_s: 0.06
 rest_distance_ft: 91.9
-total_roll_rolls: 3.576
+total_roll_rolls: 3.575

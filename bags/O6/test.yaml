@@ -26,4 +26,4 @@ roll_initiation:
   roll_angle_rolls: 0.13
 first_contact_s: 0.19
 rest_distance_ft: 65.0
-total_roll_rolls: 2.013
+total_roll_rolls: 2.012

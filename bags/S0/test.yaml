@@ -23,4 +23,4 @@ roll_initiation:
   t_s: 0.0
 first_contact_s: 0.22
 rest_distance_ft: 106.2
-total_roll_rolls: 2.51
+total_roll_rolls: 2.508

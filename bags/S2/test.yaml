@@ -23,4 +23,4 @@ roll_initiation:
   t_s: 0.0
 first_contact_s: 0.25
 rest_distance_ft: 147.1
-total_roll_rolls: 5.013
+total_roll_rolls: 5.012

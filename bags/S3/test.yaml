@@ -23,4 +23,4 @@ roll_initiation:
   t_s: 0.0
 first_contact_s: 0.25
 rest_distance_ft: 91.7
-total_roll_rolls: 3.58
+total_roll_rolls: 3.579

@@ -26,4 +26,4 @@ roll_initiation:
   roll_angle_rolls: 0.13
 first_contact_s: 0.07
 rest_distance_ft: 69.9
-total_roll_rolls: 3.035
+total_roll_rolls: 3.033

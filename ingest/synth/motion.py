@@ -9,7 +9,8 @@ inputs and fitted parameters (S0 with its two-part sliding phase). On top of it:
 - a ground impact about every half roll: a short burst in the roll rate (a derivative of a
   Gaussian, so it changes the roll angle only during the burst, not after), airborne stretches
   between;
-- the roll rate's corners rounded (a 0.12 s moving average): it plateaus near its peak.
+- the roll rate's corner at the peak rounded (a 0.12 s moving average near t2): it
+  plateaus near its peak.
 
 Everything is SI, on a fine time grid (`FINE_HZ`), times from roll initiation.
 """
@@ -87,8 +88,12 @@ def true_motion(sol: Solution, rng: np.random.Generator, burst_fraction: float =
         x = (t - ti) / BURST_WIDTH_S
         # derivative of a Gaussian: zero net effect on the roll angle after the burst
         bursts += size * rng.choice([-1.0, 1.0]) * (-x * np.exp(0.5 - 0.5 * x * x))
+    # a plateau near the peak: the corner at t2 rounded by a moving average, blended in only
+    # around t2 (the other corners, at trip and first contact, stay as the model has them)
     window = int(SMOOTH_S * FINE_HZ)
-    omega = uniform_filter1d(model_omega, window, mode="nearest") + bursts
+    near_peak = np.exp(-0.5 * ((t - float(sol.t2_s)) / SMOOTH_S) ** 2)
+    rounded = uniform_filter1d(model_omega, window, mode="nearest")
+    omega = model_omega + near_peak * (rounded - model_omega) + bursts
     omega = np.where(t >= tf + SMOOTH_S, 0.0, omega)
     theta = cumulative_trapezoid(omega, t, initial=0)  # level at the start of the data
     return Motion(t_s=t, v_m_s=v, d_m=d, omega_rad_s=omega, theta_rad=theta,
