@@ -57,6 +57,8 @@ class Quantity:
     unit: str
     get: Callable[[Solution], FloatArray]
     allowance: float = 0.0
+    lower_only: bool = False
+    """Only a shortfall counts (R²: not more than the tolerance below the published)."""
 
 
 def _h1(i: int) -> Callable[[Solution], FloatArray]:
@@ -127,7 +129,10 @@ class Cell:
 
     @property
     def within_tolerance(self) -> bool:
-        """|computed − published| within the cell's tolerance."""
+        """|computed − published| within the cell's tolerance (for a `lower_only` quantity:
+        computed no more than the tolerance below the published value)."""
+        if self.quantity.lower_only:
+            return self.computed >= self.published - self.tolerance
         return abs(self.computed - self.published) <= self.tolerance
 
     @property

@@ -16,6 +16,7 @@ from fit.table3 import (
     REL_TOL_SPLIT,
     AveSd,
     Cell,
+    Quantity,
     Reproduction,
 )
 
@@ -33,22 +34,25 @@ def _row(label: str, cells: Sequence[str], ave: str) -> str:
     return f"{label:<{_LABEL_W}}" + "".join(f"{c:>{_COL_W}}" for c in cells) + f"  {ave}"
 
 
-def format_table(reps: Sequence[Reproduction], ave: Sequence[AveSd]) -> str:
+FROM_PAPER_TITLE = (
+    "recomputed from its printed inputs (r, k, v0, ω0, θ0, t1) and fitted parameters "
+    "(f_s, h1, h2), g = 32.2 ft/s².",
+    "pub = printed in the paper; model = this program; Δ% = (model − pub)/|pub|; "
+    "! = outside tolerance (see notes).",
+)
+
+
+def format_table(reps: Sequence[Reproduction], ave: Sequence[AveSd],
+                 title: Sequence[str] = FROM_PAPER_TITLE,
+                 quantities: Sequence[Quantity] = DERIVED,
+                 notes: Sequence[str] | None = None, inputs_section: bool = True) -> str:
     """Published and computed Table 3 side by side (paper units), with relative differences,
-    the "Ave ± SD" column and notes on every cell outside tolerance."""
+    the "Ave ± SD" column and notes (by default: those of the reproduction from the paper)."""
     ids = [rep.test.test_id + ("*" if rep.test.two_part_sliding else "") for rep in reps]
     ave_by = {a.column: a for a in ave}
-    lines = [
-        "Table 3 of " + CITATION,
-        "recomputed from its printed inputs (r, k, v0, ω0, θ0, t1) and fitted parameters "
-        "(f_s, h1, h2), g = 32.2 ft/s².",
-        "pub = printed in the paper; model = this program; Δ% = (model − pub)/|pub|; "
-        "! = outside tolerance (see notes).",
-        "",
-        _row("", ids, "Ave ± SD"),
-    ]
+    lines = ["Table 3 of " + CITATION, *title, "", _row("", ids, "Ave ± SD")]
     cells_by = {(c.test_id, c.quantity.column): c for rep in reps for c in rep.cells}
-    for q in DERIVED:
+    for q in quantities:
         row_cells = [cells_by.get((rep.test.test_id, q.column)) for rep in reps]
         if not any(row_cells):
             continue
@@ -67,14 +71,16 @@ def format_table(reps: Sequence[Reproduction], ave: Sequence[AveSd]) -> str:
         a_pub, a_mod, a_diff = _ave_texts(a)
         lines += [_row(label, pub, a_pub), _row("  model", mod, a_mod),
                   _row("  Δ%", diff, a_diff)]
-    lines += ["", "Inputs and fitted parameters, as printed (Ave ± SD recomputed from them):"]
-    for column, label in _INPUT_ROWS:
-        a = ave_by.get(column)
-        texts = [rep.test.texts.get(column, "") for rep in reps]
-        pub_ave, mod_ave, _ = _ave_texts(a)
-        lines.append(_row(label, [t if t != "NA" else "" for t in texts],
-                          f"{pub_ave}   recomputed {mod_ave}" if a else ""))
-    lines += ["", *format_notes(reps)]
+    if inputs_section:
+        lines += ["", "Inputs and fitted parameters, as printed (Ave ± SD recomputed from "
+                  "them):"]
+        for column, label in _INPUT_ROWS:
+            a = ave_by.get(column)
+            texts = [rep.test.texts.get(column, "") for rep in reps]
+            pub_ave, mod_ave, _ = _ave_texts(a)
+            lines.append(_row(label, [t if t != "NA" else "" for t in texts],
+                              f"{pub_ave}   recomputed {mod_ave}" if a else ""))
+    lines += ["", *(format_notes(reps) if notes is None else notes)]
     return "\n".join(lines)
 
 

@@ -27,7 +27,8 @@ reported, and left out of fits; units are SI inside (rad/s, rad, m, m/s).
 """
 
 
-def _add_input_options(p: argparse.ArgumentParser) -> None:
+def add_input_options(p: argparse.ArgumentParser) -> None:
+    """The inputs and the options of reading them (shared by ingest, inspect and fit)."""
     p.add_argument("inputs", nargs="+", metavar="INPUT", help="input files or folders")
     p.add_argument("--dbc", help="DBC for CAN inputs: a file, or rr3k / oxts (shipped)")
     p.add_argument("--map", dest="signal_map", metavar="FILE",
@@ -48,7 +49,8 @@ def _add_input_options(p: argparse.ArgumentParser) -> None:
                    help="the side the vehicle rolled onto (default: from the data)")
 
 
-def _options(args: argparse.Namespace) -> IngestOptions:
+def ingest_options(args: argparse.Namespace) -> IngestOptions:
+    """The reading options given on the command line."""
     return IngestOptions(
         dbc=args.dbc, signal_map=args.signal_map,
         topics=BagTopics(imu=args.imu_topic, can=args.can_topic, navsatfix=args.fix_topic,
@@ -65,7 +67,7 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
                                    "MCAP file (standard messages; metadata in its custom "
                                    "data) that Foxglove and rosbags open.\n\n" + FORMATS,
                        formatter_class=argparse.RawDescriptionHelpFormatter)
-    _add_input_options(p)
+    add_input_options(p)
     p.add_argument("-o", "--output", required=True, metavar="RECORD.mcap",
                    help="the record to write (written whole or not at all)")
     p.set_defaults(run=run_ingest)
@@ -74,7 +76,7 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
                                    "rates, duration, flagged samples with their time ranges, "
                                    "events, measured totals, warnings.\n\n" + FORMATS,
                        formatter_class=argparse.RawDescriptionHelpFormatter)
-    _add_input_options(q)
+    add_input_options(q)
     q.set_defaults(run=run_inspect)
 
 
@@ -82,7 +84,7 @@ def run_ingest(args: argparse.Namespace) -> int:
     """Read the inputs, write the record, print its summary. Raises IngestError."""
     if not args.output.lower().endswith(".mcap"):
         raise IngestError(f"{args.output}: the record is an MCAP file; name it *.mcap")
-    record = read_inputs(args.inputs, _options(args))
+    record = read_inputs(args.inputs, ingest_options(args))
     write_record(record, args.output)
     print(describe_record(record))
     print(f"wrote {args.output}", file=sys.stderr)
@@ -91,5 +93,5 @@ def run_ingest(args: argparse.Namespace) -> int:
 
 def run_inspect(args: argparse.Namespace) -> int:
     """Print what the inputs hold. Raises IngestError."""
-    print(describe_record(read_inputs(args.inputs, _options(args))))
+    print(describe_record(read_inputs(args.inputs, ingest_options(args))))
     return 0

@@ -1,27 +1,30 @@
-"""``rollover table3``: Table 3 of the paper, recomputed and compared."""
+"""``rollover table3``: Table 3 of the paper, recomputed or refitted, and compared."""
 
 from __future__ import annotations
 
 import argparse
 import sys
+from pathlib import Path
 
 from fit.atomic import write_text_atomic
-from fit.errors import RolloverError
 from fit.table3 import ave_sd, reproduce_all
 from fit.table3_report import format_table, table_csv
 
-HELP = "reproduce the paper's Table 3 and compare it with the published one"
+HELP = "reproduce the paper's Table 3 (by fitting bags/ or from its numbers) and compare"
 DESCRIPTION = """\
 Reproduce Table 3 of Funk et al. (SAE 2012-01-0605) and print it beside the published table,
 in the paper's units (ft, s, mph, deg, deg/s, deg/s², rolls, g; g = 32.2 ft/s² as in the paper),
 with the relative difference of every cell and the "Ave ± SD" column.
 
---from-paper: every derived row (t2, tf, ω2, v2, θ1, θ2, θf, d1, d2, df, a1, a2, a_overall,
-α1, α2, h/r, t2/tf, θ2/θf, d2/df) is computed by the model from the paper's own printed inputs
-(r, k, v0, ω0, θ0, t1) and fitted parameters (f_s, h1, h2). S0's two-part sliding phase has an
-unprinted split time, solved so that its t2 equals the printed one. Cells outside tolerance are
-marked '!' and explained: whether the printed inputs, within their rounding, can give the
-printed value.
+Default: fit every test record in --bags (bags/<ID>.mcap, the SYNTHETIC sample data) with the
+constrained fitter (as 'rollover fit') and compare the fitted f_s, h1, h2, R² and every derived
+row with the printed ones; notes give the data each R² used and the constant-deceleration
+baseline. --uncertainty adds 90 % intervals and the ±8 % trip-speed effect per test.
+
+--from-paper: compute every derived row from the paper's own printed inputs (r, k, v0, ω0, θ0,
+t1) and fitted parameters (f_s, h1, h2), no data needed. S0's two-part sliding phase has an
+unprinted split time, solved so that its t2 equals the printed one. Cells outside tolerance
+are marked '!' and explained.
 """
 
 
@@ -32,28 +35,89 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
     p.add_argument("--from-paper", action="store_true",
                    help="compute the derived rows from the paper's printed inputs and "
                         "parameters (no test data needed)")
+    p.add_argument("--bags", default="bags", metavar="DIR",
+                   help="folder of the test records to fit (default: bags)")
     p.add_argument("--csv", metavar="OUT",
                    help="write the computed table as CSV instead: one row per test, the "
-                        "column names of the paper's table2_table3.csv, inputs copied as "
-                        "printed ('-' for standard output)")
+                        "column names of the paper's table2_table3.csv ('-' for standard "
+                        "output)")
+    p.add_argument("--figures", metavar="DIR",
+                   help="with fitting: write a figure per test and the across-test figures "
+                        "(a vs α per phase, pavement vs dirt) as PNG into DIR")
+    p.add_argument("--uncertainty", action="store_true",
+                   help="with fitting: 90 %% intervals (bootstrap) and the ±8 %% trip-speed "
+                        "effect")
     p.set_defaults(run=run)
 
 
+def _emit_csv(text: str, target: str, n: int) -> None:
+    if target == "-":
+        sys.stdout.write(text)
+    else:
+        write_text_atomic(target, text)
+        print(f"wrote {target}: {n} tests", file=sys.stderr)
+
+
 def run(args: argparse.Namespace) -> int:
-    """Print or write the reproduced table. Raises RolloverError if the inputs cannot be used."""
-    if not args.from_paper:
-        raise RolloverError(
-            "fitting the test records in bags/ is not built yet; use --from-paper to recompute "
-            "Table 3 from the paper's printed inputs and parameters"
-        )
-    reps = reproduce_all()
-    if args.csv is not None:
-        text = table_csv(reps)
-        if args.csv == "-":
-            sys.stdout.write(text)
+    """Print or write the reproduced table. Raises RolloverError for unusable inputs."""
+    if args.from_paper:
+        reps = reproduce_all()
+        if args.csv is not None:
+            _emit_csv(table_csv(reps), args.csv, len(reps))
         else:
-            write_text_atomic(args.csv, text)
-            print(f"wrote {args.csv}: {len(reps)} tests", file=sys.stderr)
+            print(format_table(reps, ave_sd(reps)))
         return 0
-    print(format_table(reps, ave_sd(reps)))
+    from fit.table3_fit import ROWS, fit_bags, fitted_notes
+
+    fitted = fit_bags(args.bags, uncertainty=args.uncertainty)
+    reps = [f.reproduction for f in fitted]
+    if args.csv is not None:
+        _emit_csv(table_csv(reps), args.csv, len(reps))
+    else:
+        notes = fitted_notes(fitted)
+        if args.uncertainty:
+            notes += _interval_notes(fitted)
+        print(format_table(reps, ave_sd(reps),
+                           title=(f"reproduced by fitting the test records in {args.bags}/ "
+                                  "(SYNTHETIC data), g = 32.2 ft/s².",
+                                  "pub = printed in the paper; model = fitted here; Δ% = "
+                                  "(model − pub)/|pub|; ! = outside tolerance (see notes)."),
+                           quantities=ROWS, notes=notes, inputs_section=False))
+    if args.figures:
+        _figures(fitted, Path(args.figures))
     return 0
+
+
+def _interval_notes(fitted: list) -> list[str]:  # type: ignore[type-arg]
+    from fit.fit_report import rows
+
+    out = ["- 90 % intervals (bootstrap of residuals and inputs), and the fit with v0 −8 % / "
+           "+8 %:"]
+    for f in fitted:
+        if f.intervals is None or f.trip is None:
+            continue
+        sol = f.fit.point.solution
+        parts = []
+        for row in rows(sol):
+            if row.key in ("f_s", "h1[0]", "h1[1]", "h2", "t2", "d2", "omega2"):
+                lo, hi = sorted(float(row.to_paper(v)) for v in f.intervals.interval(row.get))
+                low = float(row.to_paper(row.get(f.trip.low)))
+                high = float(row.to_paper(row.get(f.trip.high)))
+                parts.append(f"{row.key} {lo:.3g}–{hi:.3g} {row.paper_unit} "
+                             f"({low:.3g}/{high:.3g})".replace("  ", " "))
+        out.append(f"  {f.test.test_id}: " + "; ".join(parts))
+    return out
+
+
+def _figures(fitted: list, folder: Path) -> None:  # type: ignore[type-arg]
+    from fit.figures import save_png
+    from fit.fit_figures import accelerations_figure, fit_figure, surface_figure
+
+    folder.mkdir(parents=True, exist_ok=True)
+    for f in fitted:
+        save_png(fit_figure(f.fit), folder / f"fit_{f.test.test_id}.png")
+    fits = [f.fit for f in fitted]
+    surfaces = [f.test.surface for f in fitted]
+    save_png(accelerations_figure(fits, surfaces), folder / "accelerations.png")
+    save_png(surface_figure(fits, surfaces), folder / "surfaces.png")
+    print(f"wrote {len(fitted) + 2} figures to {folder}", file=sys.stderr)
