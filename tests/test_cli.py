@@ -64,9 +64,10 @@ def test_table3_csv_into_a_missing_folder_fails_cleanly(capsys: pytest.CaptureFi
     assert status == 1 and "error" in err and "Traceback" not in err
 
 
-def test_table3_without_from_paper_says_what_to_do(capsys: pytest.CaptureFixture[str]) -> None:
-    status, _, err = run(capsys, "table3")
-    assert status == 1 and "--from-paper" in err
+def test_table3_without_records_says_what_to_do(capsys: pytest.CaptureFixture[str],
+                                                tmp_path: Path) -> None:
+    status, _, err = run(capsys, "table3", "--bags", str(tmp_path))
+    assert status == 1 and "no record for test O5" in err and "rollover synth" in err
 
 
 def test_model_from_a_test_json(capsys: pytest.CaptureFixture[str]) -> None:

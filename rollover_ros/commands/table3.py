@@ -4,11 +4,16 @@ from __future__ import annotations
 
 import argparse
 import sys
+from collections.abc import Sequence
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from fit.atomic import write_text_atomic
 from fit.table3 import ave_sd, reproduce_all
 from fit.table3_report import format_table, table_csv
+
+if TYPE_CHECKING:
+    from fit.table3_fit import FittedTest
 
 HELP = "reproduce the paper's Table 3 (by fitting bags/ or from its numbers) and compare"
 DESCRIPTION = """\
@@ -70,14 +75,14 @@ def run(args: argparse.Namespace) -> int:
     from fit.table3_fit import ROWS, fit_bags, fitted_notes
 
     fitted = fit_bags(args.bags, uncertainty=args.uncertainty)
-    reps = [f.reproduction for f in fitted]
+    fitted_reps = [f.reproduction for f in fitted]
     if args.csv is not None:
-        _emit_csv(table_csv(reps), args.csv, len(reps))
+        _emit_csv(table_csv(fitted_reps), args.csv, len(fitted_reps))
     else:
         notes = fitted_notes(fitted)
         if args.uncertainty:
             notes += _interval_notes(fitted)
-        print(format_table(reps, ave_sd(reps),
+        print(format_table(fitted_reps, ave_sd(fitted_reps),
                            title=(f"reproduced by fitting the test records in {args.bags}/ "
                                   "(SYNTHETIC data), g = 32.2 ft/s².",
                                   "pub = printed in the paper; model = fitted here; Δ% = "
@@ -88,7 +93,7 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
-def _interval_notes(fitted: list) -> list[str]:  # type: ignore[type-arg]
+def _interval_notes(fitted: Sequence[FittedTest]) -> list[str]:
     from fit.fit_report import rows
 
     out = ["- 90 % intervals (bootstrap of residuals and inputs), and the fit with v0 −8 % / "
@@ -109,7 +114,7 @@ def _interval_notes(fitted: list) -> list[str]:  # type: ignore[type-arg]
     return out
 
 
-def _figures(fitted: list, folder: Path) -> None:  # type: ignore[type-arg]
+def _figures(fitted: Sequence[FittedTest], folder: Path) -> None:
     from fit.figures import save_png
     from fit.fit_figures import accelerations_figure, fit_figure, surface_figure
 
