@@ -8,6 +8,8 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING
 
+import numpy as np
+
 from fit.atomic import write_text_atomic
 from fit.table3 import ave_sd, reproduce_all
 from fit.table3_report import format_table, table_csv
@@ -105,7 +107,8 @@ def _interval_notes(fitted: Sequence[FittedTest]) -> list[str]:
         parts = []
         for row in rows(sol):
             if row.key in ("f_s", "h1[0]", "h1[1]", "h2", "t2", "d2", "omega2"):
-                lo, hi = sorted(float(row.to_paper(v)) for v in f.intervals.interval(row.get))
+                lo, hi = sorted(float(row.to_paper(np.array(v)))
+                                for v in f.intervals.interval(row.get))
                 low = float(row.to_paper(row.get(f.trip.low)))
                 high = float(row.to_paper(row.get(f.trip.high)))
                 parts.append(f"{row.key} {lo:.3g}–{hi:.3g} {row.paper_unit} "
