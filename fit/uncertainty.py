@@ -4,9 +4,10 @@ Why a bootstrap (and not a profile likelihood): the residuals of a rollover fit 
 independent noise. Impacts make the roll rate deviate for tens of milliseconds at a time, so
 a likelihood with independent errors would be far too confident. The bootstrap here
 
-- resamples the residuals of the point fit: in blocks (`BLOCK_S`, longer than an impact
-  burst) for densely sampled channels, one by one for sparse ones (video positions, roll
-  angles at quarter rolls), and adds them to the fitted curve;
+- resamples the residuals of the point fit, leverage-adjusted (with a handful of video
+  positions the fit pulls close to each): in blocks (`BLOCK_S`, longer than an impact burst)
+  for densely sampled channels, one by one for sparse ones (video positions, roll angles at
+  quarter rolls), and adds them to the fitted curve;
 - draws the inputs from their uncertainty (`InputUncertainty`: trip speed, roll rate and angle
   at trip, first-contact time, rest distance, total roll angle), because the fit holds them
   fixed and they move the parameters more than the data noise does;
@@ -26,6 +27,8 @@ from dataclasses import dataclass, replace
 import numpy as np
 import numpy.typing as npt
 from scipy.optimize import minimize
+from scipy.stats import norm
+from scipy.stats import t as t_dist
 
 from fit.fitter import (
     F_S_BOUNDS,
@@ -84,19 +87,79 @@ def _draw_inputs(x: FitInputs, u: InputUncertainty, rng: np.random.Generator, n:
         thetaf_rad=normal(float(x.thetaf_rad), u.thetaf_rad))
 
 
-def _resampled(obs: Observations, fitted: FloatArray, rng: np.random.Generator, n: int
-               ) -> FloatArray:
-    """n replicate data sets: fitted curve + resampled residuals, shape (n, T)."""
+def _free_vector(point: PointFit) -> FloatArray:
+    """The free parameters of a fit: f_s, then (N segments) h1[0..N−2] and the splits."""
+    p = point.params
+    if point.segments == 1:
+        return np.array([float(np.asarray(p.f_s))])
+    h1 = np.ravel(np.asarray(p.h1_m))
+    return np.concatenate([[float(np.asarray(p.f_s))], h1[:-1], np.ravel(np.asarray(p.split_s))])
+
+
+def _predict_free(inputs: FitInputs, x: FloatArray, segments: int, obs: Observations
+                  ) -> FloatArray | None:
+    m = segments - 1
+    params, ok = constrained(inputs, np.array([x[0]]), x[None, 1:1 + m] if m else None,
+                             x[None, 1 + m:] if m else None)
+    if not ok.all():
+        return None
+    sol = solve(params, invalid="mask")
+    return np.asarray(predict(sol, obs), dtype=np.float64)[0] if sol.valid.all() else None
+
+
+def leverages(inputs: FitInputs, obs: Observations, point: PointFit) -> FloatArray:
+    """Leverage h_ii of each sample: the diagonal of J (JᵀJ)⁻¹ Jᵀ, J the sensitivity of the
+    constrained model's prediction to the free parameters (central differences)."""
+    x = _free_vector(point)
+    cols = []
+    for j in range(x.size):
+        step = 1e-4 * max(abs(x[j]), 1e-2)
+        up, down = x.copy(), x.copy()
+        up[j] += step
+        down[j] -= step
+        a = _predict_free(inputs, up, point.segments, obs)
+        b = _predict_free(inputs, down, point.segments, obs)
+        cols.append(np.zeros(obs.t_s.size) if a is None or b is None else (a - b) / (2 * step))
+    jac = np.stack(cols, axis=1)
+    gram = jac.T @ jac
+    if not np.all(np.isfinite(gram)) or np.linalg.matrix_rank(gram) < gram.shape[0]:
+        return np.zeros(obs.t_s.size)
+    out: FloatArray = np.einsum("ij,jk,ik->i", jac, np.linalg.inv(gram), jac)
+    return np.clip(out, 0.0, 0.99)
+
+
+def _resampled(obs: Observations, fitted: FloatArray, lev: FloatArray, free: int,
+               rng: np.random.Generator, n: int) -> FloatArray:
+    """n replicate data sets, shape (n, T): the fitted curve plus resampled residuals.
+
+    The residuals are leverage-adjusted, r/√(1 − h), and centred (Davison & Hinkley's modified
+    residuals), so that a fit's pull towards its few points does not shrink the replicates;
+    and, for a handful of points, widened by t(0.95, k − p)/z(0.95) for k points and p free
+    parameters, as a t interval would be (1.3 for 5 video positions, 1.03 for 30).
+    Samples the model cannot move (zero sensitivity: a position at rest, fixed by the measured
+    df) keep their own residual and give none to the others. Dense channels are resampled in
+    blocks of `BLOCK_S`, sparse ones one by one.
+    """
     resid = obs.values - fitted
     size = resid.size
+    movable = lev > 1e-9
+    if movable.sum() < 2:
+        return np.broadcast_to(obs.values, (n, size)).copy()
+    pool = resid[movable] / np.sqrt(1.0 - lev[movable])
+    pool = pool - pool.mean()
+    k = pool.size
+    pool = pool * float(t_dist.ppf(0.95, max(k - free, 1)) / norm.ppf(0.95))
     rate = (size - 1) / max(float(obs.t_s[-1] - obs.t_s[0]), 1e-9)
+    out = np.broadcast_to(obs.values, (n, size)).copy()
     if rate <= DENSE_HZ:
-        idx = rng.integers(0, size, (n, size))
-        return fitted + resid[idx]
-    block = max(2, round(BLOCK_S * rate))
-    starts = rng.integers(0, max(size - block, 1), (n, int(np.ceil(size / block))))
-    idx = (starts[:, :, None] + np.arange(block)).reshape(n, -1)[:, :size]
-    return fitted + resid[np.minimum(idx, size - 1)]
+        draw = pool[rng.integers(0, k, (n, k))]
+    else:
+        block = max(2, round(BLOCK_S * rate))
+        starts = rng.integers(0, max(k - block, 1), (n, int(np.ceil(k / block))))
+        idx = (starts[:, :, None] + np.arange(block)).reshape(n, -1)[:, :k]
+        draw = pool[np.minimum(idx, k - 1)]
+    out[:, movable] = fitted[movable] + draw
+    return out
 
 
 @dataclass(frozen=True)
@@ -154,7 +217,9 @@ def bootstrap(inputs: FitInputs, trans: Observations | None, rot: Observations |
     rng = np.random.default_rng(seed)
     obs = [o.thinned(BOOT_SAMPLES) for o in (trans, rot) if o is not None]
     fitted = [np.asarray(predict(point.solution, o), dtype=np.float64) for o in obs]
-    data = [_resampled(o, f, rng, replicates) for o, f in zip(obs, fitted, strict=True)]
+    free = _free_vector(point).size
+    data = [_resampled(o, f, leverages(inputs, o, point), free, rng, replicates)
+            for o, f in zip(obs, fitted, strict=True)]
     drawn = _draw_inputs(inputs, uncertainty, rng, replicates)
     if point.segments == 1:
         f_hat = float(np.asarray(point.params.f_s))
@@ -212,8 +277,8 @@ def _refit_grid(drawn: FitInputs, obs: list[Observations], data: list[FloatArray
     y0 = objective[rows, np.maximum(i - 1, 0)]
     y1 = objective[rows, i]
     y2 = objective[rows, np.minimum(i + 1, grid - 1)]
-    den = y0 - 2 * y1 + y2
     with np.errstate(invalid="ignore", divide="ignore"):
+        den = y0 - 2 * y1 + y2
         shift = np.where(inner & np.isfinite(den) & (den < 0), 0.5 * (y0 - y2) / den, 0.0)
     best += np.clip(shift, -1, 1) * (fs[1] - fs[0])
     return best, np.isfinite(y1)

@@ -1,0 +1,83 @@
+"""Synthetic test records in memory (no files): for checks of the fitter on data it was not
+built on, and for the coverage check of its intervals. SYNTHETIC, like everything in
+`ingest.synth`."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from fit.model import RolloverParams, Solution, solve
+from fit.units import deg_to_rad
+from ingest.record import Channel, RollInitiation, TestRecord, Vehicle
+from ingest.synth import instruments as ins
+from ingest.synth.motion import true_motion
+
+
+@dataclass(frozen=True)
+class Measurement:
+    """Standard deviations with which the given inputs and totals are 'measured' (SI)."""
+
+    v0_rel: float = 0.01
+    omega0_rel: float = 0.03
+    theta0_rad: float = deg_to_rad(3.0)
+    t1_s: float = 1.0 / 60.0
+    df_m: float = 0.3048
+    thetaf_rad: float = deg_to_rad(10.0)
+
+
+def random_params(rng: np.random.Generator, g_m_s2: float = 9.80665) -> RolloverParams:
+    """A parameter set drawn from ranges like those of Table 3 (valid for the model)."""
+    while True:
+        params = RolloverParams(
+            r_m=rng.uniform(0.95, 1.17), k_m=rng.uniform(0.61, 0.70),
+            v0_m_s=rng.uniform(13.0, 26.0), omega0_rad_s=deg_to_rad(rng.uniform(80, 400)),
+            theta0_rad=deg_to_rad(rng.uniform(45, 90)), t1_s=rng.uniform(0.05, 0.45),
+            f_s=rng.uniform(0.45, 1.5), h1_m=rng.uniform(0.1, 0.85), h2_m=rng.uniform(0.28, 0.6),
+            g_m_s2=g_m_s2)
+        sol = solve(params, invalid="mask")
+        if bool(sol.valid) and float(sol.t2_s) - float(sol.t1_s) > 0.25:
+            return params
+
+
+def synthetic_record(sol: Solution, rng: np.random.Generator, *, rotation: str = "rate",
+                     positions: int = 6, measured: Measurement | None = Measurement(),
+                     test_id: str = "SYN") -> TestRecord:
+    """A record of one synthetic test: the true motion of ``sol`` (impacts, plateau), a
+    1 kHz roll-rate sensor or video roll angles (``rotation``: "rate", "angles", "none"),
+    ``positions`` video positions, and the given inputs and totals measured with the errors of
+    ``measured`` (None: exact). Times from roll initiation."""
+    m = true_motion(sol, rng)
+    channels: dict[str, Channel] = {}
+    if rotation == "rate":
+        rr = ins.roll_rate_sensor(m, rng)
+        channels["roll_rate"] = Channel(rr.t_s, rr.values, "rad/s", "synthetic 1 kHz sensor")
+    elif rotation == "angles":
+        ang = ins.video_roll_angles(m, rng)
+        channels["roll_angle"] = Channel(ang.t_s, ang.values, "rad", "synthetic video angles")
+    if positions:
+        pos = ins.video_positions(m, rng, positions)
+        channels["distance"] = Channel(pos.t_s, pos.values, "m", "synthetic video positions")
+    ms = measured or Measurement(0, 0, 0, 0, 0, 0)
+    p = sol.params
+
+    def noisy(x: float, sd: float) -> float:
+        return float(x + sd * rng.standard_normal())
+
+    v0 = float(sol.v0_m_s)
+    w0 = float(sol.omega0_rad_s)
+    record = TestRecord(
+        test_id=test_id, vehicle=Vehicle("synthetic", float(np.asarray(p.r_m)),
+                                         float(np.asarray(p.k_m))),
+        surface="synthetic", source="ingest.synth.quick", synthetic=True,
+        provenance={"note": "SYNTHETIC in-memory record"},
+        roll_initiation=RollInitiation(
+            t_s=0.0, speed_m_s=noisy(v0, ms.v0_rel * v0),
+            roll_rate_rad_s=abs(noisy(w0, ms.omega0_rel * w0)),
+            roll_angle_rad=noisy(float(sol.theta0_rad), ms.theta0_rad)),
+        first_contact_s=abs(noisy(float(sol.t1_s), ms.t1_s)),
+        rest_distance_m=noisy(float(m.d_m[-1]), ms.df_m),
+        total_roll_rad=noisy(float(m.theta_rad[-1]), ms.thetaf_rad),
+    )
+    return record.with_channels(channels)
