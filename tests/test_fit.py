@@ -206,12 +206,16 @@ def test_intervals_cover_the_truth_on_fresh_synthetic_records() -> None:
     names = {"f_s": f_s, "h1": h1_m(0), "h2": h2_m}
     hits = dict.fromkeys(names, 0)
     widths = []
-    trials = 30
+    trials, fitted = 30, 0
     for trial in range(trials):
         params = random_params(rng)
         sol = solve(params)
         record = synthetic_record(sol, rng, rotation="rate" if trial % 2 else "angles")
-        tf = fit_record(record, segments=1, g_m_s2=params.g_m_s2)
+        try:
+            tf = fit_record(record, segments=1, g_m_s2=params.g_m_s2)
+        except FitError:  # measured totals that no parameter set meets: said, not guessed
+            continue
+        fitted += 1
         s = tf.setup
         iv = bootstrap(s.inputs, s.trans, s.rot, tf.point, replicates=100, seed=trial)
         for name, get in names.items():
@@ -219,6 +223,7 @@ def test_intervals_cover_the_truth_on_fresh_synthetic_records() -> None:
             hits[name] += lo <= float(np.ravel(get(sol))[0]) <= hi
         lo, hi = iv.interval(f_s)
         widths.append(hi - lo)
+    assert fitted >= 0.9 * trials
     for name, count in hits.items():
-        assert count >= 0.75 * trials, (name, count)
+        assert count >= 0.75 * fitted, (name, count, fitted)
     assert float(np.median(widths)) < 0.6  # informative, not merely wide
