@@ -113,6 +113,59 @@ def _metadata(record: TestRecord, offset_ns: int) -> dict[str, Any]:
     }
 
 
+class Ros2McapWriter:
+    """ROS 2 messages into an MCAP file as ``ros2 bag record`` writes them (profile ``ros2``,
+    ``ros2msg`` schemas, CDR, zstd chunks), with the rosbag2 metadata record. Use inside
+    `fit.atomic.atomic_output` so that nothing is left half-written."""
+
+    def __init__(self, fh: Any) -> None:
+        self.store = rt.typestore()
+        self.writer = McapWriter(fh, compression=CompressionType.ZSTD)
+        self.writer.start(profile="ros2", library="rollover")
+        self.schemas: dict[str, int] = {}
+        self.channels: dict[str, tuple[int, str]] = {}
+        self.counts: dict[str, int] = {}
+        self.first, self.last = 2**63 - 1, 0
+
+    def topic(self, topic: str, msgtype: str) -> None:
+        """Register a topic of a message type the typestore knows."""
+        if msgtype not in self.schemas:
+            msgdef, _ = self.store.generate_msgdef(msgtype, ros_version=2)
+            self.schemas[msgtype] = self.writer.register_schema(msgtype, "ros2msg",
+                                                                msgdef.encode())
+        chan = self.writer.register_channel(topic, "cdr", self.schemas[msgtype],
+                                            {"offered_qos_profiles": ""})
+        self.channels[topic] = (chan, msgtype)
+        self.counts[topic] = 0
+
+    def write(self, topic: str, t_ns: int, msg: Any) -> None:
+        """One message, logged at ``t_ns``."""
+        chan, msgtype = self.channels[topic]
+        self.writer.add_message(chan, t_ns, bytes(self.store.serialize_cdr(msg, msgtype)), t_ns,
+                                sequence=self.counts[topic])
+        self.counts[topic] += 1
+        self.first, self.last = min(self.first, t_ns), max(self.last, t_ns)
+
+    def finish(self, custom: dict[str, str]) -> None:
+        """Write the rosbag2 metadata (with ``custom`` data) and close the file."""
+        info = {
+            "version": 9, "storage_identifier": "mcap",
+            "duration": {"nanoseconds": max(self.last - self.first, 0)},
+            "starting_time": {"nanoseconds_since_epoch": min(self.first, self.last)},
+            "message_count": sum(self.counts.values()),
+            "topics_with_message_count": [
+                {"topic_metadata": {"name": topic, "type": msgtype,
+                                    "serialization_format": "cdr", "offered_qos_profiles": []},
+                 "message_count": self.counts[topic]}
+                for topic, (_, msgtype) in self.channels.items()],
+            "compression_format": "", "compression_mode": "", "custom_data": custom,
+            "ros_distro": "kilted",
+        }
+        self.writer.add_metadata("rosbag2", {"serialized_metadata": yaml.safe_dump(
+            info, sort_keys=False)})
+        self.writer.finish()  # type: ignore[no-untyped-call]
+
+
 def write_record(record: TestRecord, path: str | os.PathLike[str]) -> None:
     """Write a test record as a rosbag2-profile MCAP file (zstd chunks), atomically: nothing
     is left half-written.
@@ -129,62 +182,23 @@ def write_record(record: TestRecord, path: str | os.PathLike[str]) -> None:
         raise IngestError(f"{record.test_id}: the record has no channel to write")
     t_min = min(float(ch.t_s[0]) for ch in channels.values())
     offset_ns = 0 if t_min >= 0 else int(np.ceil(-t_min)) * 1_000_000_000
-    store = rt.typestore()
     channel_meta = {}
-    counts: dict[str, int] = {}
-    t_first, t_last = 2**63 - 1, 0
     try:
         with atomic_output(target) as tmp, tmp.open("wb") as fh:
-            writer = McapWriter(fh, compression=CompressionType.ZSTD)
-            writer.start(profile="ros2", library="rollover")
-            schemas: dict[str, int] = {}
+            out = Ros2McapWriter(fh)
             for name, ch in channels.items():
                 topic, msgtype = CHANNEL_TOPICS[name]
-                if msgtype not in schemas:
-                    msgdef, _ = store.generate_msgdef(msgtype, ros_version=2)
-                    schemas[msgtype] = writer.register_schema(msgtype, "ros2msg",
-                                                              msgdef.encode())
-                chan = writer.register_channel(topic, "cdr", schemas[msgtype],
-                                               {"offered_qos_profiles": ""})
+                out.topic(topic, msgtype)
                 sign = record.roll_direction if name in ROTATION else 1
                 t_ns = np.round(ch.t_s * 1e9).astype(np.int64) + offset_ns
-                for i, (t, v) in enumerate(zip(t_ns.tolist(), (ch.values * sign).tolist(),
-                                               strict=True)):
-                    writer.add_message(chan, t, bytes(store.serialize_cdr(
-                        _message(name, t, v), msgtype)), t, sequence=i)
-                counts[topic] = int(t_ns.size)
-                t_first, t_last = min(t_first, int(t_ns[0])), max(t_last, int(t_ns[-1]))
+                for t, v in zip(t_ns.tolist(), (ch.values * sign).tolist(), strict=True):
+                    out.write(topic, t, _message(name, t, v))
                 channel_meta[name] = {"topic": topic, "unit": ch.unit, "source": ch.source,
                                       "samples": int(ch.t_s.size), "flags": _runs(ch.flags)}
-            info = _bag_info(channels, counts, t_first, t_last, {
-                RECORD_KEY: json.dumps(_metadata(record, offset_ns)),
-                CHANNELS_KEY: json.dumps(channel_meta)})
-            writer.add_metadata("rosbag2", {"serialized_metadata": info})
-            writer.finish()  # type: ignore[no-untyped-call]
+            out.finish({RECORD_KEY: json.dumps(_metadata(record, offset_ns)),
+                        CHANNELS_KEY: json.dumps(channel_meta)})
     except (OSError, McapError) as exc:
         raise IngestError(f"{target}: cannot write the record: {exc}") from None
-
-
-def _bag_info(channels: dict[str, Channel], counts: dict[str, int], t_first: int,
-              t_last: int, custom: dict[str, str]) -> str:
-    """The rosbag2 bag information (as ``metadata.yaml`` holds it), with the custom data."""
-    info = {
-        "version": 9,
-        "storage_identifier": "mcap",
-        "duration": {"nanoseconds": t_last - t_first},
-        "starting_time": {"nanoseconds_since_epoch": t_first},
-        "message_count": sum(counts.values()),
-        "topics_with_message_count": [
-            {"topic_metadata": {"name": CHANNEL_TOPICS[n][0], "type": CHANNEL_TOPICS[n][1],
-                                "serialization_format": "cdr", "offered_qos_profiles": []},
-             "message_count": counts[CHANNEL_TOPICS[n][0]]} for n in channels],
-        "compression_format": "",
-        "compression_mode": "",
-        "custom_data": custom,
-        "ros_distro": "kilted",
-    }
-    text: str = yaml.safe_dump(info, sort_keys=False)
-    return text
 
 
 def custom_data(path: str | os.PathLike[str]) -> dict[str, str]:

@@ -32,11 +32,24 @@ VECTOR3_STAMPED = "geometry_msgs/msg/Vector3Stamped"
 POINT_STAMPED = "geometry_msgs/msg/PointStamped"
 
 
+ESTIMATE = "rollover_msgs/msg/RolloverEstimate"
+
+
+def estimate_msg_text() -> str:
+    """The definition of rollover_msgs/msg/RolloverEstimate (a copy of the interface package's
+    ``rollover_msgs/msg/RolloverEstimate.msg``, shipped with the Python package)."""
+    from importlib import resources
+
+    return resources.files("rollover_ros").joinpath("msg", "RolloverEstimate.msg").read_text(
+        encoding="utf-8")
+
+
 @cache
 def typestore() -> Typestore:
-    """The Kilted typestore with can_msgs/msg/Frame added."""
+    """The Kilted typestore with can_msgs/msg/Frame and rollover_msgs/msg/RolloverEstimate."""
     store = get_typestore(Stores.ROS2_KILTED)
     store.register(get_types_from_msg(CAN_FRAME_MSG, CAN_FRAME))
+    store.register(get_types_from_msg(estimate_msg_text(), ESTIMATE))
     return store
 
 

@@ -1,0 +1,575 @@
+"""The streaming estimator: phase and rest predictions while a rollover happens.
+
+Pure Python and numpy (no ROS): the node feeds it samples as they arrive; `rollover estimate`
+feeds it a record. It keeps the phase (pre-trip, airborne, sliding, rolling, rest) and, at
+every update, predictions of the rest distance df, the total roll angle θf and the rest time
+tf, each with a standard deviation:
+
+- before the peak roll rate, from the trip speed (GPS before trip, or given), the roll rate
+  and angle at trip, the first-contact time, the roll acceleration measured since first
+  contact, and priors for f_s (by surface), h1/r and h2/r from the paper's Table 3: prior draws
+  weighted by how well they match the measured roll acceleration, each run through the model;
+- from the peak on, the kinematic constraint v2 = ω2·r fixes the end of sliding (speed and
+  distance at t2 follow from v0, t1, t2 and ω2), and the roll deceleration measured since the
+  peak, combined with the prior of h2/r, pins the rolling phase down:
+  tf = t2 + ω2/|α2|, θf = θ2 + ω2²/(2|α2|), df = d2 + r·(θf − θ2).
+
+Roll rates are positive in the roll direction (found from the data); samples that are NaN,
+out of order, duplicated, clipped (at a given limit) or stuck are counted and skipped; where the
+roll rate is missing, roll angles (video, integrated) give it by local regression.
+"""
+
+from __future__ import annotations
+
+from collections import deque
+from dataclasses import dataclass, field
+
+import numpy as np
+import numpy.typing as npt
+
+from fit.model import Phase, RolloverParams, solve
+from fit.paper import published_tests
+from fit.speed import Priors
+from fit.units import G_STANDARD_M_S2, deg_to_rad
+
+FloatArray = npt.NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class OnlineConfig:
+    """What the estimator is told (SI; times on the input clock).
+
+    Attributes:
+        r_m, k_m: the vehicle.
+        surface: "pavement" or "dirt" (selects the f_s prior).
+        trip_s, first_contact_s, v0_m_s: given where known (else detected / from GPS).
+        clip_rad_s: the roll-rate sensor's range limit (samples at it are clipped), or None.
+        update_s: time between two predictions.
+    """
+
+    r_m: float
+    k_m: float
+    surface: str = "pavement"
+    trip_s: float | None = None
+    first_contact_s: float | None = None
+    v0_m_s: float | None = None
+    g_m_s2: float = G_STANDARD_M_S2
+    clip_rad_s: float | None = None
+    update_s: float = 0.01
+    trip_angle_rad: float = deg_to_rad(45.0)
+    rest_rate_rad_s: float = deg_to_rad(10.0)
+    rest_hold_s: float = 0.3
+    smooth_s: float = 0.15
+    peak_drop_rad_s: float = deg_to_rad(8.0)
+    peak_drop_rel: float = 0.015
+    contact_dev_rad_s: float = deg_to_rad(15.0)
+    prior_draws: int = 4000
+    seed: int = 0
+
+
+@dataclass(frozen=True)
+class Estimate:
+    """One update (SI; times on the input clock).
+
+    ``df_m`` is the predicted rest distance from the trip point, ``thetaf_rad`` the predicted
+    total roll angle, ``tf_s`` the predicted time of rest; ``*_sd`` their standard deviations.
+    ``f_s``, ``h1_m``, ``h2_m`` are the parameters inferred so far (means).
+    """
+
+    t_s: float
+    phase: Phase
+    df_m: float
+    df_sd_m: float
+    thetaf_rad: float
+    thetaf_sd_rad: float
+    tf_s: float
+    tf_sd_s: float
+    speed_m_s: float
+    distance_m: float
+    roll_rate_rad_s: float
+    roll_angle_rad: float
+    f_s: float
+    h1_m: float
+    h2_m: float
+    trip_s: float | None
+    first_contact_s: float | None
+    peak_s: float | None
+
+
+@dataclass
+class Counters:
+    """What the estimator skipped, for diagnostics."""
+
+    nonfinite: int = 0
+    out_of_order: int = 0
+    duplicate: int = 0
+    clipped: int = 0
+    stuck: int = 0
+    gps_no_fix: int = 0
+    messages: list[str] = field(default_factory=list)
+
+
+class OnlineEstimator:
+    """Feed samples in time order (out-of-order ones are skipped); read `estimates`."""
+
+    def __init__(self, config: OnlineConfig) -> None:
+        self.cfg = config
+        self.priors = Priors.from_tests(published_tests(), config.surface)
+        rng = np.random.default_rng(config.seed)
+        n = config.prior_draws
+        self._draw_fs = self.priors.f_s.draw(rng, n)
+        self._draw_h1 = self.priors.h1_over_r.draw(rng, n) * config.r_m
+        self._draw_h2 = self.priors.h2_over_r.draw(rng, n) * config.r_m
+        self._rng = rng
+        self.counters = Counters()
+        self.estimates: list[Estimate] = []
+        self._t: list[float] = []
+        self._w: list[float] = []
+        self._theta: list[float] = []
+        self._angle_t: list[float] = []
+        self._angle: list[float] = []
+        self._gps: deque[tuple[float, float]] = deque(maxlen=50)
+        self._direction = 0
+        self._last_t = -np.inf
+        self._last_raw = np.nan
+        self._same = 0
+        self.phase = Phase.PRE_TRIP
+        self.trip_s = config.trip_s
+        self.first_contact_s = config.first_contact_s
+        self.peak_s: float | None = None
+        self._peak_w = 0.0
+        self._peak_t = 0.0
+        self._theta2 = 0.0
+        self._next_kink_check = -np.inf
+        self._w_smooth = 0.0
+        self._w_contact: float | None = None
+        self._w0: float | None = None
+        self._theta0: float | None = None
+        self._quiet_since: float | None = None
+        self._next_update = -np.inf
+
+    # ----- input -------------------------------------------------------------------------
+    def push_gps_speed(self, t_s: float, speed_m_s: float, fix: bool = True) -> None:
+        """A GPS speed sample; used only before roll initiation."""
+        if not (np.isfinite(t_s) and np.isfinite(speed_m_s)):
+            self.counters.nonfinite += 1
+            return
+        if not fix:
+            self.counters.gps_no_fix += 1
+            return
+        if self.trip_s is None or t_s < self.trip_s:
+            self._gps.append((t_s, speed_m_s))
+
+    def push_roll_angle(self, t_s: float, angle_rad: float) -> list[Estimate]:
+        """A roll angle sample (total, from level; REP 103 sign or roll direction)."""
+        if not (np.isfinite(t_s) and np.isfinite(angle_rad)):
+            self.counters.nonfinite += 1
+            return []
+        if self._angle_t and t_s <= self._angle_t[-1]:
+            self.counters.out_of_order += 1
+            return []
+        self._angle_t.append(t_s)
+        self._angle.append(angle_rad)
+        if self._direction == 0 and abs(angle_rad - self._angle[0]) > deg_to_rad(20):
+            self._direction = 1 if angle_rad > self._angle[0] else -1
+        if self._t and self._t[-1] >= t_s - 0.05:
+            return []  # the roll rate is flowing: it drives the updates
+        return self._advance(t_s)
+
+    def push_roll_rate(self, t_s: float, rate_rad_s: float) -> list[Estimate]:
+        """A roll-rate sample (REP 103, rad/s). Returns the estimates this sample produced."""
+        if not (np.isfinite(t_s) and np.isfinite(rate_rad_s)):
+            self.counters.nonfinite += 1
+            return []
+        if t_s < self._last_t:
+            self.counters.out_of_order += 1
+            return []
+        if t_s == self._last_t:
+            self.counters.duplicate += 1
+            return []
+        self._last_t = t_s
+        if self.cfg.clip_rad_s is not None and abs(rate_rad_s) >= self.cfg.clip_rad_s:
+            self.counters.clipped += 1
+            return self._advance(t_s)
+        self._same = self._same + 1 if rate_rad_s == self._last_raw else 0
+        self._last_raw = rate_rad_s
+        if self._same >= 50:
+            self.counters.stuck += 1
+            return self._advance(t_s)
+        if self._direction == 0 and abs(rate_rad_s) > deg_to_rad(30):
+            self._direction = 1 if rate_rad_s > 0 else -1
+        w = rate_rad_s * (self._direction or 1)
+        theta = self._theta[-1] + 0.5 * (w + self._w[-1]) * (t_s - self._t[-1]) if self._t \
+            else 0.0
+        if self._t and t_s - self._t[-1] > 0.05:
+            # a gap: bridge the angle with the video angles if there are any
+            angle = self._angle_at(t_s)
+            theta = angle if angle is not None else theta
+        self._t.append(t_s)
+        self._w.append(w)
+        self._theta.append(theta)
+        return self._advance(t_s)
+
+    # ----- state -------------------------------------------------------------------------
+    def _angle_at(self, t_s: float) -> float | None:
+        if len(self._angle_t) < 2 or not (self._angle_t[0] <= t_s <= self._angle_t[-1] + 0.2):
+            return None
+        return float(np.interp(t_s, self._angle_t, self._angle)) * (self._direction or 1)
+
+    def _rate_now(self, t_s: float) -> tuple[float, float] | None:
+        """(roll rate, roll angle) at t_s: the smoothed roll rate where recent, else from the
+        roll angles by local regression."""
+        if self._t and t_s - self._t[-1] < 0.05:
+            n = max(1, int(np.searchsorted(self._t, self._t[-1] - self.cfg.smooth_s)))
+            w = float(np.mean(self._w[n:])) if len(self._w) > n else self._w[-1]
+            return w, self._theta[-1]
+        if len(self._angle_t) >= 3:
+            ta = np.asarray(self._angle_t)
+            keep = ta >= ta[-1] - 0.35
+            if keep.sum() < 3:
+                keep[-3:] = True
+            th = np.asarray(self._angle)[keep] * (self._direction or 1)
+            slope = np.polyfit(ta[keep] - ta[-1], th, 1)[0]
+            return float(slope), float(th[-1])
+        return None
+
+    def _advance(self, t_s: float) -> list[Estimate]:
+        now = self._rate_now(t_s)
+        if now is None:
+            return []
+        w, theta = now
+        self._w_smooth = w
+        cfg = self.cfg
+        if self.phase == Phase.PRE_TRIP:
+            if self.trip_s is None and theta >= cfg.trip_angle_rad:
+                self.trip_s = t_s
+            if self.trip_s is not None and t_s >= self.trip_s:
+                self.phase = Phase.AIRBORNE
+                self._w0, self._theta0 = w, theta
+        if self.phase == Phase.AIRBORNE:
+            if self._w0 is None:
+                self._w0 = w
+            if self.first_contact_s is None and abs(w - self._w0) > max(cfg.contact_dev_rad_s,
+                                                                        0.05 * self._w0):
+                self.first_contact_s = t_s
+            if self.first_contact_s is not None and t_s >= self.first_contact_s:
+                self.phase = Phase.SLIDING
+        if self.phase == Phase.SLIDING:
+            if self._w_contact is None:
+                self._w_contact = w
+            if w > self._peak_w:
+                self._peak_w, self._peak_t = w, t_s
+            elif w < 0.8 * self._peak_w:
+                # a fall well below the running maximum without a peak before it (the roll
+                # nearly stopping after landing, as in the paper's S0): start over from here
+                self._peak_w, self._peak_t = w, t_s
+            if t_s >= self._next_kink_check and t_s - (self.first_contact_s or t_s) > 0.15:
+                self._next_kink_check = t_s + 0.02
+                found = self._find_peak(t_s)
+                if found is not None:
+                    self.phase = Phase.ROLLING
+                    self.peak_s, self._peak_w, self._theta2 = found
+        elif self.phase == Phase.ROLLING:
+            # from roll angles the rate is already a regression over 0.35 s: hold less
+            hold = cfg.rest_hold_s if self._t and t_s - self._t[-1] < 0.05 else 0.1
+            if w < cfg.rest_rate_rad_s:
+                self._quiet_since = self._quiet_since if self._quiet_since is not None else t_s
+                if t_s - self._quiet_since >= hold - 1e-6:
+                    self.phase = Phase.REST
+            else:
+                self._quiet_since = None
+        if t_s < self._next_update:
+            return []
+        self._next_update = t_s + cfg.update_s
+        est = self._predict(t_s, w, theta)
+        self.estimates.append(est)
+        return [est]
+
+    def _find_peak(self, t_s: float) -> tuple[float, float, float] | None:
+        """The peak roll rate, once the data show it. With a roll rate: its running maximum
+        since first contact, smoothed over `smooth_s` (impact bursts average out over it),
+        once the smoothed rate has fallen below it by `peak_drop_rad_s` or `peak_drop_rel`
+        (and has risen above its value at contact first); the peak is put half the smoothing
+        window before the maximum. Without one: a piecewise-quadratic fit to the roll angles
+        of the last `PEAK_WINDOW_S`, rising before the knot and falling after it.
+        Returns (t2, ω2, θ2)."""
+        start = max(self.first_contact_s or -np.inf, t_s - PEAK_WINDOW_S)
+        if self._t and t_s - self._t[-1] < 0.05:
+            risen = self._peak_w > 1.05 * (self._w_contact or 0.0)
+            if risen and self._peak_w - self._w_smooth > max(
+                    self.cfg.peak_drop_rad_s, self.cfg.peak_drop_rel * self._peak_w):
+                t2 = self._peak_t - 0.5 * self.cfg.smooth_s
+                return t2, self._peak_w, self._theta_at(t2, self._theta[-1])
+            return None
+        if len(self._angle_t) >= 6:
+            ta = np.asarray(self._angle_t)
+            sel = ta >= start
+            if sel.sum() < 6:
+                return None
+            th = np.asarray(self._angle)[sel] * (self._direction or 1)
+            kink = _hinge_angle(ta[sel], th, min_after=0.25)
+            if kink is None:
+                return None
+            tau, w_tau, pre, post, theta_tau = kink
+            if pre > 0 > post:
+                return tau, w_tau, theta_tau
+        return None
+
+    def _theta_at(self, t_s: float, fallback: float) -> float:
+        if self._t and self._t[0] <= t_s <= self._t[-1] and len(self._t) > 1:
+            return float(np.interp(t_s, self._t, self._theta))
+        angle = self._angle_at(t_s)
+        return angle if angle is not None else fallback
+
+    def _v0(self) -> float:
+        if self.cfg.v0_m_s is not None:
+            return self.cfg.v0_m_s
+        if self._gps:
+            arr = np.asarray(self._gps)
+            last = arr[arr[:, 0] >= arr[-1, 0] - 0.5]
+            return float(np.mean(last[:, 1]))
+        return 18.0  # no speed at all: a middle-of-Table-3 value (said in diagnostics)
+
+    # ----- prediction --------------------------------------------------------------------
+    def _predict(self, t_s: float, w: float, theta: float) -> Estimate:
+        v0 = self._v0()
+        trip = self.trip_s
+        w0 = self._w0 if self._w0 is not None else w
+        th0 = self._theta0 if self._theta0 is not None else theta
+        t1_rel = (self.first_contact_s - trip) if (self.first_contact_s is not None and
+                                                  trip is not None) else float(
+            self.priors.t1_s.quantile(0.5))
+        nan = float("nan")
+        if trip is None or self.phase == Phase.PRE_TRIP:
+            return Estimate(t_s, self.phase, nan, nan, nan, nan, nan, nan, v0, 0.0, w, theta,
+                            nan, nan, nan, trip, self.first_contact_s, None)
+        if self.peak_s is not None:
+            draws, speed, distance = self._after_peak(t_s, trip, v0, t1_rel, theta)
+            wts = np.full(draws["df"].size, 1.0 / draws["df"].size)
+            h1 = nan
+        else:
+            params, weights = self._draws_before_peak(t_s, trip, v0, w0, th0, t1_rel)
+            sol = solve(params, invalid="mask")
+            ok = sol.valid & (weights > 0)
+            if not ok.any():
+                return Estimate(t_s, self.phase, nan, nan, nan, nan, nan, nan, v0, nan, w,
+                                theta, nan, nan, nan, trip, self.first_contact_s, None)
+            wts = weights[ok] / weights[ok].sum()
+            draws = {"df": sol.df_m[ok], "thf": sol.thetaf_rad[ok], "tf": sol.tf_s[ok],
+                     "f_s": self._draw_fs[ok], "h2": self._draw_h2[ok]}
+            h1 = float(np.sum(wts * self._draw_h1[ok]))
+            from fit.model import history
+
+            best = int(np.flatnonzero(ok)[np.argmax(weights[ok])])
+            one = solve(_pick(params, best))
+            h = history(one, np.array(min(max(t_s - trip, 0.0), float(one.tf_s))))
+            speed, distance = float(h.v_m_s), float(h.d_m)
+
+        def stat(x: FloatArray) -> tuple[float, float]:
+            mean = float(np.sum(wts * x))
+            return mean, float(np.sqrt(np.sum(wts * (x - mean) ** 2)))
+
+        df, df_sd = stat(draws["df"])
+        thf, thf_sd = stat(draws["thf"])
+        tf, tf_sd = stat(draws["tf"])
+        if self.phase == Phase.REST:
+            thf, thf_sd = max(theta, thf), min(thf_sd, deg_to_rad(5.0))
+            speed = 0.0
+        return Estimate(t_s, self.phase, df, df_sd, thf, thf_sd, trip + tf, tf_sd, speed,
+                        distance, w, theta, stat(draws["f_s"])[0], h1, stat(draws["h2"])[0],
+                        trip, self.first_contact_s, self.peak_s)
+
+    def _draws_before_peak(self, t_s: float, trip: float, v0: float, w0: float, th0: float,
+                           t1_rel: float) -> tuple[RolloverParams, FloatArray]:
+        cfg = self.cfg
+        r, k, g = cfg.r_m, cfg.k_m, cfg.g_m_s2
+        weights = np.ones(self._draw_fs.size)
+        contact = self.first_contact_s
+        if self.phase == Phase.SLIDING and contact is not None and self._t:
+            t = np.asarray(self._t)
+            sel = t >= contact
+            if sel.sum() > 20 and t[sel][-1] - contact > 0.1:
+                slope, sd = _slope(t[sel], np.asarray(self._w)[sel])
+                alpha_model = g / k**2 * (self._draw_fs * r - self._draw_h1)
+                scale = np.hypot(sd, 0.15 * abs(slope) + deg_to_rad(30.0))
+                weights = np.exp(-0.5 * ((alpha_model - slope) / scale) ** 2)
+        params = RolloverParams(r_m=r, k_m=k, v0_m_s=v0, omega0_rad_s=max(w0, 1e-3),
+                                theta0_rad=th0, t1_s=max(t1_rel, 0.0), f_s=self._draw_fs,
+                                h1_m=self._draw_h1, h2_m=self._draw_h2, g_m_s2=g)
+        return params, weights
+
+    def _after_peak(self, t_s: float, trip: float, v0: float, t1_rel: float, theta: float
+                    ) -> tuple[dict[str, FloatArray], float, float]:
+        """From the peak on, in closed form from the current state: the remaining roll with
+        the roll deceleration α2, ``θf = θ + ω²/(2|α2|)``, ``tf = t + ω/|α2|``, and, rolling
+        without sliding, ``df = d + r·(θf − θ)``. The distance now is d2 + r·(θ − θ2), where the
+        sliding phase ended with v2 = ω2·r and the speed fell linearly from v0 to v2 over
+        [t1, t2] whatever h1 did (a1 = −f_s·g in every sliding part), so
+        d2 = d1 + (v0 + v2)/2·(t2 − t1). α2 and ω come from a line fitted to the roll rate since
+        the peak (or a parabola to the roll angles), α2 combined with the h2/r prior; draws
+        carry their uncertainties and those of v0 (1 %), θ (2°) and t2 (20 ms).
+
+        Returns the draws of df, θf, tf (relative to trip), f_s and h2; the current speed and
+        distance."""
+        cfg = self.cfg
+        r, k, g = cfg.r_m, cfg.k_m, cfg.g_m_s2
+        assert self.peak_s is not None
+        n = self._draw_fs.size
+        rng = self._rng
+        rel = t_s - trip
+        t2_rel = self.peak_s - trip
+        prior_mean = -g * self.priors.h2_over_r.mean * r / (r**2 + k**2)
+        prior_sd = g * self.priors.h2_over_r.sd * r / (r**2 + k**2)
+        mean, sd = prior_mean, prior_sd
+        w_now, w_sd = self._w_smooth, max(0.02 * self._w_smooth, deg_to_rad(5.0))
+        measured = self._rolling_line(t_s)
+        if measured is not None:
+            slope, s_sd, w_fit, wf_sd = measured
+            wp, wd = 1 / prior_sd**2, 1 / s_sd**2
+            mean = (prior_mean * wp + slope * wd) / (wp + wd)
+            sd = float(np.sqrt(1 / (wp + wd)))
+            w_now, w_sd = max(w_fit, 0.0), wf_sd
+        alpha2 = mean + sd * rng.standard_normal(n)
+        alpha2 = np.minimum(alpha2, 0.3 * prior_mean)  # a deceleration, never near zero
+        w = np.maximum(w_now + w_sd * rng.standard_normal(n), 0.0)
+        th = theta + deg_to_rad(2.0) * rng.standard_normal(n)
+        t2 = t2_rel + 0.02 * rng.standard_normal(n)
+        v0s = v0 * (1 + 0.01 * rng.standard_normal(n))
+        w2 = w + -alpha2 * np.maximum(rel - t2, 0.0)
+        v2 = w2 * r
+        d2 = v0s * t1_rel + 0.5 * (v0s + v2) * np.maximum(t2 - t1_rel, 0.0)
+        d_now = d2 + r * np.maximum(th - self._theta2, 0.0)
+        thf = th + w**2 / (2 * -alpha2)
+        tf = rel + w / -alpha2
+        df = d_now + r * (thf - th)
+        f_s = (v0s - v2) / (g * np.maximum(t2 - t1_rel, 1e-3))
+        h2 = -alpha2 * (r**2 + k**2) / g
+        return ({"df": df, "thf": thf, "tf": tf, "f_s": f_s, "h2": h2}, float(np.mean(w)) * r,
+                float(np.mean(d_now)))
+
+    def _rolling_line(self, t_s: float) -> tuple[float, float, float, float] | None:
+        """(α2, its SE, ω now, its SE) from the data since the peak, or None while there are
+        fewer than `ROLLING_FIT_S` of them. The SEs allow for impact bursts: the residuals
+        count as one independent value per 50 ms."""
+        assert self.peak_s is not None
+        start = self.peak_s + 0.15
+        t = np.asarray(self._t)
+        if t.size and t[-1] - start >= ROLLING_FIT_S and t_s - t[-1] < 0.05:
+            sel = t >= start
+            if sel.sum() > 20:
+                ts, ws = t[sel], np.asarray(self._w)[sel]
+                slope, s_sd = _slope(ts, ws)
+                inflate = np.sqrt(ts.size / max((ts[-1] - ts[0]) / 0.05, 1.0))
+                resid_sd = float(np.std(ws - (ws.mean() + slope * (ts - ts.mean()))))
+                w_fit = float(ws.mean() + slope * (t_s - ts.mean()))
+                w_se = resid_sd * inflate / np.sqrt(ts.size) + abs(s_sd * inflate) * (
+                    t_s - ts.mean())
+                return slope, float(np.hypot(s_sd * inflate, deg_to_rad(3.0))), w_fit, float(
+                    max(w_se, deg_to_rad(3.0)))
+        if len(self._angle_t) >= 4 and self._angle_t[-1] - self.peak_s > 0.5:
+            ta, th = np.asarray(self._angle_t), np.asarray(self._angle) * (self._direction or 1)
+            sel = ta >= self.peak_s
+            if sel.sum() >= 4:
+                coef, cov = np.polyfit(ta[sel] - t_s, th[sel], 2, cov=True)
+                slope = 2 * float(coef[0])
+                return (slope, 2 * float(np.sqrt(cov[0, 0])) + deg_to_rad(4.0), float(coef[1]),
+                        float(np.sqrt(cov[1, 1])) + deg_to_rad(3.0))
+        return None
+
+
+ROLLING_FIT_S = 0.3
+"""Roll-rate data needed after the peak before the measured deceleration is used, s."""
+
+
+PEAK_WINDOW_S = 1.5
+"""Trailing window of roll angles the piecewise-quadratic fit finds the peak in, s."""
+
+
+def _hinge_angle(t: FloatArray, theta: FloatArray, min_after: float
+                 ) -> tuple[float, float, float, float, float] | None:
+    """Best C¹ piecewise-quadratic fit θ ≈ a + b·s + c·s² + d·max(s, 0)², s = t − τ: the roll
+    rate b at τ, its slope 2c before and 2(c + d) after. Returns (τ, ω(τ), pre-slope,
+    post-slope, θ(τ))."""
+    taus = np.arange(t[0] + 0.1, t[-1] - min_after, 0.01)
+    if taus.size == 0:
+        return None
+    s = t[None, :] - taus[:, None]
+    design = np.stack([np.ones_like(s), s, s**2, np.maximum(s, 0.0) ** 2], axis=-1)
+    gram = np.einsum("kni,knj->kij", design, design)
+    rhs = np.einsum("kni,n->ki", design, theta)
+    try:
+        coef = np.linalg.solve(gram, rhs[..., None])[..., 0]
+    except np.linalg.LinAlgError:
+        return None
+    sse = np.sum((theta[None, :] - np.einsum("kni,ki->kn", design, coef)) ** 2, axis=1)
+    j = int(np.argmin(sse))
+    a, b, c, d = coef[j]
+    return float(taus[j]), float(b), float(2 * c), float(2 * (c + d)), float(a)
+
+
+def _slope(t: FloatArray, y: FloatArray) -> tuple[float, float]:
+    """Least-squares slope of y(t) and its standard error."""
+    tc = t - t.mean()
+    denom = float(np.sum(tc**2))
+    if denom <= 0:
+        return 0.0, float("inf")
+    slope = float(np.sum(tc * (y - y.mean())) / denom)
+    resid = y - (y.mean() + slope * tc)
+    dof = max(t.size - 2, 1)
+    return slope, float(np.sqrt(np.sum(resid**2) / dof / denom))
+
+
+def _pick(params: RolloverParams, i: int) -> RolloverParams:
+    def one(x: object) -> float:
+        arr = np.asarray(x, dtype=np.float64)
+        return float(arr.ravel()[i] if arr.ndim else arr)
+
+    return RolloverParams(
+        r_m=one(params.r_m), k_m=one(params.k_m), v0_m_s=one(params.v0_m_s),
+        omega0_rad_s=one(params.omega0_rad_s), theta0_rad=one(params.theta0_rad),
+        t1_s=one(params.t1_s), f_s=one(params.f_s), h1_m=one(params.h1_m),
+        h2_m=one(params.h2_m), g_m_s2=params.g_m_s2)
+
+
+def estimate_record(record: object, *, use_given_events: bool = True,
+                    update_s: float = 0.01) -> list[Estimate]:
+    """Run the estimator over a test record's usable samples in time order (the offline run
+    behind ``rollover estimate``). ``use_given_events``: tell it the record's roll initiation,
+    first contact and trip speed where the record has them (else it detects them).
+
+    Raises:
+        FitError: the record has no vehicle or no rotation data.
+    """
+    from fit.fitter import FitError
+    from ingest.record import TestRecord
+
+    assert isinstance(record, TestRecord)
+    if record.vehicle is None:
+        raise FitError(f"{record.test_id}: the record has no vehicle (r, k)")
+    if record.roll_rate is None and record.roll_angle is None:
+        raise FitError(f"{record.test_id}: no roll rate or roll angle to estimate from")
+    ri = record.roll_initiation
+    surface = (record.surface or "pavement").split("/")[0].strip().lower()
+    cfg = OnlineConfig(
+        r_m=record.vehicle.r_m, k_m=record.vehicle.k_m,
+        surface=surface if surface in ("pavement", "dirt") else "pavement",
+        trip_s=ri.t_s if (ri and use_given_events) else None,
+        first_contact_s=record.first_contact_s if use_given_events else None,
+        v0_m_s=ri.speed_m_s if (ri and use_given_events) else None, update_s=update_s)
+    est = OnlineEstimator(cfg)
+    events: list[tuple[float, int, float]] = []
+    for kind, ch in ((0, record.gps_speed), (1, record.roll_angle), (2, record.roll_rate)):
+        if ch is not None:
+            good = ch.usable
+            events += [(float(t), kind, float(v)) for t, v in zip(ch.t_s[good], ch.values[good],
+                                                                 strict=True)]
+    events.sort()
+    direction = record.roll_direction
+    for t, kind, value in events:
+        if kind == 0:
+            est.push_gps_speed(t, value)
+        elif kind == 1:
+            est.push_roll_angle(t, value)
+        else:
+            est.push_roll_rate(t, value * direction)  # the record holds the roll direction
+    return est.estimates

@@ -1,0 +1,116 @@
+"""``rollover estimate``: the online estimator run offline over a test, estimates to MCAP."""
+
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+import time
+from typing import Any
+
+from rollover_ros.commands.ingest_cmd import FORMATS, add_input_options, ingest_options
+
+HELP = "run the online phase/rest estimator over a test and write its estimates to MCAP"
+DESCRIPTION = """\
+Run the streaming estimator (the one the ROS node runs) over a test's data in time order, as
+if it were arriving live, and write every estimate as a rollover_msgs/msg/RolloverEstimate on
+/rollover/estimate into an MCAP file (Foxglove opens it), with the roll rate it was fed on
+/roll_rate. Prints the phase changes and how the predicted rest distance and number of rolls
+converge, against the measured values where the record has them.
+
+The record's roll initiation, first contact and trip speed are given to the estimator
+(--detect-events: it finds them itself). SI units in the messages.
+
+""" + FORMATS
+
+
+def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
+    """Register the subcommand."""
+    p = sub.add_parser("estimate", help=HELP, description=DESCRIPTION,
+                       formatter_class=argparse.RawDescriptionHelpFormatter)
+    add_input_options(p)
+    p.add_argument("-o", "--output", required=True, metavar="OUT.mcap",
+                   help="the MCAP file to write (whole or not at all)")
+    p.add_argument("--detect-events", action="store_true",
+                   help="do not give the estimator the record's trip, contact and speed")
+    p.add_argument("--update-s", type=float, default=0.01,
+                   help="time between estimates, s (default 0.01: 100 Hz)")
+    p.set_defaults(run=run)
+
+
+def estimate_message(est: Any, store: Any) -> Any:
+    """A rollover_msgs/msg/RolloverEstimate from an `fit.online.Estimate`."""
+    from ingest import ros_types as rt
+
+    def f(x: float | None) -> float:
+        return float("nan") if x is None else float(x)
+
+    t_ns = round(est.t_s * 1e9)
+    return store.types[rt.ESTIMATE](
+        header=rt.header(t_ns, "base_link"), phase=int(est.phase),
+        rest_distance_m=f(est.df_m), rest_distance_sd_m=f(est.df_sd_m),
+        total_roll_angle_rad=f(est.thetaf_rad), total_roll_angle_sd_rad=f(est.thetaf_sd_rad),
+        rest_time_s=f(est.tf_s), rest_time_sd_s=f(est.tf_sd_s), cg_speed_m_s=f(est.speed_m_s),
+        cg_distance_m=f(est.distance_m), roll_rate_rad_s=f(est.roll_rate_rad_s),
+        roll_angle_rad=f(est.roll_angle_rad), sliding_drag_coefficient=f(est.f_s),
+        h1_m=f(est.h1_m), h2_m=f(est.h2_m), roll_initiation_s=f(est.trip_s),
+        first_contact_s=f(est.first_contact_s), peak_roll_rate_s=f(est.peak_s))
+
+
+def run(args: argparse.Namespace) -> int:
+    """Estimate and write. Raises RolloverError for bad input."""
+    from fit.atomic import atomic_output
+    from fit.online import estimate_record
+    from fit.units import m_to_ft, rad_to_rolls
+    from ingest import ros_types as rt
+    from ingest.errors import IngestError
+    from ingest.mcap_record import Ros2McapWriter
+    from ingest.readers import read_inputs
+
+    record = read_inputs(args.inputs, ingest_options(args))
+    start = time.perf_counter()
+    estimates = estimate_record(record, use_given_events=not args.detect_events,
+                                update_s=args.update_s)
+    elapsed = time.perf_counter() - start
+    if not estimates:
+        raise IngestError(f"{record.test_id}: the estimator produced no estimate")
+    store = rt.typestore()
+    try:
+        with atomic_output(args.output) as tmp, tmp.open("wb") as fh:
+            out = Ros2McapWriter(fh)
+            out.topic("/rollover/estimate", rt.ESTIMATE)
+            for est in estimates:
+                out.write("/rollover/estimate", max(round(est.t_s * 1e9), 0),
+                          estimate_message(est, store))
+            if record.roll_rate is not None:
+                out.topic("/roll_rate", rt.IMU)
+                rate = record.roll_rate
+                for t, v in zip(rate.t_s, rate.values * record.roll_direction, strict=True):
+                    t_ns = max(round(float(t) * 1e9), 0)
+                    out.write("/roll_rate", t_ns, rt.imu(t_ns, float(v)))
+            out.finish({"rollover.estimate": f"test {record.test_id}; synthetic "
+                        f"{record.synthetic}"})
+    except OSError as exc:
+        raise IngestError(f"{args.output}: cannot write: {exc}") from None
+    span = estimates[-1].t_s - estimates[0].t_s
+    t0 = estimates[0].trip_s if estimates[0].trip_s is not None else estimates[0].t_s
+    print(f"{record.test_id}: {len(estimates)} estimates over {span:.2f} s of data in "
+          f"{elapsed:.2f} s ({span / max(elapsed, 1e-9):.1f} × real time)"
+          + ("  [SYNTHETIC data]" if record.synthetic else ""))
+    last_phase = None
+    for est in estimates:
+        if est.phase != last_phase:
+            ref = est.trip_s if est.trip_s is not None else t0
+            df = m_to_ft(est.df_m) if math.isfinite(est.df_m) else float("nan")
+            print(f"  {est.t_s - ref:+7.3f} s  {est.phase.name.lower():<9} predicted df "
+                  f"{df:7.1f} ft, θf {rad_to_rolls(est.thetaf_rad):6.2f} rolls")
+            last_phase = est.phase
+    final = estimates[-1]
+    if record.rest_distance_m is not None and record.total_roll_rad is not None:
+        print(f"  measured: df {m_to_ft(record.rest_distance_m):.1f} ft, θf "
+              f"{rad_to_rolls(record.total_roll_rad):.2f} rolls; last prediction "
+              f"{m_to_ft(final.df_m):.1f} ± {m_to_ft(final.df_sd_m):.1f} ft, "
+              f"{rad_to_rolls(final.thetaf_rad):.2f} ± {rad_to_rolls(final.thetaf_sd_rad):.2f}"
+              " rolls")
+    print(f"wrote {args.output}", file=sys.stderr)
+    return 0

@@ -1,0 +1,128 @@
+"""The streaming estimator: phases and rest predictions over the sample records; bad input."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+
+from fit.model import Phase
+from fit.online import Estimate, OnlineConfig, OnlineEstimator, estimate_record
+from fit.units import deg_to_rad
+from ingest.mcap_record import read_record
+from rollover_ros.cli import main
+
+BAGS = Path(__file__).resolve().parents[1] / "bags"
+# The tests whose roll-rate sensor works through the roll: these meet every criterion of the
+# node issue; the others (clipped or failed sensors, digitised graphs, video angles) are
+# reported in docs/online.md.
+GOOD = ("S1", "S2", "S3", "A2")
+
+
+def _run(test_id: str) -> tuple[list[Estimate], dict[str, float], float, float]:
+    record = read_record(BAGS / f"{test_id}.mcap")
+    truth = json.loads((BAGS / "truth" / f"{test_id}.json").read_text())["model"]
+    assert record.roll_initiation is not None
+    assert record.rest_distance_m is not None and record.total_roll_rad is not None
+    return (estimate_record(record), {"t0": record.roll_initiation.t_s, **truth},
+            record.rest_distance_m, record.total_roll_rad)
+
+
+@pytest.mark.parametrize("test_id", GOOD)
+def test_phases_and_predictions_meet_the_criteria(test_id: str) -> None:
+    ests, truth, df, thf = _run(test_id)
+    t = np.array([e.t_s for e in ests]) - truth["t0"]
+    phase = np.array([int(e.phase) for e in ests])
+    changes = np.array([0.0, truth["t1_s"], truth["t2_s"], truth["tf_s"]])
+    true_phase = np.select([t < 0, t < changes[1], t < changes[2], t < changes[3]],
+                           [Phase.PRE_TRIP, Phase.AIRBORNE, Phase.SLIDING, Phase.ROLLING],
+                           Phase.REST)
+    far = np.min(np.abs(t[:, None] - changes[None, :]), axis=1) > 0.05
+    assert np.mean(phase[far] == true_phase[far]) >= 0.95
+    first_rolling = next(i for i, e in enumerate(ests) if e.phase >= Phase.ROLLING)
+    assert abs(t[first_rolling] - truth["t2_s"]) <= 0.150
+    at = ests[first_rolling]
+    assert abs(at.df_m / df - 1) <= 0.25 and abs(at.thetaf_rad / thf - 1) <= 0.25
+    for e, te in zip(ests, t, strict=True):
+        if te >= 0.5 * truth["tf_s"]:
+            assert abs(e.df_m / df - 1) <= 0.10 and abs(e.thetaf_rad / thf - 1) <= 0.10
+    after = [e for e, te in zip(ests, t, strict=True) if te >= 0]
+    assert np.mean([abs(e.df_m - df) <= e.df_sd_m for e in after]) >= 0.60
+    assert np.mean([abs(e.thetaf_rad - thf) <= e.thetaf_sd_rad for e in after]) >= 0.60
+
+
+@pytest.mark.parametrize("test_id", ["O5", "S0", "A1", "A8", "AN"])
+def test_phases_only_move_forward(test_id: str) -> None:
+    ests = estimate_record(read_record(BAGS / f"{test_id}.mcap"))
+    phases = [int(e.phase) for e in ests]
+    assert phases == sorted(phases)
+    # A8's roll rate dies and AN has only quarter-roll video angles: their data end with the
+    # last quarter roll, before rest, and the estimator is left rolling
+    assert phases[-1] == (Phase.ROLLING if test_id in ("A8", "AN") else Phase.REST)
+
+
+def _feed(est: OnlineEstimator, t: np.ndarray, w: np.ndarray) -> None:
+    for ti, wi in zip(t, w, strict=True):
+        est.push_roll_rate(float(ti), float(wi))
+
+
+def test_bad_samples_are_counted_not_fatal() -> None:
+    record = read_record(BAGS / "S2.mcap")
+    assert record.roll_rate is not None and record.vehicle is not None
+    rate = record.roll_rate
+    t, w = rate.t_s.copy(), rate.values.copy()
+    w[100:110] = np.nan
+    t[200], t[201] = t[201], t[200]  # out of order
+    t = np.insert(t, 300, t[300])  # a duplicated stamp
+    w = np.insert(w, 300, w[300])
+    cfg = OnlineConfig(r_m=record.vehicle.r_m, k_m=record.vehicle.k_m, surface="pavement",
+                       clip_rad_s=deg_to_rad(327.67))
+    est = OnlineEstimator(cfg)
+    _feed(est, t, w)
+    c = est.counters
+    assert c.nonfinite == 10 and c.out_of_order == 1 and c.duplicate == 1
+    assert c.clipped > 100  # the 327.67 deg/s limit was told: the peak is above it
+    assert est.phase in (Phase.ROLLING, Phase.REST)
+    assert np.isfinite(est.estimates[-1].thetaf_rad)
+
+
+def test_a_dead_sensor_does_not_stop_it() -> None:
+    record = read_record(BAGS / "S1.mcap")
+    assert record.roll_rate is not None and record.vehicle is not None
+    rate = record.roll_rate
+    t, w = rate.t_s, rate.values.copy()
+    w[4000:] = w[4000]  # stuck from 4 s on
+    est = OnlineEstimator(OnlineConfig(r_m=record.vehicle.r_m, k_m=record.vehicle.k_m))
+    _feed(est, t, w)
+    assert est.counters.stuck > 1000
+    assert est.estimates
+
+
+def test_estimate_command_writes_an_mcap(tmp_path: Path,
+                                         capsys: pytest.CaptureFixture[str]) -> None:
+    from rosbags.highlevel import AnyReader
+
+    from ingest import ros_types as rt
+
+    out = tmp_path / "est.mcap"
+    assert main(["estimate", str(BAGS / "S3.mcap"), "-o", str(out)]) == 0
+    text = capsys.readouterr().out
+    assert "rolling" in text and "× real time" in text
+    with AnyReader([out], default_typestore=rt.typestore()) as reader:
+        conns = {c.topic: c for c in reader.connections}
+        assert conns["/rollover/estimate"].msgtype == rt.ESTIMATE
+        last: Any = None
+        for conn, _, raw in reader.messages(connections=[conns["/rollover/estimate"]]):
+            last = reader.deserialize(raw, conn.msgtype)
+    assert last is not None and last.phase == Phase.REST
+    assert last.rest_distance_m == pytest.approx(read_record(BAGS / "S3.mcap").rest_distance_m,
+                                                 rel=0.05)
+
+
+def test_message_definition_copies_agree() -> None:
+    root = Path(__file__).resolve().parents[1]
+    assert (root / "rollover_msgs" / "msg" / "RolloverEstimate.msg").read_text() == (
+        root / "rollover_ros" / "msg" / "RolloverEstimate.msg").read_text()
