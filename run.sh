@@ -1,9 +1,24 @@
 #!/usr/bin/env bash
-# The main job on the bundled data: set up .venv, install, reproduce Table 3 of the paper
-# from its own numbers and by fitting the (synthetic) test records in bags/, with figures.
+# The main job on the bundled data: set up .venv (with ROS 2 from wheels), reproduce Table 3
+# of the paper from its own numbers and by fitting the (synthetic) test records in bags/, with
+# figures in out/, then replay one bag through the ROS 2 node and print its estimates.
 set -euo pipefail
 cd "$(dirname "$0")"
 scripts/venv.sh
+scripts/ros.sh
 .venv/bin/rollover table3 --from-paper
 echo
 .venv/bin/rollover table3 --bags bags --figures out/figures
+echo
+echo "Replaying bags/S3.mcap through the ROS 2 node (loopback only):"
+export FASTDDS_DEFAULT_PROFILES_FILE="$PWD/rollover_ros/config/fastdds_loopback.xml"
+export ROS_DOMAIN_ID="${ROS_DOMAIN_ID:-37}"
+.venv/bin/rollover node --from-record bags/S3.mcap --print &
+node=$!
+trap 'kill -INT $node 2>/dev/null || true' EXIT
+sleep 3
+.venv/bin/rollover replay bags/S3.mcap --topic /roll_rate
+sleep 1
+kill -INT "$node"
+wait "$node" || true
+trap - EXIT

@@ -1,8 +1,11 @@
 #!/usr/bin/env bash
-# The whole test suite: set up .venv with the dev tools, then pytest, ruff and mypy.
+# The whole test suite: set up .venv with the dev tools and ROS 2 (wheels, the repo's message
+# packages built in), then pytest, ruff and mypy. ROS traffic stays on loopback.
 set -euo pipefail
 cd "$(dirname "$0")"
 scripts/venv.sh dev
+scripts/ros.sh
+export FASTDDS_DEFAULT_PROFILES_FILE="$PWD/rollover_ros/config/fastdds_loopback.xml"
 status=0
 .venv/bin/python -m pytest "$@" || status=$?
 if [ "$status" -eq 5 ]; then

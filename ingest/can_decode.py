@@ -70,6 +70,19 @@ def at_range_limit(raw: IntArray, signal: Signal) -> npt.NDArray[np.bool_]:
     return np.asarray(out)
 
 
+def decode_frame(spec: SignalSpec, data: bytes) -> float | None:
+    """One frame's value of a mapped channel (SI, REP 103 sign), or None if the frame has the
+    wrong length or its status signal reports a fault (for live input, frame by frame)."""
+    msg = spec.message
+    if len(data) != msg.length:
+        return None
+    row = np.frombuffer(data.ljust(8, b"\0")[:8], dtype=np.uint8)[None, :]
+    if spec.status is not None and int(raw_values(row, spec.status)[0]) not in spec.status_ok:
+        return None
+    factor, _ = si_factor(spec.signal.unit, msg.name)
+    return float(physical(raw_values(row, spec.signal), spec.signal)[0] * factor * spec.sign)
+
+
 @dataclass(frozen=True)
 class DecodeReport:
     """What decoding noticed, in words, and the counts behind it."""

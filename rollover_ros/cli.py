@@ -7,7 +7,16 @@ import sys
 from collections.abc import Sequence
 
 from fit.errors import RolloverError
-from rollover_ros.commands import estimate, fit_cmd, ingest_cmd, model, speed, synth, table3
+from rollover_ros.commands import (
+    estimate,
+    fit_cmd,
+    ingest_cmd,
+    model,
+    ros_cmd,
+    speed,
+    synth,
+    table3,
+)
 
 DESCRIPTION = """\
 Rollover-crash analysis on the pseudo-cylindrical model of Funk et al. (SAE 2012-01-0605):
@@ -18,7 +27,7 @@ the paper, or SI). Times are from roll initiation (end of tire marks), distances
 point. g is standard gravity (9.80665 m/s²) unless a command says it uses the paper's 32.2 ft/s².
 """
 
-SUBCOMMANDS = (table3, fit_cmd, speed, estimate, model, ingest_cmd, synth)
+SUBCOMMANDS = (table3, fit_cmd, speed, estimate, ros_cmd, model, ingest_cmd, synth)
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -124,5 +124,6 @@ def test_estimate_command_writes_an_mcap(tmp_path: Path,
 
 def test_message_definition_copies_agree() -> None:
     root = Path(__file__).resolve().parents[1]
-    assert (root / "rollover_msgs" / "msg" / "RolloverEstimate.msg").read_text() == (
+    assert (root / "ros_interfaces" / "rollover_msgs" / "msg" / "RolloverEstimate.msg"
+            ).read_text() == (
         root / "rollover_ros" / "msg" / "RolloverEstimate.msg").read_text()

@@ -1,0 +1,147 @@
+"""``rollover node`` and ``rollover replay``: the ROS 2 side."""
+
+from __future__ import annotations
+
+import argparse
+import math
+import os
+import sys
+from pathlib import Path
+from typing import Any
+
+NODE_HELP = "run the ROS 2 node: live phase and rest predictions of a rollover"
+NODE_DESCRIPTION = """\
+Run the rollover estimator as a ROS 2 node. It subscribes to the roll rate (sensor_msgs/Imu on
+/roll_rate, REP 103), CAN frames (can_msgs/Frame on /from_can_bus, decoded with --dbc), GPS
+(sensor_msgs/NavSatFix on /gps/fix, geometry_msgs/TwistStamped on /gps/speed), or reads a CAN
+bus through python-can (--can-interface); it publishes rollover_msgs/RolloverEstimate on
+/rollover/estimate at every update (100 Hz) and diagnostic_msgs/DiagnosticArray on
+/diagnostics (clipped, stale, dead sensor, no GPS fix).
+
+Vehicle, surface and the known events come from --from-record RECORD (a test record's metadata)
+or from -p NAME=VALUE (parameters: r_m, k_m, surface, trip_time_s, first_contact_s,
+trip_speed_m_s, clip_limit_deg_s, dbc, signal_map, roll_rate_topic, can_topic, fix_topic,
+twist_topic, can_interface, can_channel, stale_s).
+
+Loopback only: Fast DDS binds every interface and multicasts unless told otherwise; the repo
+ships a loopback-only profile, used when FASTDDS_DEFAULT_PROFILES_FILE is not set.
+"""
+REPLAY_HELP = "publish a bag's or record's topics with their recorded timing"
+
+
+def _profile() -> None:
+    if "FASTDDS_DEFAULT_PROFILES_FILE" not in os.environ:
+        os.environ["FASTDDS_DEFAULT_PROFILES_FILE"] = str(
+            Path(__file__).resolve().parents[1] / "config" / "fastdds_loopback.xml")
+
+
+def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
+    """Register ``node`` and ``replay``."""
+    p = sub.add_parser("node", help=NODE_HELP, description=NODE_DESCRIPTION,
+                       formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("--from-record", metavar="RECORD",
+                   help="take vehicle, surface, trip time, first contact and trip speed from "
+                        "a test record (.mcap from rollover ingest)")
+    p.add_argument("-p", "--param", action="append", default=[], metavar="NAME=VALUE",
+                   help="set a node parameter (repeatable)")
+    p.add_argument("--print", action="store_true", dest="print_estimates",
+                   help="also print each phase change and the last estimate")
+    p.set_defaults(run=run_node)
+    q = sub.add_parser("replay", help=REPLAY_HELP,
+                       description="Publish every message of a rosbag2 bag, MCAP file or test "
+                                   "record on its topic, at its recorded time (× 1/--rate), "
+                                   "as serialised CDR. Loopback-only Fast DDS as for 'node'.")
+    q.add_argument("bag", metavar="BAG")
+    q.add_argument("--rate", type=float, default=1.0, help="speed-up (default 1: real time)")
+    q.add_argument("--loop", action="store_true", help="start over at the end")
+    q.add_argument("--topic", action="append", dest="topics", metavar="TOPIC",
+                   help="replay only these topics (repeatable)")
+    q.set_defaults(run=run_replay)
+
+
+def _value(text: str) -> Any:
+    for kind in (int, float):
+        try:
+            return kind(text)
+        except ValueError:
+            pass
+    return text
+
+
+def record_parameters(path: str) -> dict[str, Any]:
+    """Node parameters from a record: vehicle, surface, trip time, contact, trip speed."""
+    from ingest.mcap_record import read_record
+
+    rec = read_record(path)
+    out: dict[str, Any] = {}
+    if rec.vehicle is not None:
+        out |= {"r_m": rec.vehicle.r_m, "k_m": rec.vehicle.k_m}
+    if rec.surface:
+        first = rec.surface.split("/")[0].strip().lower()
+        if first in ("pavement", "dirt"):
+            out["surface"] = first
+    ri = rec.roll_initiation
+    if ri is not None:
+        out["trip_time_s"] = ri.t_s
+        if ri.speed_m_s is not None:
+            out["trip_speed_m_s"] = ri.speed_m_s
+    if rec.first_contact_s is not None:
+        out["first_contact_s"] = rec.first_contact_s
+    return out
+
+
+def run_node(args: argparse.Namespace) -> int:
+    """Run the node until Ctrl-C."""
+    _profile()
+    params = record_parameters(args.from_record) if args.from_record else {}
+    for item in args.param:
+        name, sep, text = item.partition("=")
+        if not sep:
+            print(f"rollover node: error: -p {item!r}: use NAME=VALUE", file=sys.stderr)
+            return 2
+        params[name] = _value(text)
+    import rclpy
+
+    from rollover_ros.node import RolloverNode, spin
+
+    rclpy.init()
+    node = RolloverNode(**params)
+    if args.print_estimates:
+        from rollover_msgs.msg import RolloverEstimate
+
+        names = {0: "pre-trip", 1: "airborne", 2: "sliding", 3: "rolling", 4: "rest"}
+        last = [-1]
+
+        def show(msg: Any) -> None:
+            if msg.phase != last[0]:
+                last[0] = msg.phase
+                t = msg.header.stamp.sec + 1e-9 * msg.header.stamp.nanosec
+                rel = t - msg.roll_initiation_s if math.isfinite(msg.roll_initiation_s) else t
+                print(f"{rel:+8.3f} s  {names.get(msg.phase, '?'):<9} predicted rest "
+                      f"{msg.rest_distance_m:7.1f} ± {msg.rest_distance_sd_m:5.1f} m, "
+                      f"{msg.total_roll_angle_rad / 6.283185:5.2f} ± "
+                      f"{msg.total_roll_angle_sd_rad / 6.283185:4.2f} rolls", flush=True)
+
+        node.create_subscription(RolloverEstimate, "/rollover/estimate", show, 100)
+    from rclpy.executors import ExternalShutdownException
+
+    try:
+        spin(node)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass  # Ctrl-C: rclpy's own handler shuts the context down
+    finally:
+        node.close()
+        node.destroy_node()
+        if rclpy.ok():
+            rclpy.shutdown()
+    return 0
+
+
+def run_replay(args: argparse.Namespace) -> int:
+    """Replay and report how many messages went out."""
+    _profile()
+    from rollover_ros.replay import replay
+
+    n = replay(args.bag, rate=args.rate, loop=args.loop, topics=args.topics)
+    print(f"replayed {n} messages from {args.bag}", file=sys.stderr)
+    return 0

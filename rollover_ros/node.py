@@ -1,0 +1,288 @@
+"""The ROS 2 node: messages in, plain data to `fit.online.OnlineEstimator`, estimates out.
+
+Subscribes (sensor-data QoS): roll rate ``sensor_msgs/msg/Imu`` (``angular_velocity.x``,
+REP 103), CAN frames ``can_msgs/msg/Frame`` decoded with the DBC, GPS
+``sensor_msgs/msg/NavSatFix`` (fix status) and ``geometry_msgs/msg/TwistStamped`` (speed);
+or reads a CAN bus directly through python-can. Publishes ``rollover_msgs/msg/RolloverEstimate``
+on ``/rollover/estimate`` at every update and ``diagnostic_msgs/msg/DiagnosticArray`` on
+``/diagnostics`` once a second. All the estimating is in `fit.online`; this module only
+converts.
+"""
+
+from __future__ import annotations
+
+import math
+import threading
+from typing import Any
+
+import numpy as np
+import rclpy
+from can_msgs.msg import Frame
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from geometry_msgs.msg import TwistStamped
+from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor, SetParametersResult
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+from rclpy.qos import QoSProfile, qos_profile_sensor_data
+from rollover_msgs.msg import RolloverEstimate
+from sensor_msgs.msg import Imu, NavSatFix
+
+from fit.errors import RolloverError
+from fit.online import Estimate, OnlineConfig, OnlineEstimator
+from fit.units import deg_to_rad
+from ingest.can_decode import decode_frame
+from ingest.signal_map import SignalMap, load_signal_map
+
+SURFACES = ("pavement", "dirt")
+
+
+def _stamp_s(msg: Any) -> float:
+    return float(msg.header.stamp.sec) + 1e-9 * float(msg.header.stamp.nanosec)
+
+
+def _range(lo: float, hi: float, text: str) -> ParameterDescriptor:
+    return ParameterDescriptor(description=text, floating_point_range=[
+        FloatingPointRange(from_value=lo, to_value=hi, step=0.0)])
+
+
+class RolloverNode(Node):
+    """Phase and rest predictions of a rollover, live."""
+
+    def __init__(self, **overrides: Any) -> None:
+        super().__init__("rollover_estimator")
+        p = self.declare_parameter
+        p("r_m", 1.1, _range(0.3, 3.0, "vehicle effective radius r = (H + W)/π, m"))
+        p("k_m", 0.68, _range(0.2, 2.0, "vehicle roll radius of gyration, m"))
+        p("surface", "pavement", ParameterDescriptor(description="pavement or dirt"))
+        p("trip_time_s", float("nan"), ParameterDescriptor(
+            description="roll initiation time on the input clock, s (NaN: detect)"))
+        p("first_contact_s", float("nan"), ParameterDescriptor(
+            description="first ground contact on the input clock, s (NaN: detect)"))
+        p("trip_speed_m_s", float("nan"), ParameterDescriptor(
+            description="trip speed, m/s (NaN: from GPS before trip)"))
+        p("clip_limit_deg_s", 0.0, _range(0.0, 10000.0,
+                                          "roll-rate sensor range limit, deg/s (0: none)"))
+        p("dbc", "", ParameterDescriptor(description="DBC for CAN input (file, rr3k, oxts)"))
+        p("signal_map", "", ParameterDescriptor(description="signal map YAML (optional)"))
+        p("roll_rate_topic", "/roll_rate", ParameterDescriptor(description="sensor_msgs/Imu"))
+        p("can_topic", "/from_can_bus", ParameterDescriptor(description="can_msgs/Frame"))
+        p("fix_topic", "/gps/fix", ParameterDescriptor(description="sensor_msgs/NavSatFix"))
+        p("twist_topic", "/gps/speed", ParameterDescriptor(
+            description="geometry_msgs/TwistStamped GPS speed"))
+        p("can_interface", "", ParameterDescriptor(
+            description="python-can interface to read directly (e.g. socketcan, virtual)"))
+        p("can_channel", "", ParameterDescriptor(description="python-can channel"))
+        p("stale_s", 0.5, _range(0.01, 60.0, "no roll rate for this long: stale, s"))
+        self.add_on_set_parameters_callback(self._check)
+        for name, value in overrides.items():
+            result = self.set_parameters([Parameter(name, value=value)])[0]
+            if not result.successful:
+                raise RolloverError(f"parameter {name} = {value!r}: {result.reason}")
+        self._lock = threading.Lock()
+        self._estimator = self._new_estimator()
+        self._signal_map = self._load_map()
+        self._last_rate_wall: float | None = None
+        self._gps_fix = True
+        self._bad_frames = 0
+        self.pub = self.create_publisher(RolloverEstimate, "/rollover/estimate",
+                                         QoSProfile(depth=100))
+        self.diag = self.create_publisher(DiagnosticArray, "/diagnostics", 10)
+        gp = self.get_parameter
+        self.create_subscription(Imu, gp("roll_rate_topic").value, self._on_imu,
+                                 qos_profile_sensor_data)
+        self.create_subscription(Frame, gp("can_topic").value, self._on_frame,
+                                 qos_profile_sensor_data)
+        self.create_subscription(NavSatFix, gp("fix_topic").value, self._on_fix,
+                                 qos_profile_sensor_data)
+        self.create_subscription(TwistStamped, gp("twist_topic").value, self._on_twist,
+                                 qos_profile_sensor_data)
+        self.create_timer(1.0, self._publish_diagnostics)
+        self._bus: Any = None
+        self._notifier: Any = None
+        if gp("can_interface").value:
+            self._open_bus()
+
+    # ----- parameters ------------------------------------------------------------------
+    def _check(self, params: list[Parameter[Any]]) -> SetParametersResult:
+        for prm in params:
+            if prm.name == "surface" and prm.value not in SURFACES:
+                return SetParametersResult(successful=False,
+                                           reason=f"surface must be one of {SURFACES}")
+            if prm.name == "dbc" and prm.value:
+                try:
+                    load_signal_map(None, prm.value)
+                except RolloverError as exc:
+                    return SetParametersResult(successful=False, reason=str(exc))
+        return SetParametersResult(successful=True)
+
+    def _opt(self, name: str) -> float | None:
+        value = float(self.get_parameter(name).value)
+        return None if math.isnan(value) else value
+
+    def _new_estimator(self) -> OnlineEstimator:
+        gp = self.get_parameter
+        clip = float(gp("clip_limit_deg_s").value)
+        return OnlineEstimator(OnlineConfig(
+            r_m=float(gp("r_m").value), k_m=float(gp("k_m").value),
+            surface=str(gp("surface").value), trip_s=self._opt("trip_time_s"),
+            first_contact_s=self._opt("first_contact_s"), v0_m_s=self._opt("trip_speed_m_s"),
+            clip_rad_s=deg_to_rad(clip) if clip > 0 else None))
+
+    def _load_map(self) -> SignalMap | None:
+        dbc, smap = self.get_parameter("dbc").value, self.get_parameter("signal_map").value
+        if not dbc and not smap:
+            return None
+        return load_signal_map(smap or None, dbc or None)
+
+    # ----- input -----------------------------------------------------------------------
+    def _rate(self, t_s: float, rate: float) -> None:
+        with self._lock:
+            estimates = self._estimator.push_roll_rate(t_s, rate)
+        self._last_rate_wall = self.get_clock().now().nanoseconds * 1e-9
+        for est in estimates:
+            self.pub.publish(to_message(est))
+
+    def _on_imu(self, msg: Imu) -> None:
+        self._rate(_stamp_s(msg), float(msg.angular_velocity.x))
+
+    def _on_frame(self, msg: Frame) -> None:
+        self._frame(_stamp_s(msg), int(msg.id), bytes(bytearray(msg.data))[: int(msg.dlc)])
+
+    def _frame(self, t_s: float, frame_id: int, data: bytes) -> None:
+        if self._signal_map is None:
+            return
+        for spec in self._signal_map.for_frame_id(frame_id):
+            value = decode_frame(spec, data)
+            if value is None:
+                self._bad_frames += 1
+            elif spec.channel == "roll_rate":
+                self._rate(t_s, value)
+            elif spec.channel == "gps_speed":
+                with self._lock:
+                    self._estimator.push_gps_speed(t_s, value)
+
+    def _on_fix(self, msg: NavSatFix) -> None:
+        self._gps_fix = int(msg.status.status) >= 0
+
+    def _on_twist(self, msg: TwistStamped) -> None:
+        speed = float(np.hypot(msg.twist.linear.x, msg.twist.linear.y))
+        with self._lock:
+            self._estimator.push_gps_speed(_stamp_s(msg), speed, self._gps_fix)
+
+    def _open_bus(self) -> None:
+        import can
+
+        bus = can.Bus(interface=self.get_parameter("can_interface").value,
+                      channel=self.get_parameter("can_channel").value or None)
+        node = self
+
+        class Listener(can.Listener):
+            def on_message_received(self, msg: can.Message) -> None:
+                if not (msg.is_error_frame or msg.is_remote_frame):
+                    node._frame(float(msg.timestamp), int(msg.arbitration_id), bytes(msg.data))
+
+        self._bus = bus
+        self._notifier = can.Notifier(bus, [Listener()])
+
+    def close(self) -> None:
+        """Stop reading the CAN bus."""
+        if self._notifier is not None:
+            self._notifier.stop()
+        if self._bus is not None:
+            self._bus.shutdown()
+
+    # ----- diagnostics -----------------------------------------------------------------
+    def _publish_diagnostics(self) -> None:
+        c = self._estimator.counters
+        now = self.get_clock().now().nanoseconds * 1e-9
+        status = DiagnosticStatus(name="rollover_estimator: roll rate",
+                                  hardware_id="roll-rate sensor")
+        problems = []
+        if self._last_rate_wall is None:
+            problems.append("no roll rate yet")
+        elif now - self._last_rate_wall > float(self.get_parameter("stale_s").value):
+            problems.append(f"stale: no roll rate for {now - self._last_rate_wall:.1f} s")
+        if c.clipped:
+            problems.append(f"clipped: {c.clipped} samples at the range limit")
+        if c.stuck:
+            problems.append(f"dead: {c.stuck} stuck samples")
+        if c.nonfinite:
+            problems.append(f"{c.nonfinite} NaN/inf samples")
+        if c.out_of_order or c.duplicate:
+            problems.append(f"{c.out_of_order} out-of-order and {c.duplicate} duplicated "
+                            "stamps")
+        if self._bad_frames:
+            problems.append(f"{self._bad_frames} CAN frames of the wrong length")
+        status.level = DiagnosticStatus.WARN if problems else DiagnosticStatus.OK
+        status.message = "; ".join(problems) or "ok"
+        status.values = [KeyValue(key=k, value=str(v)) for k, v in (
+            ("clipped", c.clipped), ("stuck", c.stuck), ("nonfinite", c.nonfinite),
+            ("out_of_order", c.out_of_order), ("duplicate", c.duplicate),
+            ("bad_frames", self._bad_frames), ("phase", self._estimator.phase.name))]
+        gps = DiagnosticStatus(name="rollover_estimator: GPS", hardware_id="GPS")
+        gps.level = DiagnosticStatus.OK if self._gps_fix and not c.gps_no_fix else \
+            DiagnosticStatus.WARN
+        gps.message = "ok" if gps.level == DiagnosticStatus.OK else \
+            f"no GPS fix ({c.gps_no_fix} samples without)"
+        arr = DiagnosticArray(status=[status, gps])
+        arr.header.stamp = self.get_clock().now().to_msg()
+        self.diag.publish(arr)
+
+
+def to_message(est: Estimate) -> RolloverEstimate:
+    """A RolloverEstimate message from an estimate."""
+    msg = RolloverEstimate()
+    sec = math.floor(est.t_s)
+    msg.header.stamp.sec = int(sec)
+    msg.header.stamp.nanosec = round((est.t_s - sec) * 1e9) % 1_000_000_000
+    msg.header.frame_id = "base_link"
+    msg.phase = int(est.phase)
+
+    def f(x: float | None) -> float:
+        return float("nan") if x is None else float(x)
+
+    msg.rest_distance_m, msg.rest_distance_sd_m = f(est.df_m), f(est.df_sd_m)
+    msg.total_roll_angle_rad, msg.total_roll_angle_sd_rad = f(est.thetaf_rad), f(
+        est.thetaf_sd_rad)
+    msg.rest_time_s, msg.rest_time_sd_s = f(est.tf_s), f(est.tf_sd_s)
+    msg.cg_speed_m_s, msg.cg_distance_m = f(est.speed_m_s), f(est.distance_m)
+    msg.roll_rate_rad_s, msg.roll_angle_rad = f(est.roll_rate_rad_s), f(est.roll_angle_rad)
+    msg.sliding_drag_coefficient, msg.h1_m, msg.h2_m = f(est.f_s), f(est.h1_m), f(est.h2_m)
+    msg.roll_initiation_s = f(est.trip_s)
+    msg.first_contact_s = f(est.first_contact_s)
+    msg.peak_roll_rate_s = f(est.peak_s)
+    return msg
+
+
+def spin(node: RolloverNode) -> None:
+    """Spin the node (single-threaded executor).
+
+    rclpy's EventsExecutor, which keeps up at higher rates, delivered no message at all with
+    the Kilted wheels here (a subscription on it received nothing from a publisher the
+    single-threaded executor hears), so it is not used yet.
+    """
+    from rclpy.executors import SingleThreadedExecutor
+
+    executor = SingleThreadedExecutor()
+    executor.add_node(node)
+    try:
+        executor.spin()
+    finally:
+        executor.remove_node(node)
+
+
+def main(overrides: dict[str, Any] | None = None) -> None:
+    """Run the node until interrupted."""
+    rclpy.init()
+    node = RolloverNode(**(overrides or {}))
+    from rclpy.executors import ExternalShutdownException
+
+    try:
+        spin(node)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        node.close()
+        node.destroy_node()
+        if rclpy.ok():
+            rclpy.shutdown()

@@ -1,0 +1,69 @@
+"""Replaying a bag or record onto ROS 2 topics with its recorded timing (``ros2 bag play`` is
+not available from the wheels)."""
+
+from __future__ import annotations
+
+import importlib
+import time
+from pathlib import Path
+from typing import Any
+
+import rclpy
+from rclpy.node import Node
+from rosbags.highlevel import AnyReader
+
+from ingest import ros_types as rt
+from ingest.errors import IngestError
+
+
+def message_class(msgtype: str) -> Any:
+    """The rclpy message class of "pkg/msg/Name". Raises IngestError if not installed."""
+    pkg, _, name = msgtype.split("/")
+    try:
+        return getattr(importlib.import_module(f"{pkg}.msg"), name)
+    except (ImportError, AttributeError):
+        raise IngestError(f"message type {msgtype} is not installed for rclpy") from None
+
+
+def replay(path: str | Path, rate: float = 1.0, loop: bool = False,
+           topics: list[str] | None = None, node: Node | None = None) -> int:
+    """Publish every message of the bag at its recorded log time (× 1/rate); returns the
+    number published. Serialised CDR bytes are published as they are.
+
+    Raises:
+        IngestError: unreadable bag, or a message type rclpy does not have.
+    """
+    if not rate > 0:
+        raise IngestError(f"--rate must be > 0, got {rate}")
+    path = Path(path)
+    own = node is None
+    if own:
+        rclpy.init()
+        node = Node("rollover_replay")
+    assert node is not None
+    count = 0
+    try:
+        with AnyReader([path], default_typestore=rt.typestore()) as reader:
+            conns = [c for c in reader.connections if topics is None or c.topic in topics]
+            pubs = {c.id: node.create_publisher(message_class(c.msgtype), c.topic, 100)
+                    for c in conns}
+            time.sleep(1.0)  # discovery
+            while True:
+                first: int | None = None
+                start = time.perf_counter()
+                for conn, log_ns, raw in reader.messages(connections=conns):
+                    first = log_ns if first is None else first
+                    due = start + (log_ns - first) * 1e-9 / rate
+                    while (wait := due - time.perf_counter()) > 0:
+                        time.sleep(min(wait, 0.002) if wait > 0.0005 else 0)
+                    pubs[conn.id].publish(bytes(raw))
+                    count += 1
+                if not loop:
+                    break
+    except (OSError, ValueError, KeyError) as exc:
+        raise IngestError(f"{path}: cannot replay: {type(exc).__name__}: {exc}") from None
+    finally:
+        if own:
+            node.destroy_node()
+            rclpy.shutdown()
+    return count

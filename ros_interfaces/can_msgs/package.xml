@@ -1,0 +1,16 @@
+<?xml version="1.0"?>
+<package format="3">
+  <name>can_msgs</name>
+  <version>2.0.0</version>
+  <description>CAN frame message (the ros2_socketcan layout), built for the rollover project.</description>
+  <maintainer email="rollover@example.invalid">rollover project</maintainer>
+  <license>BSD-3-Clause</license>
+  <buildtool_depend>ament_cmake</buildtool_depend>
+  <buildtool_depend>rosidl_default_generators</buildtool_depend>
+  <depend>std_msgs</depend>
+  <exec_depend>rosidl_default_runtime</exec_depend>
+  <member_of_group>rosidl_interface_packages</member_of_group>
+  <export>
+    <build_type>ament_cmake</build_type>
+  </export>
+</package>

@@ -1,0 +1,144 @@
+"""The ROS 2 node over the real middleware (Fast DDS on loopback only)."""
+
+from __future__ import annotations
+
+import os
+import random
+import subprocess
+import sys
+import time
+from collections.abc import Iterator
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+PROFILE = ROOT / "rollover_ros" / "config" / "fastdds_loopback.xml"
+BAGS = ROOT / "bags"
+ROLLOVER = [sys.executable, "-m", "rollover_ros.cli"]
+
+
+@pytest.fixture
+def ros_env(monkeypatch: pytest.MonkeyPatch) -> Iterator[dict[str, str]]:
+    """Loopback-only Fast DDS and a domain of our own, here and in the child processes."""
+    domain = str(random.randint(10, 200))
+    monkeypatch.setenv("FASTDDS_DEFAULT_PROFILES_FILE", str(PROFILE))
+    monkeypatch.setenv("ROS_DOMAIN_ID", domain)
+    import rclpy
+
+    rclpy.init()
+    yield dict(os.environ)
+    rclpy.shutdown()
+
+
+def _collect(node: Any, seconds: float, until: Any = None) -> None:
+    import rclpy
+
+    end = time.time() + seconds
+    while time.time() < end and not (until and until()):
+        rclpy.spin_once(node, timeout_sec=0.05)
+
+
+def test_replayed_record_through_the_node(ros_env: dict[str, str]) -> None:
+    from rclpy.node import Node
+    from rollover_msgs.msg import RolloverEstimate
+
+    from ingest.mcap_record import read_record
+
+    listener = Node("test_listener")
+    got: list[Any] = []
+    listener.create_subscription(RolloverEstimate, "/rollover/estimate", got.append, 1000)
+    node = subprocess.Popen([*ROLLOVER, "node", "--from-record", str(BAGS / "S3.mcap")],
+                            env=ros_env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
+    try:
+        time.sleep(3.0)
+        replay = subprocess.Popen([*ROLLOVER, "replay", str(BAGS / "S3.mcap"), "--topic",
+                                   "/roll_rate"], env=ros_env)
+        _collect(listener, 25.0, until=lambda: replay.poll() is not None and got and
+                 got[-1].phase == RolloverEstimate.PHASE_REST)
+        assert replay.wait(timeout=30) == 0
+        _collect(listener, 1.0)
+    finally:
+        node.terminate()
+        out = node.communicate(timeout=10)[0].decode()
+    assert got, f"no estimate arrived; node said: {out[-2000:]}"
+    assert got[-1].phase == RolloverEstimate.PHASE_REST
+    record = read_record(BAGS / "S3.mcap")
+    assert record.total_roll_rad is not None and record.rest_distance_m is not None
+    assert got[-1].total_roll_angle_rad == pytest.approx(record.total_roll_rad, rel=0.10)
+    assert got[-1].rest_distance_m == pytest.approx(record.rest_distance_m, rel=0.10)
+    stamps = np.array([m.header.stamp.sec + 1e-9 * m.header.stamp.nanosec for m in got
+                       if m.phase in (RolloverEstimate.PHASE_SLIDING,
+                                      RolloverEstimate.PHASE_ROLLING)])
+    assert stamps.size > 100 and np.median(np.diff(stamps)) <= 0.02  # ≥ 50 Hz in the roll
+    listener.destroy_node()
+
+
+def test_bad_input_over_the_wire_is_reported(ros_env: dict[str, str]) -> None:
+    from can_msgs.msg import Frame
+    from diagnostic_msgs.msg import DiagnosticArray
+    from rclpy.node import Node
+    from sensor_msgs.msg import Imu
+
+    talker = Node("test_talker")
+    imu_pub = talker.create_publisher(Imu, "/roll_rate", 100)
+    can_pub = talker.create_publisher(Frame, "/from_can_bus", 100)
+    diags: list[Any] = []
+    talker.create_subscription(DiagnosticArray, "/diagnostics", diags.append, 10)
+    node = subprocess.Popen([*ROLLOVER, "node", "-p", "dbc=rr3k", "-p", "r_m=1.1",
+                             "-p", "k_m=0.68"], env=ros_env, stdout=subprocess.PIPE,
+                            stderr=subprocess.STDOUT)
+    try:
+        time.sleep(3.0)
+        for i in range(20):
+            t = 10.0 + 0.01 * i - (0.5 if i % 5 == 3 else 0.0)  # every 5th stamp goes back
+            msg = Imu()
+            msg.header.stamp.sec = int(t)
+            msg.header.stamp.nanosec = round((t % 1) * 1e9)
+            msg.angular_velocity.x = float("nan") if i % 5 == 1 else 0.1
+            imu_pub.publish(msg)
+            frame = Frame(id=0x100, dlc=3)
+            frame.data[:3] = [1, 2, 3]
+            can_pub.publish(frame)
+            _collect(talker, 0.02)
+        _collect(talker, 5.0, until=lambda: any(
+            "out-of-order" in s.message for d in diags for s in d.status))
+        assert node.poll() is None, "the node died"
+    finally:
+        node.terminate()
+        out = node.communicate(timeout=10)[0].decode()
+    messages = " | ".join(s.message for d in diags for s in d.status)
+    assert "NaN/inf samples" in messages, out[-2000:]
+    assert "out-of-order" in messages
+    assert "CAN frames of the wrong length" in messages
+    talker.destroy_node()
+
+
+def test_direct_can_input_from_a_python_can_virtual_bus(ros_env: dict[str, str]) -> None:
+    import can
+
+    from rollover_ros.node import RolloverNode
+    from tests.ingest.helpers import rr3k_messages
+
+    channel = f"vtest{random.randint(0, 10**6)}"
+    node = RolloverNode(dbc="rr3k", can_interface="virtual", can_channel=channel,
+                        r_m=1.1, k_m=0.68)
+    sender = can.Bus(interface="virtual", channel=channel)
+    try:
+        # a live bus stamps frames on arrival: send them at their 1 kHz pace
+        start = time.perf_counter()
+        for i, msg in enumerate(rr3k_messages(3000)):
+            while time.perf_counter() - start < i * 1e-3:
+                pass
+            sender.send(msg)
+        deadline = time.time() + 10
+        while time.time() < deadline and len(node._estimator._t) < 3000:
+            time.sleep(0.05)
+        assert len(node._estimator._t) == 3000
+        assert node._estimator.phase >= 2  # it saw the roll begin
+    finally:
+        sender.shutdown()
+        node.close()
+        node.destroy_node()
