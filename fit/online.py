@@ -129,6 +129,8 @@ class OnlineEstimator:
         self._angle_t: list[float] = []
         self._angle: list[float] = []
         self._gps: deque[tuple[float, float]] = deque(maxlen=50)
+        self._window: deque[tuple[float, float]] = deque()
+        self._window_sum = 0.0
         self._direction = 0
         self._last_t = -np.inf
         self._last_raw = np.nan
@@ -208,6 +210,11 @@ class OnlineEstimator:
         self._t.append(t_s)
         self._w.append(w)
         self._theta.append(theta)
+        # the moving average over `smooth_s`, kept as a running sum
+        self._window.append((t_s, w))
+        self._window_sum += w
+        while self._window[0][0] < t_s - self.cfg.smooth_s:
+            self._window_sum -= self._window.popleft()[1]
         return self._advance(t_s)
 
     # ----- state -------------------------------------------------------------------------
@@ -220,9 +227,7 @@ class OnlineEstimator:
         """(roll rate, roll angle) at t_s: the smoothed roll rate where recent, else from the
         roll angles by local regression."""
         if self._t and t_s - self._t[-1] < 0.05:
-            n = max(1, int(np.searchsorted(self._t, self._t[-1] - self.cfg.smooth_s)))
-            w = float(np.mean(self._w[n:])) if len(self._w) > n else self._w[-1]
-            return w, self._theta[-1]
+            return self._window_sum / len(self._window), self._theta[-1]
         if len(self._angle_t) >= 3:
             ta = np.asarray(self._angle_t)
             keep = ta >= ta[-1] - 0.35

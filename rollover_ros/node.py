@@ -88,10 +88,11 @@ class RolloverNode(Node):
                                          QoSProfile(depth=100))
         self.diag = self.create_publisher(DiagnosticArray, "/diagnostics", 10)
         gp = self.get_parameter
-        self.create_subscription(Imu, gp("roll_rate_topic").value, self._on_imu,
-                                 qos_profile_sensor_data)
-        self.create_subscription(Frame, gp("can_topic").value, self._on_frame,
-                                 qos_profile_sensor_data)
+        # sensor-data QoS (best effort, volatile) with room for a burst of 1 kHz samples
+        fast = QoSProfile(depth=2000, reliability=qos_profile_sensor_data.reliability,
+                          durability=qos_profile_sensor_data.durability)
+        self.create_subscription(Imu, gp("roll_rate_topic").value, self._on_imu, fast)
+        self.create_subscription(Frame, gp("can_topic").value, self._on_frame, fast)
         self.create_subscription(NavSatFix, gp("fix_topic").value, self._on_fix,
                                  qos_profile_sensor_data)
         self.create_subscription(TwistStamped, gp("twist_topic").value, self._on_twist,
@@ -218,7 +219,8 @@ class RolloverNode(Node):
         status.values = [KeyValue(key=k, value=str(v)) for k, v in (
             ("clipped", c.clipped), ("stuck", c.stuck), ("nonfinite", c.nonfinite),
             ("out_of_order", c.out_of_order), ("duplicate", c.duplicate),
-            ("bad_frames", self._bad_frames), ("phase", self._estimator.phase.name))]
+            ("bad_frames", self._bad_frames), ("phase", self._estimator.phase.name),
+            ("samples", len(self._estimator._t)))]
         gps = DiagnosticStatus(name="rollover_estimator: GPS", hardware_id="GPS")
         gps.level = DiagnosticStatus.OK if self._gps_fix and not c.gps_no_fix else \
             DiagnosticStatus.WARN
