@@ -6,11 +6,10 @@ Run: ``.venv/bin/python bench/bench_fit.py [--repeats R]``. Prints medians over 
 from __future__ import annotations
 
 import argparse
-import statistics
-import time
-from collections.abc import Callable
 from functools import partial
 from pathlib import Path
+
+from timing import median_time
 
 from fit.record_fit import fit_record
 from fit.table3_fit import fit_bags
@@ -18,16 +17,6 @@ from fit.units import G_PAPER_M_S2
 from ingest.mcap_record import read_record
 
 BAGS = Path(__file__).resolve().parents[1] / "bags"
-
-
-def median_time(fn: Callable[[], object], repeats: int) -> float:
-    """Median wall time of fn() over repeats, s."""
-    out = []
-    for _ in range(repeats):
-        start = time.perf_counter()
-        fn()
-        out.append(time.perf_counter() - start)
-    return statistics.median(out)
 
 
 def main() -> None:

@@ -9,15 +9,14 @@ the ratio from the same run; the machines are noisy, so read the ratios.
 from __future__ import annotations
 
 import argparse
-import statistics
 import tempfile
 import time
-from collections.abc import Callable
 from functools import partial
 from pathlib import Path
 
 import can
 import numpy as np
+from timing import median_time
 
 from ingest.can_decode import decode
 from ingest.can_frames import read_can_log
@@ -64,16 +63,6 @@ def plain(path: Path) -> int:
             v.append(values["RollRate"])
     np.asarray(v, dtype=np.float64)
     return len(t)
-
-
-def median_time(fn: Callable[[], object], repeats: int) -> float:
-    """Median wall time of fn() over repeats, s."""
-    out = []
-    for _ in range(repeats):
-        start = time.perf_counter()
-        fn()
-        out.append(time.perf_counter() - start)
-    return statistics.median(out)
 
 
 def main() -> None:

@@ -8,12 +8,10 @@ read the ratios, not the absolute times). Not a test: nothing here asserts a tim
 from __future__ import annotations
 
 import argparse
-import statistics
-import time
-from collections.abc import Callable
 
 import numpy as np
 import numpy.typing as npt
+from timing import median_time
 
 from fit.model import RolloverParams, history, solve
 
@@ -42,16 +40,6 @@ def subset(params: RolloverParams, idx: int | npt.NDArray[np.intp]) -> RolloverP
         t1_s=pick(params.t1_s), f_s=pick(params.f_s), h1_m=pick(params.h1_m),
         h2_m=pick(params.h2_m),
     )
-
-
-def median_time(fn: Callable[[], object], repeats: int) -> float:
-    """Median wall time of ``fn()`` over ``repeats`` runs, s."""
-    times = []
-    for _ in range(repeats):
-        start = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - start)
-    return statistics.median(times)
 
 
 def main() -> None:

@@ -4,27 +4,18 @@ built on, and for the coverage check of its intervals. SYNTHETIC, like everythin
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
 
 from fit.model import RolloverParams, Solution, solve
+from fit.uncertainty import InputUncertainty
 from fit.units import deg_to_rad
 from ingest.record import Channel, RollInitiation, TestRecord, Vehicle
 from ingest.synth import instruments as ins
 from ingest.synth.motion import true_motion
 
-
-@dataclass(frozen=True)
-class Measurement:
-    """Standard deviations with which the given inputs and totals are 'measured' (SI)."""
-
-    v0_rel: float = 0.01
-    omega0_rel: float = 0.03
-    theta0_rad: float = deg_to_rad(3.0)
-    t1_s: float = 1.0 / 60.0
-    df_m: float = 0.3048
-    thetaf_rad: float = deg_to_rad(10.0)
+Measurement = InputUncertainty
+"""The errors with which the given inputs and totals are 'measured': the same as the fitter's
+bootstrap assumes (`fit.uncertainty.InputUncertainty`), so that its intervals can be checked."""
 
 
 def random_params(rng: np.random.Generator, g_m_s2: float = 9.80665) -> RolloverParams:
@@ -42,7 +33,8 @@ def random_params(rng: np.random.Generator, g_m_s2: float = 9.80665) -> Rollover
 
 
 def synthetic_record(sol: Solution, rng: np.random.Generator, *, rotation: str = "rate",
-                     positions: int = 6, measured: Measurement | None = Measurement(),
+                     positions: int = 6,
+                     measured: InputUncertainty | None = InputUncertainty(),
                      test_id: str = "SYN") -> TestRecord:
     """A record of one synthetic test: the true motion of ``sol`` (impacts, plateau), a
     1 kHz roll-rate sensor or video roll angles (``rotation``: "rate", "angles", "none"),
@@ -59,7 +51,7 @@ def synthetic_record(sol: Solution, rng: np.random.Generator, *, rotation: str =
     if positions:
         pos = ins.video_positions(m, rng, positions)
         channels["distance"] = Channel(pos.t_s, pos.values, "m", "synthetic video positions")
-    ms = measured or Measurement(0, 0, 0, 0, 0, 0)
+    ms = measured or InputUncertainty(0, 0, 0, 0, 0, 0)
     p = sol.params
 
     def noisy(x: float, sd: float) -> float:
