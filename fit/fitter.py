@@ -20,7 +20,6 @@ the first N − 1 values of h1 and the N − 1 split times; the last h1 is solve
 
 from __future__ import annotations
 
-from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -393,9 +392,3 @@ def constant_deceleration(inputs: FitInputs, trans: Observations | None,
         pred = rate if obs.kind in ("speed", "roll_rate") else pos
         out.append(float(r_squared(pred, obs)))
     return out[0], out[1]
-
-
-def objective_of(point: PointFit) -> float:
-    """The objective of a fit (mean of its R² values)."""
-    vals: Sequence[float] = [v for v in (point.r2_trans, point.r2_rot) if v is not None]
-    return float(np.mean(vals))

@@ -10,7 +10,7 @@ compare.
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -40,11 +40,9 @@ H_TOL_FT = 0.15
 R2_TOL = 0.05
 
 
-def _r2(which: str) -> Callable[[Solution], FloatArray]:
-    # R² is not a property of the solution; TestFit supplies it (see `_cells`)
-    def never(sol: Solution) -> FloatArray:
-        raise NotImplementedError(which)
-    return never
+def _not_of_solution(sol: Solution) -> FloatArray:
+    """R² is not a property of the solution: `_cells` takes it from the fit."""
+    return np.full(sol.shape, np.nan)
 
 
 PARAMETERS: tuple[Quantity, ...] = (
@@ -52,8 +50,8 @@ PARAMETERS: tuple[Quantity, ...] = (
     Quantity("h1_ft", "h1", "ft", lambda s: m_to_ft(h1_m(0)(s)), H_TOL_FT),
     Quantity("h1b_ft", "h1 (part 2)", "ft", lambda s: m_to_ft(h1_m(1)(s)), H_TOL_FT),
     Quantity("h2_ft", "h2", "ft", lambda s: m_to_ft(h2_m(s)), H_TOL_FT),
-    Quantity("R2_trans", "R² (trans)", "", _r2("trans"), R2_TOL, lower_only=True),
-    Quantity("R2_rot", "R² (rot)", "", _r2("rot"), R2_TOL, lower_only=True),
+    Quantity("R2_trans", "R² (trans)", "", _not_of_solution, R2_TOL, lower_only=True),
+    Quantity("R2_rot", "R² (rot)", "", _not_of_solution, R2_TOL, lower_only=True),
 )
 INPUTS: tuple[Quantity, ...] = (
     Quantity("v0_mph", "v0 (input)", "mph", lambda s: m_s_to_mph(s.v0_m_s)),
