@@ -88,9 +88,10 @@ class RolloverNode(Node):
                                          QoSProfile(depth=100))
         self.diag = self.create_publisher(DiagnosticArray, "/diagnostics", 10)
         gp = self.get_parameter
-        # sensor-data QoS (best effort, volatile) with room for a burst of 1 kHz samples
-        fast = QoSProfile(depth=2000, reliability=qos_profile_sensor_data.reliability,
-                          durability=qos_profile_sensor_data.durability)
+        # roll-rate samples: keep-last 2000 (2 s at 1 kHz), reliable: a reliable subscription
+        # also hears best-effort (sensor-data) publishers, and loses nothing while the node
+        # keeps up (1 and 5 kHz, bench/bench_node.py)
+        fast = QoSProfile(depth=2000)
         self.create_subscription(Imu, gp("roll_rate_topic").value, self._on_imu, fast)
         self.create_subscription(Frame, gp("can_topic").value, self._on_frame, fast)
         self.create_subscription(NavSatFix, gp("fix_topic").value, self._on_fix,
@@ -257,18 +258,16 @@ def to_message(est: Estimate) -> RolloverEstimate:
 
 
 def spin(node: RolloverNode) -> None:
-    """Spin the node (single-threaded executor).
+    """Spin the node on rclpy's EventsExecutor, in this (the main) thread: the single-threaded
+    executor tops out near 5 kHz of small messages here. (Spun from another thread, the
+    EventsExecutor delivered nothing in these wheels; spin_once in the main thread does.)"""
+    from rclpy.experimental.events_executor import EventsExecutor
 
-    rclpy's EventsExecutor, which keeps up at higher rates, delivered no message at all with
-    the Kilted wheels here (a subscription on it received nothing from a publisher the
-    single-threaded executor hears), so it is not used yet.
-    """
-    from rclpy.executors import SingleThreadedExecutor
-
-    executor = SingleThreadedExecutor()
+    executor = EventsExecutor()
     executor.add_node(node)
     try:
-        executor.spin()
+        while rclpy.ok():
+            executor.spin_once(timeout_sec=0.1)
     finally:
         executor.remove_node(node)
 
