@@ -477,8 +477,10 @@ class OnlineEstimator:
             if sel.sum() >= 4:
                 coef, cov = np.polyfit(ta[sel] - t_s, th[sel], 2, cov=True)
                 slope = 2 * float(coef[0])
-                return (slope, 2 * float(np.sqrt(cov[0, 0])) + deg_to_rad(4.0), float(coef[1]),
-                        float(np.sqrt(cov[1, 1])) + deg_to_rad(3.0))
+                # video angles: the fit's own SEs assume independent errors; timing errors
+                # and impacts make them about twice too small (bench/online_eval.py)
+                return (slope, 2 * 2 * float(np.sqrt(cov[0, 0])) + deg_to_rad(4.0),
+                        float(coef[1]), 2 * float(np.sqrt(cov[1, 1])) + deg_to_rad(3.0))
         return None
 
 
