@@ -11,6 +11,7 @@ import numpy as np
 from fit.figures import PHASE_COLOURS
 from fit.fitter import Observations
 from fit.model import Phase, Solution, history
+from fit.paper import first_surface
 from fit.record_fit import TestFit
 from fit.units import m_s_to_mph, m_to_ft, rad_to_deg, rad_to_rolls
 
@@ -87,7 +88,7 @@ def accelerations_figure(fits: Sequence[TestFit], surfaces: Sequence[str]) -> Fi
     ax = fig.subplots(1, 2)
     for tf, surface in zip(fits, surfaces, strict=True):
         sol = tf.point.solution
-        colour = "C1" if "dirt" in surface.split("/")[0].lower() else "C0"
+        colour = "C1" if first_surface(surface) == "dirt" else "C0"
         if tf.point.segments == 1:
             ax[0].plot(float(sol.a1_g), _alpha1(sol), "o", color=colour)
             ax[0].annotate(tf.setup.test_id, (float(sol.a1_g), _alpha1(sol)), fontsize=8,
@@ -122,7 +123,7 @@ def surface_figure(fits: Sequence[TestFit], surfaces: Sequence[str]) -> Figure:
                 "θ2/θf": float(sol.theta2_over_thetaf), "d2/df": float(sol.d2_over_df)}
 
     values = [q(tf) for tf in fits]
-    dirt = np.array(["dirt" in s.split("/")[0].lower() for s in surfaces])
+    dirt = np.array([first_surface(s) == "dirt" for s in surfaces])
     names = list(values[0])
     fig = Figure(figsize=(10.0, 4.2), layout="constrained")
     ax = fig.subplots(1, 1)

@@ -22,13 +22,14 @@ roll rate is missing, roll angles (video, integrated) give it by local regressio
 from __future__ import annotations
 
 from collections import deque
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 import numpy.typing as npt
 
-from fit.model import Phase, RolloverParams, solve
-from fit.paper import published_tests
+from fit.fitter import FitError, flatten, take
+from fit.model import Phase, RolloverParams, history, solve
+from fit.paper import first_surface, published_tests
 from fit.speed import Priors
 from fit.units import G_STANDARD_M_S2, deg_to_rad
 
@@ -106,7 +107,6 @@ class Counters:
     clipped: int = 0
     stuck: int = 0
     gps_no_fix: int = 0
-    messages: list[str] = field(default_factory=list)
 
 
 class OnlineEstimator:
@@ -353,7 +353,7 @@ class OnlineEstimator:
             wts = np.full(draws["df"].size, 1.0 / draws["df"].size)
             h1 = nan
         else:
-            params, weights = self._draws_before_peak(t_s, trip, v0, w0, th0, t1_rel)
+            params, weights = self._draws_before_peak(v0, w0, th0, t1_rel)
             sol = solve(params, invalid="mask")
             ok = sol.valid & (weights > 0)
             if not ok.any():
@@ -363,10 +363,8 @@ class OnlineEstimator:
             draws = {"df": sol.df_m[ok], "thf": sol.thetaf_rad[ok], "tf": sol.tf_s[ok],
                      "f_s": self._draw_fs[ok], "h2": self._draw_h2[ok]}
             h1 = float(np.sum(wts * self._draw_h1[ok]))
-            from fit.model import history
-
             best = int(np.flatnonzero(ok)[np.argmax(weights[ok])])
-            one = solve(_pick(params, best))
+            one = solve(take(flatten(params, weights.shape), np.array(best)))
             h = history(one, np.array(min(max(t_s - trip, 0.0), float(one.tf_s))))
             speed, distance = float(h.v_m_s), float(h.d_m)
 
@@ -384,8 +382,8 @@ class OnlineEstimator:
                         distance, w, theta, stat(draws["f_s"])[0], h1, stat(draws["h2"])[0],
                         trip, self.first_contact_s, self.peak_s)
 
-    def _draws_before_peak(self, t_s: float, trip: float, v0: float, w0: float, th0: float,
-                           t1_rel: float) -> tuple[RolloverParams, FloatArray]:
+    def _draws_before_peak(self, v0: float, w0: float, th0: float, t1_rel: float
+                           ) -> tuple[RolloverParams, FloatArray]:
         cfg = self.cfg
         r, k, g = cfg.r_m, cfg.k_m, cfg.g_m_s2
         weights = np.ones(self._draw_fs.size)
@@ -526,18 +524,6 @@ def _slope(t: FloatArray, y: FloatArray) -> tuple[float, float]:
     return slope, float(np.sqrt(np.sum(resid**2) / dof / denom))
 
 
-def _pick(params: RolloverParams, i: int) -> RolloverParams:
-    def one(x: object) -> float:
-        arr = np.asarray(x, dtype=np.float64)
-        return float(arr.ravel()[i] if arr.ndim else arr)
-
-    return RolloverParams(
-        r_m=one(params.r_m), k_m=one(params.k_m), v0_m_s=one(params.v0_m_s),
-        omega0_rad_s=one(params.omega0_rad_s), theta0_rad=one(params.theta0_rad),
-        t1_s=one(params.t1_s), f_s=one(params.f_s), h1_m=one(params.h1_m),
-        h2_m=one(params.h2_m), g_m_s2=params.g_m_s2)
-
-
 def estimate_record(record: object, *, use_given_events: bool = True,
                     update_s: float = 0.01) -> list[Estimate]:
     """Run the estimator over a test record's usable samples in time order (the offline run
@@ -547,7 +533,6 @@ def estimate_record(record: object, *, use_given_events: bool = True,
     Raises:
         FitError: the record has no vehicle or no rotation data.
     """
-    from fit.fitter import FitError
     from ingest.record import TestRecord
 
     assert isinstance(record, TestRecord)
@@ -556,7 +541,7 @@ def estimate_record(record: object, *, use_given_events: bool = True,
     if record.roll_rate is None and record.roll_angle is None:
         raise FitError(f"{record.test_id}: no roll rate or roll angle to estimate from")
     ri = record.roll_initiation
-    surface = (record.surface or "pavement").split("/")[0].strip().lower()
+    surface = first_surface(record.surface or "pavement")
     cfg = OnlineConfig(
         r_m=record.vehicle.r_m, k_m=record.vehicle.k_m,
         surface=surface if surface in ("pavement", "dirt") else "pavement",

@@ -72,6 +72,11 @@ class PublishedTest:
         return "h1b_ft" in self.numbers
 
 
+def first_surface(surface: str) -> str:
+    """The surface slid on first, lower case: "Pavement/Dirt" → "pavement"."""
+    return surface.split("/")[0].strip().lower()
+
+
 _TEXT_COLUMNS = ("test_id", "vehicle", "source", "test_type", "surface")
 
 

@@ -30,7 +30,7 @@ import numpy.typing as npt
 from fit.errors import RolloverError
 from fit.fitter import take
 from fit.model import RolloverParams, solve
-from fit.paper import PublishedTest, published_tests
+from fit.paper import PublishedTest, first_surface, published_tests
 from fit.units import (
     G_STANDARD_M_S2,
     deg_to_rad,
@@ -53,7 +53,7 @@ class SpeedError(RolloverError):
 
 def surface_of(test: PublishedTest) -> str:
     """The surface a test slid on first: "pavement" or "dirt"."""
-    return test.surface.split("/")[0].strip().lower()
+    return first_surface(test.surface)
 
 
 @dataclass(frozen=True)

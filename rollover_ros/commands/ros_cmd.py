@@ -70,6 +70,7 @@ def _value(text: str) -> Any:
 
 def record_parameters(path: str) -> dict[str, Any]:
     """Node parameters from a record: vehicle, surface, trip time, contact, trip speed."""
+    from fit.paper import first_surface
     from ingest.mcap_record import read_record
 
     rec = read_record(path)
@@ -77,7 +78,7 @@ def record_parameters(path: str) -> dict[str, Any]:
     if rec.vehicle is not None:
         out |= {"r_m": rec.vehicle.r_m, "k_m": rec.vehicle.k_m}
     if rec.surface:
-        first = rec.surface.split("/")[0].strip().lower()
+        first = first_surface(rec.surface)
         if first in ("pavement", "dirt"):
             out["surface"] = first
     ri = rec.roll_initiation
