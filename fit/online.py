@@ -326,6 +326,12 @@ class OnlineEstimator:
         angle = self._angle_at(t_s)
         return angle if angle is not None else fallback
 
+    @property
+    def trip_speed_assumed(self) -> bool:
+        """True while the predictions use `ASSUMED_V0_M_S`: no trip speed was given and no
+        GPS speed came before trip (the node's GPS diagnostic says so)."""
+        return self.cfg.v0_m_s is None and not self._gps
+
     def _v0(self) -> float:
         if self.cfg.v0_m_s is not None:
             return self.cfg.v0_m_s
@@ -333,7 +339,7 @@ class OnlineEstimator:
             arr = np.asarray(self._gps)
             last = arr[arr[:, 0] >= arr[-1, 0] - 0.5]
             return float(np.mean(last[:, 1]))
-        return 18.0  # no speed at all: a middle-of-Table-3 value (said in diagnostics)
+        return ASSUMED_V0_M_S
 
     # ----- prediction --------------------------------------------------------------------
     def _predict(self, t_s: float, w: float, theta: float) -> Estimate:
@@ -480,6 +486,11 @@ class OnlineEstimator:
                 return (slope, 2 * 2 * float(np.sqrt(cov[0, 0])) + deg_to_rad(4.0),
                         float(coef[1]), 2 * float(np.sqrt(cov[1, 1])) + deg_to_rad(3.0))
         return None
+
+
+ASSUMED_V0_M_S = 18.0
+"""Trip speed the predictions use when none is given and no GPS speed came before trip, m/s
+(40 mph; Table 3's trip speeds have median 18.6 m/s)."""
 
 
 ROLLING_FIT_S = 0.3

@@ -28,7 +28,7 @@ from rollover_msgs.msg import RolloverEstimate
 from sensor_msgs.msg import Imu, NavSatFix
 
 from fit.errors import RolloverError
-from fit.online import Estimate, OnlineConfig, OnlineEstimator
+from fit.online import ASSUMED_V0_M_S, Estimate, OnlineConfig, OnlineEstimator
 from fit.units import deg_to_rad
 from ingest.can_decode import decode_frame
 from ingest.signal_map import SignalMap, load_signal_map
@@ -223,10 +223,14 @@ class RolloverNode(Node):
             ("bad_frames", self._bad_frames), ("phase", self._estimator.phase.name),
             ("samples", len(self._estimator._t)))]
         gps = DiagnosticStatus(name="rollover_estimator: GPS", hardware_id="GPS")
-        gps.level = DiagnosticStatus.OK if self._gps_fix and not c.gps_no_fix else \
-            DiagnosticStatus.WARN
-        gps.message = "ok" if gps.level == DiagnosticStatus.OK else \
-            f"no GPS fix ({c.gps_no_fix} samples without)"
+        gps_problems = []
+        if not self._gps_fix or c.gps_no_fix:
+            gps_problems.append(f"no GPS fix ({c.gps_no_fix} samples without)")
+        if self._estimator.trip_speed_assumed:
+            gps_problems.append("no trip speed (none given, no GPS speed before trip): "
+                                f"predictions assume {ASSUMED_V0_M_S:.1f} m/s")
+        gps.level = DiagnosticStatus.WARN if gps_problems else DiagnosticStatus.OK
+        gps.message = "; ".join(gps_problems) or "ok"
         arr = DiagnosticArray(status=[status, gps])
         arr.header.stamp = self.get_clock().now().to_msg()
         self.diag.publish(arr)

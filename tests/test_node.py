@@ -113,6 +113,7 @@ def test_bad_input_over_the_wire_is_reported(ros_env: dict[str, str]) -> None:
     assert "NaN/inf samples" in messages, out[-2000:]
     assert "out-of-order" in messages
     assert "CAN frames of the wrong length" in messages
+    assert "predictions assume 18.0 m/s" in messages  # neither a trip speed nor GPS was given
     talker.destroy_node()
 
 
