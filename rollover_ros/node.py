@@ -32,6 +32,7 @@ from fit.online import ASSUMED_V0_M_S, Estimate, OnlineConfig, OnlineEstimator
 from fit.units import deg_to_rad
 from ingest.can_decode import decode_frame
 from ingest.signal_map import SignalMap, load_signal_map
+from rollover_ros.estimate_msg import estimate_fields
 
 SURFACES = ("pavement", "dirt")
 
@@ -238,26 +239,10 @@ class RolloverNode(Node):
 
 def to_message(est: Estimate) -> RolloverEstimate:
     """A RolloverEstimate message from an estimate."""
-    msg = RolloverEstimate()
-    sec = math.floor(est.t_s)
-    msg.header.stamp.sec = int(sec)
-    msg.header.stamp.nanosec = round((est.t_s - sec) * 1e9) % 1_000_000_000
+    msg = RolloverEstimate(**estimate_fields(est))
+    t_ns = round(est.t_s * 1e9)
+    msg.header.stamp.sec, msg.header.stamp.nanosec = divmod(t_ns, 1_000_000_000)
     msg.header.frame_id = "base_link"
-    msg.phase = int(est.phase)
-
-    def f(x: float | None) -> float:
-        return float("nan") if x is None else float(x)
-
-    msg.rest_distance_m, msg.rest_distance_sd_m = f(est.df_m), f(est.df_sd_m)
-    msg.total_roll_angle_rad, msg.total_roll_angle_sd_rad = f(est.thetaf_rad), f(
-        est.thetaf_sd_rad)
-    msg.rest_time_s, msg.rest_time_sd_s = f(est.tf_s), f(est.tf_sd_s)
-    msg.cg_speed_m_s, msg.cg_distance_m = f(est.speed_m_s), f(est.distance_m)
-    msg.roll_rate_rad_s, msg.roll_angle_rad = f(est.roll_rate_rad_s), f(est.roll_angle_rad)
-    msg.sliding_drag_coefficient, msg.h1_m, msg.h2_m = f(est.f_s), f(est.h1_m), f(est.h2_m)
-    msg.roll_initiation_s = f(est.trip_s)
-    msg.first_contact_s = f(est.first_contact_s)
-    msg.peak_roll_rate_s = f(est.peak_s)
     return msg
 
 
