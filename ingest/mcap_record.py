@@ -39,7 +39,15 @@ from rosbags.rosbag2 import Reader, ReaderError
 from fit.atomic import atomic_output
 from ingest import ros_types as rt
 from ingest.errors import IngestError
-from ingest.record import CHANNEL_UNITS, Channel, FlagArray, RollInitiation, TestRecord, Vehicle
+from ingest.record import (
+    CHANNEL_UNITS,
+    Channel,
+    FlagArray,
+    RollInitiation,
+    TestRecord,
+    Vehicle,
+    with_roll_sign,
+)
 
 RECORD_KEY = "rollover.record"
 CHANNELS_KEY = "rollover.channels"
@@ -52,7 +60,6 @@ CHANNEL_TOPICS = {
     "speed": ("/speed", rt.TWIST_STAMPED),
     "gps_speed": ("/gps/speed", rt.TWIST_STAMPED),
 }
-ROTATION = ("roll_rate", "roll_angle")
 
 
 def _runs(flags: FlagArray) -> list[list[int]]:
@@ -186,12 +193,11 @@ def write_record(record: TestRecord, path: str | os.PathLike[str]) -> None:
     try:
         with atomic_output(target) as tmp, tmp.open("wb") as fh:
             out = Ros2McapWriter(fh)
-            for name, ch in channels.items():
+            for name, ch in with_roll_sign(channels, record.roll_direction).items():
                 topic, msgtype = CHANNEL_TOPICS[name]
                 out.topic(topic, msgtype)
-                sign = record.roll_direction if name in ROTATION else 1
                 t_ns = np.round(ch.t_s * 1e9).astype(np.int64) + offset_ns
-                for t, v in zip(t_ns.tolist(), (ch.values * sign).tolist(), strict=True):
+                for t, v in zip(t_ns.tolist(), ch.values.tolist(), strict=True):
                     out.write(topic, t, _message(name, t, v))
                 channel_meta[name] = {"topic": topic, "unit": ch.unit, "source": ch.source,
                                       "samples": int(ch.t_s.size), "flags": _runs(ch.flags)}
@@ -266,8 +272,7 @@ def read_record(path: str | os.PathLike[str]) -> TestRecord:
         if len(t) != m["samples"]:
             raise IngestError(f"{path}: topic {m['topic']} has {len(t)} messages, the record "
                               f"says {m['samples']} (truncated?)")
-        sign = direction if name in ROTATION else 1
-        channels[name] = Channel(t_s=np.array(t), values=np.array(v) * sign,
+        channels[name] = Channel(t_s=np.array(t), values=np.array(v),
                                  unit=m.get("unit", CHANNEL_UNITS[name]), source=m["source"],
                                  flags=_unruns(m["flags"], len(t)))
     veh = meta.get("vehicle")
@@ -286,4 +291,4 @@ def read_record(path: str | os.PathLike[str]) -> TestRecord:
         roll_direction=direction,
         warnings=tuple(meta.get("warnings", [])),
     )
-    return record.with_channels(channels)
+    return record.with_channels(with_roll_sign(channels, direction))

@@ -33,7 +33,7 @@ from ingest.mcap_record import is_record, read_record
 from ingest.nmea import looks_like_nmea, read_nmea
 from ingest.part import Part, merge
 from ingest.quality import QualityOptions
-from ingest.record import Channel, RollInitiation, SampleFlag, TestRecord
+from ingest.record import Channel, RollInitiation, SampleFlag, TestRecord, with_roll_sign
 from ingest.signal_map import SignalMap, load_signal_map
 from ingest.video import is_video_folder, read_video_folder
 
@@ -122,10 +122,7 @@ def read_part(path: str | Path, options: IngestOptions, signal_map: SignalMap | 
 
 def record_part(record: TestRecord, source: str) -> Part:
     """A record read back, as a contribution (its channels in REP 103 sign again)."""
-    channels = {}
-    for name, ch in record.channels().items():
-        sign = record.roll_direction if name in ("roll_rate", "roll_angle") else 1
-        channels[name] = replace(ch, values=ch.values * sign)
+    channels = with_roll_sign(record.channels(), record.roll_direction)
     return Part(source=f"{source} (record of {record.source})", channels=channels,
                 test_id=record.test_id,
                 vehicle=record.vehicle, surface=record.surface, synthetic=record.synthetic,
@@ -204,9 +201,7 @@ def assemble(part: Part, options: IngestOptions = IngestOptions(),
         IngestError: an invalid roll direction.
     """
     direction, direction_src = _roll_direction(part, options.roll_direction)
-    channels = {name: (replace(ch, values=ch.values * direction)
-                       if name in ("roll_rate", "roll_angle") else ch)
-                for name, ch in part.channels.items()}
+    channels = with_roll_sign(part.channels, direction)
     provenance = dict(part.provenance)
     provenance["roll_direction"] = direction_src
     warnings = list(part.warnings)

@@ -54,6 +54,10 @@ CHANNEL_UNITS = {
 }
 """The record's channels and their SI units."""
 
+ROTATION_CHANNELS = ("roll_rate", "roll_angle")
+"""The channels whose sign follows the roll: REP 103 in the inputs and on disk, positive in
+the direction of the roll (``TestRecord.roll_direction``) inside a record."""
+
 
 @dataclass(frozen=True)
 class Channel:
@@ -206,3 +210,10 @@ class TestRecord:
         return replace(self, roll_rate=current.get("roll_rate"),
                        roll_angle=current.get("roll_angle"), distance=current.get("distance"),
                        speed=current.get("speed"), gps_speed=current.get("gps_speed"))
+
+
+def with_roll_sign(channels: Mapping[str, Channel], sign: int) -> dict[str, Channel]:
+    """The channels with those in `ROTATION_CHANNELS` multiplied by ``sign`` (±1): REP 103 to
+    the roll direction and back."""
+    return {name: replace(ch, values=ch.values * sign) if name in ROTATION_CHANNELS else ch
+            for name, ch in channels.items()}
