@@ -29,7 +29,7 @@ import numpy.typing as npt
 
 from fit.errors import RolloverError
 from fit.fitter import take
-from fit.model import RolloverParams, solve
+from fit.model import RolloverParams, history, solve
 from fit.paper import PublishedTest, first_surface, published_tests
 from fit.units import (
     G_STANDARD_M_S2,
@@ -215,6 +215,11 @@ def _weighted_quantiles(x: FloatArray, w: FloatArray, qs: Sequence[float]) -> li
     return [float(np.interp(q, cdf, x[order])) for q in qs]
 
 
+def _effective_draws(w: FloatArray) -> float:
+    """Kish's effective sample size of importance weights: (Σw)²/Σw²."""
+    return float(w.sum() ** 2 / np.sum(w**2))
+
+
 def estimate(evidence: Evidence, priors: Priors, draws: int = 400_000, seed: int = 0,
              g_m_s2: float = G_STANDARD_M_S2) -> SpeedEstimate:
     """The posterior of v0 given the evidence, by importance sampling.
@@ -254,8 +259,6 @@ def estimate(evidence: Evidence, priors: Priors, draws: int = 400_000, seed: int
     if evidence.t1_s is not None:
         terms.append(((unknowns["t1"] - evidence.t1_s) / evidence.t1_sd_s) ** 2)
     if evidence.roll_rate is not None:
-        from fit.model import history
-
         rate, at = evidence.roll_rate
         valid_idx = np.flatnonzero(ok)
         pred = np.full(n, np.nan)
@@ -268,7 +271,7 @@ def estimate(evidence: Evidence, priors: Priors, draws: int = 400_000, seed: int
     if not np.isfinite(log_w).any():
         raise SpeedError("no draw of the priors is inside the model for this vehicle")
     w = np.exp(log_w - np.max(log_w))
-    ess = float(w.sum() ** 2 / np.sum(w**2))
+    ess = _effective_draws(w)
     if ess < MIN_ESS:
         raise SpeedError(
             f"the evidence is outside what the Table 3 population can do: of {n} prior draws "
@@ -284,7 +287,7 @@ def estimate(evidence: Evidence, priors: Priors, draws: int = 400_000, seed: int
         high_tenth = values >= np.quantile(values, 0.9)
         meds = []
         for sel in (low_tenth, high_tenth):
-            if w[sel].sum() > 0 and (w[sel].sum() ** 2 / np.sum(w[sel] ** 2)) > 10:
+            if w[sel].sum() > 0 and _effective_draws(w[sel]) > 10:
                 meds.append(_weighted_quantiles(v0[sel], w[sel], (0.5,))[0])
             else:
                 meds.append(float("nan"))
