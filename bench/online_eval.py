@@ -1,56 +1,123 @@
-"""How the streaming estimator does on the 12 records in bags/, against the node issue's
-criteria (it reads the generator's truth for the true phase times: an evaluation, not a fit).
+"""How the streaming estimator does against the node issue's criteria: on the 12 records in
+bags/ (it reads the generator's truth for the true phase times: an evaluation, not a fit), and
+with ``--fresh N`` on N new synthetic tests it was not tuned on (random parameters as in
+`ingest.synth.quick`, a 1 kHz roll-rate sensor or, with ``--angles``, video roll angles).
 
-Run: ``.venv/bin/python bench/online_eval.py``. Prints one row per test:
-phase accuracy (samples more than 50 ms from a true phase change), when rolling is declared
-relative to the true peak, the prediction errors of df and θf at that moment and the largest
-from halfway through the roll on, and how often the 1-σ bands hold the measured values.
+Run: ``.venv/bin/python bench/online_eval.py [--fresh N [--angles] [--seed S]]``. Prints one
+row per test: phase accuracy (samples more than 50 ms from a true phase change), when rolling
+is declared relative to the true peak, the prediction errors of df and θf at that moment and the
+largest from halfway through the roll on, and how often the 1-σ bands hold the measured values;
+for fresh tests a summary.
 """
 
 from __future__ import annotations
 
+import argparse
 import json
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
-from fit.model import Phase
+from fit.model import Phase, solve
 from fit.online import estimate_record
 from ingest.mcap_record import read_record
+from ingest.record import TestRecord
+from ingest.synth.quick import random_params, synthetic_record
 
 BAGS = Path(__file__).resolve().parents[1] / "bags"
 
 
-def main() -> None:
-    """Evaluate every record."""
-    print("| test | phase right | rolling declared − true peak | df, θf error then | worst "
-          "error from half-time | 1-σ band holds df, θf |")
-    print("|---|---|---|---|---|---|")
+@dataclass(frozen=True)
+class Row:
+    """One test against the criteria (fractions, seconds)."""
+
+    test_id: str
+    phase_right: float
+    declared_s: float | None  # rolling declared − true peak
+    then: tuple[float, float] | None  # |df|, |θf| relative errors when declared
+    worst_half: float
+    band: tuple[float, float]
+
+    def markdown(self) -> str:
+        """The row of the table."""
+        declared = "never" if self.declared_s is None else f"{1000 * self.declared_s:+.0f} ms"
+        then = "—" if self.then is None else (f"{100 * self.then[0]:.0f} %, "
+                                              f"{100 * self.then[1]:.0f} %")
+        return (f"| {self.test_id} | {100 * self.phase_right:.1f} % | {declared} | {then} | "
+                f"{100 * self.worst_half:.0f} % | {100 * self.band[0]:.0f} %, "
+                f"{100 * self.band[1]:.0f} % |")
+
+
+def evaluate(rec: TestRecord, t1: float, t2: float, tf: float) -> Row:
+    """Run the estimator over ``rec`` and score it; t1, t2, tf: the true first contact, end of
+    sliding and rest, s from roll initiation."""
+    assert rec.roll_initiation is not None
+    assert rec.rest_distance_m is not None and rec.total_roll_rad is not None
+    t0 = rec.roll_initiation.t_s
+    ests = estimate_record(rec)
+    t = np.array([e.t_s - t0 for e in ests])
+    phase = np.array([int(e.phase) for e in ests])
+    true_phase = np.select([t < 0, t < t1, t < t2, t < tf], [0, 1, 2, 3], 4)
+    far = np.min(np.abs(t[:, None] - np.array([0, t1, t2, tf])[None, :]), axis=1) > 0.05
+    acc = float(np.mean(phase[far] == true_phase[far]))
+    df, thf = rec.rest_distance_m, rec.total_roll_rad
+    at = next((e for e in ests if e.phase >= Phase.ROLLING), None)
+    half = [e for e, te in zip(ests, t, strict=True) if te >= 0.5 * tf]
+    post = [e for e, te in zip(ests, t, strict=True) if te >= 0 and np.isfinite(e.df_m)]
+    worst = max(max(abs(e.df_m / df - 1), abs(e.thetaf_rad / thf - 1)) for e in half)
+    band_d = float(np.mean([abs(e.df_m - df) <= e.df_sd_m for e in post]))
+    band_t = float(np.mean([abs(e.thetaf_rad - thf) <= e.thetaf_sd_rad for e in post]))
+    return Row(rec.test_id, acc, None if at is None else at.t_s - t0 - t2,
+               None if at is None else (abs(at.df_m / df - 1), abs(at.thetaf_rad / thf - 1)),
+               worst, (band_d, band_t))
+
+
+HEADER = ("| test | phase right | rolling declared − true peak | df, θf error then | worst "
+          "error from half-time | 1-σ band holds df, θf |\n|---|---|---|---|---|---|")
+
+
+def bags() -> None:
+    """Evaluate every record in bags/."""
+    print(HEADER)
     for path in sorted(BAGS.glob("*.mcap")):
         rec = read_record(path)
         truth = json.loads((BAGS / "truth" / f"{rec.test_id}.json").read_text())["model"]
-        assert rec.roll_initiation is not None
-        assert rec.rest_distance_m is not None and rec.total_roll_rad is not None
-        t0 = rec.roll_initiation.t_s
-        t1, t2, tf = truth["t1_s"], truth["t2_s"], truth["tf_s"]
-        ests = estimate_record(rec)
-        t = np.array([e.t_s - t0 for e in ests])
-        phase = np.array([int(e.phase) for e in ests])
-        true_phase = np.select([t < 0, t < t1, t < t2, t < tf], [0, 1, 2, 3], 4)
-        far = np.min(np.abs(t[:, None] - np.array([0, t1, t2, tf])[None, :]), axis=1) > 0.05
-        acc = float(np.mean(phase[far] == true_phase[far]))
-        df, thf = rec.rest_distance_m, rec.total_roll_rad
-        at = next((e for e in ests if e.phase >= Phase.ROLLING), None)
-        half = [e for e, te in zip(ests, t, strict=True) if te >= 0.5 * tf]
-        post = [e for e, te in zip(ests, t, strict=True) if te >= 0 and np.isfinite(e.df_m)]
-        worst = max(max(abs(e.df_m / df - 1), abs(e.thetaf_rad / thf - 1)) for e in half)
-        band_d = np.mean([abs(e.df_m - df) <= e.df_sd_m for e in post])
-        band_t = np.mean([abs(e.thetaf_rad - thf) <= e.thetaf_sd_rad for e in post])
-        declared = "never" if at is None else f"{1000 * (at.t_s - t0 - t2):+.0f} ms"
-        then = "—" if at is None else (f"{100 * abs(at.df_m / df - 1):.0f} %, "
-                                       f"{100 * abs(at.thetaf_rad / thf - 1):.0f} %")
-        print(f"| {rec.test_id} | {100 * acc:.1f} % | {declared} | {then} | "
-              f"{100 * worst:.0f} % | {100 * band_d:.0f} %, {100 * band_t:.0f} % |")
+        print(evaluate(rec, truth["t1_s"], truth["t2_s"], truth["tf_s"]).markdown())
+
+
+def fresh(n: int, seed: int, rotation: str) -> None:
+    """Evaluate n new synthetic tests and summarise."""
+    rng = np.random.default_rng(seed)
+    rows = []
+    print(HEADER)
+    for i in range(n):
+        sol = solve(random_params(rng))
+        rec = synthetic_record(sol, rng, rotation=rotation, positions=0, test_id=f"F{i:02d}")
+        row = evaluate(rec, float(sol.t1_s), float(sol.t2_s), float(sol.tf_s))
+        rows.append(row)
+        print(row.markdown())
+    lag = np.array([np.inf if r.declared_s is None else r.declared_s for r in rows])
+    print(f"\n{n} fresh tests ({rotation}, seed {seed}): rolling declared within 150 ms of the "
+          f"true peak in {np.mean(np.abs(lag) <= 0.15):.0%}, early by more than 150 ms in "
+          f"{np.mean(lag < -0.15):.0%}, never in {np.mean(~np.isfinite(lag)):.0%}; median "
+          f"lag {1000 * np.median(lag[np.isfinite(lag)]):+.0f} ms; phase right ≥ 95 % in "
+          f"{np.mean([r.phase_right >= 0.95 for r in rows]):.0%}; worst error from half-time "
+          f"≤ 10 % in {np.mean([r.worst_half <= 0.10 for r in rows]):.0%}; both bands ≥ 60 % in "
+          f"{np.mean([min(r.band) >= 0.6 for r in rows]):.0%}")
+
+
+def main() -> None:
+    """Parse the arguments and evaluate."""
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--fresh", type=int, default=0, help="N new synthetic tests instead")
+    ap.add_argument("--seed", type=int, default=7)
+    ap.add_argument("--angles", action="store_true", help="fresh tests with video angles")
+    args = ap.parse_args()
+    if args.fresh:
+        fresh(args.fresh, args.seed, "angles" if args.angles else "rate")
+    else:
+        bags()
 
 
 if __name__ == "__main__":

@@ -14,6 +14,10 @@ tf, each with a standard deviation:
   peak, combined with the prior of h2/r, pins the rolling phase down:
   tf = t2 + ω2/|α2|, θf = θ2 + ω2²/(2|α2|), df = d2 + r·(θf − θ2).
 
+The peak is found as a knot in the roll angle (the roll rate rising before it, falling after),
+or from the smoothed roll rate's fall below its running maximum, whichever shows first
+(`OnlineEstimator._find_peak`).
+
 Roll rates are positive in the roll direction (found from the data); samples that are NaN,
 out of order, duplicated, clipped (at a given limit) or stuck are counted and skipped; where the
 roll rate is missing, roll angles (video, integrated) give it by local regression.
@@ -21,6 +25,7 @@ roll rate is missing, roll angles (video, integrated) give it by local regressio
 
 from __future__ import annotations
 
+import bisect
 from collections import deque
 from dataclasses import dataclass
 
@@ -140,11 +145,13 @@ class OnlineEstimator:
         self.first_contact_s = config.first_contact_s
         self.peak_s: float | None = None
         self._peak_w = 0.0
+        self._trough_t = -np.inf
         self._peak_t = 0.0
+        self._w_contact: float | None = None
+        self._t2_early = -np.inf
         self._theta2 = 0.0
         self._next_kink_check = -np.inf
         self._w_smooth = 0.0
-        self._w_contact: float | None = None
         self._w0: float | None = None
         self._theta0: float | None = None
         self._quiet_since: float | None = None
@@ -223,10 +230,14 @@ class OnlineEstimator:
             return None
         return float(np.interp(t_s, self._angle_t, self._angle)) * (self._direction or 1)
 
+    def _rate_flowing(self, t_s: float) -> bool:
+        """Whether roll-rate samples are arriving (the last one less than 50 ms ago)."""
+        return bool(self._t) and t_s - self._t[-1] < 0.05
+
     def _rate_now(self, t_s: float) -> tuple[float, float] | None:
         """(roll rate, roll angle) at t_s: the smoothed roll rate where recent, else from the
         roll angles by local regression."""
-        if self._t and t_s - self._t[-1] < 0.05:
+        if self._rate_flowing(t_s):
             return self._window_sum / len(self._window), self._theta[-1]
         if len(self._angle_t) >= 3:
             ta = np.asarray(self._angle_t)
@@ -268,6 +279,10 @@ class OnlineEstimator:
                 # a fall well below the running maximum without a peak before it (the roll
                 # nearly stopping after landing, as in the paper's S0): start over from here
                 self._peak_w, self._peak_t = w, t_s
+                if self._rate_flowing(t_s):
+                    # and search for the knot after it (from a roll-rate sensor only: rates
+                    # from sparse angles scatter too much for it)
+                    self._trough_t = t_s
             if t_s >= self._next_kink_check and t_s - (self.first_contact_s or t_s) > 0.15:
                 self._next_kink_check = t_s + 0.02
                 found = self._find_peak(t_s)
@@ -276,7 +291,7 @@ class OnlineEstimator:
                     self.peak_s, self._peak_w, self._theta2 = found
         elif self.phase == Phase.ROLLING:
             # from roll angles the rate is already a regression over 0.35 s: hold less
-            hold = cfg.rest_hold_s if self._t and t_s - self._t[-1] < 0.05 else 0.1
+            hold = cfg.rest_hold_s if self._rate_flowing(t_s) else 0.1
             if w < cfg.rest_rate_rad_s:
                 self._quiet_since = self._quiet_since if self._quiet_since is not None else t_s
                 if t_s - self._quiet_since >= hold - 1e-6:
@@ -291,33 +306,59 @@ class OnlineEstimator:
         return [est]
 
     def _find_peak(self, t_s: float) -> tuple[float, float, float] | None:
-        """The peak roll rate, once the data show it. With a roll rate: its running maximum
-        since first contact, smoothed over `smooth_s` (impact bursts average out over it),
-        once the smoothed rate has fallen below it by `peak_drop_rad_s` or `peak_drop_rel`
-        (and has risen above its value at contact first); the peak is put half the smoothing
-        window before the maximum. Without one: a piecewise-quadratic fit to the roll angles
-        of the last `PEAK_WINDOW_S`, rising before the knot and falling after it.
-        Returns (t2, ω2, θ2)."""
-        start = max(self.first_contact_s or -np.inf, t_s - PEAK_WINDOW_S)
-        if self._t and t_s - self._t[-1] < 0.05:
+        """The peak roll rate, once the data show it. Returns (t2, ω2, θ2) or None.
+
+        With a roll rate, whichever shows first of:
+        - a knot in the roll angle (`_hinge_peak`) over the integrated roll rate (impact bursts
+          integrate to nothing) resampled at 10 ms, not earlier than the prior's early end of
+          sliding (`PEAK_PRIOR_QUANTILE`);
+        - the roll rate smoothed over `smooth_s` fallen below its running maximum since first
+          contact by `peak_drop_rad_s` or `peak_drop_rel` (having risen above its value at
+          contact first); the peak put half the smoothing window before the maximum.
+        Without one: a knot in the roll-angle samples (video, digitised)."""
+        start = max(self.first_contact_s or -np.inf, t_s - PEAK_WINDOW_S, self._trough_t)
+        if self._rate_flowing(t_s):
+            i = bisect.bisect_left(self._t, start)
+            t = np.asarray(self._t[i:])
+            if t.size >= 2 and t[-1] - t[0] >= 0.2:
+                grid = np.arange(t[-1], t[0], -0.01)[::-1]
+                theta = np.interp(grid, t, np.asarray(self._theta[i:]))
+                found = self._hinge_peak(grid, theta, PEAK_SD_RATE_RAD, PEAK_CORR_RATE,
+                                         PEAK_MIN_AFTER_RATE_S, self._t2_early,
+                                         PEAK_MAX_AFTER_RATE_S)
+                if found is not None:
+                    return found
             risen = self._peak_w > 1.05 * (self._w_contact or 0.0)
             if risen and self._peak_w - self._w_smooth > max(
                     self.cfg.peak_drop_rad_s, self.cfg.peak_drop_rel * self._peak_w):
                 t2 = self._peak_t - 0.5 * self.cfg.smooth_s
                 return t2, self._peak_w, self._theta_at(t2, self._theta[-1])
             return None
-        if len(self._angle_t) >= 6:
-            ta = np.asarray(self._angle_t)
-            sel = ta >= start
-            if sel.sum() < 6:
-                return None
-            th = np.asarray(self._angle)[sel] * (self._direction or 1)
-            kink = _hinge_angle(ta[sel], th, min_after=0.25)
-            if kink is None:
-                return None
-            tau, w_tau, pre, post, theta_tau = kink
-            if pre > 0 > post:
-                return tau, w_tau, theta_tau
+        ta = np.asarray(self._angle_t)
+        sel = ta >= start
+        if sel.sum() < 6:
+            return None
+        return self._hinge_peak(ta[sel], np.asarray(self._angle)[sel] * (self._direction or 1),
+                                PEAK_SD_ANGLE_RAD, 1.0, PEAK_MIN_AFTER_S,
+                                self._t2_early - PEAK_ANGLE_MARGIN_S)
+
+    @staticmethod
+    def _hinge_peak(t: FloatArray, theta: FloatArray, floor: float, corr: float,
+                    min_after: float, earliest: float, max_after: float = np.inf
+                    ) -> tuple[float, float, float] | None:
+        """A knot in the roll angle θ(t) (rad, s) taken for the peak: the best C¹ piecewise-
+        quadratic fit rising before the knot and falling after it (by `PEAK_MIN_RISE_RAD_S2`),
+        explaining the angles better than one parabola by `PEAK_F` times the residual variance
+        (at least ``floor``², times ``corr`` samples per independent residual), the knot
+        ``min_after`` to ``max_after`` before the last sample and not before ``earliest``.
+        Returns (t2, ω2, θ2) or None."""
+        kink = _hinge_angle(t, theta, min_after, max_after, PEAK_MIN_RISE_RAD_S2)
+        if kink is None:
+            return None
+        var = max(kink.sse / max(t.size - 5, 1), floor**2) * corr
+        if (kink.pre_slope > PEAK_MIN_RISE_RAD_S2 and kink.post_slope < -PEAK_MIN_RISE_RAD_S2
+                and kink.sse_one - kink.sse > PEAK_F * var and kink.tau_s >= earliest):
+            return kink.tau_s, kink.rate_rad_s, kink.angle_rad
         return None
 
     def _theta_at(self, t_s: float, fallback: float) -> float:
@@ -369,6 +410,9 @@ class OnlineEstimator:
             draws = {"df": sol.df_m[ok], "thf": sol.thetaf_rad[ok], "tf": sol.tf_s[ok],
                      "f_s": self._draw_fs[ok], "h2": self._draw_h2[ok]}
             h1 = float(np.sum(wts * self._draw_h1[ok]))
+            order = np.argsort(sol.t2_s[ok])
+            k = int(np.searchsorted(np.cumsum(wts[order]), PEAK_PRIOR_QUANTILE))
+            self._t2_early = trip + float(sol.t2_s[ok][order][min(k, order.size - 1)])
             best = int(np.flatnonzero(ok)[np.argmax(weights[ok])])
             one = solve(take(flatten(params, weights.shape), np.array(best)))
             h = history(one, np.array(min(max(t_s - trip, 0.0), float(one.tf_s))))
@@ -500,13 +544,64 @@ ROLLING_FIT_S = 0.3
 PEAK_WINDOW_S = 1.5
 """Trailing window of roll angles the piecewise-quadratic fit finds the peak in, s."""
 
+PEAK_MIN_AFTER_RATE_S = 0.08
+"""From a roll-rate sensor: data needed after a knot (longer than an impact burst), s."""
 
-def _hinge_angle(t: FloatArray, theta: FloatArray, min_after: float
-                 ) -> tuple[float, float, float, float, float] | None:
-    """Best C¹ piecewise-quadratic fit θ ≈ a + b·s + c·s² + d·max(s, 0)², s = t − τ: the roll
-    rate b at τ, its slope 2c before and 2(c + d) after. Returns (τ, ω(τ), pre-slope,
-    post-slope, θ(τ))."""
-    taus = np.arange(t[0] + 0.1, t[-1] - min_after, 0.01)
+PEAK_MAX_AFTER_RATE_S = 0.4
+"""From a roll-rate sensor: knots are looked for in this trailing stretch only (a peak older
+than that would have shown; an impact burst earlier in the window must not take the knot), s."""
+
+PEAK_MIN_AFTER_S = 0.05
+"""Data needed after a knot before it can be declared the peak, s."""
+
+PEAK_F = 6.0
+"""How much better than one parabola the knot must fit: the drop in the residual sum of squares
+in units of the residual variance."""
+
+PEAK_CORR_RATE = 5.0
+"""Resampled angles (10 ms) per independent residual: impact bursts span about 50 ms."""
+
+PEAK_PRIOR_QUANTILE = 0.02
+"""A knot earlier than this quantile of the end of sliding predicted by the prior draws
+(weighted by the measured roll acceleration) is not taken for the peak."""
+
+PEAK_ANGLE_MARGIN_S = 0.15
+"""From sparse roll angles the knot is found less precisely: it may lie this much earlier than
+the prior's early end of sliding (`PEAK_PRIOR_QUANTILE`), s."""
+
+PEAK_MIN_RISE_RAD_S2 = deg_to_rad(20.0)
+"""The roll acceleration before the knot must exceed this (a rising roll rate), rad/s²."""
+
+PEAK_SD_RATE_RAD = deg_to_rad(0.35)
+PEAK_SD_ANGLE_RAD = deg_to_rad(1.0)
+"""Floors of the residual SD of the roll angle in the peak test: integrated roll rate, and
+measured roll angles (video, digitised), rad."""
+
+
+@dataclass(frozen=True)
+class _Hinge:
+    """The best C¹ piecewise-quadratic fit of a roll angle (SI): the knot τ, the roll rate and
+    angle there, the roll acceleration before and after, its residual sum of squares and that
+    of one parabola over the same data."""
+
+    tau_s: float
+    rate_rad_s: float
+    angle_rad: float
+    pre_slope: float
+    post_slope: float
+    sse: float
+    sse_one: float
+
+
+def _hinge_angle(t: FloatArray, theta: FloatArray, min_after: float,
+                 max_before: float = np.inf, min_turn: float | None = None) -> _Hinge | None:
+    """Best C¹ piecewise-quadratic fit θ ≈ a + b·s + c·s² + d·max(s, 0)², s = t − τ, over knots
+    τ on a 10 ms grid from 0.1 s after the first sample (and at most ``max_before`` before the
+    last) to ``min_after`` before the last: the roll rate b at τ, its slope 2c before and
+    2(c + d) after. With ``min_turn``: the best among the knots where the roll rate rises by
+    more than it before and falls by more than it after (rad/s²), None if there is none (an
+    impact burst elsewhere in the data cannot take the knot then)."""
+    taus = np.arange(max(t[0] + 0.1, t[-1] - max_before), t[-1] - min_after, 0.01)
     if taus.size == 0:
         return None
     s = t[None, :] - taus[:, None]
@@ -518,9 +613,17 @@ def _hinge_angle(t: FloatArray, theta: FloatArray, min_after: float
     except np.linalg.LinAlgError:
         return None
     sse = np.sum((theta[None, :] - np.einsum("kni,ki->kn", design, coef)) ** 2, axis=1)
+    if min_turn is not None:
+        pre, post = 2 * coef[:, 2], 2 * (coef[:, 2] + coef[:, 3])
+        sse = np.where((pre > min_turn) & (post < -min_turn), sse, np.inf)
+        if not np.isfinite(sse).any():
+            return None
     j = int(np.argmin(sse))
     a, b, c, d = coef[j]
-    return float(taus[j]), float(b), float(2 * c), float(2 * (c + d)), float(a)
+    one = np.polyfit(t - t.mean(), theta, 2)
+    sse_one = float(np.sum((theta - np.polyval(one, t - t.mean())) ** 2))
+    return _Hinge(float(taus[j]), float(b), float(a), float(2 * c), float(2 * (c + d)),
+                  float(sse[j]), sse_one)
 
 
 def _slope(t: FloatArray, y: FloatArray) -> tuple[float, float]:

@@ -9,7 +9,7 @@ from typing import Any
 import numpy as np
 import pytest
 
-from fit.model import Phase
+from fit.model import Phase, RolloverParams, history, solve
 from fit.online import Estimate, OnlineConfig, OnlineEstimator, estimate_record
 from fit.units import deg_to_rad
 from ingest.mcap_record import read_record
@@ -62,6 +62,38 @@ def test_phases_only_move_forward(test_id: str) -> None:
     # A8's roll rate dies and AN has only quarter-roll video angles: their data end with the
     # last quarter roll, before rest, and the estimator is left rolling
     assert phases[-1] == (Phase.ROLLING if test_id in ("A8", "AN") else Phase.REST)
+
+
+@pytest.mark.parametrize("test_id", ["S0", "S4"])
+def test_a_slow_fall_after_the_peak_is_still_seen_within_150_ms(test_id: str) -> None:
+    # S0 (two sliding parts) and S4 (h2/r far above the prior): the knot in the integrated roll
+    # rate shows the peak before the smoothed roll rate has fallen far
+    ests, truth, _, _ = _run(test_id)
+    first = next(e for e in ests if e.phase >= Phase.ROLLING)
+    assert 0.0 <= first.t_s - truth["t0"] - truth["t2_s"] <= 0.150
+    assert first.peak_s is not None
+    assert abs(first.peak_s - truth["t0"] - truth["t2_s"]) <= 0.06
+
+
+def test_the_peak_of_a_model_roll_rate_with_impact_bursts() -> None:
+    # the model's roll rate (its corner at t2 sharp) with an impact burst 0.3 s before the peak
+    # and one 0.25 s after: rolling is declared 0–150 ms after t2 and the peak put within 50 ms
+    # (the smoothed-rate rule alone takes 290 ms)
+    params = RolloverParams(r_m=0.8, k_m=0.9, v0_m_s=18.0, omega0_rad_s=3.0, theta0_rad=0.8,
+                            t1_s=0.25, f_s=0.6, h1_m=0.2, h2_m=0.3)
+    sol = solve(params)
+    t2 = float(sol.t2_s)
+    t = np.arange(0.0, float(sol.tf_s), 0.001)
+    w = np.array(history(sol, t).omega_rad_s)
+    for tb in (t2 - 0.3, t2 + 0.25):
+        x = (t - tb) / 0.025
+        w += 0.1 * np.interp(tb, t, w) * (-x * np.exp(0.5 - 0.5 * x * x))
+    est = OnlineEstimator(OnlineConfig(r_m=0.8, k_m=0.9, trip_s=0.0, first_contact_s=0.25,
+                                       v0_m_s=18.0))
+    _feed(est, t, w)
+    first = next(e for e in est.estimates if e.phase >= Phase.ROLLING)
+    assert 0.0 <= first.t_s - t2 <= 0.150
+    assert est.peak_s is not None and abs(est.peak_s - t2) <= 0.05
 
 
 def _feed(est: OnlineEstimator, t: np.ndarray, w: np.ndarray) -> None:
