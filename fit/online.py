@@ -298,6 +298,12 @@ class OnlineEstimator:
                     self.phase = Phase.REST
             else:
                 self._quiet_since = None
+            last = self.estimates[-1] if self.estimates else None
+            if (last is not None and last.phase == Phase.ROLLING and last.tf_s <= t_s
+                    and w < REST_NEAR * cfg.rest_rate_rad_s):
+                # the rolling phase's own prediction says it has ended and the roll rate is
+                # nearly down: at rest (the hold above lags by its length)
+                self.phase = Phase.REST
         if t_s < self._next_update:
             return []
         self._next_update = t_s + cfg.update_s
@@ -536,6 +542,10 @@ ASSUMED_V0_M_S = 18.0
 """Trip speed the predictions use when none is given and no GPS speed came before trip, m/s
 (40 mph; Table 3's trip speeds have median 18.6 m/s)."""
 
+
+REST_NEAR = 2.0
+"""Rest is also declared once the predicted rest time has passed and the roll rate is below
+this many times `OnlineConfig.rest_rate_rad_s`."""
 
 ROLLING_FIT_S = 0.3
 """Roll-rate data needed after the peak before the measured deceleration is used, s."""

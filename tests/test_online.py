@@ -75,6 +75,15 @@ def test_a_slow_fall_after_the_peak_is_still_seen_within_150_ms(test_id: str) ->
     assert abs(first.peak_s - truth["t0"] - truth["t2_s"]) <= 0.06
 
 
+@pytest.mark.parametrize("test_id", ["S3", "S4", "O6"])
+def test_rest_once_the_predicted_rest_time_has_passed(test_id: str) -> None:
+    # rest is declared when the rolling phase's prediction says it has ended and the roll rate
+    # is nearly down, without waiting out the 0.3 s hold (which took S4 0.34 s past rest)
+    ests, truth, _, _ = _run(test_id)
+    rest = next(e for e in ests if e.phase == Phase.REST)
+    assert -0.05 <= rest.t_s - truth["t0"] - truth["tf_s"] <= 0.15
+
+
 def test_the_peak_of_a_model_roll_rate_with_impact_bursts() -> None:
     # the model's roll rate (its corner at t2 sharp) with an impact burst 0.3 s before the peak
     # and one 0.25 s after: rolling is declared 0–150 ms after t2 and the peak put within 50 ms
