@@ -31,6 +31,7 @@ from dataclasses import dataclass
 
 import numpy as np
 import numpy.typing as npt
+from scipy.special import erfc
 
 from fit.fitter import FitError, flatten, take
 from fit.model import Phase, RolloverParams, history, solve
@@ -149,6 +150,7 @@ class OnlineEstimator:
         self._peak_t = 0.0
         self._w_contact: float | None = None
         self._t2_early = -np.inf
+        self._t2_prior: tuple[FloatArray, FloatArray] | None = None
         self._theta2 = 0.0
         self._next_kink_check = -np.inf
         self._w_smooth = 0.0
@@ -344,9 +346,50 @@ class OnlineEstimator:
         sel = ta >= start
         if sel.sum() < 6:
             return None
-        return self._hinge_peak(ta[sel], np.asarray(self._angle)[sel] * (self._direction or 1),
-                                PEAK_SD_ANGLE_RAD, 1.0, PEAK_MIN_AFTER_S,
-                                self._t2_early - PEAK_ANGLE_MARGIN_S)
+        t, theta = ta[sel], np.asarray(self._angle)[sel] * (self._direction or 1)
+        found = self._angle_peak(t, theta)
+        if found is None:
+            # the last resort for sparse, scattered angles: a knot of the right shape a while
+            # back, however weak
+            kink = _hinge_angle(t, theta, PEAK_LATE_AFTER_S, min_turn=0.0)
+            found = None if kink is None else (kink.tau_s, kink.rate_rad_s, kink.angle_rad)
+        return found
+
+    def _angle_peak(self, t: FloatArray, theta: FloatArray) -> tuple[float, float, float] | None:
+        """The peak from sparse roll angles (rad, s): the posterior probability that the knot
+        of the roll rate lies before the newest sample, from the prior draws' end of sliding
+        (each smoothed by `PEAK_PRIOR_SMOOTH_S`) and the likelihood of each knot on a 10 ms grid
+        (the C¹ piecewise-quadratic fit; a knot whose fit does not rise before and fall after
+        counts as no knot), the residual SD at least `PEAK_SD_ANGLE_RAD`. At
+        `PEAK_POSTERIOR` or more: the knot at the posterior median. Returns (t2, ω2, θ2)."""
+        if self._t2_prior is None:
+            return None
+        taus = np.arange(t[0] + 0.1, t[-1] - 0.005, 0.01)
+        fits = _hinge_fits(t, theta, taus)
+        if fits is None:
+            return None
+        coef, sse = fits
+        one = np.polyfit(t - t.mean(), theta, 2)
+        sse_one = float(np.sum((theta - np.polyval(one, t - t.mean())) ** 2))
+        shaped = (2 * coef[:, 2] > PEAK_MIN_RISE_RAD_S2) & (
+            2 * (coef[:, 2] + coef[:, 3]) < -PEAK_MIN_RISE_RAD_S2)
+        sse = np.where(shaped, sse, sse_one)
+        var = max(float(sse.min()) / max(t.size - 5, 1), PEAK_SD_ANGLE_RAD**2)
+        ref = min(float(sse.min()), sse_one)
+        like = np.exp(-0.5 * (sse - ref) / var)
+        like_none = np.exp(-0.5 * (sse_one - ref) / var)
+        t2s, w = self._t2_prior
+        h = PEAK_PRIOR_SMOOTH_S
+        dens = np.sum(w[None, :] * np.exp(-0.5 * ((taus[:, None] - t2s[None, :]) / h) ** 2),
+                      axis=1) / (h * np.sqrt(2 * np.pi)) * 0.01
+        later = float(np.sum(w * 0.5 * erfc((t[-1] - t2s) / (h * np.sqrt(2)))))
+        post = dens * like
+        total = float(post.sum())
+        if total / (total + later * like_none) < PEAK_POSTERIOR:
+            return None
+        j = int(np.searchsorted(np.cumsum(post), 0.5 * total))
+        j = min(j, taus.size - 1)
+        return float(taus[j]), float(coef[j, 1]), float(coef[j, 0])
 
     @staticmethod
     def _hinge_peak(t: FloatArray, theta: FloatArray, floor: float, corr: float,
@@ -416,6 +459,7 @@ class OnlineEstimator:
             draws = {"df": sol.df_m[ok], "thf": sol.thetaf_rad[ok], "tf": sol.tf_s[ok],
                      "f_s": self._draw_fs[ok], "h2": self._draw_h2[ok]}
             h1 = float(np.sum(wts * self._draw_h1[ok]))
+            self._t2_prior = (trip + sol.t2_s[ok], wts)
             order = np.argsort(sol.t2_s[ok])
             k = int(np.searchsorted(np.cumsum(wts[order]), PEAK_PRIOR_QUANTILE))
             self._t2_early = trip + float(sol.t2_s[ok][order][min(k, order.size - 1)])
@@ -443,19 +487,36 @@ class OnlineEstimator:
         cfg = self.cfg
         r, k, g = cfg.r_m, cfg.k_m, cfg.g_m_s2
         weights = np.ones(self._draw_fs.size)
-        contact = self.first_contact_s
-        if self.phase == Phase.SLIDING and contact is not None and self._t:
-            t = np.asarray(self._t)
-            sel = t >= contact
-            if sel.sum() > 20 and t[sel][-1] - contact > 0.1:
-                slope, sd = _slope(t[sel], np.asarray(self._w)[sel])
-                alpha_model = g / k**2 * (self._draw_fs * r - self._draw_h1)
-                scale = np.hypot(sd, 0.15 * abs(slope) + deg_to_rad(30.0))
-                weights = np.exp(-0.5 * ((alpha_model - slope) / scale) ** 2)
+        measured = self._sliding_acceleration()
+        if measured is not None:
+            slope, sd = measured
+            alpha_model = g / k**2 * (self._draw_fs * r - self._draw_h1)
+            scale = np.hypot(sd, 0.15 * abs(slope) + deg_to_rad(30.0))
+            weights = np.exp(-0.5 * ((alpha_model - slope) / scale) ** 2)
         params = RolloverParams(r_m=r, k_m=k, v0_m_s=v0, omega0_rad_s=max(w0, 1e-3),
                                 theta0_rad=th0, t1_s=max(t1_rel, 0.0), f_s=self._draw_fs,
                                 h1_m=self._draw_h1, h2_m=self._draw_h2, g_m_s2=g)
         return params, weights
+
+    def _sliding_acceleration(self) -> tuple[float, float] | None:
+        """The roll acceleration since first contact and its standard error (rad/s²): the slope
+        of the roll rate (more than 20 samples over 0.1 s), else the curvature of the roll
+        angles (at least 4 over 0.2 s; its SE doubled, as in `_rolling_line`); None before."""
+        contact = self.first_contact_s
+        if self.phase != Phase.SLIDING or contact is None:
+            return None
+        if self._t:
+            t = np.asarray(self._t)
+            sel = t >= contact
+            if sel.sum() > 20 and t[sel][-1] - contact > 0.1:
+                return _slope(t[sel], np.asarray(self._w)[sel])
+        ta = np.asarray(self._angle_t)
+        sel = ta >= contact
+        if sel.sum() >= 4 and ta[sel][-1] - ta[sel][0] >= 0.2:
+            th = np.asarray(self._angle)[sel] * (self._direction or 1)
+            coef, cov = np.polyfit(ta[sel] - ta[sel].mean(), th, 2, cov=True)
+            return 2 * float(coef[0]), 2 * 2 * float(np.sqrt(cov[0, 0]))
+        return None
 
     def _after_peak(self, t_s: float, trip: float, v0: float, t1_rel: float, theta: float
                     ) -> tuple[dict[str, FloatArray], float, float]:
@@ -575,9 +636,16 @@ PEAK_PRIOR_QUANTILE = 0.02
 """A knot earlier than this quantile of the end of sliding predicted by the prior draws
 (weighted by the measured roll acceleration) is not taken for the peak."""
 
-PEAK_ANGLE_MARGIN_S = 0.15
-"""From sparse roll angles the knot is found less precisely: it may lie this much earlier than
-the prior's early end of sliding (`PEAK_PRIOR_QUANTILE`), s."""
+PEAK_POSTERIOR = 0.8
+"""From sparse roll angles: the posterior probability of the peak being past at which rolling
+is declared."""
+
+PEAK_LATE_AFTER_S = 0.25
+"""From sparse roll angles: a knot of the right shape this long before the newest sample is
+taken for the peak whatever the posterior says, s."""
+
+PEAK_PRIOR_SMOOTH_S = 0.05
+"""Kernel SD with which each prior draw's end of sliding is spread into a density, s."""
 
 PEAK_MIN_RISE_RAD_S2 = deg_to_rad(20.0)
 """The roll acceleration before the knot must exceed this (a rising roll rate), rad/s²."""
@@ -603,15 +671,11 @@ class _Hinge:
     sse_one: float
 
 
-def _hinge_angle(t: FloatArray, theta: FloatArray, min_after: float,
-                 max_before: float = np.inf, min_turn: float | None = None) -> _Hinge | None:
-    """Best C¹ piecewise-quadratic fit θ ≈ a + b·s + c·s² + d·max(s, 0)², s = t − τ, over knots
-    τ on a 10 ms grid from 0.1 s after the first sample (and at most ``max_before`` before the
-    last) to ``min_after`` before the last: the roll rate b at τ, its slope 2c before and
-    2(c + d) after. With ``min_turn``: the best among the knots where the roll rate rises by
-    more than it before and falls by more than it after (rad/s²), None if there is none (an
-    impact burst elsewhere in the data cannot take the knot then)."""
-    taus = np.arange(max(t[0] + 0.1, t[-1] - max_before), t[-1] - min_after, 0.01)
+def _hinge_fits(t: FloatArray, theta: FloatArray, taus: FloatArray
+                ) -> tuple[FloatArray, FloatArray] | None:
+    """Least-squares fits θ ≈ a + b·s + c·s² + d·max(s, 0)², s = t − τ, for each knot τ in
+    ``taus``: the coefficients (a, b, c, d) per knot and the residual sums of squares; None
+    without knots or where the fits are singular."""
     if taus.size == 0:
         return None
     s = t[None, :] - taus[:, None]
@@ -623,6 +687,22 @@ def _hinge_angle(t: FloatArray, theta: FloatArray, min_after: float,
     except np.linalg.LinAlgError:
         return None
     sse = np.sum((theta[None, :] - np.einsum("kni,ki->kn", design, coef)) ** 2, axis=1)
+    return coef, sse
+
+
+def _hinge_angle(t: FloatArray, theta: FloatArray, min_after: float,
+                 max_before: float = np.inf, min_turn: float | None = None) -> _Hinge | None:
+    """Best C¹ piecewise-quadratic fit θ ≈ a + b·s + c·s² + d·max(s, 0)², s = t − τ, over knots
+    τ on a 10 ms grid from 0.1 s after the first sample (and at most ``max_before`` before the
+    last) to ``min_after`` before the last: the roll rate b at τ, its slope 2c before and
+    2(c + d) after. With ``min_turn``: the best among the knots where the roll rate rises by
+    more than it before and falls by more than it after (rad/s²), None if there is none (an
+    impact burst elsewhere in the data cannot take the knot then)."""
+    taus = np.arange(max(t[0] + 0.1, t[-1] - max_before), t[-1] - min_after, 0.01)
+    fits = _hinge_fits(t, theta, taus)
+    if fits is None:
+        return None
+    coef, sse = fits
     if min_turn is not None:
         pre, post = 2 * coef[:, 2], 2 * (coef[:, 2] + coef[:, 3])
         sse = np.where((pre > min_turn) & (post < -min_turn), sse, np.inf)

@@ -16,10 +16,10 @@ from ingest.mcap_record import read_record
 from rollover_ros.cli import main
 
 BAGS = Path(__file__).resolve().parents[1] / "bags"
-# The tests whose roll-rate sensor works through the roll: these meet every criterion of the
-# node issue; the others (clipped or failed sensors, digitised graphs, video angles) are
-# reported in docs/online.md.
-GOOD = ("S1", "S2", "S3", "A2")
+# The tests that meet every criterion of the node issue: a roll-rate sensor working through the
+# roll (S1, S2, S3, A2) or roll angles digitised every 0.1 s (O5, T6); the others are reported
+# in docs/online.md.
+GOOD = ("S1", "S2", "S3", "A2", "O5", "T6")
 
 
 def _run(test_id: str) -> tuple[list[Estimate], dict[str, float], float, float]:
