@@ -5,6 +5,8 @@ Three processes: the node; a listener (``--listen``) that records, for every est
 arrival time minus its sample's stamp; this process, publishing sensor_msgs/Imu at a given
 rate stamped with the wall clock. The node's sample count comes from its /diagnostics.
 Run: ``.venv/bin/python bench/bench_node.py [--rates 1000 5000 10000] [--seconds 4]``.
+First, in this process, what one Imu costs the node to read: rclpy's deserialize_message
+against the node's own read of the two fields from the CDR bytes (`rollover_ros.imu_cdr`).
 """
 
 from __future__ import annotations
@@ -53,6 +55,26 @@ def listen(seconds: float) -> None:
     rclpy.shutdown()
 
 
+def decode_costs(repeats: int = 7, n: int = 20000) -> None:
+    """Median cost of reading one serialized Imu: rclpy's deserializer vs the CDR read."""
+    import timeit
+
+    from rclpy.serialization import deserialize_message, serialize_message
+    from sensor_msgs.msg import Imu
+
+    from rollover_ros.imu_cdr import imu_stamp_and_roll_rate
+
+    msg = Imu()
+    msg.header.frame_id = "imu_link"
+    raw = serialize_message(msg)
+    full = np.median(timeit.repeat(lambda: deserialize_message(raw, Imu), number=n,
+                                   repeat=repeats)) / n
+    ours = np.median(timeit.repeat(lambda: imu_stamp_and_roll_rate(raw), number=n,
+                                   repeat=repeats)) / n
+    print(f"reading one Imu: deserialize_message {1e6 * full:.2f} µs, CDR read "
+          f"{1e6 * ours:.2f} µs (ratio {full / ours:.0f}×; medians of {repeats} × {n})")
+
+
 def main() -> None:
     """Run the node and the listener, stream at each rate, print loss and latency."""
     ap = argparse.ArgumentParser(description=__doc__)
@@ -65,6 +87,7 @@ def main() -> None:
         return
     os.environ.setdefault("FASTDDS_DEFAULT_PROFILES_FILE",
                           str(ROOT / "rollover_ros" / "config" / "fastdds_loopback.xml"))
+    decode_costs()
     import rclpy
     from rclpy.node import Node
     from sensor_msgs.msg import Imu

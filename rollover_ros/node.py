@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import math
 import threading
+import time
 from typing import Any
 
 import numpy as np
@@ -33,6 +34,7 @@ from fit.units import deg_to_rad
 from ingest.can_decode import decode_frame
 from ingest.signal_map import SignalMap, load_signal_map
 from rollover_ros.estimate_msg import estimate_fields
+from rollover_ros.imu_cdr import imu_stamp_and_roll_rate
 
 SURFACES = ("pavement", "dirt")
 
@@ -85,6 +87,7 @@ class RolloverNode(Node):
         self._last_rate_wall: float | None = None
         self._gps_fix = True
         self._bad_frames = 0
+        self._bad_imu = 0
         self.pub = self.create_publisher(RolloverEstimate, "/rollover/estimate",
                                          QoSProfile(depth=100))
         self.diag = self.create_publisher(DiagnosticArray, "/diagnostics", 10)
@@ -93,7 +96,9 @@ class RolloverNode(Node):
         # also hears best-effort (sensor-data) publishers, and loses nothing while the node
         # keeps up (1 and 5 kHz, bench/bench_node.py)
         fast = QoSProfile(depth=2000)
-        self.create_subscription(Imu, gp("roll_rate_topic").value, self._on_imu, fast)
+        # raw: the two fields used are read from the CDR bytes (26 µs → 0.4 µs a message)
+        self.create_subscription(Imu, gp("roll_rate_topic").value, self._on_imu, fast,
+                                 raw=True)
         self.create_subscription(Frame, gp("can_topic").value, self._on_frame, fast)
         self.create_subscription(NavSatFix, gp("fix_topic").value, self._on_fix,
                                  qos_profile_sensor_data)
@@ -141,12 +146,17 @@ class RolloverNode(Node):
     def _rate(self, t_s: float, rate: float) -> None:
         with self._lock:
             estimates = self._estimator.push_roll_rate(t_s, rate)
-        self._last_rate_wall = self.get_clock().now().nanoseconds * 1e-9
+        self._last_rate_wall = time.monotonic()
         for est in estimates:
             self.pub.publish(to_message(est))
 
-    def _on_imu(self, msg: Imu) -> None:
-        self._rate(_stamp_s(msg), float(msg.angular_velocity.x))
+    def _on_imu(self, raw: bytes) -> None:
+        try:
+            t_s, rate = imu_stamp_and_roll_rate(raw)
+        except ValueError:
+            self._bad_imu += 1
+            return
+        self._rate(t_s, rate)
 
     def _on_frame(self, msg: Frame) -> None:
         self._frame(_stamp_s(msg), int(msg.id), bytes(bytearray(msg.data))[: int(msg.dlc)])
@@ -197,7 +207,7 @@ class RolloverNode(Node):
     # ----- diagnostics -----------------------------------------------------------------
     def _publish_diagnostics(self) -> None:
         c = self._estimator.counters
-        now = self.get_clock().now().nanoseconds * 1e-9
+        now = time.monotonic()
         status = DiagnosticStatus(name="rollover_estimator: roll rate",
                                   hardware_id="roll-rate sensor")
         problems = []
@@ -216,12 +226,15 @@ class RolloverNode(Node):
                             "stamps")
         if self._bad_frames:
             problems.append(f"{self._bad_frames} CAN frames of the wrong length")
+        if self._bad_imu:
+            problems.append(f"{self._bad_imu} Imu messages that could not be read")
         status.level = DiagnosticStatus.WARN if problems else DiagnosticStatus.OK
         status.message = "; ".join(problems) or "ok"
         status.values = [KeyValue(key=k, value=str(v)) for k, v in (
             ("clipped", c.clipped), ("stuck", c.stuck), ("nonfinite", c.nonfinite),
             ("out_of_order", c.out_of_order), ("duplicate", c.duplicate),
-            ("bad_frames", self._bad_frames), ("phase", self._estimator.phase.name),
+            ("bad_frames", self._bad_frames), ("bad_imu", self._bad_imu),
+            ("phase", self._estimator.phase.name),
             ("samples", len(self._estimator._t)))]
         gps = DiagnosticStatus(name="rollover_estimator: GPS", hardware_id="GPS")
         gps_problems = []

@@ -102,6 +102,8 @@ def test_bad_input_over_the_wire_is_reported(ros_env: dict[str, str]) -> None:
             frame = Frame(id=0x100, dlc=3)
             frame.data[:3] = [1, 2, 3]
             can_pub.publish(frame)
+            if i == 7:
+                imu_pub.publish(b"\x00\x01\x00\x00" + bytes(20))  # a truncated Imu
             _collect(talker, 0.02)
         _collect(talker, 5.0, until=lambda: any(
             "out-of-order" in s.message for d in diags for s in d.status))
@@ -113,6 +115,7 @@ def test_bad_input_over_the_wire_is_reported(ros_env: dict[str, str]) -> None:
     assert "NaN/inf samples" in messages, out[-2000:]
     assert "out-of-order" in messages
     assert "CAN frames of the wrong length" in messages
+    assert "1 Imu messages that could not be read" in messages
     assert "predictions assume 18.0 m/s" in messages  # neither a trip speed nor GPS was given
     talker.destroy_node()
 

@@ -1,0 +1,41 @@
+"""The two fields the node needs from a serialized ``sensor_msgs/msg/Imu``, read straight from
+its CDR bytes (rclpy hands them over on a ``raw=True`` subscription) instead of building the
+Python message: about 0.4 µs instead of 26 µs per message here, which is what lets the node
+keep up with a 10 kHz roll-rate stream (`bench/bench_node.py`).
+
+The layout (ROS 2 CDR, XCDR1, alignment counted from after the 4-byte encapsulation header):
+``header.stamp.sec`` int32, ``header.stamp.nanosec`` uint32, ``header.frame_id`` string (uint32
+length including the terminating NUL, then the bytes), then, aligned to 8, ``orientation``
+(4 float64), ``orientation_covariance`` (9 float64) and ``angular_velocity`` (x, y, z float64).
+"""
+
+from __future__ import annotations
+
+import struct
+
+_HEADER = 4
+_LITTLE = {b"\x00\x01", b"\x00\x03"}  # CDR_LE, PL_CDR_LE
+_BIG = {b"\x00\x00", b"\x00\x02"}
+_AFTER_STRING_TO_RATE_X = 4 * 8 + 9 * 8  # orientation, orientation_covariance
+
+
+def imu_stamp_and_roll_rate(buf: bytes | bytearray | memoryview) -> tuple[float, float]:
+    """(header stamp, s; angular_velocity.x, rad/s) of a serialized sensor_msgs/msg/Imu.
+
+    Raises:
+        ValueError: the bytes are not a CDR-encoded Imu (unknown encapsulation, too short).
+    """
+    kind = bytes(buf[:2])
+    if kind in _LITTLE:
+        end = "<"
+    elif kind in _BIG:
+        end = ">"
+    else:
+        raise ValueError(f"not a CDR message (encapsulation {kind.hex() or 'missing'})")
+    try:
+        sec, nanosec, length = struct.unpack_from(end + "iII", buf, _HEADER)
+        body = (12 + length + 7) & ~7  # past the string, aligned to 8
+        (rate_x,) = struct.unpack_from(end + "d", buf, _HEADER + body + _AFTER_STRING_TO_RATE_X)
+    except struct.error as exc:
+        raise ValueError(f"a serialized Imu of {len(buf)} bytes is too short: {exc}") from exc
+    return sec + 1e-9 * nanosec, rate_x
