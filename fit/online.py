@@ -730,9 +730,16 @@ def _slope(t: FloatArray, y: FloatArray) -> tuple[float, float]:
 
 def estimate_record(record: object, *, use_given_events: bool = True,
                     update_s: float = 0.01) -> list[Estimate]:
+    """The estimates of `run_record` (same arguments; raises the same)."""
+    return run_record(record, use_given_events=use_given_events, update_s=update_s).estimates
+
+
+def run_record(record: object, *, use_given_events: bool = True,
+               update_s: float = 0.01) -> OnlineEstimator:
     """Run the estimator over a test record's usable samples in time order (the offline run
-    behind ``rollover estimate``). ``use_given_events``: tell it the record's roll initiation,
-    first contact and trip speed where the record has them (else it detects them).
+    behind ``rollover estimate``) and return it: its ``estimates``, ``counters`` and
+    ``trip_speed_assumed``. ``use_given_events``: tell it the record's roll initiation, first
+    contact and trip speed where the record has them (else it detects them).
 
     Raises:
         FitError: the record has no vehicle or no rotation data.
@@ -768,4 +775,4 @@ def estimate_record(record: object, *, use_given_events: bool = True,
             est.push_roll_angle(t, value)
         else:
             est.push_roll_rate(t, value * direction)  # the record holds the roll direction
-    return est.estimates
+    return est

@@ -163,6 +163,16 @@ def test_estimate_command_writes_an_mcap(tmp_path: Path,
                                                  rel=0.05)
 
 
+def test_estimate_command_warns_when_it_assumes_the_trip_speed(
+        tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    # T6 has no GPS: told its trip speed, nothing to warn of; told nothing, 18 m/s is assumed
+    assert main(["estimate", str(BAGS / "T6.mcap"), "-o", str(tmp_path / "a.mcap")]) == 0
+    assert "assume" not in capsys.readouterr().err
+    assert main(["estimate", str(BAGS / "T6.mcap"), "-o", str(tmp_path / "b.mcap"),
+                 "--detect-events"]) == 0
+    assert "T6: no trip speed" in capsys.readouterr().err
+
+
 def test_message_definition_copies_agree() -> None:
     root = Path(__file__).resolve().parents[1]
     assert (root / "ros_interfaces" / "rollover_msgs" / "msg" / "RolloverEstimate.msg"

@@ -50,8 +50,8 @@ def estimate_message(est: Any, store: Any) -> Any:
 def run(args: argparse.Namespace) -> int:
     """Estimate and write. Raises RolloverError for bad input."""
     from fit.atomic import atomic_output
-    from fit.online import estimate_record
-    from fit.units import m_to_ft, rad_to_rolls
+    from fit.online import ASSUMED_V0_M_S, run_record
+    from fit.units import m_s_to_mph, m_to_ft, rad_to_rolls
     from ingest import ros_types as rt
     from ingest.errors import IngestError
     from ingest.mcap_record import Ros2McapWriter
@@ -59,9 +59,14 @@ def run(args: argparse.Namespace) -> int:
 
     record = read_inputs(args.inputs, ingest_options(args))
     start = time.perf_counter()
-    estimates = estimate_record(record, use_given_events=not args.detect_events,
-                                update_s=args.update_s)
+    estimator = run_record(record, use_given_events=not args.detect_events,
+                           update_s=args.update_s)
+    estimates = estimator.estimates
     elapsed = time.perf_counter() - start
+    if estimator.trip_speed_assumed:
+        print(f"warning: {record.test_id}: no trip speed (none given, no GPS speed before "
+              f"trip): the predictions assume {ASSUMED_V0_M_S:.1f} m/s "
+              f"({m_s_to_mph(ASSUMED_V0_M_S):.0f} mph)", file=sys.stderr)
     if not estimates:
         raise IngestError(f"{record.test_id}: the estimator produced no estimate")
     store = rt.typestore()
