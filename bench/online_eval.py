@@ -93,7 +93,9 @@ def fresh(n: int, seed: int, rotation: str) -> None:
     print(HEADER)
     for i in range(n):
         sol = solve(random_params(rng))
-        rec = synthetic_record(sol, rng, rotation=rotation, positions=0, test_id=f"F{i:02d}")
+        # given inputs and totals exact, as in bags/ (whose records carry Table 3's numbers)
+        rec = synthetic_record(sol, rng, rotation=rotation, positions=0, measured=None,
+                               test_id=f"F{i:02d}")
         row = evaluate(rec, float(sol.t1_s), float(sol.t2_s), float(sol.tf_s))
         rows.append(row)
         print(row.markdown())

@@ -157,6 +157,7 @@ class OnlineEstimator:
         self._w0: float | None = None
         self._theta0: float | None = None
         self._quiet_since: float | None = None
+        self._rest_s: float | None = None
         self._next_update = -np.inf
 
     # ----- input -------------------------------------------------------------------------
@@ -297,7 +298,7 @@ class OnlineEstimator:
             if w < cfg.rest_rate_rad_s:
                 self._quiet_since = self._quiet_since if self._quiet_since is not None else t_s
                 if t_s - self._quiet_since >= hold - 1e-6:
-                    self.phase = Phase.REST
+                    self.phase, self._rest_s = Phase.REST, t_s
             else:
                 self._quiet_since = None
             last = self.estimates[-1] if self.estimates else None
@@ -305,7 +306,7 @@ class OnlineEstimator:
                     and w < REST_NEAR * cfg.rest_rate_rad_s):
                 # the rolling phase's own prediction says it has ended and the roll rate is
                 # nearly down: at rest (the hold above lags by its length)
-                self.phase = Phase.REST
+                self.phase, self._rest_s = Phase.REST, t_s
         if t_s < self._next_update:
             return []
         self._next_update = t_s + cfg.update_s
@@ -536,26 +537,30 @@ class OnlineEstimator:
         assert self.peak_s is not None
         n = self._draw_fs.size
         rng = self._rng
-        rel = t_s - trip
+        # at rest, everything as of the moment rest was declared (later data add nothing)
+        t_end = t_s if self._rest_s is None else min(t_s, self._rest_s)
+        rel = t_end - trip
         t2_rel = self.peak_s - trip
         prior_mean = -g * self.priors.h2_over_r.mean * r / (r**2 + k**2)
         prior_sd = g * self.priors.h2_over_r.sd * r / (r**2 + k**2)
         mean, sd = prior_mean, prior_sd
         w_now, w_sd = self._w_smooth, max(0.02 * self._w_smooth, deg_to_rad(5.0))
-        measured = self._rolling_line(t_s)
+        measured = self._rolling_line(t_s, t_end)
         if measured is not None:
             slope, s_sd, w_fit, wf_sd = measured
             wp, wd = 1 / prior_sd**2, 1 / s_sd**2
             mean = (prior_mean * wp + slope * wd) / (wp + wd)
             sd = float(np.sqrt(1 / (wp + wd)))
-            w_now, w_sd = max(w_fit, 0.0), wf_sd
+            w_now, w_sd = w_fit, wf_sd
         alpha2 = mean + sd * rng.standard_normal(n)
         alpha2 = np.minimum(alpha2, 0.3 * prior_mean)  # a deceleration, never near zero
-        w = np.maximum(w_now + w_sd * rng.standard_normal(n), 0.0)
+        w_line = w_now + w_sd * rng.standard_normal(n)
+        w = np.maximum(w_line, 0.0)  # what is left to roll
         th = theta + deg_to_rad(2.0) * rng.standard_normal(n)
         t2 = t2_rel + 0.02 * rng.standard_normal(n)
         v0s = v0 * (1 + 0.01 * rng.standard_normal(n))
-        w2 = w + -alpha2 * np.maximum(rel - t2, 0.0)
+        # ω2 back along the line (not clamped: a line just past zero still dates ω2 right)
+        w2 = np.maximum(w_line + -alpha2 * np.maximum(rel - t2, 0.0), 0.0)
         v2 = w2 * r
         d2 = v0s * t1_rel + 0.5 * (v0s + v2) * np.maximum(t2 - t1_rel, 0.0)
         d_now = d2 + r * np.maximum(th - self._theta2, 0.0)
@@ -567,30 +572,31 @@ class OnlineEstimator:
         return ({"df": df, "thf": thf, "tf": tf, "f_s": f_s, "h2": h2}, float(np.mean(w)) * r,
                 float(np.mean(d_now)))
 
-    def _rolling_line(self, t_s: float) -> tuple[float, float, float, float] | None:
-        """(α2, its SE, ω now, its SE) from the data since the peak, or None while there are
-        fewer than `ROLLING_FIT_S` of them. The SEs allow for impact bursts: the residuals
-        count as one independent value per 50 ms."""
+    def _rolling_line(self, t_s: float, t_end: float) -> tuple[float, float, float, float] | None:
+        """(α2, its SE, ω at t_end, its SE) from the data since the peak up to t_end (the time
+        now, or when rest was declared), or None while there are fewer than `ROLLING_FIT_S` of
+        them. The SEs allow for impact bursts: the residuals count as one independent value
+        per 50 ms."""
         assert self.peak_s is not None
         start = self.peak_s + 0.15
         t = np.asarray(self._t)
-        if t.size and t[-1] - start >= ROLLING_FIT_S and t_s - t[-1] < 0.05:
-            sel = t >= start
+        if t.size and min(t[-1], t_end) - start >= ROLLING_FIT_S and t_s - t[-1] < 0.05:
+            sel = (t >= start) & (t <= t_end)
             if sel.sum() > 20:
                 ts, ws = t[sel], np.asarray(self._w)[sel]
                 slope, s_sd = _slope(ts, ws)
                 inflate = np.sqrt(ts.size / max((ts[-1] - ts[0]) / 0.05, 1.0))
                 resid_sd = float(np.std(ws - (ws.mean() + slope * (ts - ts.mean()))))
-                w_fit = float(ws.mean() + slope * (t_s - ts.mean()))
+                w_fit = float(ws.mean() + slope * (t_end - ts.mean()))
                 w_se = resid_sd * inflate / np.sqrt(ts.size) + abs(s_sd * inflate) * (
-                    t_s - ts.mean())
+                    t_end - ts.mean())
                 return slope, float(np.hypot(s_sd * inflate, deg_to_rad(3.0))), w_fit, float(
                     max(w_se, deg_to_rad(3.0)))
         if len(self._angle_t) >= 4 and self._angle_t[-1] - self.peak_s > 0.5:
             ta, th = np.asarray(self._angle_t), np.asarray(self._angle) * (self._direction or 1)
-            sel = ta >= self.peak_s
+            sel = (ta >= self.peak_s) & (ta <= t_end)
             if sel.sum() >= 4:
-                coef, cov = np.polyfit(ta[sel] - t_s, th[sel], 2, cov=True)
+                coef, cov = np.polyfit(ta[sel] - t_end, th[sel], 2, cov=True)
                 slope = 2 * float(coef[0])
                 # video angles: the fit's own SEs assume independent errors; timing errors
                 # and impacts make them about twice too small (bench/online_eval.py)

@@ -17,9 +17,9 @@ from rollover_ros.cli import main
 
 BAGS = Path(__file__).resolve().parents[1] / "bags"
 # The tests that meet every criterion of the node issue: a roll-rate sensor working through the
-# roll (S1, S2, S3, A2) or roll angles digitised every 0.1 s (O5, T6); the others are reported
-# in docs/online.md.
-GOOD = ("S1", "S2", "S3", "A2", "O5", "T6")
+# roll (S0, S1, S2, S3, A2) or roll angles digitised every 0.1 s (O5, O6, T6); the others are
+# reported in docs/online.md.
+GOOD = ("S0", "S1", "S2", "S3", "A2", "O5", "O6", "T6")
 
 
 def _run(test_id: str) -> tuple[list[Estimate], dict[str, float], float, float]:
@@ -82,6 +82,17 @@ def test_rest_once_the_predicted_rest_time_has_passed(test_id: str) -> None:
     ests, truth, _, _ = _run(test_id)
     rest = next(e for e in ests if e.phase == Phase.REST)
     assert -0.05 <= rest.t_s - truth["t0"] - truth["tf_s"] <= 0.15
+
+
+@pytest.mark.parametrize("test_id", ["S0", "S4"])
+def test_the_rest_distance_stays_put_at_rest(test_id: str) -> None:
+    # at rest nothing moves: the predicted df must not drift over the 1.5 s of data after rest
+    # (it did by 0.7 m on S0 while ω2 was dated back from the clamped roll rate)
+    ests, _, df, _ = _run(test_id)
+    at_rest = [e.df_m for e in ests if e.phase == Phase.REST]
+    assert len(at_rest) > 100
+    assert max(at_rest) - min(at_rest) <= 0.005 * df
+    assert abs(at_rest[-1] / df - 1) <= 0.02
 
 
 def test_the_peak_of_a_model_roll_rate_with_impact_bursts() -> None:
