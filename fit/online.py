@@ -527,7 +527,8 @@ class OnlineEstimator:
         sliding phase ended with v2 = ω2·r and the speed fell linearly from v0 to v2 over
         [t1, t2] whatever h1 did (a1 = −f_s·g in every sliding part), so
         d2 = d1 + (v0 + v2)/2·(t2 − t1). α2 and ω come from a line fitted to the roll rate since
-        the peak (or a parabola to the roll angles), α2 combined with the h2/r prior; draws
+        the peak (or a parabola to the roll angles), α2 combined with the h2/r prior (a Student-t,
+        `_robust_posterior`); draws
         carry their uncertainties and those of v0 (1 %), θ (2°) and t2 (20 ms).
 
         Returns the draws of df, θf, tf (relative to trip), f_s and h2; the current speed and
@@ -548,9 +549,7 @@ class OnlineEstimator:
         measured = self._rolling_line(t_s, t_end)
         if measured is not None:
             slope, s_sd, w_fit, wf_sd = measured
-            wp, wd = 1 / prior_sd**2, 1 / s_sd**2
-            mean = (prior_mean * wp + slope * wd) / (wp + wd)
-            sd = float(np.sqrt(1 / (wp + wd)))
+            mean, sd = _robust_posterior(prior_mean, prior_sd, slope, s_sd)
             w_now, w_sd = w_fit, wf_sd
         alpha2 = mean + sd * rng.standard_normal(n)
         alpha2 = np.minimum(alpha2, 0.3 * prior_mean)  # a deceleration, never near zero
@@ -578,7 +577,7 @@ class OnlineEstimator:
         them. The SEs allow for impact bursts: the residuals count as one independent value
         per 50 ms."""
         assert self.peak_s is not None
-        start = self.peak_s + 0.15
+        start = self.peak_s + 0.1
         t = np.asarray(self._t)
         if t.size and min(t[-1], t_end) - start >= ROLLING_FIT_S and t_s - t[-1] < 0.05:
             sel = (t >= start) & (t <= t_end)
@@ -614,8 +613,9 @@ REST_NEAR = 2.0
 """Rest is also declared once the predicted rest time has passed and the roll rate is below
 this many times `OnlineConfig.rest_rate_rad_s`."""
 
-ROLLING_FIT_S = 0.3
-"""Roll-rate data needed after the peak before the measured deceleration is used, s."""
+ROLLING_FIT_S = 0.2
+"""Roll-rate data needed after the peak (from 0.1 s after it) before the measured deceleration
+is used, s."""
 
 
 PEAK_WINDOW_S = 1.5
@@ -720,6 +720,27 @@ def _hinge_angle(t: FloatArray, theta: FloatArray, min_after: float,
     sse_one = float(np.sum((theta - np.polyval(one, t - t.mean())) ** 2))
     return _Hinge(float(taus[j]), float(b), float(a), float(2 * c), float(2 * (c + d)),
                   float(sse[j]), sse_one)
+
+
+def _robust_posterior(prior_mean: float, prior_sd: float, measured: float, measured_sd: float
+                      ) -> tuple[float, float]:
+    """Mean and SD of a quantity with a Student-t prior (`PRIOR_DOF` degrees of freedom; the
+    population of 12 tests has its outliers, such as S4's h2/r) and a normal measurement, on a
+    grid: a measurement far from the prior moves the estimate sooner than a normal prior lets
+    it, one near it is combined as usual."""
+    lo = min(prior_mean - 10 * prior_sd, measured - 6 * measured_sd)
+    hi = max(prior_mean + 10 * prior_sd, measured + 6 * measured_sd)
+    x = np.linspace(lo, hi, 2001)
+    log_post = (-0.5 * (PRIOR_DOF + 1) * np.log1p(((x - prior_mean) / prior_sd) ** 2 / PRIOR_DOF)
+                - 0.5 * ((x - measured) / measured_sd) ** 2)
+    w = np.exp(log_post - log_post.max())
+    w /= w.sum()
+    mean = float(np.sum(w * x))
+    return mean, float(np.sqrt(np.sum(w * (x - mean) ** 2)))
+
+
+PRIOR_DOF = 4.0
+"""Degrees of freedom of the Student-t prior of the roll deceleration (from h2/r)."""
 
 
 def _slope(t: FloatArray, y: FloatArray) -> tuple[float, float]:

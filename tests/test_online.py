@@ -17,9 +17,9 @@ from rollover_ros.cli import main
 
 BAGS = Path(__file__).resolve().parents[1] / "bags"
 # The tests that meet every criterion of the node issue: a roll-rate sensor working through the
-# roll (S0, S1, S2, S3, A2) or roll angles digitised every 0.1 s (O5, O6, T6); the others are
+# roll (S0–S4, A2) or roll angles digitised every 0.1 s (O5, O6, T6); the others are
 # reported in docs/online.md.
-GOOD = ("S0", "S1", "S2", "S3", "A2", "O5", "O6", "T6")
+GOOD = ("S0", "S1", "S2", "S3", "S4", "A2", "O5", "O6", "T6")
 
 
 def _run(test_id: str) -> tuple[list[Estimate], dict[str, float], float, float]:
