@@ -345,11 +345,11 @@ class OnlineEstimator:
             return None
         ta = np.asarray(self._angle_t)
         sel = ta >= start
-        if sel.sum() < 6:
+        if sel.sum() < PEAK_MIN_ANGLES:
             return None
         t, theta = ta[sel], np.asarray(self._angle)[sel] * (self._direction or 1)
         found = self._angle_peak(t, theta)
-        if found is None:
+        if found is None and t.size >= PEAK_MIN_ANGLES + 2:
             # the last resort for sparse, scattered angles: a knot of the right shape a while
             # back, however weak
             kink = _hinge_angle(t, theta, PEAK_LATE_AFTER_S, min_turn=0.0)
@@ -375,7 +375,13 @@ class OnlineEstimator:
         shaped = (2 * coef[:, 2] > PEAK_MIN_RISE_RAD_S2) & (
             2 * (coef[:, 2] + coef[:, 3]) < -PEAK_MIN_RISE_RAD_S2)
         sse = np.where(shaped, sse, sse_one)
-        var = max(float(sse.min()) / max(t.size - 5, 1), PEAK_SD_ANGLE_RAD**2)
+        floor = PEAK_SD_ANGLE_RAD
+        steps = np.diff(theta)
+        if np.ptp(steps) < deg_to_rad(0.5):
+            # angles at fixed steps (video frames at quarter rolls, say) carry their error in
+            # time: a frame's timing error times the roll rate, as angle
+            floor = max(floor, float(np.median(steps / np.diff(t))) * VIDEO_TIME_SD_S)
+        var = max(float(sse.min()) / max(t.size - 5, 1), floor**2)
         ref = min(float(sse.min()), sse_one)
         like = np.exp(-0.5 * (sse - ref) / var)
         like_none = np.exp(-0.5 * (sse_one - ref) / var)
@@ -645,6 +651,14 @@ PEAK_PRIOR_QUANTILE = 0.02
 PEAK_POSTERIOR = 0.8
 """From sparse roll angles: the posterior probability of the peak being past at which rolling
 is declared."""
+
+VIDEO_TIME_SD_S = 0.02
+"""Timing error of a roll angle given at a fixed step (a video frame's time: 30 fps frames and
+the frame nearest the event), s."""
+
+PEAK_MIN_ANGLES = 4
+"""From roll angles: samples since contact (or in the window) the posterior needs; the last
+resort (`PEAK_LATE_AFTER_S`) two more."""
 
 PEAK_LATE_AFTER_S = 0.25
 """From sparse roll angles: a knot of the right shape this long before the newest sample is
