@@ -91,7 +91,11 @@ def test_bad_input_over_the_wire_is_reported(ros_env: dict[str, str]) -> None:
                              "-p", "k_m=0.68"], env=ros_env, stdout=subprocess.PIPE,
                             stderr=subprocess.STDOUT)
     try:
-        time.sleep(3.0)
+        deadline = time.time() + 20.0
+        while (imu_pub.get_subscription_count() < 1 or can_pub.get_subscription_count() < 1) \
+                and time.time() < deadline:
+            time.sleep(0.05)  # matched: nothing published is lost to discovery
+        time.sleep(0.5)
         for i in range(20):
             t = 10.0 + 0.01 * i - (0.5 if i % 5 == 3 else 0.0)  # every 5th stamp goes back
             msg = Imu()
@@ -106,7 +110,8 @@ def test_bad_input_over_the_wire_is_reported(ros_env: dict[str, str]) -> None:
                 imu_pub.publish(b"\x00\x01\x00\x00" + bytes(20))  # a truncated Imu
             _collect(talker, 0.02)
         _collect(talker, 5.0, until=lambda: any(
-            "out-of-order" in s.message for d in diags for s in d.status))
+            "out-of-order" in s.message and "could not be read" in s.message
+            for d in diags for s in d.status))
         assert node.poll() is None, "the node died"
     finally:
         node.terminate()
