@@ -15,8 +15,9 @@ tf, each with a standard deviation:
   tf = t2 + ω2/|α2|, θf = θ2 + ω2²/(2|α2|), df = d2 + r·(θf − θ2).
 
 The peak is found as a knot in the roll angle (the roll rate rising before it, falling after),
-or from the smoothed roll rate's fall below its running maximum, whichever shows first
-(`OnlineEstimator._find_peak`).
+or from the smoothed roll rate's fall below its running maximum, whichever shows first; from
+roll angles alone, by the posterior probability that the knot is past, the prior draws' end of
+sliding as its prior (`OnlineEstimator._find_peak`).
 
 Roll rates are positive in the roll direction (found from the data); samples that are NaN,
 out of order, duplicated, clipped (at a given limit) or stuck are counted and skipped; where the
@@ -324,7 +325,8 @@ class OnlineEstimator:
         - the roll rate smoothed over `smooth_s` fallen below its running maximum since first
           contact by `peak_drop_rad_s` or `peak_drop_rel` (having risen above its value at
           contact first); the peak put half the smoothing window before the maximum.
-        Without one: a knot in the roll-angle samples (video, digitised)."""
+        Without one: from the roll-angle samples (video, digitised), `_angle_peak`, or as a
+        last resort a knot of the right shape `PEAK_LATE_AFTER_S` back."""
         start = max(self.first_contact_s or -np.inf, t_s - PEAK_WINDOW_S, self._trough_t)
         if self._rate_flowing(t_s):
             i = bisect.bisect_left(self._t, start)
@@ -361,8 +363,9 @@ class OnlineEstimator:
         of the roll rate lies before the newest sample, from the prior draws' end of sliding
         (each smoothed by `PEAK_PRIOR_SMOOTH_S`) and the likelihood of each knot on a 10 ms grid
         (the C¹ piecewise-quadratic fit; a knot whose fit does not rise before and fall after
-        counts as no knot), the residual SD at least `PEAK_SD_ANGLE_RAD`. At
-        `PEAK_POSTERIOR` or more: the knot at the posterior median. Returns (t2, ω2, θ2)."""
+        counts as no knot), the residual SD at least `PEAK_SD_ANGLE_RAD` (for angles at fixed
+        steps, at least the roll rate times `VIDEO_TIME_SD_S`). At `PEAK_POSTERIOR` or more:
+        the knot at the posterior median. Returns (t2, ω2, θ2)."""
         if self._t2_prior is None:
             return None
         taus = np.arange(t[0] + 0.1, t[-1] - 0.005, 0.01)
@@ -412,8 +415,7 @@ class OnlineEstimator:
         if kink is None:
             return None
         var = max(kink.sse / max(t.size - 5, 1), floor**2) * corr
-        if (kink.pre_slope > PEAK_MIN_RISE_RAD_S2 and kink.post_slope < -PEAK_MIN_RISE_RAD_S2
-                and kink.sse_one - kink.sse > PEAK_F * var and kink.tau_s >= earliest):
+        if kink.sse_one - kink.sse > PEAK_F * var and kink.tau_s >= earliest:
             return kink.tau_s, kink.rate_rad_s, kink.angle_rad
         return None
 
@@ -533,9 +535,10 @@ class OnlineEstimator:
         sliding phase ended with v2 = ω2·r and the speed fell linearly from v0 to v2 over
         [t1, t2] whatever h1 did (a1 = −f_s·g in every sliding part), so
         d2 = d1 + (v0 + v2)/2·(t2 − t1). α2 and ω come from a line fitted to the roll rate since
-        the peak (or a parabola to the roll angles), α2 combined with the h2/r prior (a Student-t,
-        `_robust_posterior`); draws
-        carry their uncertainties and those of v0 (1 %), θ (2°) and t2 (20 ms).
+        the peak (or a parabola to the roll angles), α2 combined with the h2/r prior (a
+        Student-t, `_robust_posterior`), ω2 dated back along the line; draws carry their
+        uncertainties and those of v0 (1 %), θ (2°) and t2 (20 ms). At rest, all of it as of
+        the moment rest was declared.
 
         Returns the draws of df, θf, tf (relative to trip), f_s and h2; the current speed and
         distance."""
@@ -634,9 +637,6 @@ PEAK_MAX_AFTER_RATE_S = 0.4
 """From a roll-rate sensor: knots are looked for in this trailing stretch only (a peak older
 than that would have shown; an impact burst earlier in the window must not take the knot), s."""
 
-PEAK_MIN_AFTER_S = 0.05
-"""Data needed after a knot before it can be declared the peak, s."""
-
 PEAK_F = 6.0
 """How much better than one parabola the knot must fit: the drop in the residual sum of squares
 in units of the residual variance."""
@@ -668,7 +668,8 @@ PEAK_PRIOR_SMOOTH_S = 0.05
 """Kernel SD with which each prior draw's end of sliding is spread into a density, s."""
 
 PEAK_MIN_RISE_RAD_S2 = deg_to_rad(20.0)
-"""The roll acceleration before the knot must exceed this (a rising roll rate), rad/s²."""
+"""A peak's knot: the roll acceleration above this before it and below minus this after it,
+rad/s²."""
 
 PEAK_SD_RATE_RAD = deg_to_rad(0.35)
 PEAK_SD_ANGLE_RAD = deg_to_rad(1.0)
