@@ -1,7 +1,7 @@
 """The two fields the node needs from a serialized ``sensor_msgs/msg/Imu``, read straight from
 its CDR bytes (rclpy hands them over on a ``raw=True`` subscription) instead of building the
-Python message: about 0.4 µs instead of 26 µs per message here, which is what lets the node
-keep up with a 10 kHz roll-rate stream (`bench/bench_node.py`).
+Python message: 0.6 µs instead of 18 µs per message here (medians of one run,
+`bench/bench_node.py`), which lets the node keep up with a 10 kHz roll-rate stream.
 
 The layout (ROS 2 CDR, XCDR1, alignment counted from after the 4-byte encapsulation header):
 ``header.stamp.sec`` int32, ``header.stamp.nanosec`` uint32, ``header.frame_id`` string (uint32

@@ -94,9 +94,9 @@ class RolloverNode(Node):
         gp = self.get_parameter
         # roll-rate samples: keep-last 2000 (2 s at 1 kHz), reliable: a reliable subscription
         # also hears best-effort (sensor-data) publishers, and loses nothing while the node
-        # keeps up (1 and 5 kHz, bench/bench_node.py)
+        # keeps up (1, 5 and 10 kHz, bench/bench_node.py)
         fast = QoSProfile(depth=2000)
-        # raw: the two fields used are read from the CDR bytes (26 µs → 0.4 µs a message)
+        # raw: the two fields used are read from the CDR bytes (18 µs → 0.6 µs a message)
         self.create_subscription(Imu, gp("roll_rate_topic").value, self._on_imu, fast,
                                  raw=True)
         self.create_subscription(Frame, gp("can_topic").value, self._on_frame, fast)
