@@ -3,7 +3,8 @@ bags/ (it reads the generator's truth for the true phase times: an evaluation, n
 with ``--fresh N`` on N new synthetic tests it was not tuned on (random parameters as in
 `ingest.synth.quick`, a 1 kHz roll-rate sensor or, with ``--angles``, video roll angles).
 
-Run: ``.venv/bin/python bench/online_eval.py [--fresh N [--angles] [--seed S]]``. Prints one
+Run: ``.venv/bin/python bench/online_eval.py [--detect-events | --fresh N [--angles]
+[--seed S]]``. Prints one
 row per test: phase accuracy (samples more than 50 ms from a true phase change), when rolling
 is declared relative to the true peak, the prediction errors of df and θf at that moment and the
 largest from halfway through the roll on, and how often the 1-σ bands hold the measured values;
@@ -49,13 +50,14 @@ class Row:
                 f"{100 * self.band[1]:.0f} % |")
 
 
-def evaluate(rec: TestRecord, t1: float, t2: float, tf: float) -> Row:
+def evaluate(rec: TestRecord, t1: float, t2: float, tf: float, detect: bool = False) -> Row:
     """Run the estimator over ``rec`` and score it; t1, t2, tf: the true first contact, end of
-    sliding and rest, s from roll initiation."""
+    sliding and rest, s from roll initiation. ``detect``: the estimator is not told the
+    record's roll initiation, first contact and trip speed (as the node, unless given them)."""
     assert rec.roll_initiation is not None
     assert rec.rest_distance_m is not None and rec.total_roll_rad is not None
     t0 = rec.roll_initiation.t_s
-    ests = estimate_record(rec)
+    ests = estimate_record(rec, use_given_events=not detect)
     t = np.array([e.t_s - t0 for e in ests])
     phase = np.array([int(e.phase) for e in ests])
     true_phase = np.select([t < 0, t < t1, t < t2, t < tf], [0, 1, 2, 3], 4)
@@ -77,13 +79,13 @@ HEADER = ("| test | phase right | rolling declared − true peak | df, θf error
           "error from half-time | 1-σ band holds df, θf |\n|---|---|---|---|---|---|")
 
 
-def bags() -> None:
+def bags(detect: bool) -> None:
     """Evaluate every record in bags/."""
     print(HEADER)
     for path in sorted(BAGS.glob("*.mcap")):
         rec = read_record(path)
         truth = json.loads((BAGS / "truth" / f"{rec.test_id}.json").read_text())["model"]
-        print(evaluate(rec, truth["t1_s"], truth["t2_s"], truth["tf_s"]).markdown())
+        print(evaluate(rec, truth["t1_s"], truth["t2_s"], truth["tf_s"], detect).markdown())
 
 
 def fresh(n: int, seed: int, rotation: str) -> None:
@@ -115,11 +117,13 @@ def main() -> None:
     ap.add_argument("--fresh", type=int, default=0, help="N new synthetic tests instead")
     ap.add_argument("--seed", type=int, default=7)
     ap.add_argument("--angles", action="store_true", help="fresh tests with video angles")
+    ap.add_argument("--detect-events", action="store_true",
+                    help="bags/: do not tell the estimator the trip, contact and speed")
     args = ap.parse_args()
     if args.fresh:
         fresh(args.fresh, args.seed, "angles" if args.angles else "rate")
     else:
-        bags()
+        bags(args.detect_events)
 
 
 if __name__ == "__main__":

@@ -148,6 +148,7 @@ class OnlineEstimator:
         self.peak_s: float | None = None
         self._peak_w = 0.0
         self._trough_t = -np.inf
+        self._clipped: tuple[float, float] | None = None
         self._peak_t = 0.0
         self._w_contact: float | None = None
         self._t2_early = -np.inf
@@ -203,6 +204,8 @@ class OnlineEstimator:
         self._last_t = t_s
         if self.cfg.clip_rad_s is not None and abs(rate_rad_s) >= self.cfg.clip_rad_s:
             self.counters.clipped += 1
+            if self.phase == Phase.SLIDING:
+                self._clipped = (t_s if self._clipped is None else self._clipped[0], t_s)
             return self._advance(t_s)
         self._same = self._same + 1 if rate_rad_s == self._last_raw else 0
         self._last_raw = rate_rad_s
@@ -238,6 +241,22 @@ class OnlineEstimator:
         """Whether roll-rate samples are arriving (the last one less than 50 ms ago)."""
         return bool(self._t) and t_s - self._t[-1] < 0.05
 
+    def _recent_rate(self, t_s: float, span_s: float, fallback: float) -> float:
+        """The mean roll rate of the last ``span_s`` (at least 5 samples), else ``fallback``."""
+        if not self._rate_flowing(t_s):
+            return fallback
+        i = bisect.bisect_left(self._t, t_s - span_s)
+        return float(np.mean(self._w[i:])) if len(self._t) - i >= 5 else fallback
+
+    def _levelled(self, t_s: float) -> bool:
+        """Whether the roll rate of the last `LEVEL_WINDOW_S` is level: its fitted slope under
+        `LEVEL_RAD_S2` in magnitude."""
+        i = bisect.bisect_left(self._t, t_s - LEVEL_WINDOW_S)
+        if len(self._t) - i < 10:
+            return False
+        slope, _ = _slope(np.asarray(self._t[i:]), np.asarray(self._w[i:]))
+        return abs(slope) < LEVEL_RAD_S2
+
     def _rate_now(self, t_s: float) -> tuple[float, float] | None:
         """(roll rate, roll angle) at t_s: the smoothed roll rate where recent, else from the
         roll angles by local regression."""
@@ -262,16 +281,26 @@ class OnlineEstimator:
         cfg = self.cfg
         if self.phase == Phase.PRE_TRIP:
             if self.trip_s is None and theta >= cfg.trip_angle_rad:
-                self.trip_s = t_s
+                if not self._rate_flowing(t_s) or theta >= TRIP_ANGLE_MAX_RAD:
+                    self.trip_s = t_s
+                elif self._levelled(t_s):
+                    # roll initiation: the roll rate has stopped rising (the tripping is over,
+                    # the vehicle airborne at a steady roll rate); before, the angle passes 45°
+                    # on the tripping ramp, and the rest of the ramp passed for first contact
+                    self.trip_s = t_s - 0.5 * LEVEL_WINDOW_S
             if self.trip_s is not None and t_s >= self.trip_s:
                 self.phase = Phase.AIRBORNE
-                self._w0, self._theta0 = w, theta
+                self._w0, self._theta0 = self._recent_rate(t_s, LEVEL_WINDOW_S, w), theta
         if self.phase == Phase.AIRBORNE:
             if self._w0 is None:
                 self._w0 = w
-            if self.first_contact_s is None and abs(w - self._w0) > max(cfg.contact_dev_rad_s,
-                                                                        0.05 * self._w0):
-                self.first_contact_s = t_s
+            # first contact: the roll rate of the last `CONTACT_WINDOW_S` off its airborne value
+            # (not the 0.15 s smoothed rate: it lags)
+            w_recent = self._recent_rate(t_s, CONTACT_WINDOW_S, w)
+            if self.first_contact_s is None and abs(w_recent - self._w0) > max(
+                    cfg.contact_dev_rad_s, 0.05 * self._w0):
+                self.first_contact_s = t_s - (0.5 * CONTACT_WINDOW_S
+                                              if self._rate_flowing(t_s) else 0.0)
             if self.first_contact_s is not None and t_s >= self.first_contact_s:
                 self.phase = Phase.SLIDING
         if self.phase == Phase.SLIDING:
@@ -325,9 +354,18 @@ class OnlineEstimator:
         - the roll rate smoothed over `smooth_s` fallen below its running maximum since first
           contact by `peak_drop_rad_s` or `peak_drop_rel` (having risen above its value at
           contact first); the peak put half the smoothing window before the maximum.
+        After the roll rate clipped at the sensor's limit since contact: once it is back below
+        the limit, in the middle of the clipped stretch.
         Without one: from the roll-angle samples (video, digitised), `_angle_peak`, or as a
         last resort a knot of the right shape `PEAK_LATE_AFTER_S` back."""
         start = max(self.first_contact_s or -np.inf, t_s - PEAK_WINDOW_S, self._trough_t)
+        if self._rate_flowing(t_s) and self._clipped is not None and self.cfg.clip_rad_s:
+            if self._w_smooth < self.cfg.clip_rad_s - self.cfg.peak_drop_rad_s:
+                # the roll rate back below the sensor's limit after clipping since contact:
+                # the peak was in the clipped stretch (put in its middle, ω2 at the limit)
+                t2 = 0.5 * (self._clipped[0] + self._clipped[1])
+                return t2, self.cfg.clip_rad_s, self._theta_at(t2, self._theta[-1])
+            return None
         if self._rate_flowing(t_s):
             i = bisect.bisect_left(self._t, start)
             t = np.asarray(self._t[i:])
@@ -617,6 +655,20 @@ ASSUMED_V0_M_S = 18.0
 """Trip speed the predictions use when none is given and no GPS speed came before trip, m/s
 (40 mph; Table 3's trip speeds have median 18.6 m/s)."""
 
+
+LEVEL_WINDOW_S = 0.08
+LEVEL_RAD_S2 = deg_to_rad(60.0)
+"""Roll initiation, when not given, from a roll-rate sensor: once past the trip angle, the
+roll rate over the last `LEVEL_WINDOW_S` with a slope under `LEVEL_RAD_S2` (the tripping
+ramps of Table 3's tests rise at 190–1400 deg/s², the airborne roll rate is steady)."""
+
+CONTACT_WINDOW_S = 0.03
+"""First contact, when not given: the mean roll rate over this trailing span is compared with
+the airborne one (the mean over `LEVEL_WINDOW_S` at roll initiation), s."""
+
+TRIP_ANGLE_MAX_RAD = deg_to_rad(120.0)
+"""Past this roll angle roll initiation is declared whether or not the roll rate has levelled
+(Table 3's θ0 are at most 90°)."""
 
 REST_NEAR = 2.0
 """Rest is also declared once the predicted rest time has passed and the roll rate is below

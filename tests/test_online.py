@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from fit.model import Phase, RolloverParams, history, solve
-from fit.online import Estimate, OnlineConfig, OnlineEstimator, estimate_record
+from fit.online import Estimate, OnlineConfig, OnlineEstimator, estimate_record, run_record
 from fit.units import deg_to_rad
 from ingest.mcap_record import read_record
 from rollover_ros.cli import main
@@ -93,6 +93,23 @@ def test_the_rest_distance_stays_put_at_rest(test_id: str) -> None:
     assert len(at_rest) > 100
     assert max(at_rest) - min(at_rest) <= 0.005 * df
     assert abs(at_rest[-1] / df - 1) <= 0.02
+
+
+@pytest.mark.parametrize("test_id", ["S0", "S1", "S2", "S3", "S4", "A2", "A8"])
+def test_roll_initiation_and_contact_detected_from_the_roll_rate(test_id: str) -> None:
+    # not told the events (as the node, unless given them): roll initiation once the roll rate
+    # has levelled after the tripping ramp, first contact when it leaves that level
+    record = read_record(BAGS / f"{test_id}.mcap")
+    truth = json.loads((BAGS / "truth" / f"{test_id}.json").read_text())["model"]
+    assert record.roll_initiation is not None
+    t0 = record.roll_initiation.t_s
+    est = run_record(record, use_given_events=False)
+    assert est.trip_s is not None and est.first_contact_s is not None
+    assert abs(est.trip_s - t0) <= 0.05
+    assert 0.0 <= est.first_contact_s - t0 - truth["t1_s"] <= 0.12
+    if test_id in ("S0", "S4"):  # and on these the peak, found after it, as with given events
+        first = next(e for e in est.estimates if e.phase >= Phase.ROLLING)
+        assert 0.0 <= first.t_s - t0 - truth["t2_s"] <= 0.150
 
 
 def test_the_peak_of_a_model_roll_rate_with_impact_bursts() -> None:
