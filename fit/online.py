@@ -248,6 +248,15 @@ class OnlineEstimator:
         i = bisect.bisect_left(self._t, t_s - span_s)
         return float(np.mean(self._w[i:])) if len(self._t) - i >= 5 else fallback
 
+    def _ramp_end(self, t_s: float) -> float:
+        """When the roll rate, levelled at ``t_s``, last was `LEVEL_TOL_RAD_S` or more below
+        its level (the mean of the last `LEVEL_WINDOW_S`), searched back at most 0.5 s; else
+        the start of that window. The end of the tripping ramp: roll initiation, s."""
+        level = self._recent_rate(t_s, LEVEL_WINDOW_S, 0.0)
+        i = bisect.bisect_left(self._t, t_s - 0.5)
+        below = np.flatnonzero(np.asarray(self._w[i:]) < level - LEVEL_TOL_RAD_S)
+        return float(self._t[i + below[-1]]) if below.size else t_s - LEVEL_WINDOW_S
+
     def _levelled(self, t_s: float) -> bool:
         """Whether the roll rate of the last `LEVEL_WINDOW_S` is level: its fitted slope under
         `LEVEL_RAD_S2` in magnitude."""
@@ -287,7 +296,7 @@ class OnlineEstimator:
                     # roll initiation: the roll rate has stopped rising (the tripping is over,
                     # the vehicle airborne at a steady roll rate); before, the angle passes 45°
                     # on the tripping ramp, and the rest of the ramp passed for first contact
-                    self.trip_s = t_s - 0.5 * LEVEL_WINDOW_S
+                    self.trip_s = self._ramp_end(t_s)
             if self.trip_s is not None and t_s >= self.trip_s:
                 self.phase = Phase.AIRBORNE
                 self._w0, self._theta0 = self._recent_rate(t_s, LEVEL_WINDOW_S, w), theta
@@ -610,6 +619,9 @@ class OnlineEstimator:
         v2 = w2 * r
         d2 = v0s * t1_rel + 0.5 * (v0s + v2) * np.maximum(t2 - t1_rel, 0.0)
         d_now = d2 + r * np.maximum(th - self._theta2, 0.0)
+        if self.cfg.trip_s is None:
+            # a detected roll initiation is off by some ms: the distance from it by v0 times that
+            d_now = d_now + v0s * TRIP_DETECTED_SD_S * rng.standard_normal(n)
         thf = th + w**2 / (2 * -alpha2)
         tf = rel + w / -alpha2
         df = d_now + r * (thf - th)
@@ -661,6 +673,14 @@ LEVEL_RAD_S2 = deg_to_rad(60.0)
 """Roll initiation, when not given, from a roll-rate sensor: once past the trip angle, the
 roll rate over the last `LEVEL_WINDOW_S` with a slope under `LEVEL_RAD_S2` (the tripping
 ramps of Table 3's tests rise at 190–1400 deg/s², the airborne roll rate is steady)."""
+
+TRIP_DETECTED_SD_S = 0.02
+"""Uncertainty of a detected roll initiation, s (from a roll-rate sensor 3–10 ms early on the
+seven such tests in bags/; kept at twice that): the distance from it is uncertain by the trip
+speed times this."""
+
+LEVEL_TOL_RAD_S = deg_to_rad(3.0)
+"""How far below its level the roll rate still counts as on the tripping ramp, rad/s."""
 
 CONTACT_WINDOW_S = 0.03
 """First contact, when not given: the mean roll rate over this trailing span is compared with

@@ -105,7 +105,7 @@ def test_roll_initiation_and_contact_detected_from_the_roll_rate(test_id: str) -
     t0 = record.roll_initiation.t_s
     est = run_record(record, use_given_events=False)
     assert est.trip_s is not None and est.first_contact_s is not None
-    assert abs(est.trip_s - t0) <= 0.05
+    assert abs(est.trip_s - t0) <= 0.02
     assert 0.0 <= est.first_contact_s - t0 - truth["t1_s"] <= 0.12
     if test_id in ("S0", "S4"):  # and on these the peak, found after it, as with given events
         first = next(e for e in est.estimates if e.phase >= Phase.ROLLING)
