@@ -241,6 +241,38 @@ class OnlineEstimator:
         """Whether roll-rate samples are arriving (the last one less than 50 ms ago)."""
         return bool(self._t) and t_s - self._t[-1] < 0.05
 
+    def _contact_knot(self, t_s: float) -> float | None:
+        """First contact from a roll-rate sensor, or None: a knot in the roll angle integrated
+        since roll initiation (resampled at 2 ms), steady roll rate before it (θ linear) and a
+        changing one after (θ + d·max(t − τ, 0)²), that beats a straight line by `CONTACT_F`
+        times the residual variance (at least `CONTACT_SD_RAD`²), `CONTACT_MIN_AFTER_S` or
+        more before ``t_s``."""
+        if self.trip_s is None or not self._rate_flowing(t_s):
+            return None
+        i = bisect.bisect_left(self._t, self.trip_s)
+        t = np.asarray(self._t[i:])
+        if t.size < 20 or t[-1] - t[0] < 0.06:
+            return None
+        grid = np.arange(t[-1], t[0], -0.002)[::-1]
+        theta = np.interp(grid, t, np.asarray(self._theta[i:]))
+        taus = np.arange(grid[0] + 0.02, grid[-1] - CONTACT_MIN_AFTER_S, 0.002)
+        if taus.size == 0:
+            return None
+        s = grid[None, :] - taus[:, None]
+        design = np.stack([np.ones_like(s), s, np.maximum(s, 0.0) ** 2], axis=-1)
+        gram = np.einsum("kni,knj->kij", design, design)
+        rhs = np.einsum("kni,n->ki", design, theta)
+        try:
+            coef = np.linalg.solve(gram, rhs[..., None])[..., 0]
+        except np.linalg.LinAlgError:
+            return None
+        sse = np.sum((theta[None, :] - np.einsum("kni,ki->kn", design, coef)) ** 2, axis=1)
+        line = np.polyfit(grid - grid.mean(), theta, 1)
+        sse_line = float(np.sum((theta - np.polyval(line, grid - grid.mean())) ** 2))
+        j = int(np.argmin(sse))
+        var = max(float(sse[j]) / max(grid.size - 4, 1), CONTACT_SD_RAD**2)
+        return float(taus[j]) if sse_line - float(sse[j]) > CONTACT_F * var else None
+
     def _recent_rate(self, t_s: float, span_s: float, fallback: float) -> float:
         """The mean roll rate of the last ``span_s`` (at least 5 samples), else ``fallback``."""
         if not self._rate_flowing(t_s):
@@ -305,11 +337,15 @@ class OnlineEstimator:
                 self._w0 = w
             # first contact: the roll rate of the last `CONTACT_WINDOW_S` off its airborne value
             # (not the 0.15 s smoothed rate: it lags)
+            # or, sooner, a knot in the integrated angle (`_contact_knot`)
             w_recent = self._recent_rate(t_s, CONTACT_WINDOW_S, w)
             if self.first_contact_s is None and abs(w_recent - self._w0) > max(
                     cfg.contact_dev_rad_s, 0.05 * self._w0):
                 self.first_contact_s = t_s - (0.5 * CONTACT_WINDOW_S
                                               if self._rate_flowing(t_s) else 0.0)
+            if self.first_contact_s is None and t_s >= self._next_kink_check:
+                self._next_kink_check = t_s + 0.01
+                self.first_contact_s = self._contact_knot(t_s)
             if self.first_contact_s is not None and t_s >= self.first_contact_s:
                 self.phase = Phase.SLIDING
         if self.phase == Phase.SLIDING:
@@ -685,6 +721,13 @@ LEVEL_TOL_RAD_S = deg_to_rad(3.0)
 CONTACT_WINDOW_S = 0.03
 """First contact, when not given: the mean roll rate over this trailing span is compared with
 the airborne one (the mean over `LEVEL_WINDOW_S` at roll initiation), s."""
+
+CONTACT_F = 25.0
+CONTACT_SD_RAD = deg_to_rad(0.02)
+CONTACT_MIN_AFTER_S = 0.02
+"""First contact from the knot in the integrated roll angle (`OnlineEstimator._contact_knot`):
+how much better than a line, the floor of the residual SD (rad), the data needed after it
+(s)."""
 
 TRIP_ANGLE_MAX_RAD = deg_to_rad(120.0)
 """Past this roll angle roll initiation is declared whether or not the roll rate has levelled

@@ -98,7 +98,7 @@ def test_the_rest_distance_stays_put_at_rest(test_id: str) -> None:
 @pytest.mark.parametrize("test_id", ["S0", "S1", "S2", "S3", "S4", "A2", "A8"])
 def test_roll_initiation_and_contact_detected_from_the_roll_rate(test_id: str) -> None:
     # not told the events (as the node, unless given them): roll initiation once the roll rate
-    # has levelled after the tripping ramp, first contact when it leaves that level
+    # has levelled after the tripping ramp, first contact at the knot where it leaves that level
     record = read_record(BAGS / f"{test_id}.mcap")
     truth = json.loads((BAGS / "truth" / f"{test_id}.json").read_text())["model"]
     assert record.roll_initiation is not None
@@ -106,7 +106,7 @@ def test_roll_initiation_and_contact_detected_from_the_roll_rate(test_id: str) -
     est = run_record(record, use_given_events=False)
     assert est.trip_s is not None and est.first_contact_s is not None
     assert abs(est.trip_s - t0) <= 0.02
-    assert 0.0 <= est.first_contact_s - t0 - truth["t1_s"] <= 0.12
+    assert abs(est.first_contact_s - t0 - truth["t1_s"]) <= 0.02
     if test_id in ("S0", "S4"):  # and on these the peak, found after it, as with given events
         first = next(e for e in est.estimates if e.phase >= Phase.ROLLING)
         assert 0.0 <= first.t_s - t0 - truth["t2_s"] <= 0.150
