@@ -155,6 +155,7 @@ class OnlineEstimator:
         self._t2_prior: tuple[FloatArray, FloatArray] | None = None
         self._theta2 = 0.0
         self._next_kink_check = -np.inf
+        self._next_contact_check = -np.inf
         self._w_smooth = 0.0
         self._w0: float | None = None
         self._theta0: float | None = None
@@ -243,19 +244,20 @@ class OnlineEstimator:
 
     def _contact_knot(self, t_s: float) -> float | None:
         """First contact from a roll-rate sensor, or None: a knot in the roll angle integrated
-        since roll initiation (resampled at 2 ms), steady roll rate before it (θ linear) and a
-        changing one after (θ + d·max(t − τ, 0)²), that beats a straight line by `CONTACT_F`
-        times the residual variance (at least `CONTACT_SD_RAD`²), `CONTACT_MIN_AFTER_S` or
-        more before ``t_s``."""
+        since roll initiation (at most `CONTACT_SEARCH_S` back, resampled at 5 ms), steady roll
+        rate before it (θ linear) and a changing one after (θ + d·max(t − τ, 0)²), that beats
+        a straight line by `CONTACT_F` times the residual variance (at least
+        `CONTACT_SD_RAD`²), `CONTACT_MIN_AFTER_S` or more before ``t_s``."""
         if self.trip_s is None or not self._rate_flowing(t_s):
             return None
-        i = bisect.bisect_left(self._t, self.trip_s)
+        # from 20 ms after roll initiation: a detected one may leave the ramp's last ms in
+        i = bisect.bisect_left(self._t, max(self.trip_s + 0.02, t_s - CONTACT_SEARCH_S))
         t = np.asarray(self._t[i:])
         if t.size < 20 or t[-1] - t[0] < 0.06:
             return None
-        grid = np.arange(t[-1], t[0], -0.002)[::-1]
+        grid = np.arange(t[-1], t[0], -0.005)[::-1]
         theta = np.interp(grid, t, np.asarray(self._theta[i:]))
-        taus = np.arange(grid[0] + 0.02, grid[-1] - CONTACT_MIN_AFTER_S, 0.002)
+        taus = np.arange(grid[0] + 0.02, grid[-1] - CONTACT_MIN_AFTER_S, 0.005)
         if taus.size == 0:
             return None
         s = grid[None, :] - taus[:, None]
@@ -324,11 +326,14 @@ class OnlineEstimator:
             if self.trip_s is None and theta >= cfg.trip_angle_rad:
                 if not self._rate_flowing(t_s) or theta >= TRIP_ANGLE_MAX_RAD:
                     self.trip_s = t_s
-                elif self._levelled(t_s):
-                    # roll initiation: the roll rate has stopped rising (the tripping is over,
-                    # the vehicle airborne at a steady roll rate); before, the angle passes 45°
-                    # on the tripping ramp, and the rest of the ramp passed for first contact
-                    self.trip_s = self._ramp_end(t_s)
+                elif t_s >= self._next_contact_check:  # every 2 ms, not every sample
+                    self._next_contact_check = t_s + 0.002
+                    if self._levelled(t_s):
+                        # roll initiation: the roll rate has stopped rising (the tripping is
+                        # over, the vehicle airborne at a steady roll rate); before, the angle
+                        # passed 45° on the tripping ramp and the rest of the ramp passed for
+                        # first contact
+                        self.trip_s = self._ramp_end(t_s)
             if self.trip_s is not None and t_s >= self.trip_s:
                 self.phase = Phase.AIRBORNE
                 self._w0, self._theta0 = self._recent_rate(t_s, LEVEL_WINDOW_S, w), theta
@@ -337,14 +342,16 @@ class OnlineEstimator:
                 self._w0 = w
             # first contact: the roll rate of the last `CONTACT_WINDOW_S` off its airborne value
             # (not the 0.15 s smoothed rate: it lags)
-            # or, sooner, a knot in the integrated angle (`_contact_knot`)
-            w_recent = self._recent_rate(t_s, CONTACT_WINDOW_S, w)
-            if self.first_contact_s is None and abs(w_recent - self._w0) > max(
-                    cfg.contact_dev_rad_s, 0.05 * self._w0):
-                self.first_contact_s = t_s - (0.5 * CONTACT_WINDOW_S
-                                              if self._rate_flowing(t_s) else 0.0)
+            # or, sooner, a knot in the integrated angle (`_contact_knot`); checked every 5 ms
+            # and 20 ms (not at every sample of a 10 kHz stream)
+            if self.first_contact_s is None and t_s >= self._next_contact_check:
+                self._next_contact_check = t_s + 0.005
+                w_recent = self._recent_rate(t_s, CONTACT_WINDOW_S, w)
+                if abs(w_recent - self._w0) > max(cfg.contact_dev_rad_s, 0.05 * self._w0):
+                    self.first_contact_s = t_s - (0.5 * CONTACT_WINDOW_S
+                                                  if self._rate_flowing(t_s) else 0.0)
             if self.first_contact_s is None and t_s >= self._next_kink_check:
-                self._next_kink_check = t_s + 0.01
+                self._next_kink_check = t_s + 0.02
                 self.first_contact_s = self._contact_knot(t_s)
             if self.first_contact_s is not None and t_s >= self.first_contact_s:
                 self.phase = Phase.SLIDING
@@ -721,6 +728,10 @@ LEVEL_TOL_RAD_S = deg_to_rad(3.0)
 CONTACT_WINDOW_S = 0.03
 """First contact, when not given: the mean roll rate over this trailing span is compared with
 the airborne one (the mean over `LEVEL_WINDOW_S` at roll initiation), s."""
+
+CONTACT_SEARCH_S = 0.6
+"""How far back the first-contact knot is searched for (Table 3's airborne phases last
+0.06–0.44 s; the search costs grow with the square of it), s."""
 
 CONTACT_F = 25.0
 CONTACT_SD_RAD = deg_to_rad(0.02)

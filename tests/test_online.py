@@ -22,18 +22,19 @@ BAGS = Path(__file__).resolve().parents[1] / "bags"
 GOOD = ("S0", "S1", "S2", "S3", "S4", "A2", "O5", "O6", "T6")
 
 
-def _run(test_id: str) -> tuple[list[Estimate], dict[str, float], float, float]:
+def _run(test_id: str, use_given_events: bool = True
+         ) -> tuple[list[Estimate], dict[str, float], float, float]:
     record = read_record(BAGS / f"{test_id}.mcap")
     truth = json.loads((BAGS / "truth" / f"{test_id}.json").read_text())["model"]
     assert record.roll_initiation is not None
     assert record.rest_distance_m is not None and record.total_roll_rad is not None
-    return (estimate_record(record), {"t0": record.roll_initiation.t_s, **truth},
-            record.rest_distance_m, record.total_roll_rad)
+    return (estimate_record(record, use_given_events=use_given_events),
+            {"t0": record.roll_initiation.t_s, **truth}, record.rest_distance_m,
+            record.total_roll_rad)
 
 
-@pytest.mark.parametrize("test_id", GOOD)
-def test_phases_and_predictions_meet_the_criteria(test_id: str) -> None:
-    ests, truth, df, thf = _run(test_id)
+def _assert_criteria(ests: list[Estimate], truth: dict[str, float], df: float,
+                     thf: float) -> None:
     t = np.array([e.t_s for e in ests]) - truth["t0"]
     phase = np.array([int(e.phase) for e in ests])
     changes = np.array([0.0, truth["t1_s"], truth["t2_s"], truth["tf_s"]])
@@ -52,6 +53,18 @@ def test_phases_and_predictions_meet_the_criteria(test_id: str) -> None:
     after = [e for e, te in zip(ests, t, strict=True) if te >= 0]
     assert np.mean([abs(e.df_m - df) <= e.df_sd_m for e in after]) >= 0.60
     assert np.mean([abs(e.thetaf_rad - thf) <= e.thetaf_sd_rad for e in after]) >= 0.60
+
+
+@pytest.mark.parametrize("test_id", GOOD)
+def test_phases_and_predictions_meet_the_criteria(test_id: str) -> None:
+    _assert_criteria(*_run(test_id))
+
+
+@pytest.mark.parametrize("test_id", ["S0", "S1", "S2", "S3", "A2"])
+def test_the_criteria_met_when_not_told_the_events(test_id: str) -> None:
+    # as the node runs unless given them: roll initiation, first contact and the trip speed
+    # (from GPS before trip) found by the estimator
+    _assert_criteria(*_run(test_id, use_given_events=False))
 
 
 @pytest.mark.parametrize("test_id", ["O5", "S0", "A1", "A8", "AN"])
