@@ -155,7 +155,7 @@ class OnlineEstimator:
         self._t2_prior: tuple[FloatArray, FloatArray] | None = None
         self._theta2 = 0.0
         self._next_kink_check = -np.inf
-        self._next_contact_check = -np.inf
+        self._next_event_check = -np.inf
         self._w_smooth = 0.0
         self._w0: float | None = None
         self._theta0: float | None = None
@@ -258,17 +258,10 @@ class OnlineEstimator:
         grid = np.arange(t[-1], t[0], -0.005)[::-1]
         theta = np.interp(grid, t, np.asarray(self._theta[i:]))
         taus = np.arange(grid[0] + 0.02, grid[-1] - CONTACT_MIN_AFTER_S, 0.005)
-        if taus.size == 0:
+        fits = _hinge_fits(grid, theta, taus, curved_before=False)
+        if fits is None:
             return None
-        s = grid[None, :] - taus[:, None]
-        design = np.stack([np.ones_like(s), s, np.maximum(s, 0.0) ** 2], axis=-1)
-        gram = np.einsum("kni,knj->kij", design, design)
-        rhs = np.einsum("kni,n->ki", design, theta)
-        try:
-            coef = np.linalg.solve(gram, rhs[..., None])[..., 0]
-        except np.linalg.LinAlgError:
-            return None
-        sse = np.sum((theta[None, :] - np.einsum("kni,ki->kn", design, coef)) ** 2, axis=1)
+        sse = fits[1]
         line = np.polyfit(grid - grid.mean(), theta, 1)
         sse_line = float(np.sum((theta - np.polyval(line, grid - grid.mean())) ** 2))
         j = int(np.argmin(sse))
@@ -326,8 +319,8 @@ class OnlineEstimator:
             if self.trip_s is None and theta >= cfg.trip_angle_rad:
                 if not self._rate_flowing(t_s) or theta >= TRIP_ANGLE_MAX_RAD:
                     self.trip_s = t_s
-                elif t_s >= self._next_contact_check:  # every 2 ms, not every sample
-                    self._next_contact_check = t_s + 0.002
+                elif t_s >= self._next_event_check:  # every 2 ms, not every sample
+                    self._next_event_check = t_s + 0.002
                     if self._levelled(t_s):
                         # roll initiation: the roll rate has stopped rising (the tripping is
                         # over, the vehicle airborne at a steady roll rate); before, the angle
@@ -340,12 +333,12 @@ class OnlineEstimator:
         if self.phase == Phase.AIRBORNE:
             if self._w0 is None:
                 self._w0 = w
-            # first contact: the roll rate of the last `CONTACT_WINDOW_S` off its airborne value
-            # (not the 0.15 s smoothed rate: it lags)
-            # or, sooner, a knot in the integrated angle (`_contact_knot`); checked every 5 ms
-            # and 20 ms (not at every sample of a 10 kHz stream)
-            if self.first_contact_s is None and t_s >= self._next_contact_check:
-                self._next_contact_check = t_s + 0.005
+            # first contact: the mean roll rate of the last `CONTACT_WINDOW_S` off its airborne
+            # value (not the 0.15 s smoothed rate: it lags), or, mostly sooner, a knot in the
+            # integrated angle (`_contact_knot`); checked every 5 and 20 ms, not at every
+            # sample of a 10 kHz stream
+            if self.first_contact_s is None and t_s >= self._next_event_check:
+                self._next_event_check = t_s + 0.005
                 w_recent = self._recent_rate(t_s, CONTACT_WINDOW_S, w)
                 if abs(w_recent - self._w0) > max(cfg.contact_dev_rad_s, 0.05 * self._w0):
                     self.first_contact_s = t_s - (0.5 * CONTACT_WINDOW_S
@@ -818,15 +811,17 @@ class _Hinge:
     sse_one: float
 
 
-def _hinge_fits(t: FloatArray, theta: FloatArray, taus: FloatArray
+def _hinge_fits(t: FloatArray, theta: FloatArray, taus: FloatArray, curved_before: bool = True
                 ) -> tuple[FloatArray, FloatArray] | None:
     """Least-squares fits θ ≈ a + b·s + c·s² + d·max(s, 0)², s = t − τ, for each knot τ in
-    ``taus``: the coefficients (a, b, c, d) per knot and the residual sums of squares; None
-    without knots or where the fits are singular."""
+    ``taus`` (without the c·s² term if not ``curved_before``: a steady roll rate before the
+    knot): the coefficients (a, b, c, d or a, b, d) per knot and the residual sums of squares;
+    None without knots or where the fits are singular."""
     if taus.size == 0:
         return None
     s = t[None, :] - taus[:, None]
-    design = np.stack([np.ones_like(s), s, s**2, np.maximum(s, 0.0) ** 2], axis=-1)
+    columns = [np.ones_like(s), s, s**2] if curved_before else [np.ones_like(s), s]
+    design = np.stack([*columns, np.maximum(s, 0.0) ** 2], axis=-1)
     gram = np.einsum("kni,knj->kij", design, design)
     rhs = np.einsum("kni,n->ki", design, theta)
     try:
