@@ -262,8 +262,7 @@ class OnlineEstimator:
         if fits is None:
             return None
         sse = fits[1]
-        line = np.polyfit(grid - grid.mean(), theta, 1)
-        sse_line = float(np.sum((theta - np.polyval(line, grid - grid.mean())) ** 2))
+        sse_line = _poly_sse(grid, theta, 1)
         j = int(np.argmin(sse))
         var = max(float(sse[j]) / max(grid.size - 4, 1), CONTACT_SD_RAD**2)
         return float(taus[j]) if sse_line - float(sse[j]) > CONTACT_F * var else None
@@ -456,8 +455,7 @@ class OnlineEstimator:
         if fits is None:
             return None
         coef, sse = fits
-        one = np.polyfit(t - t.mean(), theta, 2)
-        sse_one = float(np.sum((theta - np.polyval(one, t - t.mean())) ** 2))
+        sse_one = _poly_sse(t, theta, 2)
         shaped = (2 * coef[:, 2] > PEAK_MIN_RISE_RAD_S2) & (
             2 * (coef[:, 2] + coef[:, 3]) < -PEAK_MIN_RISE_RAD_S2)
         sse = np.where(shaped, sse, sse_one)
@@ -597,11 +595,9 @@ class OnlineEstimator:
         contact = self.first_contact_s
         if self.phase != Phase.SLIDING or contact is None:
             return None
-        if self._t:
-            t = np.asarray(self._t)
-            sel = t >= contact
-            if sel.sum() > 20 and t[sel][-1] - contact > 0.1:
-                return _slope(t[sel], np.asarray(self._w)[sel])
+        i = bisect.bisect_left(self._t, contact)  # the samples since contact, not all
+        if len(self._t) - i > 20 and self._t[-1] - contact > 0.1:
+            return _slope(np.asarray(self._t[i:]), np.asarray(self._w[i:]))
         ta = np.asarray(self._angle_t)
         sel = ta >= contact
         if sel.sum() >= 4 and ta[sel][-1] - ta[sel][0] >= 0.2:
@@ -673,11 +669,12 @@ class OnlineEstimator:
         per 50 ms."""
         assert self.peak_s is not None
         start = self.peak_s + 0.1
-        t = np.asarray(self._t)
-        if t.size and min(t[-1], t_end) - start >= ROLLING_FIT_S and t_s - t[-1] < 0.05:
-            sel = (t >= start) & (t <= t_end)
-            if sel.sum() > 20:
-                ts, ws = t[sel], np.asarray(self._w)[sel]
+        if (self._t and min(self._t[-1], t_end) - start >= ROLLING_FIT_S
+                and t_s - self._t[-1] < 0.05):
+            # the samples in [start, t_end], not all of them (100 Hz, 10 kHz streams)
+            i, j = bisect.bisect_left(self._t, start), bisect.bisect_right(self._t, t_end)
+            if j - i > 20:
+                ts, ws = np.asarray(self._t[i:j]), np.asarray(self._w[i:j])
                 slope, s_sd = _slope(ts, ws)
                 inflate = np.sqrt(ts.size / max((ts[-1] - ts[0]) / 0.05, 1.0))
                 resid_sd = float(np.std(ws - (ws.mean() + slope * (ts - ts.mean()))))
@@ -852,10 +849,14 @@ def _hinge_angle(t: FloatArray, theta: FloatArray, min_after: float,
             return None
     j = int(np.argmin(sse))
     a, b, c, d = coef[j]
-    one = np.polyfit(t - t.mean(), theta, 2)
-    sse_one = float(np.sum((theta - np.polyval(one, t - t.mean())) ** 2))
     return _Hinge(float(taus[j]), float(b), float(a), float(2 * c), float(2 * (c + d)),
-                  float(sse[j]), sse_one)
+                  float(sse[j]), _poly_sse(t, theta, 2))
+
+
+def _poly_sse(t: FloatArray, y: FloatArray, degree: int) -> float:
+    """Residual sum of squares of the least-squares polynomial of ``degree`` through y(t)."""
+    tc = t - t.mean()
+    return float(np.sum((y - np.polyval(np.polyfit(tc, y, degree), tc)) ** 2))
 
 
 def _robust_posterior(prior_mean: float, prior_sd: float, measured: float, measured_sd: float
