@@ -1,4 +1,5 @@
-"""Benchmark of the streaming estimator: cost per sample, and offline speed vs real time.
+"""Benchmark of the streaming estimator: cost per sample, and offline speed vs real time (1 kHz
+roll-rate records, and records of roll angles only).
 
 Run: ``.venv/bin/python bench/bench_online.py``. Medians over repeats.
 """
@@ -39,6 +40,22 @@ def main() -> None:
             est.push_roll_rate(float(t_s), float(w))
         per = (time.perf_counter() - start) / rate.t_s.size
         print(f"   without predictions (phase tracking only): {1e6 * per:.1f} µs per sample")
+    for name in ("O5", "AN"):
+        # roll angles only (digitised every 0.1 s, quarter-roll video): the estimator moves on
+        # with the clock between them, a prediction every 10 ms
+        record = read_record(BAGS / f"{name}.mcap")
+        angle = record.roll_angle
+        assert angle is not None
+        times = []
+        for _ in range(3):
+            start = time.perf_counter()
+            n = len(estimate_record(record))
+            times.append(time.perf_counter() - start)
+        t = statistics.median(times)
+        span = float(angle.t_s[-1] - angle.t_s[0])
+        print(f"{name}: rollover estimate over {span:.1f} s of {angle.t_s.size} roll angles: "
+              f"median {t:.2f} s, {span / t:.1f} × real time, {1e6 * t / n:.0f} µs per "
+              f"prediction ({n})")
 
 
 if __name__ == "__main__":

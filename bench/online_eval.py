@@ -106,7 +106,9 @@ def fresh(n: int, seed: int, rotation: str) -> None:
           f"true peak in {np.mean(np.abs(lag) <= 0.15):.0%}, early by more than 150 ms in "
           f"{np.mean(lag < -0.15):.0%}, never in {np.mean(~np.isfinite(lag)):.0%}; median "
           f"lag {1000 * np.median(lag[np.isfinite(lag)]):+.0f} ms; phase right ≥ 95 % in "
-          f"{np.mean([r.phase_right >= 0.95 for r in rows]):.0%}; worst error from half-time "
+          f"{np.mean([r.phase_right >= 0.95 for r in rows]):.0%}; df and θf within 25 % when "
+          f"declared in {np.mean([r.then is not None and max(r.then) <= 0.25 for r in rows]):.0%}"
+          f"; worst error from half-time "
           f"≤ 10 % in {np.mean([r.worst_half <= 0.10 for r in rows]):.0%}; both bands ≥ 60 % in "
           f"{np.mean([min(r.band) >= 0.6 for r in rows]):.0%}")
 

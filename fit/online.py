@@ -7,8 +7,10 @@ tf, each with a standard deviation:
 
 - before the peak roll rate, from the trip speed (GPS before trip, or given), the roll rate
   and angle at trip, the first-contact time, the roll acceleration measured since first
-  contact, and priors for f_s (by surface), h1/r and h2/r from the paper's Table 3: prior draws
-  weighted by how well they match the measured roll acceleration, each run through the model;
+  contact (from the roll rate, or from roll angles with the given state at trip), and priors
+  for f_s (by surface), h1/r and h2/r from the paper's Table 3: prior draws weighted by how well
+  they match the measured roll acceleration and any positions since trip (video, digitised),
+  each run through the model;
 - from the peak on, the kinematic constraint v2 = ω2·r fixes the end of sliding (speed and
   distance at t2 follow from v0, t1, t2 and ω2), and the roll deceleration measured since the
   peak, combined with the prior of h2/r, pins the rolling phase down:
@@ -16,8 +18,10 @@ tf, each with a standard deviation:
 
 The peak is found as a knot in the roll angle (the roll rate rising before it, falling after),
 or from the smoothed roll rate's fall below its running maximum, whichever shows first; from
-roll angles alone, by the posterior probability that the knot is past, the prior draws' end of
-sliding as its prior (`OnlineEstimator._find_peak`).
+roll angles alone, by the posterior probability that the knot is past by now, the prior draws'
+end of sliding as its prior (`OnlineEstimator._find_peak`). Between sparse roll angles the
+estimator moves on with the clock (`OnlineEstimator.tick`, every `OnlineConfig.update_s` in
+`run_record`).
 
 Roll rates are positive in the roll direction (found from the data); samples that are NaN,
 out of order, duplicated, clipped (at a given limit) or stuck are counted and skipped; where the
@@ -35,7 +39,7 @@ import numpy.typing as npt
 from scipy.special import erfc
 
 from fit.fitter import FitError, flatten, take
-from fit.model import Phase, RolloverParams, history, solve
+from fit.model import Phase, RolloverParams, Solution, history, solve
 from fit.paper import first_surface, published_tests
 from fit.speed import Priors
 from fit.units import G_STANDARD_M_S2, deg_to_rad
@@ -51,6 +55,8 @@ class OnlineConfig:
         r_m, k_m: the vehicle.
         surface: "pavement" or "dirt" (selects the f_s prior).
         trip_s, first_contact_s, v0_m_s: given where known (else detected / from GPS).
+        omega0_rad_s, theta0_rad: the roll rate (in the roll direction) and the roll angle at
+            roll initiation, given where known (else from the data).
         clip_rad_s: the roll-rate sensor's range limit (samples at it are clipped), or None.
         update_s: time between two predictions.
     """
@@ -61,6 +67,8 @@ class OnlineConfig:
     trip_s: float | None = None
     first_contact_s: float | None = None
     v0_m_s: float | None = None
+    omega0_rad_s: float | None = None
+    theta0_rad: float | None = None
     g_m_s2: float = G_STANDARD_M_S2
     clip_rad_s: float | None = None
     update_s: float = 0.01
@@ -136,6 +144,7 @@ class OnlineEstimator:
         self._angle_t: list[float] = []
         self._angle: list[float] = []
         self._gps: deque[tuple[float, float]] = deque(maxlen=50)
+        self._positions: list[tuple[float, float]] = []
         self._window: deque[tuple[float, float]] = deque()
         self._window_sum = 0.0
         self._direction = 0
@@ -154,6 +163,8 @@ class OnlineEstimator:
         self._t2_early = -np.inf
         self._t2_prior: tuple[FloatArray, FloatArray] | None = None
         self._theta2 = 0.0
+        self._theta_sd = THETA_SD_RAD
+        self._peak_from_angles = False
         self._next_kink_check = -np.inf
         self._next_event_check = -np.inf
         self._w_smooth = 0.0
@@ -174,6 +185,17 @@ class OnlineEstimator:
             return
         if self.trip_s is None or t_s < self.trip_s:
             self._gps.append((t_s, speed_m_s))
+
+    def push_position(self, t_s: float, distance_m: float) -> None:
+        """A CG position (video analysis, digitised): the distance from the trip point along
+        the path, m. Until the peak it weighs the prior draws by how well they match it."""
+        if not (np.isfinite(t_s) and np.isfinite(distance_m)):
+            self.counters.nonfinite += 1
+            return
+        if self._positions and t_s <= self._positions[-1][0]:
+            self.counters.out_of_order += 1
+            return
+        self._positions.append((t_s, distance_m))
 
     def push_roll_angle(self, t_s: float, angle_rad: float) -> list[Estimate]:
         """A roll angle sample (total, from level; REP 103 sign or roll direction)."""
@@ -221,7 +243,13 @@ class OnlineEstimator:
         if self._t and t_s - self._t[-1] > 0.05:
             # a gap: bridge the angle with the video angles if there are any
             angle = self._angle_at(t_s)
-            theta = angle if angle is not None else theta
+            if angle is not None:
+                theta = angle
+                # the integrated angle now carries the video angle's error (its timing error
+                # times the roll rate, for quarter-roll steps)
+                near = np.asarray(self._angle[-8:]) * (self._direction or 1)
+                err = (abs(w) * VIDEO_TIME_SD_S if _fixed_steps(near) else PEAK_SD_ANGLE_RAD)
+                self._theta_sd = float(np.hypot(THETA_SD_RAD, err))
         self._t.append(t_s)
         self._w.append(w)
         self._theta.append(theta)
@@ -232,11 +260,27 @@ class OnlineEstimator:
             self._window_sum -= self._window.popleft()[1]
         return self._advance(t_s)
 
+    def tick(self, t_s: float) -> list[Estimate]:
+        """Time passes without a new sample: between sparse roll angles (video, digitised), or
+        where the roll rate stops, advance the phase and the predictions to ``t_s`` (the roll
+        angle extrapolated along the local roll rate). Nothing before the newest sample."""
+        if not np.isfinite(t_s) or t_s <= max(self._angle_t[-1] if self._angle_t else -np.inf,
+                                               self._last_t):
+            return []
+        return self._advance(t_s)
+
     # ----- state -------------------------------------------------------------------------
     def _angle_at(self, t_s: float) -> float | None:
         if len(self._angle_t) < 2 or not (self._angle_t[0] <= t_s <= self._angle_t[-1] + 0.2):
             return None
         return float(np.interp(t_s, self._angle_t, self._angle)) * (self._direction or 1)
+
+    def _last_step_done(self, thetaf_rad: float) -> bool:
+        """Whether the roll angles come at fixed steps and ``thetaf_rad`` (predicted) is less
+        than one step past the newest."""
+        angles = np.asarray(self._angle[-8:]) * (self._direction or 1)
+        return (angles.size >= 3 and _fixed_steps(angles)
+                and thetaf_rad - angles[-1] < float(np.median(np.diff(angles))))
 
     def _rate_flowing(self, t_s: float) -> bool:
         """Whether roll-rate samples are arriving (the last one less than 50 ms ago)."""
@@ -294,7 +338,8 @@ class OnlineEstimator:
 
     def _rate_now(self, t_s: float) -> tuple[float, float] | None:
         """(roll rate, roll angle) at t_s: the smoothed roll rate where recent, else from the
-        roll angles by local regression."""
+        roll angles by local regression (with fewer than 3 of them since roll initiation, the
+        given state there, as if airborne)."""
         if self._rate_flowing(t_s):
             return self._window_sum / len(self._window), self._theta[-1]
         if len(self._angle_t) >= 3:
@@ -303,8 +348,16 @@ class OnlineEstimator:
             if keep.sum() < 3:
                 keep[-3:] = True
             th = np.asarray(self._angle)[keep] * (self._direction or 1)
-            slope = np.polyfit(ta[keep] - ta[-1], th, 1)[0]
-            return float(slope), float(th[-1])
+            slope = float(np.polyfit(ta[keep] - ta[-1], th, 1)[0])
+            # between samples (`tick`), the angle carried on along that roll rate
+            ahead = min(max(t_s - ta[-1], 0.0), EXTRAPOLATE_MAX_S)
+            return slope, float(th[-1]) + max(slope, 0.0) * ahead
+        cfg = self.cfg
+        if (self.trip_s is not None and t_s >= self.trip_s and cfg.omega0_rad_s is not None
+                and cfg.theta0_rad is not None
+                and (self.phase <= Phase.AIRBORNE or self._angle_t)):
+            # too few angles yet: the given state at roll initiation, carried on as airborne
+            return cfg.omega0_rad_s, cfg.theta0_rad + cfg.omega0_rad_s * (t_s - self.trip_s)
         return None
 
     def _advance(self, t_s: float) -> list[Estimate]:
@@ -329,6 +382,10 @@ class OnlineEstimator:
             if self.trip_s is not None and t_s >= self.trip_s:
                 self.phase = Phase.AIRBORNE
                 self._w0, self._theta0 = self._recent_rate(t_s, LEVEL_WINDOW_S, w), theta
+                if cfg.omega0_rad_s is not None:
+                    self._w0 = cfg.omega0_rad_s
+                if cfg.theta0_rad is not None:
+                    self._theta0 = cfg.theta0_rad
         if self.phase == Phase.AIRBORNE:
             if self._w0 is None:
                 self._w0 = w
@@ -366,6 +423,7 @@ class OnlineEstimator:
                 if found is not None:
                     self.phase = Phase.ROLLING
                     self.peak_s, self._peak_w, self._theta2 = found
+                    self._peak_from_angles = not self._rate_flowing(t_s)
         elif self.phase == Phase.ROLLING:
             # from roll angles the rate is already a regression over 0.35 s: hold less
             hold = cfg.rest_hold_s if self._rate_flowing(t_s) else 0.1
@@ -380,6 +438,11 @@ class OnlineEstimator:
                     and w < REST_NEAR * cfg.rest_rate_rad_s):
                 # the rolling phase's own prediction says it has ended and the roll rate is
                 # nearly down: at rest (the hold above lags by its length)
+                self.phase, self._rest_s = Phase.REST, t_s
+            elif (last is not None and last.phase == Phase.ROLLING and last.tf_s <= t_s
+                  and not self._rate_flowing(t_s) and self._last_step_done(last.thetaf_rad)):
+                # roll angles at fixed steps only: past the predicted rest time with less than
+                # a step left to roll, no more angles will come
                 self.phase, self._rest_s = Phase.REST, t_s
         if t_s < self._next_update:
             return []
@@ -432,17 +495,28 @@ class OnlineEstimator:
         if sel.sum() < PEAK_MIN_ANGLES:
             return None
         t, theta = ta[sel], np.asarray(self._angle)[sel] * (self._direction or 1)
-        found = self._angle_peak(t, theta)
+        found = self._angle_peak(t, theta, t_s)
         if found is None and t.size >= PEAK_MIN_ANGLES + 2:
             # the last resort for sparse, scattered angles: a knot of the right shape a while
             # back, however weak
             kink = _hinge_angle(t, theta, PEAK_LATE_AFTER_S, min_turn=0.0)
-            found = None if kink is None else (kink.tau_s, kink.rate_rad_s, kink.angle_rad)
+            if kink is not None and self._prior_before(kink.tau_s) >= PEAK_LATE_PRIOR:
+                # (not a knot the prior draws put before nearly all their ends of sliding)
+                found = (kink.tau_s, kink.rate_rad_s, kink.angle_rad)
         return found
 
-    def _angle_peak(self, t: FloatArray, theta: FloatArray) -> tuple[float, float, float] | None:
+    def _prior_before(self, t_s: float) -> float:
+        """The prior draws' probability (weighted) that sliding ended before ``t_s``."""
+        if self._t2_prior is None:
+            return 1.0
+        t2s, w = self._t2_prior
+        return float(np.sum(w[t2s < t_s]))
+
+    def _angle_peak(self, t: FloatArray, theta: FloatArray, now_s: float
+                    ) -> tuple[float, float, float] | None:
         """The peak from sparse roll angles (rad, s): the posterior probability that the knot
-        of the roll rate lies before the newest sample, from the prior draws' end of sliding
+        of the roll rate lies before ``now_s`` (at or after the newest sample; knots after the
+        newest sample have the likelihood of no knot), from the prior draws' end of sliding
         (each smoothed by `PEAK_PRIOR_SMOOTH_S`) and the likelihood of each knot on a 10 ms grid
         (the C¹ piecewise-quadratic fit; a knot whose fit does not rise before and fall after
         counts as no knot), the residual SD at least `PEAK_SD_ANGLE_RAD` (for angles at fixed
@@ -459,12 +533,7 @@ class OnlineEstimator:
         shaped = (2 * coef[:, 2] > PEAK_MIN_RISE_RAD_S2) & (
             2 * (coef[:, 2] + coef[:, 3]) < -PEAK_MIN_RISE_RAD_S2)
         sse = np.where(shaped, sse, sse_one)
-        floor = PEAK_SD_ANGLE_RAD
-        steps = np.diff(theta)
-        if np.ptp(steps) < deg_to_rad(0.5):
-            # angles at fixed steps (video frames at quarter rolls, say) carry their error in
-            # time: a frame's timing error times the roll rate, as angle
-            floor = max(floor, float(np.median(steps / np.diff(t))) * VIDEO_TIME_SD_S)
+        floor = _angle_floor(t, theta)
         var = max(float(sse.min()) / max(t.size - 5, 1), floor**2)
         ref = min(float(sse.min()), sse_one)
         like = np.exp(-0.5 * (sse - ref) / var)
@@ -473,14 +542,29 @@ class OnlineEstimator:
         h = PEAK_PRIOR_SMOOTH_S
         dens = np.sum(w[None, :] * np.exp(-0.5 * ((taus[:, None] - t2s[None, :]) / h) ** 2),
                       axis=1) / (h * np.sqrt(2 * np.pi)) * 0.01
-        later = float(np.sum(w * 0.5 * erfc((t[-1] - t2s) / (h * np.sqrt(2)))))
+
+        def prior_after(x: FloatArray) -> FloatArray:  # the prior mass after each time x
+            return np.asarray(np.sum(
+                w[None, :] * 0.5 * erfc((x[:, None] - t2s[None, :]) / (h * np.sqrt(2))), axis=1),
+                dtype=np.float64)
+
+        # knots between the newest sample and now: no data on them (the likelihood of no knot)
+        gap_t = np.arange(t[-1], max(now_s, t[-1]) + 0.005, 0.005)
+        after = prior_after(gap_t)
+        gap = (after[0] - after) * like_none  # the posterior mass in [t[-1], gap_t]
         post = dens * like
         total = float(post.sum())
-        if total / (total + later * like_none) < PEAK_POSTERIOR:
+        passed = total + float(gap[-1])
+        if passed / (total + float(after[0]) * like_none) < PEAK_POSTERIOR:
             return None
-        j = int(np.searchsorted(np.cumsum(post), 0.5 * total))
-        j = min(j, taus.size - 1)
-        return float(taus[j]), float(coef[j, 1]), float(coef[j, 0])
+        if total >= 0.5 * passed:  # the posterior median among the knots the data test
+            j = min(int(np.searchsorted(np.cumsum(post), 0.5 * passed)), taus.size - 1)
+            return float(taus[j]), float(coef[j, 1]), float(coef[j, 0])
+        # the median after the newest sample: the roll rate and angle of one parabola there
+        t2 = float(gap_t[min(int(np.searchsorted(gap, 0.5 * passed - total)), gap_t.size - 1)])
+        one = np.polyfit(t - t[-1], theta, 2)
+        return t2, float(np.polyval(np.polyder(one), t2 - t[-1])), float(
+            np.polyval(one, t2 - t[-1]))
 
     @staticmethod
     def _hinge_peak(t: FloatArray, theta: FloatArray, floor: float, corr: float,
@@ -541,6 +625,7 @@ class OnlineEstimator:
         else:
             params, weights = self._draws_before_peak(v0, w0, th0, t1_rel)
             sol = solve(params, invalid="mask")
+            weights = self._position_weights(t_s, trip, params, sol, weights)
             ok = sol.valid & (weights > 0)
             if not ok.any():
                 return Estimate(t_s, self.phase, nan, nan, nan, nan, nan, nan, v0, nan, w,
@@ -588,23 +673,90 @@ class OnlineEstimator:
                                 h1_m=self._draw_h1, h2_m=self._draw_h2, g_m_s2=g)
         return params, weights
 
+    def _position_weights(self, t_s: float, trip: float, params: RolloverParams,
+                          sol: Solution, weights: FloatArray) -> FloatArray:
+        """``weights`` times the likelihood of the positions since roll initiation under each
+        valid draw (each position's error `POSITION_SD_M` and `POSITION_REL` of its distance,
+        for the model's own error and that of the trip speed); invalid draws get 0. Not while
+        the trip speed is assumed (the positions would mostly measure the speed the draws do
+        not vary), nor where even the best draw misses the positions by more than
+        `POSITION_MAX_Z` errors on average (the events or the speed are off, not the draws)."""
+        pos = np.asarray([p for p in self._positions if trip < p[0] <= t_s]).reshape(-1, 2)
+        ok = sol.valid & (weights > 0)
+        if pos.shape[0] == 0 or not ok.any() or self.trip_speed_assumed:
+            return weights
+        idx = np.flatnonzero(ok)
+        d_model = history(solve(take(flatten(params, weights.shape), idx)),
+                          pos[:, 0] - trip).d_m
+        sd = np.hypot(POSITION_SD_M, POSITION_REL * pos[:, 1])
+        loglik = -0.5 * np.sum(((d_model - pos[None, :, 1]) / sd[None, :]) ** 2, axis=1)
+        if -2 * loglik.max() / pos.shape[0] > POSITION_MAX_Z**2:
+            return weights
+        out = np.zeros_like(weights)
+        out[idx] = weights[idx] * np.exp(loglik - loglik.max())
+        return out
+
     def _sliding_acceleration(self) -> tuple[float, float] | None:
         """The roll acceleration since first contact and its standard error (rad/s²): the slope
-        of the roll rate (more than 20 samples over 0.1 s), else the curvature of the roll
-        angles (at least 4 over 0.2 s; its SE doubled, as in `_rolling_line`); None before."""
+        of the roll rate (more than 20 samples over 0.1 s), else from the roll angles since roll
+        initiation (`_angle_acceleration`); None before."""
         contact = self.first_contact_s
         if self.phase != Phase.SLIDING or contact is None:
             return None
         i = bisect.bisect_left(self._t, contact)  # the samples since contact, not all
         if len(self._t) - i > 20 and self._t[-1] - contact > 0.1:
             return _slope(np.asarray(self._t[i:]), np.asarray(self._w[i:]))
+        return self._angle_acceleration(contact)
+
+    def _angle_acceleration(self, contact: float) -> tuple[float, float] | None:
+        """The roll acceleration since ``contact`` from the roll angles (rad/s², its SE): the
+        model's shape from roll initiation on, a steady roll rate while airborne and a steady
+        roll acceleration since contact, θ ≈ a + b·s + c·max(s, 0)²/2, s = t − contact, fitted
+        by weighted least squares: angles at fixed steps (quarter-roll video) carry the
+        frame timing error (`VIDEO_TIME_SD_S`) times the roll rate, others `PEAK_SD_ANGLE_RAD`;
+        the SE from that error or from the residuals, whichever is larger. The roll angle and
+        rate at roll initiation, where given, count as two more observations. Needs angles
+        `ANGLE_ALPHA_AFTER_S` or more after contact (2 of them, 1 with both given) and one
+        observation more than the three unknowns, else None."""
         ta = np.asarray(self._angle_t)
-        sel = ta >= contact
-        if sel.sum() >= 4 and ta[sel][-1] - ta[sel][0] >= 0.2:
-            th = np.asarray(self._angle)[sel] * (self._direction or 1)
-            coef, cov = np.polyfit(ta[sel] - ta[sel].mean(), th, 2, cov=True)
-            return 2 * float(coef[0]), 2 * 2 * float(np.sqrt(cov[0, 0]))
-        return None
+        start = self.trip_s if self.trip_s is not None else contact - 0.3
+        sel = ta >= start
+        t, th = ta[sel], np.asarray(self._angle)[sel] * (self._direction or 1)
+        s = t - contact
+        if t.size == 0 or s[-1] < ANGLE_ALPHA_AFTER_S:
+            return None
+        design = np.stack([np.ones_like(s), s, 0.5 * np.maximum(s, 0.0) ** 2], axis=1)
+        # the given state at roll initiation as two more observations: θ(trip) and ω while
+        # airborne (the design's rows at s = trip − contact)
+        extra_rows, extra_obs, extra_sd = [], [], []
+        cfg = self.cfg
+        if cfg.theta0_rad is not None and self.trip_s is not None:
+            extra_rows.append([1.0, self.trip_s - contact, 0.0])
+            extra_obs.append(cfg.theta0_rad)
+            extra_sd.append(GIVEN_ANGLE_SD_RAD)
+        if cfg.omega0_rad_s is not None:
+            extra_rows.append([0.0, 1.0, 0.0])
+            extra_obs.append(cfg.omega0_rad_s)
+            extra_sd.append(max(GIVEN_RATE_REL * cfg.omega0_rad_s, deg_to_rad(10.0)))
+        if int(np.sum(s > 0)) < 2 - len(extra_obs) // 2 or t.size + len(extra_obs) < 4:
+            return None
+        fixed = _fixed_steps(np.asarray(self._angle))
+        sd = np.full(t.size, PEAK_SD_ANGLE_RAD)
+        rows = np.vstack([design, np.reshape(extra_rows, (-1, 3))])
+        obs = np.concatenate([th, extra_obs])
+        coef = np.linalg.lstsq(rows, obs, rcond=None)[0]
+        for _ in range(2 if fixed else 1):
+            if fixed:
+                rate = np.abs(coef[1] + coef[2] * np.maximum(s, 0.0))
+                sd = np.maximum(rate * VIDEO_TIME_SD_S, PEAK_SD_ANGLE_RAD)
+            sd_all = np.concatenate([sd, extra_sd])
+            wd = rows / sd_all[:, None]
+            coef = np.linalg.lstsq(wd, obs / sd_all, rcond=None)[0]
+        chi2 = float(np.sum(((obs - rows @ coef) / sd_all) ** 2))
+        dof = obs.size - 3
+        scale = max(1.0, chi2 / dof)
+        cov = np.linalg.inv(wd.T @ wd) * scale
+        return float(coef[2]), float(np.sqrt(cov[2, 2]))
 
     def _after_peak(self, t_s: float, trip: float, v0: float, t1_rel: float, theta: float
                     ) -> tuple[dict[str, FloatArray], float, float]:
@@ -616,8 +768,12 @@ class OnlineEstimator:
         d2 = d1 + (v0 + v2)/2·(t2 − t1). α2 and ω come from a line fitted to the roll rate since
         the peak (or a parabola to the roll angles), α2 combined with the h2/r prior (a
         Student-t, `_robust_posterior`), ω2 dated back along the line; draws carry their
-        uncertainties and those of v0 (1 %), θ (2°) and t2 (20 ms). At rest, all of it as of
-        the moment rest was declared.
+        uncertainties and those of v0 (1 %), θ (`THETA_SD_RAD`, more after a gap bridged with
+        video angles) and t2 (20 ms). For a peak found from roll angles, the peak's time and
+        angle are refitted with the angles since (`_knot_from_angles`) and carry their SEs;
+        until the parabola of `_rolling_line` has its data, the roll rate and angle now come
+        from that fit; from roll angles alone, the angle now from the same fit as the roll
+        rate. At rest, all of it as of the moment rest was declared.
 
         Returns the draws of df, θf, tf (relative to trip), f_s and h2; the current speed and
         distance."""
@@ -634,23 +790,44 @@ class OnlineEstimator:
         prior_sd = g * self.priors.h2_over_r.sd * r / (r**2 + k**2)
         mean, sd = prior_mean, prior_sd
         w_now, w_sd = self._w_smooth, max(0.02 * self._w_smooth, deg_to_rad(5.0))
+        # a peak found in roll angles: refitted with the angles since (its time and angle, and
+        # the roll rate now until the rolling line has its data: the angles' regression
+        # slope lags)
+        knot = (self._knot_from_angles(t_end, prior_mean, prior_sd) if self._peak_from_angles
+                else None)
+        if knot is not None:
+            t2_rel = knot.t2_s - trip
         measured = self._rolling_line(t_s, t_end)
+        theta_sd = self._theta_sd
         if measured is not None:
-            slope, s_sd, w_fit, wf_sd = measured
+            slope, s_sd, w_fit, wf_sd, th_fit, th_se = measured
             mean, sd = _robust_posterior(prior_mean, prior_sd, slope, s_sd)
             w_now, w_sd = w_fit, wf_sd
+            if th_fit is not None and th_se is not None and not self._rate_flowing(t_s):
+                # from roll angles alone: the angle now from the same fit as the roll rate
+                # (not carried on along the lagging regression slope past the newest angle)
+                theta, theta_sd = th_fit, float(np.hypot(theta_sd, th_se))
+        elif knot is not None and knot.rate_se <= KNOT_RATE_REL * abs(knot.rate_rad_s):
+            # (a refit that scatters more than that keeps the regression slope: a spread of
+            # ω draws that wide would inflate the mean of ω²/(2|α2|))
+            w_now, w_sd = knot.rate_rad_s, knot.rate_se
+            if not self._rate_flowing(t_s):
+                theta, theta_sd = knot.theta_now_rad, float(np.hypot(theta_sd, knot.theta_now_se))
         alpha2 = mean + sd * rng.standard_normal(n)
         alpha2 = np.minimum(alpha2, 0.3 * prior_mean)  # a deceleration, never near zero
         w_line = w_now + w_sd * rng.standard_normal(n)
         w = np.maximum(w_line, 0.0)  # what is left to roll
-        th = theta + deg_to_rad(2.0) * rng.standard_normal(n)
-        t2 = t2_rel + 0.02 * rng.standard_normal(n)
+        th = theta + theta_sd * rng.standard_normal(n)
+        t2 = t2_rel + (0.02 if knot is None else max(0.02, knot.t2_sd_s)) * rng.standard_normal(n)
         v0s = v0 * (1 + 0.01 * rng.standard_normal(n))
         # ω2 back along the line (not clamped: a line just past zero still dates ω2 right)
         w2 = np.maximum(w_line + -alpha2 * np.maximum(rel - t2, 0.0), 0.0)
         v2 = w2 * r
         d2 = v0s * t1_rel + 0.5 * (v0s + v2) * np.maximum(t2 - t1_rel, 0.0)
-        d_now = d2 + r * np.maximum(th - self._theta2, 0.0)
+        theta2, theta2_sd = ((self._theta2, 0.0) if knot is None
+                             else (knot.theta2_rad, knot.theta2_se))
+        th2 = theta2 + theta2_sd * rng.standard_normal(n)
+        d_now = d2 + r * np.maximum(th - th2, 0.0)
         if self.cfg.trip_s is None:
             # a detected roll initiation is off by some ms: the distance from it by v0 times that
             d_now = d_now + v0s * TRIP_DETECTED_SD_S * rng.standard_normal(n)
@@ -662,11 +839,79 @@ class OnlineEstimator:
         return ({"df": df, "thf": thf, "tf": tf, "f_s": f_s, "h2": h2}, float(np.mean(w)) * r,
                 float(np.mean(d_now)))
 
-    def _rolling_line(self, t_s: float, t_end: float) -> tuple[float, float, float, float] | None:
-        """(α2, its SE, ω at t_end, its SE) from the data since the peak up to t_end (the time
-        now, or when rest was declared), or None while there are fewer than `ROLLING_FIT_S` of
-        them. The SEs allow for impact bursts: the residuals count as one independent value
-        per 50 ms."""
+    def _knot_from_angles(self, t_end: float, alpha2_prior: float, alpha2_sd: float
+                          ) -> _Knot | None:
+        """The rolling phase after a peak found from roll angles, refitted with the angles
+        since: C¹ piecewise-quadratic fits over the angles from 2 × `KNOT_BEFORE_S` before the
+        declared peak to ``t_end``, with knots from `KNOT_BEFORE_S` before the declared peak
+        to where 2 angles come after them (rising before, falling after), averaged with the
+        weights of their likelihoods (the residual SD at least `_angle_floor`): the knot, the
+        roll angle there, the roll rate now and the roll acceleration since, each with its SE
+        (the spread over the knots included; that of the roll rate doubled, as in
+        `_rolling_line`). While no knot of that shape has 2 angles after it: one parabola, at
+        the declared peak, the roll rate now the parabola's there plus the prior roll
+        acceleration (``alpha2_prior`` ± ``alpha2_sd``) times the time since. None with fewer
+        than 6 angles."""
+        assert self.peak_s is not None
+        ta = np.asarray(self._angle_t)
+        sel = (ta >= self.peak_s - 2 * KNOT_BEFORE_S) & (ta <= t_end)
+        if sel.sum() < 6:
+            return None
+        t, th = ta[sel], np.asarray(self._angle)[sel] * (self._direction or 1)
+        floor = _angle_floor(t, th)
+        taus = np.arange(self.peak_s - KNOT_BEFORE_S, t_end, 0.01)
+        taus = taus[np.searchsorted(t, taus, side="right") <= t.size - 2]  # 2 angles after
+        fits = _hinge_fits(t, th, taus)
+        shaped = np.zeros(taus.size, dtype=bool) if fits is None else (
+            (2 * fits[0][:, 2] > PEAK_MIN_RISE_RAD_S2)
+            & (2 * (fits[0][:, 2] + fits[0][:, 3]) < -PEAK_MIN_RISE_RAD_S2))
+        if fits is None or not shaped.any():
+            # just declared: one parabola through the angles, at the declared peak, and the
+            # prior roll deceleration since
+            sv = t - self.peak_s
+            design = np.stack([np.ones_like(sv), sv, sv**2], axis=1)
+            coef, *_ = np.linalg.lstsq(design, th, rcond=None)
+            resid_sd = float(np.sqrt(np.sum((th - design @ coef) ** 2) / max(t.size - 3, 1)))
+            cov = np.linalg.inv(design.T @ design) * max(resid_sd, floor) ** 2
+            dt = max(t_end - self.peak_s, 0.0)
+            rate_se = float(np.hypot(2 * np.sqrt(cov[1, 1]), alpha2_sd * dt))
+            g_now = np.array([1.0, dt, dt**2])
+            return _Knot(self.peak_s, 0.0, float(coef[0]), float(np.sqrt(cov[0, 0])),
+                         float(coef[1]) + alpha2_prior * dt, rate_se + deg_to_rad(3.0),
+                         float(g_now @ coef), float(np.sqrt(g_now @ cov @ g_now)))
+        taus, coef, sse = taus[shaped], fits[0][shaped], fits[1][shaped]
+        var = max(float(sse.min()) / max(t.size - 5, 1), floor**2)
+        wts = np.exp(-0.5 * (sse - sse.min()) / var)
+        wts /= wts.sum()
+        sv = t[None, :] - taus[:, None]
+        design = np.stack([np.ones_like(sv), sv, sv**2, np.maximum(sv, 0.0) ** 2], axis=-1)
+        cov = np.linalg.inv(np.einsum("kni,knj->kij", design, design)) * var
+        dts = np.maximum(t_end - taus, 0.0)
+        zero, one = np.zeros_like(dts), np.ones_like(dts)
+        # per knot: θ2 = a, ω(t_end) = b + 2(c + d)·dt, θ(t_end) = a + b·dt + (c + d)·dt²
+        grads = {"theta2": np.stack([one, zero, zero, zero], axis=1),
+                 "rate": np.stack([zero, one, 2 * dts, 2 * dts], axis=1),
+                 "theta": np.stack([one, dts, dts**2, dts**2], axis=1)}
+
+        def mixed(g: FloatArray) -> tuple[float, float]:
+            values = np.sum(g * coef, axis=1)
+            variances = np.einsum("ki,kij,kj->k", g, cov, g)
+            mean = float(np.sum(wts * values))
+            return mean, float(np.sqrt(np.sum(wts * (variances + (values - mean) ** 2))))
+
+        t2 = float(np.sum(wts * taus))
+        t2_sd = float(np.sqrt(np.sum(wts * (taus - t2) ** 2)))
+        theta2, rate, now = mixed(grads["theta2"]), mixed(grads["rate"]), mixed(grads["theta"])
+        return _Knot(t2, t2_sd, theta2[0], theta2[1], rate[0], 2 * rate[1] + deg_to_rad(3.0),
+                     now[0], now[1])
+
+    def _rolling_line(self, t_s: float, t_end: float
+                      ) -> tuple[float, float, float, float, float | None, float | None] | None:
+        """(α2, its SE, ω at t_end, its SE, and from roll angles θ at t_end and its SE) from the
+        data from 0.1 s after the peak up to t_end (the time now, or when rest was declared): a
+        line through the roll rate, else a parabola through the roll angles; None while there
+        are fewer than `ROLLING_FIT_S` of roll rate (`ROLLING_FIT_ANGLES_S` of angles). The SEs
+        allow for impact bursts: the residuals count as one independent value per 50 ms."""
         assert self.peak_s is not None
         start = self.peak_s + 0.1
         if (self._t and min(self._t[-1], t_end) - start >= ROLLING_FIT_S
@@ -682,19 +927,31 @@ class OnlineEstimator:
                 w_se = resid_sd * inflate / np.sqrt(ts.size) + abs(s_sd * inflate) * (
                     t_end - ts.mean())
                 return slope, float(np.hypot(s_sd * inflate, deg_to_rad(3.0))), w_fit, float(
-                    max(w_se, deg_to_rad(3.0)))
-        if len(self._angle_t) >= 4 and self._angle_t[-1] - self.peak_s > 0.5:
+                    max(w_se, deg_to_rad(3.0))), None, None
+        if len(self._angle_t) >= 4 and self._angle_t[-1] - start >= ROLLING_FIT_ANGLES_S:
             ta, th = np.asarray(self._angle_t), np.asarray(self._angle) * (self._direction or 1)
-            sel = (ta >= self.peak_s) & (ta <= t_end)
+            sel = (ta >= start) & (ta <= t_end)
             if sel.sum() >= 4:
                 coef, cov = np.polyfit(ta[sel] - t_end, th[sel], 2, cov=True)
                 slope = 2 * float(coef[0])
                 # video angles: the fit's own SEs assume independent errors; timing errors
                 # and impacts make them about twice too small (bench/online_eval.py)
                 return (slope, 2 * 2 * float(np.sqrt(cov[0, 0])) + deg_to_rad(4.0),
-                        float(coef[1]), 2 * float(np.sqrt(cov[1, 1])) + deg_to_rad(3.0))
+                        float(coef[1]), 2 * float(np.sqrt(cov[1, 1])) + deg_to_rad(3.0),
+                        float(coef[2]), float(np.sqrt(cov[2, 2])))
         return None
 
+
+THETA_SD_RAD = deg_to_rad(2.0)
+"""Uncertainty of the roll angle now (integrated roll rate, or the newest roll angle), rad;
+more where the integrated angle was bridged over a gap with video angles."""
+
+POSITION_SD_M = 0.3
+POSITION_REL = 0.02
+"""Error allowed a position (video, digitised) against a prior draw's distance: 0.3 m (a foot)
+and 2 % of the distance (the trip speed's and the model's own error), m and relative."""
+
+POSITION_MAX_Z = 3.0
 
 ASSUMED_V0_M_S = 18.0
 """Trip speed the predictions use when none is given and no GPS speed came before trip, m/s
@@ -739,8 +996,9 @@ REST_NEAR = 2.0
 this many times `OnlineConfig.rest_rate_rad_s`."""
 
 ROLLING_FIT_S = 0.2
-"""Roll-rate data needed after the peak (from 0.1 s after it) before the measured deceleration
-is used, s."""
+ROLLING_FIT_ANGLES_S = 0.3
+"""Roll-rate data and roll angles needed after the peak (from 0.1 s after it: the roll rate
+may plateau around it) before the measured deceleration is used, s."""
 
 
 PEAK_WINDOW_S = 1.5
@@ -764,13 +1022,34 @@ PEAK_PRIOR_QUANTILE = 0.02
 """A knot earlier than this quantile of the end of sliding predicted by the prior draws
 (weighted by the measured roll acceleration) is not taken for the peak."""
 
-PEAK_POSTERIOR = 0.8
+PEAK_POSTERIOR = 0.6
 """From sparse roll angles: the posterior probability of the peak being past at which rolling
 is declared."""
 
 VIDEO_TIME_SD_S = 0.02
 """Timing error of a roll angle given at a fixed step (a video frame's time: 30 fps frames and
 the frame nearest the event), s."""
+
+ANGLE_ALPHA_AFTER_S = 0.1
+"""Roll angles needed this long after contact before the roll acceleration is fitted to
+them, s."""
+
+GIVEN_ANGLE_SD_RAD = deg_to_rad(5.0)
+GIVEN_RATE_REL = 0.05
+"""Uncertainty given to a given roll angle (rad) and roll rate (relative, at least 10 deg/s) at
+roll initiation where the roll acceleration is fitted to roll angles."""
+
+KNOT_RATE_REL = 0.2
+"""The refitted roll rate after a peak found from roll angles is used only with an SE under
+this fraction of it."""
+
+KNOT_BEFORE_S = 0.5
+"""A peak found from roll angles is refitted with the angles since, its knot searched again
+from this long before the declared peak on (the angles from twice that before it), s."""
+
+EXTRAPOLATE_MAX_S = 0.5
+"""Between sparse roll angles (`OnlineEstimator.tick`) the angle is carried on along the roll
+rate for at most this long after the newest one, s."""
 
 PEAK_MIN_ANGLES = 4
 """From roll angles: samples since contact (or in the window) the posterior needs; the last
@@ -779,6 +1058,10 @@ resort (`PEAK_LATE_AFTER_S`) two more."""
 PEAK_LATE_AFTER_S = 0.25
 """From sparse roll angles: a knot of the right shape this long before the newest sample is
 taken for the peak whatever the posterior says, s."""
+
+PEAK_LATE_PRIOR = 0.1
+"""The last resort's knot is taken only where the prior draws put at least this much of their
+end of sliding before it."""
 
 PEAK_PRIOR_SMOOTH_S = 0.05
 """Kernel SD with which each prior draw's end of sliding is spread into a density, s."""
@@ -791,6 +1074,21 @@ PEAK_SD_RATE_RAD = deg_to_rad(0.35)
 PEAK_SD_ANGLE_RAD = deg_to_rad(1.0)
 """Floors of the residual SD of the roll angle in the peak test: integrated roll rate, and
 measured roll angles (video, digitised), rad."""
+
+
+@dataclass(frozen=True)
+class _Knot:
+    """A peak found from roll angles, refitted (SI): its time and SD, the roll angle there and
+    its SE, the roll rate now and its SE, the roll angle now and its SE."""
+
+    t2_s: float
+    t2_sd_s: float
+    theta2_rad: float
+    theta2_se: float
+    rate_rad_s: float
+    rate_se: float
+    theta_now_rad: float
+    theta_now_se: float
 
 
 @dataclass(frozen=True)
@@ -851,6 +1149,20 @@ def _hinge_angle(t: FloatArray, theta: FloatArray, min_after: float,
     a, b, c, d = coef[j]
     return _Hinge(float(taus[j]), float(b), float(a), float(2 * c), float(2 * (c + d)),
                   float(sse[j]), _poly_sse(t, theta, 2))
+
+
+def _fixed_steps(theta: FloatArray) -> bool:
+    """Whether roll angles come at fixed steps (video frames at quarter rolls, say): their
+    error is in time then, a frame's timing error times the roll rate."""
+    return theta.size >= 2 and bool(np.ptp(np.diff(theta)) < deg_to_rad(0.5))
+
+
+def _angle_floor(t: FloatArray, theta: FloatArray) -> float:
+    """The smallest error to allow roll angles θ(t) (rad, s): `PEAK_SD_ANGLE_RAD`, or for
+    angles at fixed steps their median roll rate times `VIDEO_TIME_SD_S` if larger."""
+    if not _fixed_steps(theta):
+        return PEAK_SD_ANGLE_RAD
+    return max(PEAK_SD_ANGLE_RAD, float(np.median(np.diff(theta) / np.diff(t))) * VIDEO_TIME_SD_S)
 
 
 def _poly_sse(t: FloatArray, y: FloatArray, degree: int) -> float:
@@ -922,21 +1234,31 @@ def run_record(record: object, *, use_given_events: bool = True,
         surface=surface if surface in ("pavement", "dirt") else "pavement",
         trip_s=ri.t_s if (ri and use_given_events) else None,
         first_contact_s=record.first_contact_s if use_given_events else None,
-        v0_m_s=ri.speed_m_s if (ri and use_given_events) else None, update_s=update_s)
+        v0_m_s=ri.speed_m_s if (ri and use_given_events) else None,
+        omega0_rad_s=ri.roll_rate_rad_s if (ri and use_given_events) else None,
+        theta0_rad=ri.roll_angle_rad if (ri and use_given_events) else None, update_s=update_s)
     est = OnlineEstimator(cfg)
     events: list[tuple[float, int, float]] = []
-    for kind, ch in ((0, record.gps_speed), (1, record.roll_angle), (2, record.roll_rate)):
+    for kind, ch in ((0, record.gps_speed), (1, record.roll_angle), (2, record.roll_rate),
+                     (3, record.distance)):
         if ch is not None:
             good = ch.usable
             events += [(float(t), kind, float(v)) for t, v in zip(ch.t_s[good], ch.values[good],
                                                                  strict=True)]
     events.sort()
     direction = record.roll_direction
+    last = events[0][0] if events else 0.0
     for t, kind, value in events:
+        # between sparse samples (video angles), the estimator moves on with the clock
+        for tick in np.arange(last + update_s, t, update_s) if t - last > update_s else ():
+            est.tick(float(tick))
+        last = t
         if kind == 0:
             est.push_gps_speed(t, value)
         elif kind == 1:
             est.push_roll_angle(t, value)
+        elif kind == 3:
+            est.push_position(t, value)
         else:
             est.push_roll_rate(t, value * direction)  # the record holds the roll direction
     return est

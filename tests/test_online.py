@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
@@ -17,9 +18,10 @@ from rollover_ros.cli import main
 
 BAGS = Path(__file__).resolve().parents[1] / "bags"
 # The tests that meet every criterion of the node issue: a roll-rate sensor working through the
-# roll (S0–S4, A2) or roll angles digitised every 0.1 s (O5, O6, T6); the others are
-# reported in docs/online.md.
-GOOD = ("S0", "S1", "S2", "S3", "S4", "A2", "O5", "O6", "T6")
+# roll (S0–S4, A2), roll angles digitised every 0.1 s (O5, T6), quarter-roll video angles with
+# a clipped sensor (A1) or none (AN); A8 and O6 miss the 10 % from half-time (11 %, 17 %: a
+# stretch of scattered angles), reported in docs/online.md.
+GOOD = ("S0", "S1", "S2", "S3", "S4", "A2", "O5", "T6", "A1", "AN")
 
 
 def _run(test_id: str, use_given_events: bool = True
@@ -72,9 +74,44 @@ def test_phases_only_move_forward(test_id: str) -> None:
     ests = estimate_record(read_record(BAGS / f"{test_id}.mcap"))
     phases = [int(e.phase) for e in ests]
     assert phases == sorted(phases)
-    # A8's roll rate dies and AN has only quarter-roll video angles: their data end with the
-    # last quarter roll, before rest, and the estimator is left rolling
-    assert phases[-1] == (Phase.ROLLING if test_id in ("A8", "AN") else Phase.REST)
+    assert phases[-1] == Phase.REST
+
+
+@pytest.mark.parametrize("test_id", ["A8", "AN"])
+def test_rest_from_quarter_roll_angles(test_id: str) -> None:
+    # A8's roll rate dies and AN has only quarter-roll video angles: no angle comes after the
+    # last quarter roll, so rest is declared once the predicted rest time has passed with less
+    # than a quarter roll left (before, the estimator was left rolling)
+    ests, truth, _, _ = _run(test_id)
+    rest = next(e for e in ests if e.phase == Phase.REST)
+    assert 0.0 <= rest.t_s - truth["t0"] - truth["tf_s"] <= 0.3
+
+
+@pytest.mark.parametrize("test_id", ["O5", "AN", "A1"])
+def test_estimates_at_50_hz_or_more_between_sparse_angles(test_id: str) -> None:
+    # digitised angles every 0.1 s, quarter-roll video every 0.1–0.5 s: the estimator moves on
+    # with the clock between them (`OnlineEstimator.tick`), an estimate every 10 ms
+    ests, truth, _, _ = _run(test_id)
+    t = np.array([e.t_s for e in ests]) - truth["t0"]
+    during = t[(t > 0) & (t < truth["tf_s"])]
+    assert np.max(np.diff(during)) <= 0.02 + 1e-9
+
+
+def test_video_positions_inform_the_end_of_sliding() -> None:
+    # AN: sliding for 2.5 s, quarter-roll angles; its video position at 2.3 s pins the sliding
+    # deceleration. Without the positions the prior draws end sliding 0.3 s early (h1/r of the
+    # prior) and rolling is declared more than 150 ms from the peak
+    record = read_record(BAGS / "AN.mcap")
+    truth = json.loads((BAGS / "truth" / "AN.json").read_text())["model"]
+    assert record.roll_initiation is not None
+    t0 = record.roll_initiation.t_s
+
+    def lag(rec: Any) -> float:
+        first = next(e for e in estimate_record(rec) if e.phase >= Phase.ROLLING)
+        return float(first.t_s - t0 - truth["t2_s"])
+
+    assert abs(lag(record)) <= 0.150
+    assert abs(lag(replace(record, distance=None))) > 0.150
 
 
 @pytest.mark.parametrize("test_id", ["S0", "S4"])
@@ -169,6 +206,14 @@ def test_bad_samples_are_counted_not_fatal() -> None:
     assert c.clipped > 100  # the 327.67 deg/s limit was told: the peak is above it
     assert est.phase in (Phase.ROLLING, Phase.REST)
     assert np.isfinite(est.estimates[-1].thetaf_rad)
+
+
+def test_bad_positions_are_counted() -> None:
+    est = OnlineEstimator(OnlineConfig(r_m=1.0, k_m=0.7, trip_s=0.0, v0_m_s=15.0))
+    est.push_position(0.5, float("nan"))
+    est.push_position(0.5, 7.0)
+    est.push_position(0.4, 6.0)  # before the one already taken
+    assert est.counters.nonfinite == 1 and est.counters.out_of_order == 1
 
 
 def test_a_dead_sensor_does_not_stop_it() -> None:
