@@ -24,8 +24,9 @@ from ingest.unit_names import si_factor
 IntArray = npt.NDArray[np.int64]
 
 
-def raw_values(data: npt.NDArray[np.uint8], signal: Signal) -> IntArray:
-    """The raw integer of ``signal`` in each frame (rows of 8 data bytes), sign-extended.
+def _bit_layout(signal: Signal) -> tuple[bool, int, int]:
+    """(little-endian, shift, length) of ``signal`` in the 64-bit word of 8 data bytes read in
+    its byte order.
 
     Raises:
         IngestError: the signal does not fit in 8 bytes.
@@ -33,20 +34,45 @@ def raw_values(data: npt.NDArray[np.uint8], signal: Signal) -> IntArray:
     length = int(signal.length)
     if length > 63:
         raise IngestError(f"signal {signal.name}: {length}-bit signals are not supported")
-    words = np.ascontiguousarray(data, dtype=np.uint8)
-    if signal.byte_order == "little_endian":
+    little = signal.byte_order == "little_endian"
+    if little:
         shift = int(signal.start)
-        value = words.view("<u8").reshape(-1)
     else:  # Motorola: DBC start bit is the MSB, numbered bit 7..0 within each byte
         msb_from_top = (int(signal.start) // 8) * 8 + (7 - int(signal.start) % 8)
         shift = 64 - msb_from_top - length
-        value = words.view(">u8").reshape(-1)
     if shift < 0 or shift + length > 64:
         raise IngestError(f"signal {signal.name}: bits {signal.start}+{length} do not fit in "
                           "8 bytes")
+    return little, shift, length
+
+
+def raw_values(data: npt.NDArray[np.uint8], signal: Signal) -> IntArray:
+    """The raw integer of ``signal`` in each frame (rows of 8 data bytes), sign-extended.
+
+    Raises:
+        IngestError: the signal does not fit in 8 bytes.
+    """
+    little, shift, length = _bit_layout(signal)
+    words = np.ascontiguousarray(data, dtype=np.uint8)
+    value = words.view("<u8" if little else ">u8").reshape(-1)
     raw = ((value >> np.uint64(shift)) & np.uint64((1 << length) - 1)).astype(np.int64)
     if signal.is_signed:
         raw = np.where(raw >= (1 << (length - 1)), raw - (1 << length), raw)
+    return raw
+
+
+def raw_value(data: bytes, signal: Signal) -> int:
+    """`raw_values` for one frame's data (at most 8 bytes, zero-padded), in plain integers:
+    a few times faster than a one-row array, for frames decoded as they arrive.
+
+    Raises:
+        IngestError: the signal does not fit in 8 bytes.
+    """
+    little, shift, length = _bit_layout(signal)
+    word = int.from_bytes(data.ljust(8, b"\0")[:8], "little" if little else "big")
+    raw = (word >> shift) & ((1 << length) - 1)
+    if signal.is_signed and raw >= 1 << (length - 1):
+        raw -= 1 << length
     return raw
 
 
@@ -76,11 +102,11 @@ def decode_frame(spec: SignalSpec, data: bytes) -> float | None:
     msg = spec.message
     if len(data) != msg.length:
         return None
-    row = np.frombuffer(data.ljust(8, b"\0")[:8], dtype=np.uint8)[None, :]
-    if spec.status is not None and int(raw_values(row, spec.status)[0]) not in spec.status_ok:
+    if spec.status is not None and raw_value(data, spec.status) not in spec.status_ok:
         return None
     factor, _ = si_factor(spec.signal.unit, msg.name)
-    return float(physical(raw_values(row, spec.signal), spec.signal)[0] * factor * spec.sign)
+    raw = raw_value(data, spec.signal)
+    return (raw * float(spec.signal.scale) + float(spec.signal.offset)) * factor * spec.sign
 
 
 @dataclass(frozen=True)

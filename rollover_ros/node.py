@@ -33,8 +33,8 @@ from fit.online import ASSUMED_V0_M_S, Estimate, OnlineConfig, OnlineEstimator
 from fit.units import deg_to_rad
 from ingest.can_decode import decode_frame
 from ingest.signal_map import SignalMap, load_signal_map
+from rollover_ros.cdr_fields import frame_fields, imu_stamp_and_roll_rate
 from rollover_ros.estimate_msg import estimate_fields
-from rollover_ros.imu_cdr import imu_stamp_and_roll_rate
 
 SURFACES = ("pavement", "dirt")
 
@@ -99,7 +99,8 @@ class RolloverNode(Node):
         # raw: the two fields used are read from the CDR bytes (18 µs → 0.6 µs a message)
         self.create_subscription(Imu, gp("roll_rate_topic").value, self._on_imu, fast,
                                  raw=True)
-        self.create_subscription(Frame, gp("can_topic").value, self._on_frame, fast)
+        self.create_subscription(Frame, gp("can_topic").value, self._on_frame, fast,
+                                 raw=True)
         self.create_subscription(NavSatFix, gp("fix_topic").value, self._on_fix,
                                  qos_profile_sensor_data)
         self.create_subscription(TwistStamped, gp("twist_topic").value, self._on_twist,
@@ -158,8 +159,13 @@ class RolloverNode(Node):
             return
         self._rate(t_s, rate)
 
-    def _on_frame(self, msg: Frame) -> None:
-        self._frame(_stamp_s(msg), int(msg.id), bytes(bytearray(msg.data))[: int(msg.dlc)])
+    def _on_frame(self, raw: bytes) -> None:
+        try:
+            t_s, frame_id, data = frame_fields(raw)
+        except ValueError:
+            self._bad_frames += 1
+            return
+        self._frame(t_s, frame_id, data)
 
     def _frame(self, t_s: float, frame_id: int, data: bytes) -> None:
         if self._signal_map is None:
@@ -269,7 +275,14 @@ def spin(node: RolloverNode) -> None:
     executor.add_node(node)
     try:
         while rclpy.ok():
-            executor.spin_once(timeout_sec=0.1)
+            try:
+                executor.spin_once(timeout_sec=0.1)
+            except Exception:
+                if rclpy.ok():
+                    raise
+                # shut down (SIGTERM, SIGINT) while a callback published: its publisher's
+                # context is gone, which is no error of ours
+                break
     finally:
         executor.remove_node(node)
 
