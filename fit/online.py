@@ -846,12 +846,11 @@ class OnlineEstimator:
         declared peak to ``t_end``, with knots from `KNOT_BEFORE_S` before the declared peak
         to where 2 angles come after them (rising before, falling after), averaged with the
         weights of their likelihoods (the residual SD at least `_angle_floor`): the knot, the
-        roll angle there, the roll rate now and the roll acceleration since, each with its SE
-        (the spread over the knots included; that of the roll rate doubled, as in
-        `_rolling_line`). While no knot of that shape has 2 angles after it: one parabola, at
-        the declared peak, the roll rate now the parabola's there plus the prior roll
-        acceleration (``alpha2_prior`` ± ``alpha2_sd``) times the time since. None with fewer
-        than 6 angles."""
+        roll angle there, the roll rate and angle now, each with its SE (the spread over the
+        knots included; that of the roll rate doubled, as in `_rolling_line`). While no knot
+        of that shape has 2 angles after it: one parabola, at the declared peak, the roll rate
+        now the parabola's there plus the prior roll acceleration (``alpha2_prior`` ±
+        ``alpha2_sd``) times the time since. None with fewer than 6 angles."""
         assert self.peak_s is not None
         ta = np.asarray(self._angle_t)
         sel = (ta >= self.peak_s - 2 * KNOT_BEFORE_S) & (ta <= t_end)
@@ -952,6 +951,8 @@ POSITION_REL = 0.02
 and 2 % of the distance (the trip speed's and the model's own error), m and relative."""
 
 POSITION_MAX_Z = 3.0
+"""Positions that even the best prior draw misses by more than this many errors (RMS) are not
+used: the events or the trip speed are off, not the draws."""
 
 ASSUMED_V0_M_S = 18.0
 """Trip speed the predictions use when none is given and no GPS speed came before trip, m/s
@@ -1214,8 +1215,10 @@ def run_record(record: object, *, use_given_events: bool = True,
                update_s: float = 0.01) -> OnlineEstimator:
     """Run the estimator over a test record's usable samples in time order (the offline run
     behind ``rollover estimate``) and return it: its ``estimates``, ``counters`` and
-    ``trip_speed_assumed``. ``use_given_events``: tell it the record's roll initiation, first
-    contact and trip speed where the record has them (else it detects them).
+    ``trip_speed_assumed``. ``use_given_events``: tell it the record's roll initiation (its
+    time, and the trip speed, roll rate and roll angle there) and first contact where the
+    record has them (else it detects them). Positions (the distance channel) go in too; where
+    samples are more than ``update_s`` apart the estimator is ticked every ``update_s``.
 
     Raises:
         FitError: the record has no vehicle or no rotation data.
@@ -1235,8 +1238,12 @@ def run_record(record: object, *, use_given_events: bool = True,
         trip_s=ri.t_s if (ri and use_given_events) else None,
         first_contact_s=record.first_contact_s if use_given_events else None,
         v0_m_s=ri.speed_m_s if (ri and use_given_events) else None,
-        omega0_rad_s=ri.roll_rate_rad_s if (ri and use_given_events) else None,
-        theta0_rad=ri.roll_angle_rad if (ri and use_given_events) else None, update_s=update_s)
+        # the trip state in the roll direction, as the estimator counts it
+        omega0_rad_s=(abs(ri.roll_rate_rad_s) if (ri and use_given_events
+                                                  and ri.roll_rate_rad_s is not None) else None),
+        theta0_rad=(abs(ri.roll_angle_rad) if (ri and use_given_events
+                                              and ri.roll_angle_rad is not None) else None),
+        update_s=update_s)
     est = OnlineEstimator(cfg)
     events: list[tuple[float, int, float]] = []
     for kind, ch in ((0, record.gps_speed), (1, record.roll_angle), (2, record.roll_rate),

@@ -96,7 +96,8 @@ class RolloverNode(Node):
         # also hears best-effort (sensor-data) publishers, and loses nothing while the node
         # keeps up (1, 5 and 10 kHz, bench/bench_node.py)
         fast = QoSProfile(depth=2000)
-        # raw: the two fields used are read from the CDR bytes (18 µs → 0.6 µs a message)
+        # raw: the fields used are read from the CDR bytes (rollover_ros/cdr_fields.py; an Imu
+        # 18 µs → 0.6 µs, a CAN frame to a roll rate 21 µs → 1.5 µs)
         self.create_subscription(Imu, gp("roll_rate_topic").value, self._on_imu, fast,
                                  raw=True)
         self.create_subscription(Frame, gp("can_topic").value, self._on_frame, fast,
