@@ -1,10 +1,11 @@
 """How the streaming estimator does against the node issue's criteria: on the 12 records in
 bags/ (it reads the generator's truth for the true phase times: an evaluation, not a fit), and
 with ``--fresh N`` on N new synthetic tests it was not tuned on (random parameters as in
-`ingest.synth.quick`, a 1 kHz roll-rate sensor or, with ``--angles``, video roll angles).
+`ingest.synth.quick`, a 1 kHz roll-rate sensor or, with ``--angles``, quarter-roll video
+angles, with ``--digitised``, roll angles read off a graph every 0.1 s).
 
-Run: ``.venv/bin/python bench/online_eval.py [--detect-events | --fresh N [--angles]
-[--seed S]]``. Prints one
+Run: ``.venv/bin/python bench/online_eval.py [--detect-events | --fresh N [--angles |
+--digitised] [--seed S]]``. Prints one
 row per test: phase accuracy (samples more than 50 ms from a true phase change), when rolling
 is declared relative to the true peak, the prediction errors of df and θf at that moment and the
 largest from halfway through the roll on, and how often the 1-σ bands hold the measured values;
@@ -119,11 +120,14 @@ def main() -> None:
     ap.add_argument("--fresh", type=int, default=0, help="N new synthetic tests instead")
     ap.add_argument("--seed", type=int, default=7)
     ap.add_argument("--angles", action="store_true", help="fresh tests with video angles")
+    ap.add_argument("--digitised", action="store_true",
+                    help="fresh tests with roll angles digitised every 0.1 s")
     ap.add_argument("--detect-events", action="store_true",
                     help="bags/: do not tell the estimator the trip, contact and speed")
     args = ap.parse_args()
     if args.fresh:
-        fresh(args.fresh, args.seed, "angles" if args.angles else "rate")
+        fresh(args.fresh, args.seed,
+              "digitised" if args.digitised else "angles" if args.angles else "rate")
     else:
         bags(args.detect_events)
 

@@ -37,7 +37,9 @@ def synthetic_record(sol: Solution, rng: np.random.Generator, *, rotation: str =
                      measured: InputUncertainty | None = InputUncertainty(),
                      test_id: str = "SYN") -> TestRecord:
     """A record of one synthetic test: the true motion of ``sol`` (impacts, plateau), a
-    1 kHz roll-rate sensor or video roll angles (``rotation``: "rate", "angles", "none"),
+    1 kHz roll-rate sensor, video roll angles at quarter rolls or roll angles digitised from a
+    graph every 0.1 s with 2° of reading error, as O5, O6 and T6 (``rotation``: "rate",
+    "angles", "digitised", "none"),
     ``positions`` video positions, and the given inputs and totals measured with the errors of
     ``measured`` (None: exact). Times from roll initiation."""
     m = true_motion(sol, rng)
@@ -48,6 +50,9 @@ def synthetic_record(sol: Solution, rng: np.random.Generator, *, rotation: str =
     elif rotation == "angles":
         ang = ins.video_roll_angles(m, rng)
         channels["roll_angle"] = Channel(ang.t_s, ang.values, "rad", "synthetic video angles")
+    elif rotation == "digitised":
+        dig = ins.digitized(m, rng, "roll_angle", 0.1, deg_to_rad(2.0))
+        channels["roll_angle"] = Channel(dig.t_s, dig.values, "rad", "synthetic digitised angles")
     if positions:
         pos = ins.video_positions(m, rng, positions)
         channels["distance"] = Channel(pos.t_s, pos.values, "m", "synthetic video positions")
