@@ -275,6 +275,19 @@ class OnlineEstimator:
             return None
         return float(np.interp(t_s, self._angle_t, self._angle)) * (self._direction or 1)
 
+    def _angle_crossing(self, angle_rad: float, fallback: float) -> float:
+        """When the roll angles (in the roll direction) first reached ``angle_rad``, linearly
+        between samples; the first sample's time if it is past it; ``fallback`` if none is."""
+        th = np.asarray(self._angle) * (self._direction or 1)
+        above = np.flatnonzero(th >= angle_rad)
+        if above.size == 0:
+            return fallback
+        i = int(above[0])
+        if i == 0:
+            return float(self._angle_t[0])
+        t0, t1 = self._angle_t[i - 1], self._angle_t[i]
+        return float(t0 + (angle_rad - th[i - 1]) / (th[i] - th[i - 1]) * (t1 - t0))
+
     def _last_step_done(self, thetaf_rad: float) -> bool:
         """Whether the roll angles come at fixed steps and ``thetaf_rad`` (predicted) is less
         than one step past the newest."""
@@ -369,7 +382,11 @@ class OnlineEstimator:
         cfg = self.cfg
         if self.phase == Phase.PRE_TRIP:
             if self.trip_s is None and theta >= cfg.trip_angle_rad:
-                if not self._rate_flowing(t_s) or theta >= TRIP_ANGLE_MAX_RAD:
+                if not self._rate_flowing(t_s):
+                    # from roll angles: where they crossed the trip angle (the first angle if
+                    # it is past it already: digitised graphs begin at roll initiation)
+                    self.trip_s = self._angle_crossing(cfg.trip_angle_rad, t_s)
+                elif theta >= TRIP_ANGLE_MAX_RAD:
                     self.trip_s = t_s
                 elif t_s >= self._next_event_check:  # every 2 ms, not every sample
                     self._next_event_check = t_s + 0.002
@@ -592,9 +609,31 @@ class OnlineEstimator:
 
     @property
     def trip_speed_assumed(self) -> bool:
-        """True while the predictions use `ASSUMED_V0_M_S`: no trip speed was given and no
-        GPS speed came before trip (the node's GPS diagnostic says so)."""
-        return self.cfg.v0_m_s is None and not self._gps
+        """True while the predictions use `ASSUMED_V0_M_S`: no trip speed was given, no GPS
+        speed came before trip (the node's GPS diagnostic says so) and too few positions came
+        after it (`trip_speed_from_positions`)."""
+        return (self.cfg.v0_m_s is None and not self._gps
+                and self.trip_speed_from_positions is None)
+
+    @property
+    def trip_speed_from_positions(self) -> float | None:
+        """The trip speed from the positions of the first `POSITION_SPEED_SPAN_S` after roll
+        initiation (m/s), where neither a given one nor GPS has it: the fit d ≈ d0 + v0·s −
+        c·max(s − s1, 0)²/2, s from roll initiation, s1 at first contact (steady speed while
+        airborne, a steady deceleration since); at least 3 positions, else None."""
+        if self.cfg.v0_m_s is not None or self._gps or self.trip_s is None:
+            return None
+        trip = self.trip_s
+        pos = np.asarray([p for p in self._positions
+                          if trip <= p[0] <= trip + POSITION_SPEED_SPAN_S]).reshape(-1, 2)
+        if pos.shape[0] < 3:
+            return None
+        s = pos[:, 0] - trip
+        s1 = 0.0 if self.first_contact_s is None else max(self.first_contact_s - trip, 0.0)
+        design = np.stack([np.ones_like(s), s, -0.5 * np.maximum(s - s1, 0.0) ** 2], axis=1)
+        coef = np.linalg.lstsq(design, pos[:, 1], rcond=None)[0]
+        v0 = float(coef[1])
+        return v0 if v0 > 0 else None
 
     def _v0(self) -> float:
         if self.cfg.v0_m_s is not None:
@@ -603,7 +642,8 @@ class OnlineEstimator:
             arr = np.asarray(self._gps)
             last = arr[arr[:, 0] >= arr[-1, 0] - 0.5]
             return float(np.mean(last[:, 1]))
-        return ASSUMED_V0_M_S
+        from_positions = self.trip_speed_from_positions
+        return ASSUMED_V0_M_S if from_positions is None else from_positions
 
     # ----- prediction --------------------------------------------------------------------
     def _predict(self, t_s: float, w: float, theta: float) -> Estimate:
@@ -949,6 +989,10 @@ POSITION_SD_M = 0.3
 POSITION_REL = 0.02
 """Error allowed a position (video, digitised) against a prior draw's distance: 0.3 m (a foot)
 and 2 % of the distance (the trip speed's and the model's own error), m and relative."""
+
+POSITION_SPEED_SPAN_S = 1.0
+"""Where no trip speed is given and no GPS speed came before trip, the positions of this long
+after roll initiation give it, s."""
 
 POSITION_MAX_Z = 3.0
 """Positions that even the best prior draw misses by more than this many errors (RMS) are not

@@ -62,10 +62,10 @@ def test_phases_and_predictions_meet_the_criteria(test_id: str) -> None:
     _assert_criteria(*_run(test_id))
 
 
-@pytest.mark.parametrize("test_id", ["S0", "S1", "S2", "S3", "A2"])
+@pytest.mark.parametrize("test_id", ["S0", "S1", "S2", "S3", "A2", "T6"])
 def test_the_criteria_met_when_not_told_the_events(test_id: str) -> None:
     # as the node runs unless given them: roll initiation, first contact and the trip speed
-    # (from GPS before trip) found by the estimator
+    # (from GPS before trip; T6, digitised angles, from its positions) found by the estimator
     _assert_criteria(*_run(test_id, use_given_events=False))
 
 
@@ -251,12 +251,31 @@ def test_estimate_command_writes_an_mcap(tmp_path: Path,
 
 def test_estimate_command_warns_when_it_assumes_the_trip_speed(
         tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
-    # T6 has no GPS: told its trip speed, nothing to warn of; told nothing, 18 m/s is assumed
-    assert main(["estimate", str(BAGS / "T6.mcap"), "-o", str(tmp_path / "a.mcap")]) == 0
+    # AN has no GPS and one position in its first second: told its trip speed, nothing to warn
+    # of; told nothing, 18 m/s is assumed. T6 (no GPS) has positions every 0.25 s: its trip
+    # speed comes from them, and the command says so
+    assert main(["estimate", str(BAGS / "AN.mcap"), "-o", str(tmp_path / "a.mcap")]) == 0
     assert "assume" not in capsys.readouterr().err
-    assert main(["estimate", str(BAGS / "T6.mcap"), "-o", str(tmp_path / "b.mcap"),
+    assert main(["estimate", str(BAGS / "AN.mcap"), "-o", str(tmp_path / "b.mcap"),
                  "--detect-events"]) == 0
-    assert "T6: no trip speed" in capsys.readouterr().err
+    assert "AN: no trip speed" in capsys.readouterr().err
+    assert main(["estimate", str(BAGS / "T6.mcap"), "-o", str(tmp_path / "c.mcap"),
+                 "--detect-events"]) == 0
+    assert "T6: trip speed" in capsys.readouterr().err
+
+
+def test_trip_from_digitised_angles_and_speed_from_positions() -> None:
+    # not told the events: a digitised graph begins at roll initiation, already past 45°, so
+    # roll initiation is its first angle (it was the third, 0.2 s late); the positions of the
+    # first second then give the trip speed (T6: 11.6 m/s for 13.0; 18 m/s was assumed)
+    record = read_record(BAGS / "T6.mcap")
+    assert record.roll_initiation is not None and record.roll_initiation.speed_m_s is not None
+    t0 = record.roll_initiation.t_s
+    est = run_record(record, use_given_events=False)
+    assert est.trip_s is not None and abs(est.trip_s - t0) <= 0.01
+    v0 = est.trip_speed_from_positions
+    assert v0 is not None and abs(v0 / record.roll_initiation.speed_m_s - 1) <= 0.15
+    assert not est.trip_speed_assumed
 
 
 def test_message_definition_copies_agree() -> None:

@@ -63,10 +63,15 @@ def run(args: argparse.Namespace) -> int:
                            update_s=args.update_s)
     estimates = estimator.estimates
     elapsed = time.perf_counter() - start
+    from_positions = estimator.trip_speed_from_positions
     if estimator.trip_speed_assumed:
         print(f"warning: {record.test_id}: no trip speed (none given, no GPS speed before "
-              f"trip): the predictions assume {ASSUMED_V0_M_S:.1f} m/s "
-              f"({m_s_to_mph(ASSUMED_V0_M_S):.0f} mph)", file=sys.stderr)
+              f"trip, too few positions after it): the predictions assume "
+              f"{ASSUMED_V0_M_S:.1f} m/s ({m_s_to_mph(ASSUMED_V0_M_S):.0f} mph)", file=sys.stderr)
+    elif from_positions is not None:
+        print(f"note: {record.test_id}: trip speed {from_positions:.1f} m/s "
+              f"({m_s_to_mph(from_positions):.0f} mph) from the positions after roll "
+              "initiation (none given, no GPS speed before trip)", file=sys.stderr)
     if not estimates:
         raise IngestError(f"{record.test_id}: the estimator produced no estimate")
     store = rt.typestore()
