@@ -811,9 +811,12 @@ class OnlineEstimator:
         uncertainties and those of v0 (1 %), θ (`THETA_SD_RAD`, more after a gap bridged with
         video angles) and t2 (20 ms). For a peak found from roll angles, the peak's time and
         angle are refitted with the angles since (`_knot_from_angles`) and carry their SEs;
-        until the parabola of `_rolling_line` has its data, the roll rate and angle now come
-        from that fit; from roll angles alone, the angle now from the same fit as the roll
-        rate. At rest, all of it as of the moment rest was declared.
+        with no roll rate since, α2 and the roll rate and angle now come from that refit too
+        (its rolling parabola held C¹ to the sliding one at the peak: on fresh synthetic tests
+        from angles it is within 10 % from half-time more often than a parabola through the
+        angles from 0.1 s after the peak alone, and its bands hold more often); from roll angles
+        alone, the angle now from the same fit as the roll rate. At rest, all of it as of the
+        moment rest was declared.
 
         Returns the draws of df, θf, tf (relative to trip), f_s and h2; the current speed and
         distance."""
@@ -830,16 +833,30 @@ class OnlineEstimator:
         prior_sd = g * self.priors.h2_over_r.sd * r / (r**2 + k**2)
         mean, sd = prior_mean, prior_sd
         w_now, w_sd = self._w_smooth, max(0.02 * self._w_smooth, deg_to_rad(5.0))
-        # a peak found in roll angles: refitted with the angles since (its time and angle, and
-        # the roll rate now until the rolling line has its data: the angles' regression
-        # slope lags)
+        # a peak found in roll angles: refitted with the angles since (its time and angle; with
+        # no roll rate since, also α2 and the roll rate now: the angles' regression slope lags)
         knot = (self._knot_from_angles(t_end, prior_mean, prior_sd) if self._peak_from_angles
                 else None)
         if knot is not None:
             t2_rel = knot.t2_s - trip
         measured = self._rolling_line(t_s, t_end)
         theta_sd = self._theta_sd
-        if measured is not None:
+        from_rate = measured is not None and measured[4] is None
+        # a refit whose roll rate scatters more than `KNOT_RATE_REL` is not used: a spread of
+        # ω draws that wide would inflate the mean of ω²/(2|α2|)
+        if (knot is not None and not from_rate
+                and knot.rate_se <= KNOT_RATE_REL * abs(knot.rate_rad_s)
+                and (knot.alpha2_rad_s2 is not None or measured is None)):
+            # a peak found from roll angles, no roll rate since: the roll deceleration, rate
+            # and angle now from the refit, which holds the rolling parabola to the sliding
+            # one at the peak (C¹) rather than fitting it alone from 0.1 s after the peak
+            if knot.alpha2_rad_s2 is not None and knot.alpha2_se is not None:
+                mean, sd = _robust_posterior(prior_mean, prior_sd, knot.alpha2_rad_s2,
+                                             knot.alpha2_se)
+            w_now, w_sd = knot.rate_rad_s, knot.rate_se
+            if not self._rate_flowing(t_s):
+                theta, theta_sd = knot.theta_now_rad, float(np.hypot(theta_sd, knot.theta_now_se))
+        elif measured is not None:
             slope, s_sd, w_fit, wf_sd, th_fit, th_se = measured
             mean, sd = _robust_posterior(prior_mean, prior_sd, slope, s_sd)
             w_now, w_sd = w_fit, wf_sd
@@ -847,12 +864,6 @@ class OnlineEstimator:
                 # from roll angles alone: the angle now from the same fit as the roll rate
                 # (not carried on along the lagging regression slope past the newest angle)
                 theta, theta_sd = th_fit, float(np.hypot(theta_sd, th_se))
-        elif knot is not None and knot.rate_se <= KNOT_RATE_REL * abs(knot.rate_rad_s):
-            # (a refit that scatters more than that keeps the regression slope: a spread of
-            # ω draws that wide would inflate the mean of ω²/(2|α2|))
-            w_now, w_sd = knot.rate_rad_s, knot.rate_se
-            if not self._rate_flowing(t_s):
-                theta, theta_sd = knot.theta_now_rad, float(np.hypot(theta_sd, knot.theta_now_se))
         alpha2 = mean + sd * rng.standard_normal(n)
         alpha2 = np.minimum(alpha2, 0.3 * prior_mean)  # a deceleration, never near zero
         w_line = w_now + w_sd * rng.standard_normal(n)
@@ -886,11 +897,12 @@ class OnlineEstimator:
         declared peak to ``t_end``, with knots from `KNOT_BEFORE_S` before the declared peak
         to where 2 angles come after them (rising before, falling after), averaged with the
         weights of their likelihoods (the residual SD at least `_angle_floor`): the knot, the
-        roll angle there, the roll rate and angle now, each with its SE (the spread over the
-        knots included; that of the roll rate doubled, as in `_rolling_line`). While no knot
+        roll angle there, the roll rate and angle now and the roll acceleration after the
+        knot (α2), each with its SE (the spread over the knots included; those of the roll
+        rate and α2 doubled and floored, as in `_rolling_line`). While no knot
         of that shape has 2 angles after it: one parabola, at the declared peak, the roll rate
         now the parabola's there plus the prior roll acceleration (``alpha2_prior`` ±
-        ``alpha2_sd``) times the time since. None with fewer than 6 angles."""
+        ``alpha2_sd``) times the time since, and no α2. None with fewer than 6 angles."""
         assert self.peak_s is not None
         ta = np.asarray(self._angle_t)
         sel = (ta >= self.peak_s - 2 * KNOT_BEFORE_S) & (ta <= t_end)
@@ -930,7 +942,8 @@ class OnlineEstimator:
         # per knot: θ2 = a, ω(t_end) = b + 2(c + d)·dt, θ(t_end) = a + b·dt + (c + d)·dt²
         grads = {"theta2": np.stack([one, zero, zero, zero], axis=1),
                  "rate": np.stack([zero, one, 2 * dts, 2 * dts], axis=1),
-                 "theta": np.stack([one, dts, dts**2, dts**2], axis=1)}
+                 "theta": np.stack([one, dts, dts**2, dts**2], axis=1),
+                 "alpha2": np.stack([zero, zero, 2 * one, 2 * one], axis=1)}
 
         def mixed(g: FloatArray) -> tuple[float, float]:
             values = np.sum(g * coef, axis=1)
@@ -941,8 +954,9 @@ class OnlineEstimator:
         t2 = float(np.sum(wts * taus))
         t2_sd = float(np.sqrt(np.sum(wts * (taus - t2) ** 2)))
         theta2, rate, now = mixed(grads["theta2"]), mixed(grads["rate"]), mixed(grads["theta"])
+        alpha2 = mixed(grads["alpha2"])
         return _Knot(t2, t2_sd, theta2[0], theta2[1], rate[0], 2 * rate[1] + deg_to_rad(3.0),
-                     now[0], now[1])
+                     now[0], now[1], alpha2[0], 2 * alpha2[1] + deg_to_rad(4.0))
 
     def _rolling_line(self, t_s: float, t_end: float
                       ) -> tuple[float, float, float, float, float | None, float | None] | None:
@@ -1124,7 +1138,8 @@ measured roll angles (video, digitised), rad."""
 @dataclass(frozen=True)
 class _Knot:
     """A peak found from roll angles, refitted (SI): its time and SD, the roll angle there and
-    its SE, the roll rate now and its SE, the roll angle now and its SE."""
+    its SE, the roll rate now and its SE, the roll angle now and its SE, and the roll
+    acceleration after the peak and its SE (None while the refit is one parabola)."""
 
     t2_s: float
     t2_sd_s: float
@@ -1134,6 +1149,8 @@ class _Knot:
     rate_se: float
     theta_now_rad: float
     theta_now_se: float
+    alpha2_rad_s2: float | None = None
+    alpha2_se: float | None = None
 
 
 @dataclass(frozen=True)

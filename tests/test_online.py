@@ -19,9 +19,10 @@ from rollover_ros.cli import main
 BAGS = Path(__file__).resolve().parents[1] / "bags"
 # The tests that meet every criterion of the node issue: a roll-rate sensor working through the
 # roll (S0–S4, A2), roll angles digitised every 0.1 s (O5, T6), quarter-roll video angles with
-# a clipped sensor (A1) or none (AN); A8 and O6 miss the 10 % from half-time (11 %, 17 %: a
-# stretch of scattered angles), reported in docs/online.md.
-GOOD = ("S0", "S1", "S2", "S3", "S4", "A2", "O5", "T6", "A1", "AN")
+# a clipped sensor (A1), one that dies before the peak (A8) or none (AN); O6 misses the 10 %
+# from half-time (20 %: six angles with 2° of reading error over 0.6 s of rolling), reported in
+# docs/online.md.
+GOOD = ("S0", "S1", "S2", "S3", "S4", "A2", "O5", "T6", "A1", "A8", "AN")
 
 
 def _run(test_id: str, use_given_events: bool = True
@@ -62,7 +63,7 @@ def test_phases_and_predictions_meet_the_criteria(test_id: str) -> None:
     _assert_criteria(*_run(test_id))
 
 
-@pytest.mark.parametrize("test_id", ["S0", "S1", "S2", "S3", "A2", "T6"])
+@pytest.mark.parametrize("test_id", ["S0", "S1", "S2", "S3", "A2", "A8", "T6"])
 def test_the_criteria_met_when_not_told_the_events(test_id: str) -> None:
     # as the node runs unless given them: roll initiation, first contact and the trip speed
     # (from GPS before trip; T6, digitised angles, from its positions) found by the estimator
@@ -283,3 +284,27 @@ def test_message_definition_copies_agree() -> None:
     assert (root / "ros_interfaces" / "rollover_msgs" / "msg" / "RolloverEstimate.msg"
             ).read_text() == (
         root / "rollover_ros" / "msg" / "RolloverEstimate.msg").read_text()
+
+
+def test_roll_deceleration_from_digitised_angles_alone() -> None:
+    # the model's roll angle read every 0.1 s without error, nothing else after trip: 1.2 s
+    # past the peak the roll deceleration comes from the refit around the peak (its α2 is the
+    # model's to 0.1 deg/s², ± 14 deg/s²), not the prior (h2/r 0.55 here against the prior's
+    # 0.38 ± 0.08, which would put θf 40 % high), and the total roll angle with it
+    r, k = 1.0, 0.65
+    params = RolloverParams(r_m=r, k_m=k, v0_m_s=14.0, omega0_rad_s=1.4, theta0_rad=0.8,
+                            t1_s=0.2, f_s=0.8, h1_m=0.5, h2_m=0.55 * r)
+    sol = solve(params)
+    t2, thf = float(sol.t2_s), float(sol.thetaf_rad)
+    t = np.round(np.arange(0.0, float(sol.tf_s), 0.1), 3)
+    theta = np.array(history(sol, t).theta_rad)
+    est = OnlineEstimator(OnlineConfig(r_m=r, k_m=k, trip_s=0.0, first_contact_s=0.2,
+                                       v0_m_s=14.0, omega0_rad_s=1.4, theta0_rad=0.8))
+    for ti, th in zip(t, theta, strict=True):
+        if ti > t2 + 1.2:
+            break
+        est.push_roll_angle(float(ti), float(th))
+    last = est.estimates[-1]
+    assert last.phase == Phase.ROLLING
+    assert abs(last.h2_m / (0.55 * r) - 1) <= 0.05
+    assert abs(last.thetaf_rad / thf - 1) <= 0.02
