@@ -4,8 +4,8 @@ with ``--fresh N`` on N new synthetic tests it was not tuned on (random paramete
 `ingest.synth.quick`, a 1 kHz roll-rate sensor or, with ``--angles``, quarter-roll video
 angles, with ``--digitised``, roll angles read off a graph every 0.1 s).
 
-Run: ``.venv/bin/python bench/online_eval.py [--detect-events | --fresh N [--angles |
---digitised] [--seed S]]``. Prints one
+Run: ``.venv/bin/python bench/online_eval.py [[--detect-events] [--leave-one-out] | --fresh N
+[--angles | --digitised] [--seed S]]``. Prints one
 row per test: phase accuracy (samples more than 50 ms from a true phase change), when rolling
 is declared relative to the true peak, the prediction errors of df and θf at that moment and the
 largest from halfway through the roll on, and how often the 1-σ bands hold the measured values;
@@ -51,14 +51,17 @@ class Row:
                 f"{100 * self.band[1]:.0f} % |")
 
 
-def evaluate(rec: TestRecord, t1: float, t2: float, tf: float, detect: bool = False) -> Row:
+def evaluate(rec: TestRecord, t1: float, t2: float, tf: float, detect: bool = False,
+             leave_out: bool = False) -> Row:
     """Run the estimator over ``rec`` and score it; t1, t2, tf: the true first contact, end of
     sliding and rest, s from roll initiation. ``detect``: the estimator is not told the
-    record's roll initiation, first contact and trip speed (as the node, unless given them)."""
+    record's roll initiation, first contact and trip speed (as the node, unless given them).
+    ``leave_out``: the priors from the other Table 3 tests (the record made from one)."""
     assert rec.roll_initiation is not None
     assert rec.rest_distance_m is not None and rec.total_roll_rad is not None
     t0 = rec.roll_initiation.t_s
-    ests = estimate_record(rec, use_given_events=not detect)
+    ests = estimate_record(rec, use_given_events=not detect,
+                           prior_leave_out=(rec.test_id,) if leave_out else ())
     t = np.array([e.t_s - t0 for e in ests])
     phase = np.array([int(e.phase) for e in ests])
     true_phase = np.select([t < 0, t < t1, t < t2, t < tf], [0, 1, 2, 3], 4)
@@ -80,13 +83,14 @@ HEADER = ("| test | phase right | rolling declared − true peak | df, θf error
           "error from half-time | 1-σ band holds df, θf |\n|---|---|---|---|---|---|")
 
 
-def bags(detect: bool) -> None:
+def bags(detect: bool, leave_out: bool) -> None:
     """Evaluate every record in bags/."""
     print(HEADER)
     for path in sorted(BAGS.glob("*.mcap")):
         rec = read_record(path)
         truth = json.loads((BAGS / "truth" / f"{rec.test_id}.json").read_text())["model"]
-        print(evaluate(rec, truth["t1_s"], truth["t2_s"], truth["tf_s"], detect).markdown())
+        print(evaluate(rec, truth["t1_s"], truth["t2_s"], truth["tf_s"], detect,
+                       leave_out).markdown())
 
 
 def fresh(n: int, seed: int, rotation: str) -> None:
@@ -124,12 +128,15 @@ def main() -> None:
                     help="fresh tests with roll angles digitised every 0.1 s")
     ap.add_argument("--detect-events", action="store_true",
                     help="bags/: do not tell the estimator the trip, contact and speed")
+    ap.add_argument("--leave-one-out", action="store_true",
+                    help="bags/: priors from the other 11 Table 3 tests, not the one the "
+                         "record was made from")
     args = ap.parse_args()
     if args.fresh:
         fresh(args.fresh, args.seed,
               "digitised" if args.digitised else "angles" if args.angles else "rate")
     else:
-        bags(args.detect_events)
+        bags(args.detect_events, args.leave_one_out)
 
 
 if __name__ == "__main__":

@@ -59,6 +59,8 @@ class OnlineConfig:
             roll initiation, given where known (else from the data).
         clip_rad_s: the roll-rate sensor's range limit (samples at it are clipped), or None.
         update_s: time between two predictions.
+        prior_leave_out: Table 3 test ids left out of the prior population (to evaluate the
+            estimator on a bag made from a test with priors that test is not part of).
     """
 
     r_m: float
@@ -81,6 +83,7 @@ class OnlineConfig:
     contact_dev_rad_s: float = deg_to_rad(15.0)
     prior_draws: int = 4000
     seed: int = 0
+    prior_leave_out: tuple[str, ...] = ()
 
 
 @dataclass(frozen=True)
@@ -129,7 +132,9 @@ class OnlineEstimator:
 
     def __init__(self, config: OnlineConfig) -> None:
         self.cfg = config
-        self.priors = Priors.from_tests(published_tests(), config.surface)
+        self.priors = Priors.from_tests(
+            [t for t in published_tests() if t.test_id not in config.prior_leave_out],
+            config.surface)
         rng = np.random.default_rng(config.seed)
         n = config.prior_draws
         self._draw_fs = self.priors.f_s.draw(rng, n)
@@ -1266,20 +1271,22 @@ def _slope(t: FloatArray, y: FloatArray) -> tuple[float, float]:
     return slope, float(np.sqrt(np.sum(resid**2) / dof / denom))
 
 
-def estimate_record(record: object, *, use_given_events: bool = True,
-                    update_s: float = 0.01) -> list[Estimate]:
+def estimate_record(record: object, *, use_given_events: bool = True, update_s: float = 0.01,
+                    prior_leave_out: tuple[str, ...] = ()) -> list[Estimate]:
     """The estimates of `run_record` (same arguments; raises the same)."""
-    return run_record(record, use_given_events=use_given_events, update_s=update_s).estimates
+    return run_record(record, use_given_events=use_given_events, update_s=update_s,
+                      prior_leave_out=prior_leave_out).estimates
 
 
-def run_record(record: object, *, use_given_events: bool = True,
-               update_s: float = 0.01) -> OnlineEstimator:
+def run_record(record: object, *, use_given_events: bool = True, update_s: float = 0.01,
+               prior_leave_out: tuple[str, ...] = ()) -> OnlineEstimator:
     """Run the estimator over a test record's usable samples in time order (the offline run
     behind ``rollover estimate``) and return it: its ``estimates``, ``counters`` and
     ``trip_speed_assumed``. ``use_given_events``: tell it the record's roll initiation (its
     time, and the trip speed, roll rate and roll angle there) and first contact where the
     record has them (else it detects them). Positions (the distance channel) go in too; where
     samples are more than ``update_s`` apart the estimator is ticked every ``update_s``.
+    ``prior_leave_out``: as `OnlineConfig.prior_leave_out`.
 
     Raises:
         FitError: the record has no vehicle or no rotation data.
@@ -1304,7 +1311,7 @@ def run_record(record: object, *, use_given_events: bool = True,
                                                   and ri.roll_rate_rad_s is not None) else None),
         theta0_rad=(abs(ri.roll_angle_rad) if (ri and use_given_events
                                               and ri.roll_angle_rad is not None) else None),
-        update_s=update_s)
+        update_s=update_s, prior_leave_out=prior_leave_out)
     est = OnlineEstimator(cfg)
     events: list[tuple[float, int, float]] = []
     for kind, ch in ((0, record.gps_speed), (1, record.roll_angle), (2, record.roll_rate),

@@ -308,3 +308,13 @@ def test_roll_deceleration_from_digitised_angles_alone() -> None:
     assert last.phase == Phase.ROLLING
     assert abs(last.h2_m / (0.55 * r) - 1) <= 0.05
     assert abs(last.thetaf_rad / thf - 1) <= 0.02
+
+
+def test_priors_can_leave_a_test_out() -> None:
+    # bench/online_eval.py --leave-one-out: S4's h2/r (0.57) is the population's largest
+    full = OnlineEstimator(OnlineConfig(r_m=1.0, k_m=0.6, surface="dirt")).priors
+    without = OnlineEstimator(OnlineConfig(r_m=1.0, k_m=0.6, surface="dirt",
+                                           prior_leave_out=("S4",))).priors
+    assert "S4" in full.tests and "S4" not in without.tests and len(without.tests) == 11
+    assert without.h2_over_r.mean == pytest.approx(0.365, abs=0.002)
+    assert full.h2_over_r.mean == pytest.approx(0.382, abs=0.002)
