@@ -698,6 +698,8 @@ class OnlineEstimator:
         if self.phase == Phase.REST:
             thf, thf_sd = max(theta, thf), min(thf_sd, deg_to_rad(5.0))
             speed = 0.0
+            if not self._rate_flowing(t_s):
+                w = 0.0  # from roll angles: at rest, not the last regression slope carried on
         return Estimate(t_s, self.phase, df, df_sd, thf, thf_sd, trip + tf, tf_sd, speed,
                         distance, w, theta, stat(draws["f_s"])[0], h1, stat(draws["h2"])[0],
                         trip, self.first_contact_s, self.peak_s)
@@ -743,14 +745,20 @@ class OnlineEstimator:
 
     def _sliding_acceleration(self) -> tuple[float, float] | None:
         """The roll acceleration since first contact and its standard error (rad/s²): the slope
-        of the roll rate (more than 20 samples over 0.1 s), else from the roll angles since roll
-        initiation (`_angle_acceleration`); None before."""
+        of the roll rate (more than 20 samples over 0.1 s; its SE counting one independent
+        residual per 50 ms, for impact bursts: with the SE of independent samples, S3's df
+        dipped to 0.77 of the measured 0.1 s after contact, now 0.83), else from the roll
+        angles since roll initiation (`_angle_acceleration`); None before."""
         contact = self.first_contact_s
         if self.phase != Phase.SLIDING or contact is None:
             return None
         i = bisect.bisect_left(self._t, contact)  # the samples since contact, not all
         if len(self._t) - i > 20 and self._t[-1] - contact > 0.1:
-            return _slope(np.asarray(self._t[i:]), np.asarray(self._w[i:]))
+            ts = np.asarray(self._t[i:])
+            slope, sd = _slope(ts, np.asarray(self._w[i:]))
+            # as in `_rolling_line`: the residuals count as one independent value per 50 ms
+            sd *= float(np.sqrt(ts.size / max((ts[-1] - ts[0]) / 0.05, 1.0)))
+            return slope, sd
         return self._angle_acceleration(contact)
 
     def _angle_acceleration(self, contact: float) -> tuple[float, float] | None:
@@ -1059,10 +1067,13 @@ REST_NEAR = 2.0
 """Rest is also declared once the predicted rest time has passed and the roll rate is below
 this many times `OnlineConfig.rest_rate_rad_s`."""
 
-ROLLING_FIT_S = 0.2
+ROLLING_FIT_S = 0.3
 ROLLING_FIT_ANGLES_S = 0.3
 """Roll-rate data and roll angles needed after the peak (from 0.1 s after it: the roll rate
-may plateau around it) before the measured deceleration is used, s."""
+may plateau around it) before the measured deceleration is used, s. With 0.2 s of roll rate
+(about four 50-ms stretches) one impact burst could turn the slope positive: on S2 the
+posterior α2 went to −26 deg/s² (prior −140) and df to 2.0 times the measured, 0.25 s after
+the peak (`rollover estimate --plot` shows it)."""
 
 
 PEAK_WINDOW_S = 1.5

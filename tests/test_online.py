@@ -250,6 +250,41 @@ def test_estimate_command_writes_an_mcap(tmp_path: Path,
                                                  rel=0.05)
 
 
+def test_estimate_command_draws_the_predictions(tmp_path: Path) -> None:
+    out = tmp_path / "est.png"
+    assert main(["estimate", str(BAGS / "S3.mcap"), "-o", str(tmp_path / "est.mcap"),
+                 "--plot", str(out)]) == 0
+    assert out.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert not list(tmp_path.glob(".*.tmp"))  # written whole: no temporary file left
+
+
+def test_the_figure_shows_the_predictions_in_paper_units() -> None:
+    from fit.online_figures import estimates_figure
+    from fit.units import m_to_ft, rad_to_rolls
+
+    record = read_record(BAGS / "S3.mcap")
+    ests = estimate_record(record)
+    assert record.rest_distance_m is not None and record.total_roll_rad is not None
+    fig = estimates_figure(ests, measured_df_m=record.rest_distance_m,
+                           measured_thetaf_rad=record.total_roll_rad)
+    rate_ax, df_ax, thf_ax = fig.axes
+    # the predicted line, the measured value, time from roll initiation
+    df_line, measured = df_ax.get_lines()
+    df_x, df_y = np.asarray(df_line.get_xdata()), np.asarray(df_line.get_ydata())
+    assert df_y[-1] == pytest.approx(m_to_ft(ests[-1].df_m))
+    assert np.asarray(measured.get_ydata())[0] == pytest.approx(
+        m_to_ft(record.rest_distance_m))
+    assert np.asarray(thf_ax.get_lines()[0].get_ydata())[-1] == pytest.approx(
+        rad_to_rolls(ests[-1].thetaf_rad))
+    assert record.roll_initiation is not None
+    assert df_x[-1] == pytest.approx(ests[-1].t_s - record.roll_initiation.t_s, abs=1e-6)
+    # before roll initiation there is no prediction to draw
+    assert np.isfinite(df_y).all()
+    assert np.asarray(rate_ax.get_lines()[0].get_xdata()).size == len(ests)
+    with pytest.raises(ValueError, match="no estimates"):
+        estimates_figure([])
+
+
 def test_estimate_command_warns_when_it_assumes_the_trip_speed(
         tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     # AN has no GPS and one position in its first second: told its trip speed, nothing to warn

@@ -16,7 +16,9 @@ Run the streaming estimator (the one the ROS node runs) over a test's data in ti
 if it were arriving live, and write every estimate as a rollover_msgs/msg/RolloverEstimate on
 /rollover/estimate into an MCAP file (Foxglove opens it), with the roll rate it was fed on
 /roll_rate. Prints the phase changes and how the predicted rest distance and number of rolls
-converge, against the measured values where the record has them.
+converge, against the measured values where the record has them. With --plot, also a figure
+of that: the predicted rest distance (ft) and number of rolls with their 1-sigma bands over
+time, the measured values, the roll rate tracked and the phases declared.
 
 The record's roll initiation, first contact and trip speed are given to the estimator
 (--detect-events: it finds them itself). SI units in the messages.
@@ -31,6 +33,8 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
     add_input_options(p)
     p.add_argument("-o", "--output", required=True, metavar="OUT.mcap",
                    help="the MCAP file to write (whole or not at all)")
+    p.add_argument("--plot", metavar="OUT.png",
+                   help="also draw the predictions over time with their 1-σ bands (PNG)")
     p.add_argument("--detect-events", action="store_true",
                    help="do not give the estimator the record's trip, contact and speed")
     p.add_argument("--update-s", type=float, default=0.01,
@@ -101,9 +105,11 @@ def run(args: argparse.Namespace) -> int:
     for est in estimates:
         if est.phase != last_phase:
             ref = est.trip_s if est.trip_s is not None else t0
-            df = m_to_ft(est.df_m) if math.isfinite(est.df_m) else float("nan")
-            print(f"  {est.t_s - ref:+7.3f} s  {est.phase.name.lower():<9} predicted df "
-                  f"{df:7.1f} ft, θf {rad_to_rolls(est.thetaf_rad):6.2f} rolls")
+            said = (f"predicted df {m_to_ft(est.df_m):7.1f} ft, θf "
+                    f"{rad_to_rolls(est.thetaf_rad):6.2f} rolls"
+                    if math.isfinite(est.df_m) and math.isfinite(est.thetaf_rad)
+                    else "no prediction yet")
+            print(f"  {est.t_s - ref:+7.3f} s  {est.phase.name.lower():<9} {said}")
             last_phase = est.phase
     final = estimates[-1]
     if record.rest_distance_m is not None and record.total_roll_rad is not None:
@@ -113,4 +119,17 @@ def run(args: argparse.Namespace) -> int:
               f"{rad_to_rolls(final.thetaf_rad):.2f} ± {rad_to_rolls(final.thetaf_sd_rad):.2f}"
               " rolls")
     print(f"wrote {args.output}", file=sys.stderr)
+    if args.plot:
+        from fit.figures import save_png
+        from fit.online_figures import estimates_figure
+
+        title = f"{record.test_id}: online estimates" + (" (SYNTHETIC data)" if record.synthetic
+                                                          else "")
+        fig = estimates_figure(estimates, measured_df_m=record.rest_distance_m,
+                               measured_thetaf_rad=record.total_roll_rad, title=title)
+        try:
+            save_png(fig, args.plot)
+        except OSError as exc:
+            raise IngestError(f"{args.plot}: cannot write: {exc}") from None
+        print(f"wrote {args.plot}", file=sys.stderr)
     return 0
