@@ -884,6 +884,14 @@ class OnlineEstimator:
         th = theta + theta_sd * rng.standard_normal(n)
         t2 = t2_rel + (0.02 if knot is None else max(0.02, knot.t2_sd_s)) * rng.standard_normal(n)
         v0s = v0 * (1 + 0.01 * rng.standard_normal(n))
+        if not self.trip_speed_assumed:
+            # the model's bound: sliding only slows the vehicle, so ω2 = v2/r ≤ v0/r, and the
+            # roll rate now is at most that less the deceleration since (a wide ω from a few
+            # angles after the peak otherwise inflates the mean of ω²/(2|α2|): A1's and A8's
+            # θf went to 2.0 and 2.2 times the measured at 1.5–1.7 s, now 1.55 and 1.43)
+            cap = np.maximum(v0s / r - -alpha2 * np.maximum(rel - t2, 0.0), 0.0)
+            w_line = np.minimum(w_line, cap)
+            w = np.maximum(w_line, 0.0)
         # ω2 back along the line (not clamped: a line just past zero still dates ω2 right)
         w2 = np.maximum(w_line + -alpha2 * np.maximum(rel - t2, 0.0), 0.0)
         v2 = w2 * r
