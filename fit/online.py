@@ -1080,7 +1080,7 @@ ROLLING_FIT_ANGLES_S = 0.3
 """Roll-rate data and roll angles needed after the peak (from 0.1 s after it: the roll rate
 may plateau around it) before the measured deceleration is used, s. With 0.2 s of roll rate
 (about four 50-ms stretches) one impact burst could turn the slope positive: on S2 the
-posterior α2 went to −26 deg/s² (prior −140) and df to 2.0 times the measured, 0.25 s after
+posterior α2 went to −26 deg/s² (prior −140) and θf to 2.0 times the measured, 0.25 s after
 the peak (`rollover estimate --plot` shows it)."""
 
 
