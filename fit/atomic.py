@@ -22,6 +22,11 @@ def atomic_output(path: str | os.PathLike[str]) -> Iterator[Path]:
     os.close(fd)
     tmp = Path(name)
     try:
+        # mkstemp makes the file private (0600); give it the mode a plain open would (0666
+        # less the umask), so the output is as readable as any other file the user writes
+        mask = os.umask(0)
+        os.umask(mask)
+        os.chmod(tmp, 0o666 & ~mask)
         yield tmp
         os.replace(tmp, target)
     except BaseException:
