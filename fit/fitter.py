@@ -20,7 +20,8 @@ the first N − 1 values of h1 and the N − 1 split times; the last h1 is solve
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields, replace
+from typing import Any
 
 import numpy as np
 import numpy.typing as npt
@@ -225,6 +226,14 @@ def take(params: RolloverParams, idx: npt.NDArray[np.intp]) -> RolloverParams:
         h2_m=pick(params.h2_m),
         split_s=None if params.split_s is None else pick(params.split_s),
         g_m_s2=params.g_m_s2)
+
+
+def take_solution(sol: Solution, idx: npt.NDArray[np.intp]) -> Solution:
+    """The sets at ``idx`` of a solution of 1-D parameter shape, with their parameters: what
+    ``solve(take(flatten(params, sol.shape), idx))`` gives, without solving again."""
+    arrays: dict[str, Any] = {f.name: np.asarray(getattr(sol, f.name))[idx] for f in fields(sol)
+                              if f.name not in ("params", "g_m_s2")}
+    return replace(sol, params=take(flatten(sol.params, sol.shape), idx), **arrays)
 
 
 @dataclass(frozen=True)

@@ -38,7 +38,7 @@ import numpy as np
 import numpy.typing as npt
 from scipy.special import erfc
 
-from fit.fitter import FitError, flatten, take
+from fit.fitter import FitError, flatten, take, take_solution
 from fit.model import Phase, RolloverParams, Solution, history, solve
 from fit.paper import first_surface, published_tests
 from fit.speed import Priors
@@ -670,7 +670,7 @@ class OnlineEstimator:
         else:
             params, weights = self._draws_before_peak(v0, w0, th0, t1_rel)
             sol = solve(params, invalid="mask")
-            weights = self._position_weights(t_s, trip, params, sol, weights)
+            weights = self._position_weights(t_s, trip, sol, weights)
             ok = sol.valid & (weights > 0)
             if not ok.any():
                 return Estimate(t_s, self.phase, nan, nan, nan, nan, nan, nan, v0, nan, w,
@@ -720,8 +720,8 @@ class OnlineEstimator:
                                 h1_m=self._draw_h1, h2_m=self._draw_h2, g_m_s2=g)
         return params, weights
 
-    def _position_weights(self, t_s: float, trip: float, params: RolloverParams,
-                          sol: Solution, weights: FloatArray) -> FloatArray:
+    def _position_weights(self, t_s: float, trip: float, sol: Solution,
+                          weights: FloatArray) -> FloatArray:
         """``weights`` times the likelihood of the positions since roll initiation under each
         valid draw (each position's error `POSITION_SD_M` and `POSITION_REL` of its distance,
         for the model's own error and that of the trip speed); invalid draws get 0. Not while
@@ -733,8 +733,7 @@ class OnlineEstimator:
         if pos.shape[0] == 0 or not ok.any() or self.trip_speed_assumed:
             return weights
         idx = np.flatnonzero(ok)
-        d_model = history(solve(take(flatten(params, weights.shape), idx)),
-                          pos[:, 0] - trip).d_m
+        d_model = history(take_solution(sol, idx), pos[:, 0] - trip).d_m
         sd = np.hypot(POSITION_SD_M, POSITION_REL * pos[:, 1])
         loglik = -0.5 * np.sum(((d_model - pos[None, :, 1]) / sd[None, :]) ** 2, axis=1)
         if -2 * loglik.max() / pos.shape[0] > POSITION_MAX_Z**2:

@@ -227,3 +227,29 @@ def test_intervals_cover_the_truth_on_fresh_synthetic_records() -> None:
     for name, count in hits.items():
         assert count >= 0.75 * fitted, (name, count, fitted)
     assert float(np.median(widths)) < 0.6  # informative, not merely wide
+
+
+def test_a_subset_of_a_solution_is_the_solution_of_the_subset() -> None:
+    # fit.fitter.take_solution (the streaming estimator's position weights): the same numbers
+    # as solving the chosen parameter sets again, two-part sliding included
+    from dataclasses import fields
+
+    from fit.fitter import flatten, take, take_solution
+    from fit.model import RolloverParams
+
+    n = 7
+    params = RolloverParams(r_m=1.0, k_m=0.6, v0_m_s=np.linspace(12.0, 20.0, n),
+                            omega0_rad_s=1.5, theta0_rad=0.8, t1_s=0.2,
+                            f_s=np.linspace(0.3, 1.2, n),
+                            h1_m=np.stack([np.linspace(0.1, 0.6, n), np.full(n, 0.3)], axis=1),
+                            h2_m=np.linspace(-0.1, 0.5, n), split_s=np.full((n, 1), 0.5))
+    sol = solve(params, invalid="mask")
+    idx = np.flatnonzero(sol.valid)[::-1]
+    assert 0 < idx.size < n  # h2 ≤ 0 is outside the model: some sets are masked
+    got = take_solution(sol, idx)
+    want = solve(take(flatten(params, sol.shape), idx))
+    for f in fields(want):
+        if f.name != "params":
+            assert np.array_equal(np.asarray(getattr(got, f.name)),
+                                  np.asarray(getattr(want, f.name))), f.name
+    assert np.array_equal(np.asarray(got.params.h1_m), np.asarray(want.params.h1_m))
