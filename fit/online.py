@@ -640,19 +640,22 @@ class OnlineEstimator:
         v0 = float(coef[1])
         return v0 if v0 > 0 else None
 
-    def _v0(self) -> float:
+    def _v0(self) -> tuple[float, bool]:
+        """The trip speed the predictions use (m/s): given, else GPS before trip, else from the
+        positions after it, else `ASSUMED_V0_M_S`; and whether it is that assumed one (as
+        `trip_speed_assumed`, with the positions fitted once)."""
         if self.cfg.v0_m_s is not None:
-            return self.cfg.v0_m_s
+            return self.cfg.v0_m_s, False
         if self._gps:
             arr = np.asarray(self._gps)
             last = arr[arr[:, 0] >= arr[-1, 0] - 0.5]
-            return float(np.mean(last[:, 1]))
+            return float(np.mean(last[:, 1])), False
         from_positions = self.trip_speed_from_positions
-        return ASSUMED_V0_M_S if from_positions is None else from_positions
+        return ((ASSUMED_V0_M_S, True) if from_positions is None else (from_positions, False))
 
     # ----- prediction --------------------------------------------------------------------
     def _predict(self, t_s: float, w: float, theta: float) -> Estimate:
-        v0 = self._v0()
+        v0, assumed = self._v0()
         trip = self.trip_s
         w0 = self._w0 if self._w0 is not None else w
         th0 = self._theta0 if self._theta0 is not None else theta
@@ -664,13 +667,14 @@ class OnlineEstimator:
             return Estimate(t_s, self.phase, nan, nan, nan, nan, nan, nan, v0, 0.0, w, theta,
                             nan, nan, nan, trip, self.first_contact_s, None)
         if self.peak_s is not None:
-            draws, speed, distance = self._after_peak(t_s, trip, v0, t1_rel, theta)
+            draws, speed, distance = self._after_peak(t_s, trip, v0, assumed, t1_rel, theta)
             wts = np.full(draws["df"].size, 1.0 / draws["df"].size)
             h1 = nan
         else:
             params, weights = self._draws_before_peak(v0, w0, th0, t1_rel)
             sol = solve(params, invalid="mask")
-            weights = self._position_weights(t_s, trip, sol, weights)
+            if not assumed:
+                weights = self._position_weights(t_s, trip, sol, weights)
             ok = sol.valid & (weights > 0)
             if not ok.any():
                 return Estimate(t_s, self.phase, nan, nan, nan, nan, nan, nan, v0, nan, w,
@@ -724,13 +728,14 @@ class OnlineEstimator:
                           weights: FloatArray) -> FloatArray:
         """``weights`` times the likelihood of the positions since roll initiation under each
         valid draw (each position's error `POSITION_SD_M` and `POSITION_REL` of its distance,
-        for the model's own error and that of the trip speed); invalid draws get 0. Not while
-        the trip speed is assumed (the positions would mostly measure the speed the draws do
-        not vary), nor where even the best draw misses the positions by more than
-        `POSITION_MAX_Z` errors on average (the events or the speed are off, not the draws)."""
+        for the model's own error and that of the trip speed); invalid draws get 0. Not to be
+        called while the trip speed is assumed (the positions would mostly measure the speed
+        the draws do not vary); ``weights`` unchanged where even the best draw misses the
+        positions by more than `POSITION_MAX_Z` errors on average (the events or the speed are
+        off, not the draws)."""
         pos = np.asarray([p for p in self._positions if trip < p[0] <= t_s]).reshape(-1, 2)
         ok = sol.valid & (weights > 0)
-        if pos.shape[0] == 0 or not ok.any() or self.trip_speed_assumed:
+        if pos.shape[0] == 0 or not ok.any():
             return weights
         idx = np.flatnonzero(ok)
         d_model = history(take_solution(sol, idx), pos[:, 0] - trip).d_m
@@ -755,9 +760,7 @@ class OnlineEstimator:
         if len(self._t) - i > 20 and self._t[-1] - contact > 0.1:
             ts = np.asarray(self._t[i:])
             slope, sd = _slope(ts, np.asarray(self._w[i:]))
-            # as in `_rolling_line`: the residuals count as one independent value per 50 ms
-            sd *= float(np.sqrt(ts.size / max((ts[-1] - ts[0]) / 0.05, 1.0)))
-            return slope, sd
+            return slope, sd * _burst_inflation(ts)
         return self._angle_acceleration(contact)
 
     def _angle_acceleration(self, contact: float) -> tuple[float, float] | None:
@@ -810,8 +813,8 @@ class OnlineEstimator:
         cov = np.linalg.inv(wd.T @ wd) * scale
         return float(coef[2]), float(np.sqrt(cov[2, 2]))
 
-    def _after_peak(self, t_s: float, trip: float, v0: float, t1_rel: float, theta: float
-                    ) -> tuple[dict[str, FloatArray], float, float]:
+    def _after_peak(self, t_s: float, trip: float, v0: float, v0_assumed: bool, t1_rel: float,
+                    theta: float) -> tuple[dict[str, FloatArray], float, float]:
         """From the peak on, in closed form from the current state: the remaining roll with
         the roll deceleration α2, ``θf = θ + ω²/(2|α2|)``, ``tf = t + ω/|α2|``, and, rolling
         without sliding, ``df = d + r·(θf − θ)``. The distance now is d2 + r·(θ − θ2), where the
@@ -879,20 +882,19 @@ class OnlineEstimator:
         alpha2 = mean + sd * rng.standard_normal(n)
         alpha2 = np.minimum(alpha2, 0.3 * prior_mean)  # a deceleration, never near zero
         w_line = w_now + w_sd * rng.standard_normal(n)
-        w = np.maximum(w_line, 0.0)  # what is left to roll
         th = theta + theta_sd * rng.standard_normal(n)
         t2 = t2_rel + (0.02 if knot is None else max(0.02, knot.t2_sd_s)) * rng.standard_normal(n)
         v0s = v0 * (1 + 0.01 * rng.standard_normal(n))
-        if not self.trip_speed_assumed:
+        slowed = -alpha2 * np.maximum(rel - t2, 0.0)  # the roll rate lost since the peak
+        if not v0_assumed:
             # the model's bound: sliding only slows the vehicle, so ω2 = v2/r ≤ v0/r, and the
             # roll rate now is at most that less the deceleration since (a wide ω from a few
             # angles after the peak otherwise inflates the mean of ω²/(2|α2|): A1's and A8's
             # θf went to 2.0 and 2.2 times the measured at 1.5–1.7 s, now 1.55 and 1.43)
-            cap = np.maximum(v0s / r - -alpha2 * np.maximum(rel - t2, 0.0), 0.0)
-            w_line = np.minimum(w_line, cap)
-            w = np.maximum(w_line, 0.0)
+            w_line = np.minimum(w_line, np.maximum(v0s / r - slowed, 0.0))
+        w = np.maximum(w_line, 0.0)  # what is left to roll
         # ω2 back along the line (not clamped: a line just past zero still dates ω2 right)
-        w2 = np.maximum(w_line + -alpha2 * np.maximum(rel - t2, 0.0), 0.0)
+        w2 = np.maximum(w_line + slowed, 0.0)
         v2 = w2 * r
         d2 = v0s * t1_rel + 0.5 * (v0s + v2) * np.maximum(t2 - t1_rel, 0.0)
         theta2, theta2_sd = ((self._theta2, 0.0) if knot is None
@@ -994,7 +996,7 @@ class OnlineEstimator:
             if j - i > 20:
                 ts, ws = np.asarray(self._t[i:j]), np.asarray(self._w[i:j])
                 slope, s_sd = _slope(ts, ws)
-                inflate = np.sqrt(ts.size / max((ts[-1] - ts[0]) / 0.05, 1.0))
+                inflate = _burst_inflation(ts)
                 resid_sd = float(np.std(ws - (ws.mean() + slope * (ts - ts.mean()))))
                 w_fit = float(ws.mean() + slope * (t_end - ts.mean()))
                 w_se = resid_sd * inflate / np.sqrt(ts.size) + abs(s_sd * inflate) * (
@@ -1275,6 +1277,12 @@ def _robust_posterior(prior_mean: float, prior_sd: float, measured: float, measu
 
 PRIOR_DOF = 4.0
 """Degrees of freedom of the Student-t prior of the roll deceleration (from h2/r)."""
+
+
+def _burst_inflation(t: FloatArray) -> float:
+    """How much to inflate the SE of a fit to roll-rate samples at times ``t`` (s) for impact
+    bursts: the residuals count as one independent value per 50 ms, not one per sample."""
+    return float(np.sqrt(t.size / max((t[-1] - t[0]) / 0.05, 1.0)))
 
 
 def _slope(t: FloatArray, y: FloatArray) -> tuple[float, float]:
