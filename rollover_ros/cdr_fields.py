@@ -32,6 +32,13 @@ def _endian(buf: bytes | bytearray | memoryview) -> str:
     raise ValueError(f"not a CDR message (encapsulation {kind.hex() or 'missing'})")
 
 
+def _header(buf: bytes | bytearray | memoryview, end: str) -> tuple[float, int]:
+    """(header stamp, s; the offset just past ``header.frame_id``, counted from after the
+    encapsulation, before any alignment). Raises struct.error when too short."""
+    sec, nanosec, length = struct.unpack_from(end + "iII", buf, _HEADER)
+    return sec + 1e-9 * nanosec, 12 + length
+
+
 def imu_stamp_and_roll_rate(buf: bytes | bytearray | memoryview) -> tuple[float, float]:
     """(header stamp, s; angular_velocity.x, rad/s) of a serialized sensor_msgs/msg/Imu.
 
@@ -40,12 +47,12 @@ def imu_stamp_and_roll_rate(buf: bytes | bytearray | memoryview) -> tuple[float,
     """
     end = _endian(buf)
     try:
-        sec, nanosec, length = struct.unpack_from(end + "iII", buf, _HEADER)
-        body = (12 + length + 7) & ~7  # past the string, aligned to 8
+        stamp, past = _header(buf, end)
+        body = (past + 7) & ~7  # aligned to 8
         (rate_x,) = struct.unpack_from(end + "d", buf, _HEADER + body + _AFTER_STRING_TO_RATE_X)
     except struct.error as exc:
         raise ValueError(f"a serialized Imu of {len(buf)} bytes is too short: {exc}") from exc
-    return sec + 1e-9 * nanosec, rate_x
+    return stamp, rate_x
 
 
 def frame_fields(buf: bytes | bytearray | memoryview) -> tuple[float, int, bytes]:
@@ -57,8 +64,8 @@ def frame_fields(buf: bytes | bytearray | memoryview) -> tuple[float, int, bytes
     """
     end = _endian(buf)
     try:
-        sec, nanosec, length = struct.unpack_from(end + "iII", buf, _HEADER)
-        body = (12 + length + 3) & ~3  # past the string, aligned to 4
+        stamp, past = _header(buf, end)
+        body = (past + 3) & ~3  # aligned to 4
         frame_id, _, _, _, dlc = struct.unpack_from(end + "I???B", buf, _HEADER + body)
         start = _HEADER + body + 8
         data = bytes(buf[start:start + 8])
@@ -68,4 +75,4 @@ def frame_fields(buf: bytes | bytearray | memoryview) -> tuple[float, int, bytes
         raise ValueError(f"a serialized Frame of {len(buf)} bytes is too short for its data")
     if dlc > 8:
         raise ValueError(f"a CAN frame with dlc {dlc} (at most 8)")
-    return sec + 1e-9 * nanosec, frame_id, data[:dlc]
+    return stamp, frame_id, data[:dlc]
