@@ -18,7 +18,8 @@ if TYPE_CHECKING:
     from matplotlib.axes import Axes
     from matplotlib.figure import Figure
 
-PHASE_COLOURS = {Phase.AIRBORNE: "#dddddd", Phase.SLIDING: "#fde0c5", Phase.ROLLING: "#d6e9f8"}
+PHASE_COLOURS = {Phase.AIRBORNE: "#dddddd", Phase.SLIDING: "#fde0c5", Phase.ROLLING: "#d6e9f8",
+                 Phase.REST: "#e6f2e0"}
 
 
 def _shade_phases(ax: Axes, sol: Solution) -> None:

@@ -18,9 +18,6 @@ if TYPE_CHECKING:
     from matplotlib.axes import Axes
     from matplotlib.figure import Figure
 
-REST_COLOUR = "#e6f2e0"
-
-
 def _phase_spans(t: np.ndarray, phases: Sequence[Phase]) -> list[tuple[Phase, float, float]]:
     """(phase, start, end) of each run of one declared phase."""
     spans: list[tuple[Phase, float, float]] = []
@@ -34,7 +31,7 @@ def _phase_spans(t: np.ndarray, phases: Sequence[Phase]) -> list[tuple[Phase, fl
 
 def _shade(ax: Axes, spans: list[tuple[Phase, float, float]], label: bool) -> None:
     for phase, a, b in spans:
-        colour = REST_COLOUR if phase == Phase.REST else PHASE_COLOURS.get(phase)
+        colour = PHASE_COLOURS.get(phase)  # none before roll initiation
         if colour is not None and b > a:
             ax.axvspan(a, b, color=colour, lw=0, zorder=0,
                        label=phase.name.lower() if label else None)
