@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # The main job on the bundled data: set up .venv (with ROS 2 from wheels), reproduce Table 3
 # of the paper from its own numbers and by fitting the (synthetic) test records in bags/, with
-# figures in out/, then replay one bag through the ROS 2 node and print its estimates, and
-# run the estimator over it offline (estimates to out/S3_estimates.mcap, drawn in out/figures).
+# figures in out/, run the estimator over one bag offline (estimates to out/S3_estimates.mcap,
+# drawn in out/figures), and end by replaying that bag through the ROS 2 node, printing its
+# estimates as they arrive.
 set -euo pipefail
 cd "$(dirname "$0")"
 scripts/venv.sh
@@ -10,6 +11,9 @@ scripts/ros.sh
 .venv/bin/rollover table3 --from-paper
 echo
 .venv/bin/rollover table3 --bags bags --figures out/figures
+echo
+echo "The online estimator offline over bags/S3.mcap, its predictions drawn:"
+.venv/bin/rollover estimate bags/S3.mcap -o out/S3_estimates.mcap --plot out/figures/S3_estimates.png
 echo
 echo "Replaying bags/S3.mcap through the ROS 2 node (loopback only):"
 export FASTDDS_DEFAULT_PROFILES_FILE="$PWD/rollover_ros/config/fastdds_loopback.xml"
@@ -23,6 +27,3 @@ sleep 1
 kill -INT "$node"
 wait "$node" || true
 trap - EXIT
-echo
-echo "The same estimator offline over bags/S3.mcap, its predictions drawn:"
-.venv/bin/rollover estimate bags/S3.mcap -o out/S3_estimates.mcap --plot out/figures/S3_estimates.png
