@@ -110,6 +110,8 @@ def run_node(args: argparse.Namespace) -> int:
     if args.print_estimates:
         from rollover_msgs.msg import RolloverEstimate
 
+        from fit.units import rad_to_rolls
+
         names = {0: "pre-trip", 1: "airborne", 2: "sliding", 3: "rolling", 4: "rest"}
         last = [-1]
 
@@ -118,10 +120,13 @@ def run_node(args: argparse.Namespace) -> int:
                 last[0] = msg.phase
                 t = msg.header.stamp.sec + 1e-9 * msg.header.stamp.nanosec
                 rel = t - msg.roll_initiation_s if math.isfinite(msg.roll_initiation_s) else t
-                print(f"{rel:+8.3f} s  {names.get(msg.phase, '?'):<9} predicted rest "
-                      f"{msg.rest_distance_m:7.1f} ± {msg.rest_distance_sd_m:5.1f} m, "
-                      f"{msg.total_roll_angle_rad / 6.283185:5.2f} ± "
-                      f"{msg.total_roll_angle_sd_rad / 6.283185:4.2f} rolls", flush=True)
+                said = (f"predicted rest {msg.rest_distance_m:7.1f} ± "
+                        f"{msg.rest_distance_sd_m:5.1f} m, "
+                        f"{rad_to_rolls(msg.total_roll_angle_rad):5.2f} ± "
+                        f"{rad_to_rolls(msg.total_roll_angle_sd_rad):4.2f} rolls"
+                        if math.isfinite(msg.rest_distance_m)
+                        and math.isfinite(msg.total_roll_angle_rad) else "no prediction yet")
+                print(f"{rel:+8.3f} s  {names.get(msg.phase, '?'):<9} {said}", flush=True)
 
         node.create_subscription(RolloverEstimate, "/rollover/estimate", show, 100)
     from rclpy.executors import ExternalShutdownException
