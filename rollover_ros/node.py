@@ -63,6 +63,10 @@ class RolloverNode(Node):
             description="first ground contact on the input clock, s (NaN: detect)"))
         p("trip_speed_m_s", float("nan"), ParameterDescriptor(
             description="trip speed, m/s (NaN: from GPS before trip)"))
+        p("trip_roll_rate_rad_s", float("nan"), ParameterDescriptor(
+            description="roll rate at roll initiation, rad/s, magnitude (NaN: as measured)"))
+        p("trip_roll_angle_rad", float("nan"), ParameterDescriptor(
+            description="roll angle at roll initiation, rad, magnitude (NaN: as measured)"))
         p("clip_limit_deg_s", 0.0, _range(0.0, 10000.0,
                                           "roll-rate sensor range limit, deg/s (0: none)"))
         p("dbc", "", ParameterDescriptor(description="DBC for CAN input (file, rr3k, oxts)"))
@@ -136,6 +140,8 @@ class RolloverNode(Node):
             r_m=float(gp("r_m").value), k_m=float(gp("k_m").value),
             surface=str(gp("surface").value), trip_s=self._opt("trip_time_s"),
             first_contact_s=self._opt("first_contact_s"), v0_m_s=self._opt("trip_speed_m_s"),
+            omega0_rad_s=self._opt("trip_roll_rate_rad_s"),
+            theta0_rad=self._opt("trip_roll_angle_rad"),
             clip_rad_s=deg_to_rad(clip) if clip > 0 else None))
 
     def _load_map(self) -> SignalMap | None:

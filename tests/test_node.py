@@ -45,6 +45,7 @@ def test_replayed_record_through_the_node(ros_env: dict[str, str]) -> None:
     from rclpy.node import Node
     from rollover_msgs.msg import RolloverEstimate
 
+    from fit.model import Phase
     from ingest.mcap_record import read_record
 
     listener = Node("test_listener")
@@ -73,6 +74,14 @@ def test_replayed_record_through_the_node(ros_env: dict[str, str]) -> None:
                        if m.phase in (RolloverEstimate.PHASE_SLIDING,
                                       RolloverEstimate.PHASE_ROLLING)])
     assert stamps.size > 100 and np.median(np.diff(stamps)) <= 0.02  # ≥ 50 Hz in the roll
+    # told what `rollover estimate` is told (--from-record: the trip's time, speed, roll rate
+    # and angle, first contact), the node's first prediction is the offline one
+    from fit.online import estimate_record
+
+    first = next(m for m in got if m.phase == RolloverEstimate.PHASE_AIRBORNE)
+    offline = next(e for e in estimate_record(record) if e.phase == Phase.AIRBORNE)
+    assert first.rest_distance_m == pytest.approx(offline.df_m, rel=1e-3)
+    assert first.total_roll_angle_rad == pytest.approx(offline.thetaf_rad, rel=1e-3)
     listener.destroy_node()
 
 

@@ -20,8 +20,8 @@ bus through python-can (--can-interface); it publishes rollover_msgs/RolloverEst
 
 Vehicle, surface and the known events come from --from-record RECORD (a test record's metadata)
 or from -p NAME=VALUE (parameters: r_m, k_m, surface, trip_time_s, first_contact_s,
-trip_speed_m_s, clip_limit_deg_s, dbc, signal_map, roll_rate_topic, can_topic, fix_topic,
-twist_topic, can_interface, can_channel, stale_s).
+trip_speed_m_s, trip_roll_rate_rad_s, trip_roll_angle_rad, clip_limit_deg_s, dbc, signal_map,
+roll_rate_topic, can_topic, fix_topic, twist_topic, can_interface, can_channel, stale_s).
 
 Loopback only: Fast DDS binds every interface and multicasts unless told otherwise; the repo
 ships a loopback-only profile, used when FASTDDS_DEFAULT_PROFILES_FILE is not set.
@@ -40,8 +40,8 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
     p = sub.add_parser("node", help=NODE_HELP, description=NODE_DESCRIPTION,
                        formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--from-record", metavar="RECORD",
-                   help="take vehicle, surface, trip time, first contact and trip speed from "
-                        "a test record (.mcap from rollover ingest)")
+                   help="take vehicle, surface, the trip's time, speed, roll rate and angle, "
+                        "and first contact from a test record (.mcap from rollover ingest)")
     p.add_argument("-p", "--param", action="append", default=[], metavar="NAME=VALUE",
                    help="set a node parameter (repeatable)")
     p.add_argument("--print", action="store_true", dest="print_estimates",
@@ -69,7 +69,8 @@ def _value(text: str) -> Any:
 
 
 def record_parameters(path: str) -> dict[str, Any]:
-    """Node parameters from a record: vehicle, surface, trip time, contact, trip speed."""
+    """Node parameters from a record: vehicle, surface, the trip's time, speed, roll rate and
+    roll angle, first contact (what `rollover estimate` is told of the record)."""
     from fit.paper import first_surface
     from ingest.mcap_record import read_record
 
@@ -86,6 +87,11 @@ def record_parameters(path: str) -> dict[str, Any]:
         out["trip_time_s"] = ri.t_s
         if ri.speed_m_s is not None:
             out["trip_speed_m_s"] = ri.speed_m_s
+        # the trip state in the roll direction, as `fit.online.run_record` gives it
+        if ri.roll_rate_rad_s is not None:
+            out["trip_roll_rate_rad_s"] = abs(ri.roll_rate_rad_s)
+        if ri.roll_angle_rad is not None:
+            out["trip_roll_angle_rad"] = abs(ri.roll_angle_rad)
     if rec.first_contact_s is not None:
         out["first_contact_s"] = rec.first_contact_s
     return out
@@ -107,26 +113,14 @@ def run_node(args: argparse.Namespace) -> int:
 
     rclpy.init()
     node = RolloverNode(**params)
+    latest: list[Any] = []
     if args.print_estimates:
         from rollover_msgs.msg import RolloverEstimate
 
-        from fit.units import rad_to_rolls
-
-        names = {0: "pre-trip", 1: "airborne", 2: "sliding", 3: "rolling", 4: "rest"}
-        last = [-1]
-
         def show(msg: Any) -> None:
-            if msg.phase != last[0]:
-                last[0] = msg.phase
-                t = msg.header.stamp.sec + 1e-9 * msg.header.stamp.nanosec
-                rel = t - msg.roll_initiation_s if math.isfinite(msg.roll_initiation_s) else t
-                said = (f"predicted rest {msg.rest_distance_m:7.1f} ± "
-                        f"{msg.rest_distance_sd_m:5.1f} m, "
-                        f"{rad_to_rolls(msg.total_roll_angle_rad):5.2f} ± "
-                        f"{rad_to_rolls(msg.total_roll_angle_sd_rad):4.2f} rolls"
-                        if math.isfinite(msg.rest_distance_m)
-                        and math.isfinite(msg.total_roll_angle_rad) else "no prediction yet")
-                print(f"{rel:+8.3f} s  {names.get(msg.phase, '?'):<9} {said}", flush=True)
+            if not latest or msg.phase != latest[-1].phase:
+                print(_describe(msg), flush=True)
+            latest[:] = [msg]
 
         node.create_subscription(RolloverEstimate, "/rollover/estimate", show, 100)
     from rclpy.executors import ExternalShutdownException
@@ -136,11 +130,30 @@ def run_node(args: argparse.Namespace) -> int:
     except (KeyboardInterrupt, ExternalShutdownException):
         pass  # Ctrl-C: rclpy's own handler shuts the context down
     finally:
+        if latest:
+            print("last estimate: " + _describe(latest[-1]).lstrip(), flush=True)
         node.close()
         node.destroy_node()
         if rclpy.ok():
             rclpy.shutdown()
     return 0
+
+
+def _describe(msg: Any) -> str:
+    """One line for a RolloverEstimate: time from roll initiation, phase, and the predictions
+    in the paper's units (ft, rolls)."""
+    from fit.units import m_to_ft, rad_to_rolls
+
+    names = {0: "pre-trip", 1: "airborne", 2: "sliding", 3: "rolling", 4: "rest"}
+    t = msg.header.stamp.sec + 1e-9 * msg.header.stamp.nanosec
+    rel = t - msg.roll_initiation_s if math.isfinite(msg.roll_initiation_s) else t
+    said = (f"predicted df {m_to_ft(msg.rest_distance_m):7.1f} ± "
+            f"{m_to_ft(msg.rest_distance_sd_m):5.1f} ft, θf "
+            f"{rad_to_rolls(msg.total_roll_angle_rad):5.2f} ± "
+            f"{rad_to_rolls(msg.total_roll_angle_sd_rad):4.2f} rolls"
+            if math.isfinite(msg.rest_distance_m) and math.isfinite(msg.total_roll_angle_rad)
+            else "no prediction yet")
+    return f"{rel:+8.3f} s  {names.get(msg.phase, '?'):<9} {said}"
 
 
 def run_replay(args: argparse.Namespace) -> int:
