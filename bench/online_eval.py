@@ -5,7 +5,7 @@ with ``--fresh N`` on N new synthetic tests it was not tuned on (random paramete
 angles, with ``--digitised``, roll angles read off a graph every 0.1 s).
 
 Run: ``.venv/bin/python bench/online_eval.py [[--detect-events] [--leave-one-out] | --fresh N
-[--angles | --digitised] [--seed S]]``. Prints one
+[--angles | --digitised] [--positions N] [--seed S]]``. Prints one
 row per test: phase accuracy (samples more than 50 ms from a true phase change), when rolling
 is declared relative to the true peak, the prediction errors of df and θf at that moment and the
 largest from halfway through the roll on, and how often the 1-σ bands hold the measured values;
@@ -93,21 +93,23 @@ def bags(detect: bool, leave_out: bool) -> None:
                        leave_out).markdown())
 
 
-def fresh(n: int, seed: int, rotation: str) -> None:
-    """Evaluate n new synthetic tests and summarise."""
+def fresh(n: int, seed: int, rotation: str, positions: int = 0) -> None:
+    """Evaluate n new synthetic tests (with ``positions`` video positions) and summarise."""
     rng = np.random.default_rng(seed)
     rows = []
     print(HEADER)
     for i in range(n):
         sol = solve(random_params(rng))
         # given inputs and totals exact, as in bags/ (whose records carry Table 3's numbers)
-        rec = synthetic_record(sol, rng, rotation=rotation, positions=0, measured=None,
+        rec = synthetic_record(sol, rng, rotation=rotation, positions=positions,
+                               measured=None,
                                test_id=f"F{i:02d}")
         row = evaluate(rec, float(sol.t1_s), float(sol.t2_s), float(sol.tf_s))
         rows.append(row)
         print(row.markdown())
     lag = np.array([np.inf if r.declared_s is None else r.declared_s for r in rows])
-    print(f"\n{n} fresh tests ({rotation}, seed {seed}): rolling declared within 150 ms of the "
+    print(f"\n{n} fresh tests ({rotation}, {positions} positions, seed {seed}): rolling "
+          f"declared within 150 ms of the "
           f"true peak in {np.mean(np.abs(lag) <= 0.15):.0%}, early by more than 150 ms in "
           f"{np.mean(lag < -0.15):.0%}, never in {np.mean(~np.isfinite(lag)):.0%}; median "
           f"lag {1000 * np.median(lag[np.isfinite(lag)]):+.0f} ms; phase right ≥ 95 % in "
@@ -126,6 +128,8 @@ def main() -> None:
     ap.add_argument("--angles", action="store_true", help="fresh tests with video angles")
     ap.add_argument("--digitised", action="store_true",
                     help="fresh tests with roll angles digitised every 0.1 s")
+    ap.add_argument("--positions", type=int, default=0, metavar="N",
+                    help="fresh tests with N video positions (0.3 m of error; default none)")
     ap.add_argument("--detect-events", action="store_true",
                     help="bags/: do not tell the estimator the trip, contact and speed")
     ap.add_argument("--leave-one-out", action="store_true",
@@ -134,7 +138,8 @@ def main() -> None:
     args = ap.parse_args()
     if args.fresh:
         fresh(args.fresh, args.seed,
-              "digitised" if args.digitised else "angles" if args.angles else "rate")
+              "digitised" if args.digitised else "angles" if args.angles else "rate",
+              args.positions)
     else:
         bags(args.detect_events, args.leave_one_out)
 

@@ -177,6 +177,7 @@ class OnlineEstimator:
         self._theta0: float | None = None
         self._quiet_since: float | None = None
         self._rest_s: float | None = None
+        self._p_stopped = 0.0  # the share of the after-peak draws at rest by now
         self._next_update = -np.inf
 
     # ----- input -------------------------------------------------------------------------
@@ -293,12 +294,19 @@ class OnlineEstimator:
         t0, t1 = self._angle_t[i - 1], self._angle_t[i]
         return float(t0 + (angle_rad - th[i - 1]) / (th[i] - th[i - 1]) * (t1 - t0))
 
+    def _next_step(self) -> float | None:
+        """Where the roll angles come at fixed steps (quarter-roll video), the next step's
+        angle, rad in the roll direction; else None."""
+        angles = np.asarray(self._angle[-8:]) * (self._direction or 1)
+        if angles.size < 3 or not _fixed_steps(angles):
+            return None
+        return float(angles[-1] + np.median(np.diff(angles)))
+
     def _last_step_done(self, thetaf_rad: float) -> bool:
         """Whether the roll angles come at fixed steps and ``thetaf_rad`` (predicted) is less
         than one step past the newest."""
-        angles = np.asarray(self._angle[-8:]) * (self._direction or 1)
-        return (angles.size >= 3 and _fixed_steps(angles)
-                and thetaf_rad - angles[-1] < float(np.median(np.diff(angles))))
+        nxt = self._next_step()
+        return nxt is not None and thetaf_rad < nxt
 
     def _rate_flowing(self, t_s: float) -> bool:
         """Whether roll-rate samples are arriving (the last one less than 50 ms ago)."""
@@ -369,7 +377,10 @@ class OnlineEstimator:
             slope = float(np.polyfit(ta[keep] - ta[-1], th, 1)[0])
             # between samples (`tick`), the angle carried on along that roll rate
             ahead = min(max(t_s - ta[-1], 0.0), EXTRAPOLATE_MAX_S)
-            return slope, float(th[-1]) + max(slope, 0.0) * ahead
+            angle = float(th[-1]) + max(slope, 0.0) * ahead
+            nxt = self._next_step()
+            # at fixed steps (quarter-roll video): short of the next step, not yet come
+            return slope, angle if nxt is None else min(angle, nxt)
         cfg = self.cfg
         if (self.trip_s is not None and t_s >= self.trip_s and cfg.omega0_rad_s is not None
                 and cfg.theta0_rad is not None
@@ -461,10 +472,14 @@ class OnlineEstimator:
                 # the rolling phase's own prediction says it has ended and the roll rate is
                 # nearly down: at rest (the hold above lags by its length)
                 self.phase, self._rest_s = Phase.REST, t_s
-            elif (last is not None and last.phase == Phase.ROLLING and last.tf_s <= t_s
+            elif (last is not None and last.phase == Phase.ROLLING
+                  and (last.tf_s <= t_s or (self._p_stopped >= 0.5 and self._overdue(t_s)))
                   and not self._rate_flowing(t_s) and self._last_step_done(last.thetaf_rad)):
-                # roll angles at fixed steps only: past the predicted rest time with less than
-                # a step left to roll, no more angles will come
+                # roll angles at fixed steps only: less than a step left to roll, no more
+                # angles will come, and past the predicted rest time or, with the next angle
+                # overdue, more than half the draws at rest by now (the mean rest time of
+                # draws carried on from a fit past the newest angle stays ahead of the clock:
+                # before, such a roll stayed "rolling" until the data ended)
                 self.phase, self._rest_s = Phase.REST, t_s
         if t_s < self._next_update:
             return []
@@ -668,7 +683,7 @@ class OnlineEstimator:
                             nan, nan, nan, trip, self.first_contact_s, None)
         if self.peak_s is not None:
             draws, speed, distance = self._after_peak(t_s, trip, v0, assumed, t1_rel, theta)
-            wts = np.full(draws["df"].size, 1.0 / draws["df"].size)
+            wts = draws.pop("w")
             h1 = nan
         else:
             params, weights = self._draws_before_peak(v0, w0, th0, t1_rel)
@@ -700,7 +715,14 @@ class OnlineEstimator:
         thf, thf_sd = stat(draws["thf"])
         tf, tf_sd = stat(draws["tf"])
         if self.phase == Phase.REST:
-            thf, thf_sd = max(theta, thf), min(thf_sd, deg_to_rad(5.0))
+            nxt = self._missing_step(t_s)
+            if nxt is not None:
+                # quarter-roll video: at rest between the newest step and the next, where
+                # the censored draws say (not the angle carried on along the roll rate)
+                thf = min(max(thf, self._angle_rolled(-1)), nxt)
+                thf_sd = max(thf_sd, deg_to_rad(5.0))
+            else:
+                thf, thf_sd = max(theta, thf), min(thf_sd, deg_to_rad(5.0))
             speed = 0.0
             if not self._rate_flowing(t_s):
                 w = 0.0  # from roll angles: at rest, not the last regression slope carried on
@@ -830,11 +852,13 @@ class OnlineEstimator:
         (its rolling parabola held C¹ to the sliding one at the peak: on fresh synthetic tests
         from angles it is within 10 % from half-time more often than a parabola through the
         angles from 0.1 s after the peak alone, and its bands hold more often); from roll angles
-        alone, the angle now from the same fit as the roll rate. At rest, all of it as of the
-        moment rest was declared.
+        alone, the angle now from the same fit as the roll rate. From quarter-roll video near
+        the end of the roll, the draws that would have passed the next step, which has not
+        come, are dropped (`_missing_step`). At rest, all of it as of the moment rest was
+        declared.
 
-        Returns the draws of df, θf, tf (relative to trip), f_s and h2; the current speed and
-        distance."""
+        Returns the draws of df, θf, tf (relative to trip), f_s and h2 and their weights
+        ("w", summing to 1); the current speed and distance."""
         cfg = self.cfg
         r, k, g = cfg.r_m, cfg.k_m, cfg.g_m_s2
         assert self.peak_s is not None
@@ -909,8 +933,43 @@ class OnlineEstimator:
         df = d_now + r * (thf - th)
         f_s = (v0s - v2) / (g * np.maximum(t2 - t1_rel, 1e-3))
         h2 = -alpha2 * (r**2 + k**2) / g
-        return ({"df": df, "thf": thf, "tf": tf, "f_s": f_s, "h2": h2}, float(np.mean(w)) * r,
-                float(np.mean(d_now)))
+        wts = np.full(n, 1.0 / n)
+        nxt = self._missing_step(t_end)
+        if nxt is not None and np.mean(thf) < 2 * nxt - self._angle_rolled(-1):
+            # quarter-roll video near the end of the roll (less than two steps left): no
+            # angle at the next step yet, so the roll has not reached it; the draws whose own
+            # parabola (back from their rest) was past it a frame's timing ago are dropped.
+            # Only near the end: mid-roll, with the draws' angle and roll rate independent,
+            # it keeps the faster ones (fresh video tests: half-time errors grew)
+            then = thf - 0.5 * -alpha2 * np.maximum(tf - (rel - CENSOR_SLACK_S), 0.0) ** 2
+            ok = then < nxt
+            if ok.mean() >= CENSOR_MIN_KEPT:
+                wts = ok / ok.sum()
+            else:  # the fit overshoots: the roll ends short of the next step
+                thf = np.minimum(thf, nxt)
+                df = d_now + r * np.maximum(thf - th, 0.0)
+        self._p_stopped = float(np.sum(wts * (w <= 0.0)))
+        return ({"df": df, "thf": thf, "tf": tf, "f_s": f_s, "h2": h2, "w": wts},
+                float(np.sum(wts * w)) * r, float(np.sum(wts * d_now)))
+
+    def _angle_rolled(self, i: int) -> float:
+        """The ``i``-th roll angle pushed, in the roll direction, rad."""
+        return float(self._angle[i]) * (self._direction or 1)
+
+    def _overdue(self, t_s: float) -> bool:
+        """Whether the next roll angle is later than the newest came after the one before
+        (the roll slowing, the steps come further apart until it stops)."""
+        return (len(self._angle_t) >= 2
+                and t_s - self._angle_t[-1] > self._angle_t[-1] - self._angle_t[-2])
+
+    def _missing_step(self, t_s: float) -> float | None:
+        """From roll angles at fixed steps only (quarter-roll video), no roll rate: the next
+        step's angle (rad, in the roll direction) once more than `CENSOR_SLACK_S` has passed
+        since the newest angle without it; else None."""
+        if (self._rate_flowing(t_s) or not self._angle_t
+                or t_s - self._angle_t[-1] <= CENSOR_SLACK_S):
+            return None
+        return self._next_step()
 
     def _knot_from_angles(self, t_end: float, alpha2_prior: float, alpha2_sd: float
                           ) -> _Knot | None:
@@ -1130,6 +1189,12 @@ this fraction of it."""
 KNOT_BEFORE_S = 0.5
 """A peak found from roll angles is refitted with the angles since, its knot searched again
 from this long before the declared peak on (the angles from twice that before it), s."""
+
+CENSOR_SLACK_S = 0.05
+CENSOR_MIN_KEPT = 0.05
+"""Quarter-roll video: the next step's angle is missing once this long has passed without it
+(a frame and a half at 30 fps), s; where fewer than this share of the draws are consistent
+with its absence, their total roll angles are held short of that step instead."""
 
 EXTRAPOLATE_MAX_S = 0.5
 """Between sparse roll angles (`OnlineEstimator.tick`) the angle is carried on along the roll

@@ -82,10 +82,60 @@ def test_phases_only_move_forward(test_id: str) -> None:
 def test_rest_from_quarter_roll_angles(test_id: str) -> None:
     # A8's roll rate dies and AN has only quarter-roll video angles: no angle comes after the
     # last quarter roll, so rest is declared once the predicted rest time has passed with less
-    # than a quarter roll left (before, the estimator was left rolling)
+    # than a quarter roll left, or more than half the draws at rest (A8: 6 ms before the true
+    # rest; before, the estimator was left rolling)
     ests, truth, _, _ = _run(test_id)
     rest = next(e for e in ests if e.phase == Phase.REST)
-    assert 0.0 <= rest.t_s - truth["t0"] - truth["tf_s"] <= 0.3
+    assert -0.05 <= rest.t_s - truth["t0"] - truth["tf_s"] <= 0.3
+
+
+def test_at_rest_from_quarter_roll_angles_short_of_the_next_step() -> None:
+    # the model's roll at exact quarter rolls (the video frame at each crossing), the clock
+    # ticking on after the last: it stops 62° past the last step (900°), and no angle at 990°
+    # comes. At rest the total roll angle is the draws' (held between the two steps), not the
+    # angle carried on along the last roll rate (which put it at 999 ± 2° against the model's
+    # 961.7°)
+    r, k = 1.1, 0.7
+    params = RolloverParams(r_m=r, k_m=k, v0_m_s=15.0, omega0_rad_s=1.5, theta0_rad=0.8,
+                            t1_s=0.2, f_s=0.8, h1_m=0.5, h2_m=0.4 * r)
+    sol = solve(params)
+    tf, thf = float(sol.tf_s), float(sol.thetaf_rad)
+    fine = np.arange(0.0, tf, 1e-4)
+    theta = np.asarray(history(sol, fine).theta_rad)
+    quarter = np.pi / 2
+    steps = np.arange(np.ceil(theta[0] / quarter), np.floor(thf / quarter) + 1) * quarter
+    times = np.interp(steps, theta, fine)
+    est = OnlineEstimator(OnlineConfig(r_m=r, k_m=k, trip_s=0.0, first_contact_s=0.2,
+                                       v0_m_s=15.0, omega0_rad_s=1.5, theta0_rad=0.8))
+    for ti, th in zip(times, steps, strict=True):
+        est.push_roll_angle(float(ti), float(th))
+    for ti in np.arange(times[-1] + 0.01, tf + 0.6, 0.01):
+        est.tick(float(ti))
+    rest = next(e for e in est.estimates if e.phase == Phase.REST)
+    assert abs(rest.t_s - tf) <= 0.1
+    final = est.estimates[-1]
+    assert steps[-1] <= final.thetaf_rad <= steps[-1] + quarter
+    assert abs(final.thetaf_rad / thf - 1) <= 0.005
+    assert abs(final.thetaf_rad - thf) <= final.thetaf_sd_rad
+
+
+def test_rest_declared_from_quarter_roll_angles_when_the_fit_keeps_it_rolling() -> None:
+    # a fresh synthetic test (bench/online_eval.py --fresh 40 --angles --positions 6 --seed 3,
+    # F05): the last quarter-roll angle (990°) at 2.73 s, at rest at 1058° at 3.59 s, the rest
+    # position at 4.1 s. The mean predicted rest time of draws carried on from the fit stays
+    # ahead of the clock; rest is declared once more than half of them are at rest (before, the
+    # record ended "rolling" with θf 1088 ± 29°)
+    from ingest.synth.quick import random_params, synthetic_record
+
+    rng = np.random.default_rng(3)
+    for _ in range(6):
+        sol = solve(random_params(rng))
+        record = synthetic_record(sol, rng, rotation="angles", positions=6, measured=None)
+    assert record.total_roll_rad is not None
+    ests = estimate_record(record)
+    rest = next(e for e in ests if e.phase == Phase.REST)
+    assert 0.0 <= rest.t_s - float(sol.tf_s) <= 0.35
+    assert abs(ests[-1].thetaf_rad / record.total_roll_rad - 1) <= 0.03
 
 
 @pytest.mark.parametrize("test_id", ["O5", "AN", "A1"])
