@@ -102,15 +102,14 @@ def fresh(n: int, seed: int, rotation: str, positions: int = 0) -> None:
         sol = solve(random_params(rng))
         # given inputs and totals exact, as in bags/ (whose records carry Table 3's numbers)
         rec = synthetic_record(sol, rng, rotation=rotation, positions=positions,
-                               measured=None,
-                               test_id=f"F{i:02d}")
+                               measured=None, test_id=f"F{i:02d}")
         row = evaluate(rec, float(sol.t1_s), float(sol.t2_s), float(sol.tf_s))
         rows.append(row)
         print(row.markdown())
     lag = np.array([np.inf if r.declared_s is None else r.declared_s for r in rows])
     print(f"\n{n} fresh tests ({rotation}, {positions} positions, seed {seed}): rolling "
-          f"declared within 150 ms of the "
-          f"true peak in {np.mean(np.abs(lag) <= 0.15):.0%}, early by more than 150 ms in "
+          f"declared within 150 ms of the true peak in {np.mean(np.abs(lag) <= 0.15):.0%}, "
+          f"early by more than 150 ms in "
           f"{np.mean(lag < -0.15):.0%}, never in {np.mean(~np.isfinite(lag)):.0%}; median "
           f"lag {1000 * np.median(lag[np.isfinite(lag)]):+.0f} ms; phase right ≥ 95 % in "
           f"{np.mean([r.phase_right >= 0.95 for r in rows]):.0%}; df and θf within 25 % when "
