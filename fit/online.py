@@ -1066,7 +1066,16 @@ class OnlineEstimator:
             ta, th = np.asarray(self._angle_t), np.asarray(self._angle) * (self._direction or 1)
             sel = (ta >= start) & (ta <= t_end)
             if sel.sum() >= 4:
-                coef, cov = np.polyfit(ta[sel] - t_end, th[sel], 2, cov=True)
+                # the residual SD at least `_angle_floor`, as in the knot fits: four
+                # quarter-roll angles at equal intervals lie on a line, and the parabola's own
+                # SEs claimed α2 = 0 ± 4 deg/s² (a fresh video test's θf went to 3.1 times the
+                # measured with a 3 % band for 0.2 s)
+                x, y = ta[sel] - t_end, th[sel]
+                design = np.stack([x**2, x, np.ones_like(x)], axis=1)
+                coef = np.linalg.lstsq(design, y, rcond=None)[0]
+                resid_sd = float(np.sqrt(np.sum((y - design @ coef) ** 2) / max(x.size - 3, 1)))
+                cov = (np.linalg.inv(design.T @ design)
+                       * max(resid_sd, _angle_floor(ta[sel], y)) ** 2)
                 slope = 2 * float(coef[0])
                 # video angles: the fit's own SEs assume independent errors; timing errors
                 # and impacts make them about twice too small (bench/online_eval.py)

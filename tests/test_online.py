@@ -138,6 +138,23 @@ def test_rest_declared_from_quarter_roll_angles_when_the_fit_keeps_it_rolling() 
     assert abs(ests[-1].thetaf_rad / record.total_roll_rad - 1) <= 0.03
 
 
+def test_a_parabola_through_quarter_roll_angles_on_a_line_is_not_sure_of_itself() -> None:
+    # fresh synthetic test F32 (--fresh 40 --angles --positions 6 --seed 3): rolling declared
+    # 0.13 s early, then four quarter-roll angles 1/6 s apart lie on a line; the parabola
+    # through them claimed α2 = 0 ± 4 deg/s², and θf went to 3.2 times the measured with a
+    # ±34° band (80 SDs off). With the residual SD floored by the frames' timing error, the
+    # band holds the measured value within 3 SDs throughout
+    from ingest.synth.quick import random_params, synthetic_record
+
+    rng = np.random.default_rng(3)
+    for _ in range(33):
+        sol = solve(random_params(rng))
+        record = synthetic_record(sol, rng, rotation="angles", positions=6, measured=None)
+    assert record.total_roll_rad is not None
+    ests = [e for e in estimate_record(record) if e.t_s > 0]
+    assert max(abs(e.thetaf_rad - record.total_roll_rad) / e.thetaf_sd_rad for e in ests) <= 3
+
+
 @pytest.mark.parametrize("test_id", ["O5", "AN", "A1"])
 def test_estimates_at_50_hz_or_more_between_sparse_angles(test_id: str) -> None:
     # digitised angles every 0.1 s, quarter-roll video every 0.1–0.5 s: the estimator moves on
