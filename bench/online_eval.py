@@ -21,11 +21,11 @@ from pathlib import Path
 
 import numpy as np
 
-from fit.model import Phase, solve
+from fit.model import Phase
 from fit.online import estimate_record
 from ingest.mcap_record import read_record
 from ingest.record import TestRecord
-from ingest.synth.quick import random_params, synthetic_record
+from ingest.synth.quick import fresh_tests
 
 BAGS = Path(__file__).resolve().parents[1] / "bags"
 
@@ -95,14 +95,9 @@ def bags(detect: bool, leave_out: bool) -> None:
 
 def fresh(n: int, seed: int, rotation: str, positions: int = 0) -> None:
     """Evaluate n new synthetic tests (with ``positions`` video positions) and summarise."""
-    rng = np.random.default_rng(seed)
     rows = []
     print(HEADER)
-    for i in range(n):
-        sol = solve(random_params(rng))
-        # given inputs and totals exact, as in bags/ (whose records carry Table 3's numbers)
-        rec = synthetic_record(sol, rng, rotation=rotation, positions=positions,
-                               measured=None, test_id=f"F{i:02d}")
+    for sol, rec in fresh_tests(seed, n, rotation=rotation, positions=positions):
         row = evaluate(rec, float(sol.t1_s), float(sol.t2_s), float(sol.tf_s))
         rows.append(row)
         print(row.markdown())

@@ -10,10 +10,12 @@ from typing import Any
 import numpy as np
 import pytest
 
-from fit.model import Phase, RolloverParams, history, solve
+from fit.model import Phase, RolloverParams, Solution, history, solve
 from fit.online import Estimate, OnlineConfig, OnlineEstimator, estimate_record, run_record
 from fit.units import deg_to_rad
 from ingest.mcap_record import read_record
+from ingest.record import TestRecord
+from ingest.synth.quick import fresh_tests
 from rollover_ros.cli import main
 
 BAGS = Path(__file__).resolve().parents[1] / "bags"
@@ -119,18 +121,19 @@ def test_at_rest_from_quarter_roll_angles_short_of_the_next_step() -> None:
     assert abs(final.thetaf_rad - thf) <= final.thetaf_sd_rad
 
 
+def _fresh_video_test(index: int) -> tuple[Solution, TestRecord]:
+    """Fresh synthetic test F<index> of ``bench/online_eval.py --fresh N --angles --positions 6
+    --seed 3`` (N > index): its model solution and record."""
+    return list(fresh_tests(3, index + 1, rotation="angles", positions=6))[-1]
+
+
 def test_rest_declared_from_quarter_roll_angles_when_the_fit_keeps_it_rolling() -> None:
     # a fresh synthetic test (bench/online_eval.py --fresh 40 --angles --positions 6 --seed 3,
     # F05): the last quarter-roll angle (990°) at 2.73 s, at rest at 1058° at 3.59 s, the rest
     # position at 4.1 s. The mean predicted rest time of draws carried on from the fit stays
     # ahead of the clock; rest is declared once more than half of them are at rest (before, the
     # record ended "rolling" with θf 1088 ± 29°)
-    from ingest.synth.quick import random_params, synthetic_record
-
-    rng = np.random.default_rng(3)
-    for _ in range(6):
-        sol = solve(random_params(rng))
-        record = synthetic_record(sol, rng, rotation="angles", positions=6, measured=None)
+    sol, record = _fresh_video_test(5)
     assert record.total_roll_rad is not None
     ests = estimate_record(record)
     rest = next(e for e in ests if e.phase == Phase.REST)
@@ -144,12 +147,7 @@ def test_a_parabola_through_quarter_roll_angles_on_a_line_is_not_sure_of_itself(
     # through them claimed α2 = 0 ± 4 deg/s², and θf went to 3.2 times the measured with a
     # ±34° band (80 SDs off). With the residual SD floored by the frames' timing error, the
     # band holds the measured value within 3 SDs throughout
-    from ingest.synth.quick import random_params, synthetic_record
-
-    rng = np.random.default_rng(3)
-    for _ in range(33):
-        sol = solve(random_params(rng))
-        record = synthetic_record(sol, rng, rotation="angles", positions=6, measured=None)
+    _, record = _fresh_video_test(32)
     assert record.total_roll_rad is not None
     ests = [e for e in estimate_record(record) if e.t_s > 0]
     assert max(abs(e.thetaf_rad - record.total_roll_rad) / e.thetaf_sd_rad for e in ests) <= 3

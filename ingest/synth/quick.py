@@ -4,6 +4,8 @@ built on, and for the coverage check of its intervals. SYNTHETIC, like everythin
 
 from __future__ import annotations
 
+from collections.abc import Iterator
+
 import numpy as np
 
 from fit.model import RolloverParams, Solution, solve
@@ -78,3 +80,16 @@ def synthetic_record(sol: Solution, rng: np.random.Generator, *, rotation: str =
         total_roll_rad=noisy(float(m.theta_rad[-1]), ms.thetaf_rad),
     )
     return record.with_channels(channels)
+
+
+def fresh_tests(seed: int, n: int, *, rotation: str = "rate", positions: int = 0
+                ) -> Iterator[tuple[Solution, TestRecord]]:
+    """The ``n`` fresh synthetic tests of ``bench/online_eval.py --fresh n --seed seed``, in
+    order: random parameters (`random_params`), each run through the model, and its record
+    (`synthetic_record`, ``rotation`` and ``positions`` as there; the given inputs and totals
+    exact, as the bags' records carry Table 3's numbers), test ids F00, F01, ..."""
+    rng = np.random.default_rng(seed)
+    for i in range(n):
+        sol = solve(random_params(rng))
+        yield sol, synthetic_record(sol, rng, rotation=rotation, positions=positions,
+                                    measured=None, test_id=f"F{i:02d}")
