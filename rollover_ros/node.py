@@ -82,7 +82,7 @@ class RolloverNode(Node):
         p("stale_s", 0.5, _range(0.01, 60.0, "no roll rate for this long: stale, s"))
         self.add_on_set_parameters_callback(self._check)
         for name, value in overrides.items():
-            result = self.set_parameters([Parameter(name, value=value)])[0]
+            result = self.set_parameters([Parameter(name, value=self._typed(name, value))])[0]
             if not result.successful:
                 raise RolloverError(f"parameter {name} = {value!r}: {result.reason}")
         self._lock = threading.Lock()
@@ -128,6 +128,38 @@ class RolloverNode(Node):
                 except RolloverError as exc:
                     return SetParametersResult(successful=False, reason=str(exc))
         return SetParametersResult(successful=True)
+
+    def _typed(self, name: str, value: Any) -> Any:
+        """``value`` (from the command line, a record or a launch file) as the declared type of
+        parameter ``name``: a whole number for a double (``r_m=1``), a number for a string
+        (``can_channel=0``), true/false for a bool.
+
+        Raises:
+            RolloverError: ``name`` is not a parameter of the node, or ``value`` is not of its
+                type (the message names both and lists the parameters).
+        """
+        if not self.has_parameter(name):
+            known = ", ".join(sorted(self.list_parameters([], 1).names))
+            raise RolloverError(f"no node parameter {name!r}; the parameters are: {known}")
+        kind = self.get_parameter(name).type_
+        text = str(value).strip().lower()
+        if kind == Parameter.Type.DOUBLE and not isinstance(value, bool):
+            try:
+                return float(value)
+            except (TypeError, ValueError):
+                pass
+        elif kind == Parameter.Type.STRING:
+            return str(value)
+        elif kind == Parameter.Type.BOOL and text in ("true", "false", "1", "0"):
+            return text in ("true", "1")
+        elif kind == Parameter.Type.INTEGER and not isinstance(value, bool | float):
+            try:
+                return int(value)
+            except (TypeError, ValueError):
+                pass
+        want = {Parameter.Type.DOUBLE: "a number", Parameter.Type.BOOL: "true or false",
+                Parameter.Type.INTEGER: "a whole number"}.get(kind, kind.name.lower())
+        raise RolloverError(f"parameter {name} = {value!r}: {name} takes {want}")
 
     def _opt(self, name: str) -> float | None:
         value = float(self.get_parameter(name).value)

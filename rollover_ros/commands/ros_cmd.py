@@ -9,6 +9,8 @@ import sys
 from pathlib import Path
 from typing import Any
 
+from fit.errors import RolloverError
+
 NODE_HELP = "run the ROS 2 node: live phase and rest predictions of a rollover"
 NODE_DESCRIPTION = """\
 Run the rollover estimator as a ROS 2 node. It subscribes to the roll rate (sensor_msgs/Imu on
@@ -97,16 +99,31 @@ def record_parameters(path: str) -> dict[str, Any]:
     return out
 
 
-def run_node(args: argparse.Namespace) -> int:
-    """Run the node until Ctrl-C."""
-    _profile()
+def node_parameters(args: argparse.Namespace) -> dict[str, Any]:
+    """The node's parameters from ``rollover node``'s options: the record's (--from-record),
+    then each ``-p NAME=VALUE`` (a number where it reads as one; the node converts to the
+    declared type).
+
+    Raises:
+        RolloverError: a ``-p`` without ``=``.
+    """
     params = record_parameters(args.from_record) if args.from_record else {}
     for item in args.param:
         name, sep, text = item.partition("=")
         if not sep:
-            print(f"rollover node: error: -p {item!r}: use NAME=VALUE", file=sys.stderr)
-            return 2
+            raise RolloverError(f"-p {item!r}: use NAME=VALUE")
         params[name] = _value(text)
+    return params
+
+
+def run_node(args: argparse.Namespace) -> int:
+    """Run the node until Ctrl-C."""
+    _profile()
+    bad = [item for item in args.param if "=" not in item]
+    if bad:  # a usage error (exit 2), not one in the data
+        print(f"rollover node: error: -p {bad[0]!r}: use NAME=VALUE", file=sys.stderr)
+        return 2
+    params = node_parameters(args)
     import rclpy
 
     from rollover_ros.node import RolloverNode, spin
