@@ -18,7 +18,10 @@ def atomic_output(path: str | os.PathLike[str]) -> Iterator[Path]:
         OSError: the folder does not exist or is not writable (nothing is left behind).
     """
     target = Path(path)
-    fd, name = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.parent)
+    try:
+        fd, name = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.parent)
+    except OSError as exc:  # named for the output asked for, not the temporary file
+        raise OSError(exc.errno, exc.strerror, str(target)) from None
     os.close(fd)
     tmp = Path(name)
     try:

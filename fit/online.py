@@ -61,6 +61,9 @@ class OnlineConfig:
         update_s: time between two predictions.
         prior_leave_out: Table 3 test ids left out of the prior population (to evaluate the
             estimator on a bag made from a test with priors that test is not part of).
+
+    Raises:
+        FitError: r_m, k_m or update_s not a positive number, or fewer than 100 prior draws.
     """
 
     r_m: float
@@ -84,6 +87,16 @@ class OnlineConfig:
     prior_draws: int = 4000
     seed: int = 0
     prior_leave_out: tuple[str, ...] = ()
+
+    def __post_init__(self) -> None:
+        for name in ("r_m", "k_m", "update_s"):
+            value = getattr(self, name)
+            if not (np.isfinite(value) and value > 0):
+                raise FitError(f"online estimator: {name} must be a positive number, got "
+                               f"{value}")
+        if self.prior_draws < 100:
+            raise FitError(f"online estimator: prior_draws must be at least 100, got "
+                           f"{self.prior_draws}")
 
 
 @dataclass(frozen=True)

@@ -10,7 +10,7 @@ from typing import Any
 
 import rclpy
 from rclpy.node import Node
-from rosbags.highlevel import AnyReader
+from rosbags.highlevel import AnyReader, AnyReaderError
 
 from ingest import ros_types as rt
 from ingest.errors import IngestError
@@ -31,11 +31,14 @@ def replay(path: str | Path, rate: float = 1.0, loop: bool = False,
     number published. Serialised CDR bytes are published as they are.
 
     Raises:
-        IngestError: unreadable bag, or a message type rclpy does not have.
+        IngestError: a missing, truncated or unreadable bag, a topic it does not have, or a
+            message type rclpy does not have.
     """
     if not rate > 0:
         raise IngestError(f"--rate must be > 0, got {rate}")
     path = Path(path)
+    if not path.exists():
+        raise IngestError(f"{path}: no such file or folder")
     own = node is None
     if own:
         rclpy.init()
@@ -44,7 +47,14 @@ def replay(path: str | Path, rate: float = 1.0, loop: bool = False,
     count = 0
     try:
         with AnyReader([path], default_typestore=rt.typestore()) as reader:
+            have = sorted({c.topic for c in reader.connections})
+            missing = sorted(set(topics or ()) - set(have))
+            if missing:
+                raise IngestError(f"{path}: no topic {', '.join(missing)}; the bag has "
+                                  f"{', '.join(have) or 'no topics'}")
             conns = [c for c in reader.connections if topics is None or c.topic in topics]
+            if not conns:
+                raise IngestError(f"{path}: no messages to replay")
             pubs = {c.id: node.create_publisher(message_class(c.msgtype), c.topic, 100)
                     for c in conns}
             time.sleep(1.0)  # discovery
@@ -60,7 +70,7 @@ def replay(path: str | Path, rate: float = 1.0, loop: bool = False,
                     count += 1
                 if not loop:
                     break
-    except (OSError, ValueError, KeyError) as exc:
+    except (AnyReaderError, OSError, ValueError, KeyError, IndexError, AssertionError) as exc:
         raise IngestError(f"{path}: cannot replay: {type(exc).__name__}: {exc}") from None
     finally:
         if own:

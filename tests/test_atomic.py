@@ -31,3 +31,10 @@ def test_a_failed_write_leaves_nothing(tmp_path: Path) -> None:
         raise RuntimeError("stop")
     assert (tmp_path / "c.txt").read_text() == "old"
     assert sorted(p.name for p in tmp_path.iterdir()) == ["c.txt"]
+
+
+def test_a_missing_folder_is_named_not_the_temporary_file(tmp_path: Path) -> None:
+    target = tmp_path / "no" / "d.txt"
+    with pytest.raises(FileNotFoundError) as caught:
+        write_text_atomic(target, "x")
+    assert caught.value.filename == str(target) and ".tmp" not in str(caught.value)

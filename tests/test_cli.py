@@ -114,3 +114,16 @@ def test_model_plot_writes_a_png(capsys: pytest.CaptureFixture[str], tmp_path: P
     assert status == 0 and "wrote" in err
     assert target.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     assert list(tmp_path.iterdir()) == [target]
+
+
+def test_bad_numbers_are_reported_in_the_unit_given(capsys: pytest.CaptureFixture[str],
+                                                     tmp_path: Path) -> None:
+    vehicle = ["--rolls", "2", "--r-ft", "3.3", "--k-ft", "2.1", "--surface", "dirt"]
+    status, _, err = run(capsys, "speed", "--distance-ft", "-5", *vehicle)
+    assert status == 1 and "the rest distance must be > 0, got -5 ft" in err
+    status, _, err = run(capsys, "speed", "--distance-m", "nan", *vehicle)
+    assert status == 1 and "the rest distance must be > 0, got nan m" in err
+    status, _, err = run(capsys, "estimate", str(Path(__file__).parents[1] / "bags" / "S3.mcap"),
+                         "-o", str(tmp_path / "e.mcap"), "--update-s", "0")
+    assert status == 1 and "update_s must be a positive number, got 0.0" in err
+    assert not list(tmp_path.iterdir())

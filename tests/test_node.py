@@ -252,3 +252,18 @@ def test_launch_file_starts_the_node_with_its_arguments(ros_env: dict[str, str])
         finally:
             node.close()
             node.destroy_node()
+
+
+def test_replay_of_a_bad_bag_or_topic_is_a_clear_error(ros_env: dict[str, str],
+                                                       tmp_path: Path) -> None:
+    truncated = tmp_path / "truncated.mcap"
+    truncated.write_bytes((BAGS / "S3.mcap").read_bytes()[:3000])
+    cases = [([str(truncated)], "truncated.mcap: cannot replay: AnyReaderError"),
+             ([str(tmp_path / "none.mcap")], "none.mcap: no such file or folder"),
+             ([str(BAGS / "S3.mcap"), "--topic", "/nope"],
+              "S3.mcap: no topic /nope; the bag has /distance, /gps/speed, /roll_rate")]
+    for args, message in cases:
+        done = subprocess.run([*ROLLOVER, "replay", *args], env=ros_env, capture_output=True,
+                              text=True, timeout=60)
+        assert done.returncode == 1, done.stderr
+        assert message in done.stderr and "Traceback" not in done.stderr, done.stderr

@@ -418,3 +418,12 @@ def test_priors_can_leave_a_test_out() -> None:
     assert "S4" in full.tests and "S4" not in without.tests and len(without.tests) == 11
     assert without.h2_over_r.mean == pytest.approx(0.365, abs=0.002)
     assert full.h2_over_r.mean == pytest.approx(0.382, abs=0.002)
+
+
+@pytest.mark.parametrize("bad", [{"update_s": 0.0}, {"update_s": float("nan")}, {"r_m": -1.0},
+                                 {"prior_draws": 10}])
+def test_a_config_out_of_range_is_refused(bad: dict[str, Any]) -> None:
+    from fit.fitter import FitError
+
+    with pytest.raises(FitError, match=f"online estimator: {next(iter(bad))} must be"):
+        OnlineConfig(**{"r_m": 1.0, "k_m": 0.7, **bad})

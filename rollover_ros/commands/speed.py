@@ -68,7 +68,11 @@ def _evidence(args: argparse.Namespace) -> Any:
 
     if args.distance_ft is None and args.distance_m is None:
         raise SpeedError("give the rest distance: --distance-ft or --distance-m")
-    distance = ft_to_m(args.distance_ft) if args.distance_ft is not None else args.distance_m
+    given, unit = ((args.distance_ft, "ft") if args.distance_ft is not None
+                   else (args.distance_m, "m"))
+    if not given > 0:  # said in the unit given (NaN fails too)
+        raise SpeedError(f"the rest distance must be > 0, got {given:g} {unit}")
+    distance = ft_to_m(given) if unit == "ft" else given
     if args.r_ft is not None:
         r = ft_to_m(args.r_ft)
     elif args.r_m is not None:
