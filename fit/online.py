@@ -32,7 +32,7 @@ from __future__ import annotations
 
 import bisect
 from collections import deque
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 import numpy.typing as npt
@@ -40,6 +40,7 @@ from scipy.special import erfc
 
 from fit.fitter import FitError, flatten, take, take_solution
 from fit.model import Phase, RolloverParams, Solution, history, solve
+from fit.online_full import FullModelSampler, FullPosterior, censored
 from fit.paper import first_surface, published_tests
 from fit.speed import Priors
 from fit.units import G_STANDARD_M_S2, deg_to_rad
@@ -61,6 +62,11 @@ class OnlineConfig:
         update_s: time between two predictions.
         prior_leave_out: Table 3 test ids left out of the prior population (to evaluate the
             estimator on a bag made from a test with priors that test is not part of).
+        full_model: experimental: from roll angles alone (no roll rate since trip) and a known
+            trip speed, the rolling phase's predictions from the full model's posterior
+            (`fit.online_full`) instead of the closed form. On the bags it meets every
+            criterion, O6 included; on fresh synthetic tests it is more often within 10 % from
+            half-time but its 1-σ bands hold less often (docs/online.md). Off by default.
 
     Raises:
         FitError: r_m, k_m or update_s not a positive number, or fewer than 100 prior draws.
@@ -87,6 +93,7 @@ class OnlineConfig:
     prior_draws: int = 4000
     seed: int = 0
     prior_leave_out: tuple[str, ...] = ()
+    full_model: bool = False
 
     def __post_init__(self) -> None:
         for name in ("r_m", "k_m", "update_s"):
@@ -187,6 +194,8 @@ class OnlineEstimator:
         self._next_event_check = -np.inf
         self._w_smooth = 0.0
         self._w0: float | None = None
+        self._full_sampler: tuple[tuple[float, ...], FullModelSampler] | None = None
+        self._full_cache: tuple[object, FullPosterior | None] | None = None
         self._theta0: float | None = None
         self._quiet_since: float | None = None
         self._rest_s: float | None = None
@@ -880,6 +889,20 @@ class OnlineEstimator:
         # at rest, everything as of the moment rest was declared (later data add nothing)
         t_end = t_s if self._rest_s is None else min(t_s, self._rest_s)
         rel = t_end - trip
+        full = self._full_posterior(t_s, t_end, trip, v0, v0_assumed, t1_rel)
+        if full is not None:
+            sol, fw = full.solution, full.weights
+            now = history(sol, np.array([rel]))
+            self._p_stopped = float(np.sum(fw * (sol.tf_s <= rel)))
+            # what the record will measure: the model's rest plus a reading's error (the
+            # final angle and position are read as the others were)
+            m = fw.size
+            thf_read = sol.thetaf_rad + full.angle_sd_rad * rng.standard_normal(m)
+            df_read = sol.df_m + (full.position_sd_m or POSITION_SD_M) * rng.standard_normal(m)
+            return ({"df": df_read, "thf": thf_read, "tf": sol.tf_s,
+                     "f_s": np.asarray(sol.params.f_s), "h2": np.asarray(sol.params.h2_m),
+                     "w": fw},
+                    float(np.sum(fw * now.v_m_s[:, 0])), float(np.sum(fw * now.d_m[:, 0])))
         t2_rel = self.peak_s - trip
         prior_mean = -g * self.priors.h2_over_r.mean * r / (r**2 + k**2)
         prior_sd = g * self.priors.h2_over_r.sd * r / (r**2 + k**2)
@@ -964,6 +987,44 @@ class OnlineEstimator:
         self._p_stopped = float(np.sum(wts * (w <= 0.0)))
         return ({"df": df, "thf": thf, "tf": tf, "f_s": f_s, "h2": h2, "w": wts},
                 float(np.sum(wts * w)) * r, float(np.sum(wts * d_now)))
+
+    def _full_posterior(self, t_s: float, t_end: float, trip: float, v0: float,
+                        v0_assumed: bool, t1_rel: float) -> FullPosterior | None:
+        """From roll angles alone (no roll rate flowing) with a known trip speed: the full
+        model's posterior given every angle and position since roll initiation
+        (`fit.online_full`), recomputed when data come; else None."""
+        if (not self.cfg.full_model or v0_assumed
+                or (self._t and self._t[-1] >= trip)  # a roll rate since trip: not used here
+                or self._w0 is None or self._theta0 is None):
+            return None
+        ta = np.asarray(self._angle_t)
+        sel = (ta >= trip) & (ta <= t_end)
+        if sel.sum() < 6:
+            return None
+        pos = np.asarray([q for q in self._positions if trip < q[0] <= t_end]).reshape(-1, 2)
+        base_key = (v0, self._w0, self._theta0, t1_rel)
+        key = (base_key, int(sel.sum()), pos.shape[0])
+        if self._full_cache is None or self._full_cache[0] != key:
+            if self._full_sampler is None or self._full_sampler[0] != base_key:
+                cfg = self.cfg
+                base = RolloverParams(r_m=cfg.r_m, k_m=cfg.k_m, v0_m_s=v0,
+                                      omega0_rad_s=max(self._w0, 1e-3),
+                                      theta0_rad=self._theta0, t1_s=max(t1_rel, 0.0),
+                                      f_s=1.0, h1_m=0.3, h2_m=0.4, g_m_s2=cfg.g_m_s2)
+                self._full_sampler = (base_key, FullModelSampler(base, self.priors, self._rng,
+                                                                 cfg.prior_draws))
+            t = ta[sel] - trip
+            th = np.asarray(self._angle)[sel] * (self._direction or 1)
+            self._full_cache = (key, self._full_sampler[1].update(
+                t, th, pos[:, 0] - trip, pos[:, 1], fixed_steps=_fixed_steps(th)))
+        post = self._full_cache[1]
+        nxt = self._missing_step(t_end)
+        if post is None or nxt is None:
+            return post
+        # quarter-roll video: the next step has not come, so the roll had not reached it a
+        # frame's timing ago
+        w = censored(post, t_end - trip - CENSOR_SLACK_S, nxt)
+        return post if w is None else replace(post, weights=w)
 
     def _angle_rolled(self, i: int) -> float:
         """The ``i``-th roll angle pushed, in the roll direction, rad."""
@@ -1385,21 +1446,23 @@ def _slope(t: FloatArray, y: FloatArray) -> tuple[float, float]:
 
 
 def estimate_record(record: object, *, use_given_events: bool = True, update_s: float = 0.01,
-                    prior_leave_out: tuple[str, ...] = ()) -> list[Estimate]:
+                    prior_leave_out: tuple[str, ...] = (),
+                    full_model: bool = False) -> list[Estimate]:
     """The estimates of `run_record` (same arguments; raises the same)."""
     return run_record(record, use_given_events=use_given_events, update_s=update_s,
-                      prior_leave_out=prior_leave_out).estimates
+                      prior_leave_out=prior_leave_out, full_model=full_model).estimates
 
 
 def run_record(record: object, *, use_given_events: bool = True, update_s: float = 0.01,
-               prior_leave_out: tuple[str, ...] = ()) -> OnlineEstimator:
+               prior_leave_out: tuple[str, ...] = (),
+               full_model: bool = False) -> OnlineEstimator:
     """Run the estimator over a test record's usable samples in time order (the offline run
     behind ``rollover estimate``) and return it: its ``estimates``, ``counters`` and
     ``trip_speed_assumed``. ``use_given_events``: tell it the record's roll initiation (its
     time, and the trip speed, roll rate and roll angle there) and first contact where the
     record has them (else it detects them). Positions (the distance channel) go in too; where
     samples are more than ``update_s`` apart the estimator is ticked every ``update_s``.
-    ``prior_leave_out``: as `OnlineConfig.prior_leave_out`.
+    ``prior_leave_out``, ``full_model``: as in `OnlineConfig`.
 
     Raises:
         FitError: the record has no vehicle or no rotation data.
@@ -1424,7 +1487,7 @@ def run_record(record: object, *, use_given_events: bool = True, update_s: float
                                                   and ri.roll_rate_rad_s is not None) else None),
         theta0_rad=(abs(ri.roll_angle_rad) if (ri and use_given_events
                                               and ri.roll_angle_rad is not None) else None),
-        update_s=update_s, prior_leave_out=prior_leave_out)
+        update_s=update_s, prior_leave_out=prior_leave_out, full_model=full_model)
     est = OnlineEstimator(cfg)
     events: list[tuple[float, int, float]] = []
     for kind, ch in ((0, record.gps_speed), (1, record.roll_angle), (2, record.roll_rate),

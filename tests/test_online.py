@@ -27,13 +27,13 @@ BAGS = Path(__file__).resolve().parents[1] / "bags"
 GOOD = ("S0", "S1", "S2", "S3", "S4", "A2", "O5", "T6", "A1", "A8", "AN")
 
 
-def _run(test_id: str, use_given_events: bool = True
+def _run(test_id: str, use_given_events: bool = True, full_model: bool = False
          ) -> tuple[list[Estimate], dict[str, float], float, float]:
     record = read_record(BAGS / f"{test_id}.mcap")
     truth = json.loads((BAGS / "truth" / f"{test_id}.json").read_text())["model"]
     assert record.roll_initiation is not None
     assert record.rest_distance_m is not None and record.total_roll_rad is not None
-    return (estimate_record(record, use_given_events=use_given_events),
+    return (estimate_record(record, use_given_events=use_given_events, full_model=full_model),
             {"t0": record.roll_initiation.t_s, **truth}, record.rest_distance_m,
             record.total_roll_rad)
 
@@ -63,6 +63,13 @@ def _assert_criteria(ests: list[Estimate], truth: dict[str, float], df: float,
 @pytest.mark.parametrize("test_id", GOOD)
 def test_phases_and_predictions_meet_the_criteria(test_id: str) -> None:
     _assert_criteria(*_run(test_id))
+
+
+@pytest.mark.parametrize("test_id", ["O6", "O5", "T6", "AN"])
+def test_the_experimental_full_model_meets_the_criteria_on_angle_records(test_id: str) -> None:
+    # OnlineConfig.full_model: from roll angles alone, the rolling phase from the full model's
+    # posterior. O6 from half-time: 20 % off with the closed form, 5 % with it
+    _assert_criteria(*_run(test_id, full_model=True))
 
 
 @pytest.mark.parametrize("test_id", ["S0", "S1", "S2", "S3", "A2", "A8", "T6"])
