@@ -1,5 +1,6 @@
 """Benchmark of the streaming estimator: cost per sample, and offline speed vs real time (1 kHz
-roll-rate records, and records of roll angles only).
+roll-rate records, and records of roll angles only, with the closed form and with the
+experimental full-model posterior).
 
 Run: ``.venv/bin/python bench/bench_online.py``. Medians over repeats.
 """
@@ -46,16 +47,20 @@ def main() -> None:
         record = read_record(BAGS / f"{name}.mcap")
         angle = record.roll_angle
         assert angle is not None
-        times = []
-        for _ in range(3):
-            start = time.perf_counter()
-            n = len(estimate_record(record))
-            times.append(time.perf_counter() - start)
-        t = statistics.median(times)
         span = float(angle.t_s[-1] - angle.t_s[0])
-        print(f"{name}: rollover estimate over {span:.1f} s of {angle.t_s.size} roll angles: "
-              f"median {t:.2f} s, {span / t:.1f} × real time, {1e6 * t / n:.0f} µs per "
-              f"prediction ({n})")
+        medians = []
+        for full in (False, True):  # the closed form, then the experimental full model
+            times = []
+            for _ in range(3):
+                start = time.perf_counter()
+                n = len(estimate_record(record, full_model=full))
+                times.append(time.perf_counter() - start)
+            t = statistics.median(times)
+            medians.append(t)
+            print(f"{name}{' --full-model' if full else ''}: rollover estimate over "
+                  f"{span:.1f} s of {angle.t_s.size} roll angles: median {t:.2f} s, "
+                  f"{span / t:.1f} × real time, {1e6 * t / n:.0f} µs per prediction ({n})")
+        print(f"   full model / closed form: {medians[1] / medians[0]:.2f}×")
 
 
 if __name__ == "__main__":

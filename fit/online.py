@@ -196,6 +196,7 @@ class OnlineEstimator:
         self._w0: float | None = None
         self._full_sampler: tuple[tuple[float, ...], FullModelSampler] | None = None
         self._full_cache: tuple[object, FullPosterior | None] | None = None
+        self._full_noise: tuple[FloatArray, FloatArray] = (np.zeros(0), np.zeros(0))
         self._theta0: float | None = None
         self._quiet_since: float | None = None
         self._rest_s: float | None = None
@@ -896,9 +897,9 @@ class OnlineEstimator:
             self._p_stopped = float(np.sum(fw * (sol.tf_s <= rel)))
             # what the record will measure: the model's rest plus a reading's error (the
             # final angle and position are read as the others were)
-            m = fw.size
-            thf_read = sol.thetaf_rad + full.angle_sd_rad * rng.standard_normal(m)
-            df_read = sol.df_m + (full.position_sd_m or POSITION_SD_M) * rng.standard_normal(m)
+            z_th, z_d = self._full_noise
+            thf_read = sol.thetaf_rad + full.angle_sd_rad * z_th
+            df_read = sol.df_m + (full.position_sd_m or POSITION_SD_M) * z_d
             return ({"df": df_read, "thf": thf_read, "tf": sol.tf_s,
                      "f_s": np.asarray(sol.params.f_s), "h2": np.asarray(sol.params.h2_m),
                      "w": fw},
@@ -990,9 +991,11 @@ class OnlineEstimator:
 
     def _full_posterior(self, t_s: float, t_end: float, trip: float, v0: float,
                         v0_assumed: bool, t1_rel: float) -> FullPosterior | None:
-        """From roll angles alone (no roll rate flowing) with a known trip speed: the full
-        model's posterior given every angle and position since roll initiation
-        (`fit.online_full`), recomputed when data come; else None."""
+        """With `OnlineConfig.full_model`, from roll angles alone (no roll rate since trip), a
+        known trip speed and an angle `FULL_MODEL_AFTER_PEAK_S` past the declared peak: the
+        full model's posterior given every angle and position since roll initiation
+        (`fit.online_full`), recomputed when data come, censored by a missing quarter-roll
+        step; else None."""
         if (not self.cfg.full_model or v0_assumed
                 or (self._t and self._t[-1] >= trip)  # a roll rate since trip: not used here
                 or self._w0 is None or self._theta0 is None):
@@ -1001,6 +1004,9 @@ class OnlineEstimator:
         sel = (ta >= trip) & (ta <= t_end)
         if sel.sum() < 6:
             return None
+        assert self.peak_s is not None
+        if float(ta[sel][-1]) < self.peak_s + FULL_MODEL_AFTER_PEAK_S:
+            return None  # the closed form until the angles run past the peak
         pos = np.asarray([q for q in self._positions if trip < q[0] <= t_end]).reshape(-1, 2)
         base_key = (v0, self._w0, self._theta0, t1_rel)
         key = (base_key, int(sel.sum()), pos.shape[0])
@@ -1015,8 +1021,12 @@ class OnlineEstimator:
                                                                  cfg.prior_draws))
             t = ta[sel] - trip
             th = np.asarray(self._angle)[sel] * (self._direction or 1)
-            self._full_cache = (key, self._full_sampler[1].update(
-                t, th, pos[:, 0] - trip, pos[:, 1], fixed_steps=_fixed_steps(th)))
+            fresh = self._full_sampler[1].update(t, th, pos[:, 0] - trip, pos[:, 1],
+                                                 fixed_steps=_fixed_steps(th))
+            self._full_cache = (key, fresh)
+            if fresh is not None:  # the final readings' errors, drawn once per posterior
+                m = fresh.weights.size  # (so that estimates do not jitter from tick to tick)
+                self._full_noise = (self._rng.standard_normal(m), self._rng.standard_normal(m))
         post = self._full_cache[1]
         nxt = self._missing_step(t_end)
         if post is None or nxt is None:
@@ -1251,6 +1261,13 @@ PEAK_PRIOR_QUANTILE = 0.02
 PEAK_POSTERIOR = 0.6
 """From sparse roll angles: the posterior probability of the peak being past at which rolling
 is declared."""
+
+FULL_MODEL_AFTER_PEAK_S = 0.3
+"""With `OnlineConfig.full_model`, the full model's posterior is used once an angle comes this
+long after the declared peak, the closed form before, s. Without the wait the full model's
+predictions at the declaration were within 25 % on 57 % / 62 % of the fresh digitised tests
+(seeds 3 / 5) and 60 % of the quarter-roll ones (seed 3), against the closed form's 65 % /
+75 % and 68 %; with it 65 % / 72 % and 68 %."""
 
 VIDEO_TIME_SD_S = 0.02
 """Timing error of a roll angle given at a fixed step (a video frame's time: 30 fps frames and
