@@ -154,7 +154,7 @@ def _log_likelihood(sol: Solution, angle_t: FloatArray, angle: FloatArray, pos_t
                     ) -> tuple[FloatArray, float, float | None]:
     """Each set's log-likelihood of the angles and positions, with their errors estimated from
     the best-fitting tenth of the sets' residuals (floored); returns the angle error (rad; for
-    fixed steps, the largest of the sets' median) and the position error (m)."""
+    fixed steps the median over sets and angles) and the position error (m)."""
     total = np.zeros(sol.shape[0])
     sd_a = ANGLE_SD_FLOOR_RAD
     if angle_t.size:
