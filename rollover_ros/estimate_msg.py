@@ -1,10 +1,15 @@
 """The fields of a ``rollover_msgs/msg/RolloverEstimate`` from an `fit.online.Estimate`: one
-mapping for the node's rclpy messages and the rosbags messages ``rollover estimate`` writes.
-No rclpy here."""
+mapping for the node's rclpy messages and the rosbags messages ``rollover estimate`` writes;
+and the one line ``rollover estimate`` and ``rollover node --print`` show for each. No rclpy
+here."""
 
 from __future__ import annotations
 
+import math
+
+from fit.model import Phase
 from fit.online import Estimate
+from fit.units import m_to_ft, rad_to_rolls
 
 
 def estimate_fields(est: Estimate) -> dict[str, float | int]:
@@ -26,3 +31,14 @@ def estimate_fields(est: Estimate) -> dict[str, float | int]:
         "peak_roll_rate_s": f(est.peak_s),
     }
 
+
+
+def phase_line(t_rel_s: float, phase: int, df_m: float, df_sd_m: float, thf_rad: float,
+               thf_sd_rad: float) -> str:
+    """One line for an estimate: its time from roll initiation (s), its phase and the
+    predictions with their SDs in the paper's units (ft, rolls), or "no prediction yet"."""
+    said = (f"predicted df {m_to_ft(df_m):7.1f} ± {m_to_ft(df_sd_m):5.1f} ft, θf "
+            f"{rad_to_rolls(thf_rad):5.2f} ± {rad_to_rolls(thf_sd_rad):4.2f} rolls"
+            if math.isfinite(df_m) and math.isfinite(thf_rad) else "no prediction yet")
+    label = Phase(phase).name.lower().replace("_", "-")
+    return f"{t_rel_s:+8.3f} s  {label:<9} {said}"

@@ -127,3 +127,20 @@ def test_bad_numbers_are_reported_in_the_unit_given(capsys: pytest.CaptureFixtur
                          "-o", str(tmp_path / "e.mcap"), "--update-s", "0")
     assert status == 1 and "update_s must be a positive number, got 0.0" in err
     assert not list(tmp_path.iterdir())
+
+
+def test_node_parameter_without_a_value_is_a_usage_error(
+        capsys: pytest.CaptureFixture[str]) -> None:
+    with pytest.raises(SystemExit) as info:
+        main(["node", "-p", "r_m"])
+    assert info.value.code == 2 and "'r_m': use NAME=VALUE" in capsys.readouterr().err
+
+
+def test_the_phase_line_of_estimate_and_node() -> None:
+    from rollover_ros.estimate_msg import phase_line
+
+    assert phase_line(-3.0, 0, float("nan"), float("nan"), float("nan"), float("nan")) == (
+        "  -3.000 s  pre-trip  no prediction yet")
+    # 30.48 m = 100 ft, 4π rad = 2 rolls
+    assert phase_line(1.25, 3, 30.48, 3.048, 4 * 3.141592653589793, 3.141592653589793) == (
+        "  +1.250 s  rolling   predicted df   100.0 ±  10.0 ft, θf  2.00 ± 0.50 rolls")

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import argparse
-import math
 import sys
 import time
 from typing import Any
@@ -60,6 +59,7 @@ def run(args: argparse.Namespace) -> int:
     from ingest.errors import IngestError
     from ingest.mcap_record import Ros2McapWriter
     from ingest.readers import read_inputs
+    from rollover_ros.estimate_msg import phase_line
 
     record = read_inputs(args.inputs, ingest_options(args))
     start = time.perf_counter()
@@ -105,11 +105,8 @@ def run(args: argparse.Namespace) -> int:
     for est in estimates:
         if est.phase != last_phase:
             ref = est.trip_s if est.trip_s is not None else t0
-            said = (f"predicted df {m_to_ft(est.df_m):7.1f} ft, θf "
-                    f"{rad_to_rolls(est.thetaf_rad):6.2f} rolls"
-                    if math.isfinite(est.df_m) and math.isfinite(est.thetaf_rad)
-                    else "no prediction yet")
-            print(f"  {est.t_s - ref:+7.3f} s  {est.phase.name.lower():<9} {said}")
+            print("  " + phase_line(est.t_s - ref, est.phase, est.df_m, est.df_sd_m,
+                                    est.thetaf_rad, est.thetaf_sd_rad))
             last_phase = est.phase
     final = estimates[-1]
     if record.rest_distance_m is not None and record.total_roll_rad is not None:

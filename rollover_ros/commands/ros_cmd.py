@@ -9,8 +9,6 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from fit.errors import RolloverError
-
 NODE_HELP = "run the ROS 2 node: live phase and rest predictions of a rollover"
 NODE_DESCRIPTION = """\
 Run the rollover estimator as a ROS 2 node. It subscribes to the roll rate (sensor_msgs/Imu on
@@ -45,7 +43,7 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
                    help="take vehicle, surface, the trip's time, speed, roll rate and angle, "
                         "and first contact from a test record (.mcap from rollover ingest)")
     p.add_argument("-p", "--param", action="append", default=[], metavar="NAME=VALUE",
-                   help="set a node parameter (repeatable)")
+                   type=_name_value, help="set a node parameter (repeatable)")
     p.add_argument("--print", action="store_true", dest="print_estimates",
                    help="also print each phase change and the last estimate")
     p.set_defaults(run=run_node)
@@ -61,13 +59,18 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
     q.set_defaults(run=run_replay)
 
 
-def _value(text: str) -> Any:
+def _name_value(item: str) -> tuple[str, Any]:
+    """``-p NAME=VALUE`` as (name, value), the value a number where it reads as one (the node
+    converts it to the parameter's declared type). Raises ArgumentTypeError without "="."""
+    name, sep, text = item.partition("=")
+    if not sep:
+        raise argparse.ArgumentTypeError(f"{item!r}: use NAME=VALUE")
     for kind in (int, float):
         try:
-            return kind(text)
+            return name, kind(text)
         except ValueError:
             pass
-    return text
+    return name, text
 
 
 def record_parameters(path: str) -> dict[str, Any]:
@@ -101,28 +104,14 @@ def record_parameters(path: str) -> dict[str, Any]:
 
 def node_parameters(args: argparse.Namespace) -> dict[str, Any]:
     """The node's parameters from ``rollover node``'s options: the record's (--from-record),
-    then each ``-p NAME=VALUE`` (a number where it reads as one; the node converts to the
-    declared type).
-
-    Raises:
-        RolloverError: a ``-p`` without ``=``.
-    """
+    then each ``-p NAME=VALUE``."""
     params = record_parameters(args.from_record) if args.from_record else {}
-    for item in args.param:
-        name, sep, text = item.partition("=")
-        if not sep:
-            raise RolloverError(f"-p {item!r}: use NAME=VALUE")
-        params[name] = _value(text)
-    return params
+    return params | dict(args.param)
 
 
 def run_node(args: argparse.Namespace) -> int:
     """Run the node until Ctrl-C."""
     _profile()
-    bad = [item for item in args.param if "=" not in item]
-    if bad:  # a usage error (exit 2), not one in the data
-        print(f"rollover node: error: -p {bad[0]!r}: use NAME=VALUE", file=sys.stderr)
-        return 2
     params = node_parameters(args)
     import rclpy
 
@@ -157,20 +146,13 @@ def run_node(args: argparse.Namespace) -> int:
 
 
 def _describe(msg: Any) -> str:
-    """One line for a RolloverEstimate: time from roll initiation, phase, and the predictions
-    in the paper's units (ft, rolls)."""
-    from fit.units import m_to_ft, rad_to_rolls
+    """`phase_line` for a RolloverEstimate message."""
+    from rollover_ros.estimate_msg import phase_line
 
-    names = {0: "pre-trip", 1: "airborne", 2: "sliding", 3: "rolling", 4: "rest"}
     t = msg.header.stamp.sec + 1e-9 * msg.header.stamp.nanosec
     rel = t - msg.roll_initiation_s if math.isfinite(msg.roll_initiation_s) else t
-    said = (f"predicted df {m_to_ft(msg.rest_distance_m):7.1f} ± "
-            f"{m_to_ft(msg.rest_distance_sd_m):5.1f} ft, θf "
-            f"{rad_to_rolls(msg.total_roll_angle_rad):5.2f} ± "
-            f"{rad_to_rolls(msg.total_roll_angle_sd_rad):4.2f} rolls"
-            if math.isfinite(msg.rest_distance_m) and math.isfinite(msg.total_roll_angle_rad)
-            else "no prediction yet")
-    return f"{rel:+8.3f} s  {names.get(msg.phase, '?'):<9} {said}"
+    return phase_line(rel, msg.phase, msg.rest_distance_m, msg.rest_distance_sd_m,
+                      msg.total_roll_angle_rad, msg.total_roll_angle_sd_rad)
 
 
 def run_replay(args: argparse.Namespace) -> int:
