@@ -195,8 +195,10 @@ class OnlineEstimator:
         self._w_smooth = 0.0
         self._w0: float | None = None
         self._full_sampler: tuple[tuple[float, ...], FullModelSampler] | None = None
-        self._full_cache: tuple[object, FullPosterior | None] | None = None
-        self._full_noise: tuple[FloatArray, FloatArray] = (np.zeros(0), np.zeros(0))
+        # (key, posterior, standard normals for the final readings' errors, drawn once per
+        # posterior so that estimates do not jitter from tick to tick)
+        self._full_cache: tuple[object, FullPosterior | None, FloatArray, FloatArray] | None \
+            = None
         self._theta0: float | None = None
         self._quiet_since: float | None = None
         self._rest_s: float | None = None
@@ -778,7 +780,7 @@ class OnlineEstimator:
         the draws do not vary); ``weights`` unchanged where even the best draw misses the
         positions by more than `POSITION_MAX_Z` errors on average (the events or the speed are
         off, not the draws)."""
-        pos = np.asarray([p for p in self._positions if trip < p[0] <= t_s]).reshape(-1, 2)
+        pos = self._positions_since(trip, t_s)
         ok = sol.valid & (weights > 0)
         if pos.shape[0] == 0 or not ok.any():
             return weights
@@ -897,7 +899,8 @@ class OnlineEstimator:
             self._p_stopped = float(np.sum(fw * (sol.tf_s <= rel)))
             # what the record will measure: the model's rest plus a reading's error (the
             # final angle and position are read as the others were)
-            z_th, z_d = self._full_noise
+            assert self._full_cache is not None
+            _, _, z_th, z_d = self._full_cache
             thf_read = sol.thetaf_rad + full.angle_sd_rad * z_th
             df_read = sol.df_m + (full.position_sd_m or POSITION_SD_M) * z_d
             return ({"df": df_read, "thf": thf_read, "tf": sol.tf_s,
@@ -1007,7 +1010,7 @@ class OnlineEstimator:
         assert self.peak_s is not None
         if float(ta[sel][-1]) < self.peak_s + FULL_MODEL_AFTER_PEAK_S:
             return None  # the closed form until the angles run past the peak
-        pos = np.asarray([q for q in self._positions if trip < q[0] <= t_end]).reshape(-1, 2)
+        pos = self._positions_since(trip, t_end)
         base_key = (v0, self._w0, self._theta0, t1_rel)
         key = (base_key, int(sel.sum()), pos.shape[0])
         if self._full_cache is None or self._full_cache[0] != key:
@@ -1023,10 +1026,9 @@ class OnlineEstimator:
             th = np.asarray(self._angle)[sel] * (self._direction or 1)
             fresh = self._full_sampler[1].update(t, th, pos[:, 0] - trip, pos[:, 1],
                                                  fixed_steps=_fixed_steps(th))
-            self._full_cache = (key, fresh)
-            if fresh is not None:  # the final readings' errors, drawn once per posterior
-                m = fresh.weights.size  # (so that estimates do not jitter from tick to tick)
-                self._full_noise = (self._rng.standard_normal(m), self._rng.standard_normal(m))
+            m = 0 if fresh is None else fresh.weights.size
+            self._full_cache = (key, fresh, self._rng.standard_normal(m),
+                                self._rng.standard_normal(m))
         post = self._full_cache[1]
         nxt = self._missing_step(t_end)
         if post is None or nxt is None:
@@ -1035,6 +1037,10 @@ class OnlineEstimator:
         # frame's timing ago
         w = censored(post, t_end - trip - CENSOR_SLACK_S, nxt)
         return post if w is None else replace(post, weights=w)
+
+    def _positions_since(self, trip: float, t_s: float) -> FloatArray:
+        """The positions after roll initiation up to ``t_s``: rows of (t, distance), s and m."""
+        return np.asarray([q for q in self._positions if trip < q[0] <= t_s]).reshape(-1, 2)
 
     def _angle_rolled(self, i: int) -> float:
         """The ``i``-th roll angle pushed, in the roll direction, rad."""

@@ -98,6 +98,18 @@ def test_rest_from_quarter_roll_angles(test_id: str) -> None:
     assert -0.05 <= rest.t_s - truth["t0"] - truth["tf_s"] <= 0.3
 
 
+def _told(params: RolloverParams) -> OnlineEstimator:
+    """An estimator told the vehicle and trip state of ``params`` (roll initiation at 0):
+    as a record gives them."""
+    def f(x: object) -> float:
+        return float(np.asarray(x))
+
+    return OnlineEstimator(OnlineConfig(
+        r_m=f(params.r_m), k_m=f(params.k_m), trip_s=0.0, first_contact_s=f(params.t1_s),
+        v0_m_s=f(params.v0_m_s), omega0_rad_s=f(params.omega0_rad_s),
+        theta0_rad=f(params.theta0_rad)))
+
+
 def test_at_rest_from_quarter_roll_angles_short_of_the_next_step() -> None:
     # the model's roll at exact quarter rolls (the video frame at each crossing), the clock
     # ticking on after the last: it stops 62° past the last step (900°), and no angle at 990°
@@ -114,8 +126,7 @@ def test_at_rest_from_quarter_roll_angles_short_of_the_next_step() -> None:
     quarter = np.pi / 2
     steps = np.arange(np.ceil(theta[0] / quarter), np.floor(thf / quarter) + 1) * quarter
     times = np.interp(steps, theta, fine)
-    est = OnlineEstimator(OnlineConfig(r_m=r, k_m=k, trip_s=0.0, first_contact_s=0.2,
-                                       v0_m_s=15.0, omega0_rad_s=1.5, theta0_rad=0.8))
+    est = _told(params)
     for ti, th in zip(times, steps, strict=True):
         est.push_roll_angle(float(ti), float(th))
     for ti in np.arange(times[-1] + 0.01, tf + 0.6, 0.01):
@@ -405,8 +416,7 @@ def test_roll_deceleration_from_digitised_angles_alone() -> None:
     t2, thf = float(sol.t2_s), float(sol.thetaf_rad)
     t = np.round(np.arange(0.0, float(sol.tf_s), 0.1), 3)
     theta = np.array(history(sol, t).theta_rad)
-    est = OnlineEstimator(OnlineConfig(r_m=r, k_m=k, trip_s=0.0, first_contact_s=0.2,
-                                       v0_m_s=14.0, omega0_rad_s=1.4, theta0_rad=0.8))
+    est = _told(params)
     for ti, th in zip(t, theta, strict=True):
         if ti > t2 + 1.2:
             break

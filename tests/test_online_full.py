@@ -17,10 +17,9 @@ TRUE = RolloverParams(r_m=R, k_m=K, v0_m_s=15.0, omega0_rad_s=1.5, theta0_rad=0.
 
 
 def _sampler(seed: int = 0) -> FullModelSampler:
-    base = RolloverParams(r_m=R, k_m=K, v0_m_s=15.0, omega0_rad_s=1.5, theta0_rad=0.8,
-                          t1_s=0.2, f_s=1.0, h1_m=0.3, h2_m=0.4)
+    # TRUE's vehicle and trip state; the sampler replaces its f_s, h1 and h2
     priors = Priors.from_tests(list(published_tests()), "pavement")
-    return FullModelSampler(base, priors, np.random.default_rng(seed))
+    return FullModelSampler(TRUE, priors, np.random.default_rng(seed))
 
 
 def _digitised(sol: Solution, until_s: float, seed: int = 1
