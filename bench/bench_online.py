@@ -1,6 +1,6 @@
 """Benchmark of the streaming estimator: cost per sample, and offline speed vs real time (1 kHz
-roll-rate records, and records of roll angles only, with the closed form and with the
-experimental full-model posterior).
+roll-rate records, and records of roll angles only, with the full model's posterior (the
+default) and with the closed form only).
 
 Run: ``.venv/bin/python bench/bench_online.py``. Medians over repeats.
 """
@@ -49,7 +49,7 @@ def main() -> None:
         assert angle is not None
         span = float(angle.t_s[-1] - angle.t_s[0])
         medians = []
-        for full in (False, True):  # the closed form, then the experimental full model
+        for full in (False, True):  # the closed form only, then the default (the full model)
             times = []
             for _ in range(3):
                 start = time.perf_counter()
@@ -57,7 +57,7 @@ def main() -> None:
                 times.append(time.perf_counter() - start)
             t = statistics.median(times)
             medians.append(t)
-            print(f"{name}{' --full-model' if full else ''}: rollover estimate over "
+            print(f"{name}{'' if full else ' (closed form only)'}: rollover estimate over "
                   f"{span:.1f} s of {angle.t_s.size} roll angles: median {t:.2f} s, "
                   f"{span / t:.1f} × real time, {1e6 * t / n:.0f} µs per prediction ({n})")
         print(f"   full model / closed form: {medians[1] / medians[0]:.2f}×")

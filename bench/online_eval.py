@@ -5,7 +5,7 @@ with ``--fresh N`` on N new synthetic tests it was not tuned on (random paramete
 angles, with ``--digitised``, roll angles read off a graph every 0.1 s).
 
 Run: ``.venv/bin/python bench/online_eval.py [[--detect-events] [--leave-one-out] | --fresh N
-[--angles | --digitised] [--positions N] [--seed S]] [--full-model]``. Prints one
+[--angles | --digitised] [--positions N] [--seed S]] [--closed-form]``. Prints one
 row per test: phase accuracy (samples more than 50 ms from a true phase change), when rolling
 is declared relative to the true peak, the prediction errors of df and θf at that moment and the
 largest from halfway through the roll on, and how often the 1-σ bands hold the measured values;
@@ -52,12 +52,12 @@ class Row:
 
 
 def evaluate(rec: TestRecord, t1: float, t2: float, tf: float, detect: bool = False,
-             leave_out: bool = False, full_model: bool = False) -> Row:
+             leave_out: bool = False, full_model: bool = True) -> Row:
     """Run the estimator over ``rec`` and score it; t1, t2, tf: the true first contact, end of
     sliding and rest, s from roll initiation. ``detect``: the estimator is not told the
     record's roll initiation, first contact and trip speed (as the node, unless given them).
     ``leave_out``: the priors from the other Table 3 tests (the record made from one).
-    ``full_model``: the experimental full-model posterior (`OnlineConfig.full_model`)."""
+    ``full_model``: False for the closed form only (`OnlineConfig.full_model`)."""
     assert rec.roll_initiation is not None
     assert rec.rest_distance_m is not None and rec.total_roll_rad is not None
     t0 = rec.roll_initiation.t_s
@@ -85,7 +85,7 @@ HEADER = ("| test | phase right | rolling declared − true peak | df, θf error
           "error from half-time | 1-σ band holds df, θf |\n|---|---|---|---|---|---|")
 
 
-def bags(detect: bool, leave_out: bool, full_model: bool = False) -> None:
+def bags(detect: bool, leave_out: bool, full_model: bool = True) -> None:
     """Evaluate every record in bags/."""
     print(HEADER)
     for path in sorted(BAGS.glob("*.mcap")):
@@ -96,7 +96,7 @@ def bags(detect: bool, leave_out: bool, full_model: bool = False) -> None:
 
 
 def fresh(n: int, seed: int, rotation: str, positions: int = 0,
-          full_model: bool = False) -> None:
+          full_model: bool = True) -> None:
     """Evaluate n new synthetic tests (with ``positions`` video positions) and summarise."""
     rows = []
     print(HEADER)
@@ -133,16 +133,16 @@ def main() -> None:
     ap.add_argument("--leave-one-out", action="store_true",
                     help="bags/: priors from the other 11 Table 3 tests, not the one the "
                          "record was made from")
-    ap.add_argument("--full-model", action="store_true",
-                    help="the experimental full-model posterior from roll angles alone "
-                         "(OnlineConfig.full_model)")
+    ap.add_argument("--closed-form", action="store_true",
+                    help="from roll angles alone, the closed form only, not the full model's "
+                         "posterior (OnlineConfig(full_model=False))")
     args = ap.parse_args()
     if args.fresh:
         fresh(args.fresh, args.seed,
               "digitised" if args.digitised else "angles" if args.angles else "rate",
-              args.positions, args.full_model)
+              args.positions, not args.closed_form)
     else:
-        bags(args.detect_events, args.leave_one_out, args.full_model)
+        bags(args.detect_events, args.leave_one_out, not args.closed_form)
 
 
 if __name__ == "__main__":

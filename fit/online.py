@@ -62,11 +62,13 @@ class OnlineConfig:
         update_s: time between two predictions.
         prior_leave_out: Table 3 test ids left out of the prior population (to evaluate the
             estimator on a bag made from a test with priors that test is not part of).
-        full_model: experimental: from roll angles alone (no roll rate since trip) and a known
-            trip speed, the rolling phase's predictions from the full model's posterior
-            (`fit.online_full`) instead of the closed form. On the bags it meets every
-            criterion, O6 included; on fresh synthetic tests it is more often within 10 % from
-            half-time but its 1-σ bands hold less often (docs/online.md). Off by default.
+        full_model: from roll angles alone (no roll rate since trip), with roll initiation,
+            first contact and the trip speed given, the rolling phase's predictions from the
+            full model's posterior (`fit.online_full`), their SDs at least the closed form's;
+            False: the closed form only. On the bags it meets every criterion, O6 included
+            (the closed form: 20 % off from half-time); on fresh synthetic tests from angles
+            it is within 10 % from half-time more often, its bands holding about as often
+            (docs/online.md).
 
     Raises:
         FitError: r_m, k_m or update_s not a positive number, or fewer than 100 prior draws.
@@ -93,7 +95,7 @@ class OnlineConfig:
     prior_draws: int = 4000
     seed: int = 0
     prior_leave_out: tuple[str, ...] = ()
-    full_model: bool = False
+    full_model: bool = True
 
     def __post_init__(self) -> None:
         for name in ("r_m", "k_m", "update_s"):
@@ -880,33 +882,54 @@ class OnlineEstimator:
         alone, the angle now from the same fit as the roll rate. From quarter-roll video near
         the end of the roll, the draws that would have passed the next step, which has not
         come, are dropped (`_missing_step`). At rest, all of it as of the moment rest was
-        declared.
+        declared. From roll angles alone with the trip state given (`OnlineConfig.full_model`),
+        once the angles run `FULL_MODEL_AFTER_PEAK_S` past the peak, the draws are the full
+        model's posterior instead (`_full_posterior`), widened to the closed form's spread
+        (`_from_full_model`).
 
         Returns the draws of df, θf, tf (relative to trip), f_s and h2 and their weights
         ("w", summing to 1); the current speed and distance."""
+        assert self.peak_s is not None
+        # at rest, everything as of the moment rest was declared (later data add nothing)
+        t_end = t_s if self._rest_s is None else min(t_s, self._rest_s)
+        rel = t_end - trip
+        # the closed form always: its spread is the floor of the full model's; the full
+        # model's draws, where they are used, then set the share at rest (`_p_stopped`)
+        closed = self._closed_form(t_s, t_end, trip, v0, v0_assumed, t1_rel, theta)
+        full = self._full_posterior(t_s, t_end, trip, v0, v0_assumed, t1_rel)
+        return closed if full is None else self._from_full_model(full, rel, closed[0])
+
+    def _from_full_model(self, full: FullPosterior, rel: float, closed: dict[str, FloatArray]
+                         ) -> tuple[dict[str, FloatArray], float, float]:
+        """The draws of `_after_peak` from the full model's posterior, ``rel`` s after trip:
+        the model's rest plus a reading's error (the record's final angle and position are
+        read as the others were); df, θf and tf each widened about its mean to at least the
+        spread of the closed form's draws ``closed`` from the same data (`_at_least_as_wide`:
+        the posterior alone is overconfident, its bands held less often than the closed
+        form's on fresh synthetic tests)."""
+        sol, fw = full.solution, full.weights
+        now = history(sol, np.array([rel]))
+        self._p_stopped = float(np.sum(fw * (sol.tf_s <= rel)))
+        assert self._full_cache is not None
+        _, _, z_th, z_d = self._full_cache
+        draws = {"df": sol.df_m + (full.position_sd_m or POSITION_SD_M) * z_d,
+                 "thf": sol.thetaf_rad + full.angle_sd_rad * z_th, "tf": sol.tf_s,
+                 "f_s": np.asarray(sol.params.f_s), "h2": np.asarray(sol.params.h2_m),
+                 "w": fw}
+        for key in ("df", "thf", "tf"):
+            draws[key] = _at_least_as_wide(draws[key], fw, closed[key], closed["w"])
+        return (draws, float(np.sum(fw * now.v_m_s[:, 0])), float(np.sum(fw * now.d_m[:, 0])))
+
+    def _closed_form(self, t_s: float, t_end: float, trip: float, v0: float, v0_assumed: bool,
+                     t1_rel: float, theta: float
+                     ) -> tuple[dict[str, FloatArray], float, float]:
+        """`_after_peak` in closed form (its docstring says how), up to ``t_end`` (s)."""
         cfg = self.cfg
         r, k, g = cfg.r_m, cfg.k_m, cfg.g_m_s2
         assert self.peak_s is not None
         n = self._draw_fs.size
         rng = self._rng
-        # at rest, everything as of the moment rest was declared (later data add nothing)
-        t_end = t_s if self._rest_s is None else min(t_s, self._rest_s)
         rel = t_end - trip
-        full = self._full_posterior(t_s, t_end, trip, v0, v0_assumed, t1_rel)
-        if full is not None:
-            sol, fw = full.solution, full.weights
-            now = history(sol, np.array([rel]))
-            self._p_stopped = float(np.sum(fw * (sol.tf_s <= rel)))
-            # what the record will measure: the model's rest plus a reading's error (the
-            # final angle and position are read as the others were)
-            assert self._full_cache is not None
-            _, _, z_th, z_d = self._full_cache
-            thf_read = sol.thetaf_rad + full.angle_sd_rad * z_th
-            df_read = sol.df_m + (full.position_sd_m or POSITION_SD_M) * z_d
-            return ({"df": df_read, "thf": thf_read, "tf": sol.tf_s,
-                     "f_s": np.asarray(sol.params.f_s), "h2": np.asarray(sol.params.h2_m),
-                     "w": fw},
-                    float(np.sum(fw * now.v_m_s[:, 0])), float(np.sum(fw * now.d_m[:, 0])))
         t2_rel = self.peak_s - trip
         prior_mean = -g * self.priors.h2_over_r.mean * r / (r**2 + k**2)
         prior_sd = g * self.priors.h2_over_r.sd * r / (r**2 + k**2)
@@ -994,12 +1017,17 @@ class OnlineEstimator:
 
     def _full_posterior(self, t_s: float, t_end: float, trip: float, v0: float,
                         v0_assumed: bool, t1_rel: float) -> FullPosterior | None:
-        """With `OnlineConfig.full_model`, from roll angles alone (no roll rate since trip), a
-        known trip speed and an angle `FULL_MODEL_AFTER_PEAK_S` past the declared peak: the
-        full model's posterior given every angle and position since roll initiation
-        (`fit.online_full`), recomputed when data come, censored by a missing quarter-roll
-        step; else None."""
-        if (not self.cfg.full_model or v0_assumed
+        """With `OnlineConfig.full_model`, from roll angles alone (no roll rate since trip),
+        roll initiation and first contact given, a known trip speed and an angle
+        `FULL_MODEL_AFTER_PEAK_S` past the declared peak: the full model's posterior given
+        every angle and position since roll initiation (`fit.online_full`), recomputed when
+        data come, censored by a missing quarter-roll step; else None. The model runs from
+        the trip state, so a detected one will not do: from roll angles first contact is
+        found 0.06–0.2 s late and the speed from positions 10 % low, and O5 was then 41 % off
+        from half-time against the closed form's 7 % (`bench/online_eval.py
+        --detect-events`)."""
+        if (not self.cfg.full_model or v0_assumed or self.cfg.trip_s is None
+                or self.cfg.first_contact_s is None
                 or (self._t and self._t[-1] >= trip)  # a roll rate since trip: not used here
                 or self._w0 is None or self._theta0 is None):
             return None
@@ -1364,6 +1392,16 @@ class _Hinge:
     sse_one: float
 
 
+def _at_least_as_wide(x: FloatArray, w: FloatArray, other: FloatArray, w_other: FloatArray
+                      ) -> FloatArray:
+    """Draws ``x`` (weights ``w``) scaled about their weighted mean so that their weighted SD
+    is at least that of ``other`` (weights ``w_other``); the mean is kept."""
+    mean = float(np.sum(w * x))
+    sd = float(np.sqrt(np.sum(w * (x - mean) ** 2)))
+    floor = float(np.sqrt(np.sum(w_other * (other - np.sum(w_other * other)) ** 2)))
+    return x if sd >= floor or sd == 0.0 else mean + (x - mean) * (floor / sd)
+
+
 def _hinge_fits(t: FloatArray, theta: FloatArray, taus: FloatArray, curved_before: bool = True
                 ) -> tuple[FloatArray, FloatArray] | None:
     """Least-squares fits θ ≈ a + b·s + c·s² + d·max(s, 0)², s = t − τ, for each knot τ in
@@ -1470,7 +1508,7 @@ def _slope(t: FloatArray, y: FloatArray) -> tuple[float, float]:
 
 def estimate_record(record: object, *, use_given_events: bool = True, update_s: float = 0.01,
                     prior_leave_out: tuple[str, ...] = (),
-                    full_model: bool = False) -> list[Estimate]:
+                    full_model: bool = True) -> list[Estimate]:
     """The estimates of `run_record` (same arguments; raises the same)."""
     return run_record(record, use_given_events=use_given_events, update_s=update_s,
                       prior_leave_out=prior_leave_out, full_model=full_model).estimates
@@ -1478,7 +1516,7 @@ def estimate_record(record: object, *, use_given_events: bool = True, update_s: 
 
 def run_record(record: object, *, use_given_events: bool = True, update_s: float = 0.01,
                prior_leave_out: tuple[str, ...] = (),
-               full_model: bool = False) -> OnlineEstimator:
+               full_model: bool = True) -> OnlineEstimator:
     """Run the estimator over a test record's usable samples in time order (the offline run
     behind ``rollover estimate``) and return it: its ``estimates``, ``counters`` and
     ``trip_speed_assumed``. ``use_given_events``: tell it the record's roll initiation (its

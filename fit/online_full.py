@@ -13,9 +13,11 @@ the quarter-roll floor the caller gives, and `POSITION_SD_FLOOR_M`.
 Why: after the peak, the closed form (`OnlineEstimator._after_peak`) takes ω2, θ2 and α2 from
 fits of the angles alone. The full model ties them to the trip speed and to sliding
 (v2 = ω2·r at the end of a sliding phase that began at v0). With it (`OnlineConfig.full_model`,
-experimental, off by default) O6 is 5 % off from half-time instead of 20 %, and fresh synthetic
-tests from roll angles are within 10 % from half-time more often, but their 1-σ bands hold less
-often (docs/online.md has the numbers and the failures seen).
+the default) O6 is 5 % off from half-time instead of 20 %, and fresh synthetic tests from roll
+angles are within 10 % from half-time more often. Its posterior alone is overconfident (its
+bands held less often than the closed form's), so the estimator widens each prediction's draws
+to at least the closed form's spread (`OnlineEstimator._from_full_model`; docs/online.md has
+the numbers and the failures seen).
 """
 
 from __future__ import annotations

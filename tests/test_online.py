@@ -11,7 +11,14 @@ import numpy as np
 import pytest
 
 from fit.model import Phase, RolloverParams, Solution, history, solve
-from fit.online import Estimate, OnlineConfig, OnlineEstimator, estimate_record, run_record
+from fit.online import (
+    Estimate,
+    OnlineConfig,
+    OnlineEstimator,
+    _at_least_as_wide,
+    estimate_record,
+    run_record,
+)
 from fit.units import deg_to_rad
 from ingest.mcap_record import read_record
 from ingest.record import TestRecord
@@ -19,15 +26,16 @@ from ingest.synth.quick import fresh_tests
 from rollover_ros.cli import main
 
 BAGS = Path(__file__).resolve().parents[1] / "bags"
-# The tests that meet every criterion of the node issue: a roll-rate sensor working through the
-# roll (S0–S4, A2), roll angles digitised every 0.1 s (O5, T6), quarter-roll video angles with
-# a clipped sensor (A1), one that dies before the peak (A8) or none (AN); O6 misses the 10 %
-# from half-time (20 %: six angles with 2° of reading error over 0.6 s of rolling), reported in
-# docs/online.md.
-GOOD = ("S0", "S1", "S2", "S3", "S4", "A2", "O5", "T6", "A1", "A8", "AN")
+# Every test meets every criterion of the node issue: a roll-rate sensor working through the
+# roll (S0–S4, A2), roll angles digitised every 0.1 s (O5, T6, O6), quarter-roll video angles
+# with a clipped sensor (A1), one that dies before the peak (A8) or none (AN). From roll angles
+# alone the rolling phase comes from the full model's posterior (OnlineConfig.full_model); with
+# the closed form only, O6 misses the 10 % from half-time (20 %: six angles with 2° of reading
+# error over 0.6 s of rolling), reported in docs/online.md.
+GOOD = ("S0", "S1", "S2", "S3", "S4", "A2", "O5", "T6", "O6", "A1", "A8", "AN")
 
 
-def _run(test_id: str, use_given_events: bool = True, full_model: bool = False
+def _run(test_id: str, use_given_events: bool = True, full_model: bool = True
          ) -> tuple[list[Estimate], dict[str, float], float, float]:
     record = read_record(BAGS / f"{test_id}.mcap")
     truth = json.loads((BAGS / "truth" / f"{test_id}.json").read_text())["model"]
@@ -65,11 +73,29 @@ def test_phases_and_predictions_meet_the_criteria(test_id: str) -> None:
     _assert_criteria(*_run(test_id))
 
 
-@pytest.mark.parametrize("test_id", ["O6", "O5", "T6", "AN"])
-def test_the_experimental_full_model_meets_the_criteria_on_angle_records(test_id: str) -> None:
-    # OnlineConfig.full_model: from roll angles alone, the rolling phase from the full model's
-    # posterior. O6 from half-time: 20 % off with the closed form, 5 % with it
-    _assert_criteria(*_run(test_id, full_model=True))
+@pytest.mark.parametrize("test_id", ["O5", "T6", "A1", "A8", "AN"])
+def test_the_closed_form_alone_meets_the_criteria_on_angle_records_but_o6(test_id: str) -> None:
+    # OnlineConfig(full_model=False): the rolling phase from the closed form only (which also
+    # runs before the full model takes over and sets the floor of its SDs)
+    _assert_criteria(*_run(test_id, full_model=False))
+
+
+def test_full_model_draws_are_widened_to_the_closed_forms_spread() -> None:
+    # the full model's posterior alone is overconfident: its draws are scaled about their mean
+    # to at least the closed form's SD, never narrowed
+    rng = np.random.default_rng(1)
+    x, w = 10.0 + rng.standard_normal(1000), np.full(1000, 1e-3)
+    wide, w_wide = 5.0 + 3.0 * rng.standard_normal(500), rng.uniform(size=500)
+    w_wide /= w_wide.sum()
+
+    def stat(v: np.ndarray, wv: np.ndarray) -> tuple[float, float]:
+        m = float(np.sum(wv * v))
+        return m, float(np.sqrt(np.sum(wv * (v - m) ** 2)))
+
+    out = _at_least_as_wide(x, w, wide, w_wide)
+    assert stat(out, w)[0] == pytest.approx(stat(x, w)[0], rel=1e-12)
+    assert stat(out, w)[1] == pytest.approx(stat(wide, w_wide)[1], rel=1e-12)
+    assert np.array_equal(_at_least_as_wide(wide, w_wide, x, w), wide)
 
 
 @pytest.mark.parametrize("test_id", ["S0", "S1", "S2", "S3", "A2", "A8", "T6"])
@@ -98,16 +124,16 @@ def test_rest_from_quarter_roll_angles(test_id: str) -> None:
     assert -0.05 <= rest.t_s - truth["t0"] - truth["tf_s"] <= 0.3
 
 
-def _told(params: RolloverParams) -> OnlineEstimator:
+def _told(params: RolloverParams, full_model: bool = True) -> OnlineEstimator:
     """An estimator told the vehicle and trip state of ``params`` (roll initiation at 0):
-    as a record gives them."""
+    as a record gives them. ``full_model``: as in `OnlineConfig`."""
     def f(x: object) -> float:
         return float(np.asarray(x))
 
     return OnlineEstimator(OnlineConfig(
         r_m=f(params.r_m), k_m=f(params.k_m), trip_s=0.0, first_contact_s=f(params.t1_s),
         v0_m_s=f(params.v0_m_s), omega0_rad_s=f(params.omega0_rad_s),
-        theta0_rad=f(params.theta0_rad)))
+        theta0_rad=f(params.theta0_rad), full_model=full_model))
 
 
 def test_at_rest_from_quarter_roll_angles_short_of_the_next_step() -> None:
@@ -368,6 +394,36 @@ def test_the_figure_shows_the_predictions_in_paper_units() -> None:
         estimates_figure([])
 
 
+def test_estimate_command_full_model_by_default_closed_form_on_request(tmp_path: Path) -> None:
+    # O6 (digitised angles only): from half-time on θf is within 10 % of the measured by
+    # default (the full model's posterior), 20 % off with --closed-form
+    from rosbags.highlevel import AnyReader
+
+    from ingest import ros_types as rt
+
+    record = read_record(BAGS / "O6.mcap")
+    truth = json.loads((BAGS / "truth" / "O6.json").read_text())["model"]
+    assert record.roll_initiation is not None and record.total_roll_rad is not None
+    half_s = record.roll_initiation.t_s + 0.5 * truth["tf_s"]
+    measured = record.total_roll_rad
+
+    def worst(*extra: str) -> float:
+        out = tmp_path / f"o6{len(extra)}.mcap"
+        assert main(["estimate", str(BAGS / "O6.mcap"), "-o", str(out), *extra]) == 0
+        errors: list[float] = []
+        with AnyReader([out], default_typestore=rt.typestore()) as reader:
+            conns = [c for c in reader.connections if c.topic == "/rollover/estimate"]
+            for conn, _, raw in reader.messages(connections=conns):
+                msg: Any = reader.deserialize(raw, conn.msgtype)
+                if msg.header.stamp.sec + 1e-9 * msg.header.stamp.nanosec >= half_s:
+                    errors.append(abs(float(msg.total_roll_angle_rad) / measured - 1))
+        assert len(errors) > 100
+        return max(errors)
+
+    assert worst() <= 0.10
+    assert worst("--closed-form") > 0.15
+
+
 def test_estimate_command_warns_when_it_assumes_the_trip_speed(
         tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     # AN has no GPS and one position in its first second: told its trip speed, nothing to warn
@@ -404,11 +460,17 @@ def test_message_definition_copies_agree() -> None:
         root / "rollover_ros" / "msg" / "RolloverEstimate.msg").read_text()
 
 
-def test_roll_deceleration_from_digitised_angles_alone() -> None:
+@pytest.mark.parametrize(("full_model", "h2_tol", "thf_tol"), [(False, 0.05, 0.02),
+                                                                (True, 0.08, 0.03)])
+def test_roll_deceleration_from_digitised_angles_alone(full_model: bool, h2_tol: float,
+                                                        thf_tol: float) -> None:
     # the model's roll angle read every 0.1 s without error, nothing else after trip: 1.2 s
-    # past the peak the roll deceleration comes from the refit around the peak (its α2 is the
-    # model's to 0.1 deg/s², ± 14 deg/s²), not the prior (h2/r 0.55 here against the prior's
-    # 0.38 ± 0.08, which would put θf 40 % high), and the total roll angle with it
+    # past the peak the roll deceleration comes from the angles, not the prior (h2/r 0.55 here
+    # against the prior's 0.38 ± 0.08, which would put θf 40 % high), and the total roll angle
+    # with it. The closed form: from the refit around the peak (its α2 is the model's to
+    # 0.1 deg/s², ± 14 deg/s²); h2 3 % low, θf 0.4 % high. The full model's posterior (the
+    # default): h2 5 % low, θf 1.8 % high (it allows the angles at least 1° of error, and the
+    # prior pulls)
     r, k = 1.0, 0.65
     params = RolloverParams(r_m=r, k_m=k, v0_m_s=14.0, omega0_rad_s=1.4, theta0_rad=0.8,
                             t1_s=0.2, f_s=0.8, h1_m=0.5, h2_m=0.55 * r)
@@ -416,15 +478,15 @@ def test_roll_deceleration_from_digitised_angles_alone() -> None:
     t2, thf = float(sol.t2_s), float(sol.thetaf_rad)
     t = np.round(np.arange(0.0, float(sol.tf_s), 0.1), 3)
     theta = np.array(history(sol, t).theta_rad)
-    est = _told(params)
+    est = _told(params, full_model=full_model)
     for ti, th in zip(t, theta, strict=True):
         if ti > t2 + 1.2:
             break
         est.push_roll_angle(float(ti), float(th))
     last = est.estimates[-1]
     assert last.phase == Phase.ROLLING
-    assert abs(last.h2_m / (0.55 * r) - 1) <= 0.05
-    assert abs(last.thetaf_rad / thf - 1) <= 0.02
+    assert abs(last.h2_m / (0.55 * r) - 1) <= h2_tol
+    assert abs(last.thetaf_rad / thf - 1) <= thf_tol
 
 
 def test_priors_can_leave_a_test_out() -> None:

@@ -20,7 +20,11 @@ of that: the predicted rest distance (ft) and number of rolls with their 1-sigma
 time, the measured values, the roll rate tracked and the phases declared.
 
 The record's roll initiation, first contact and trip speed are given to the estimator
-(--detect-events: it finds them itself). SI units in the messages.
+(--detect-events: it finds them itself). From roll angles alone (video, digitised graphs; no
+usable roll rate since trip), with those given, the rolling phase's predictions come from the
+full model's posterior given every angle and position since roll initiation, their 1-sigma
+bands at least as wide as the closed form's (--closed-form: the closed form only; see
+docs/online.md). SI units in the messages.
 
 """ + FORMATS
 
@@ -36,6 +40,9 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
                    help="also draw the predictions over time with their 1-σ bands (PNG)")
     p.add_argument("--detect-events", action="store_true",
                    help="do not give the estimator the record's trip, contact and speed")
+    p.add_argument("--closed-form", action="store_true",
+                   help="from roll angles alone, predict the rolling phase in closed form "
+                        "only, not from the full model's posterior")
     p.add_argument("--update-s", type=float, default=0.01,
                    help="time between estimates, s (default 0.01: 100 Hz)")
     p.set_defaults(run=run)
@@ -64,7 +71,7 @@ def run(args: argparse.Namespace) -> int:
     record = read_inputs(args.inputs, ingest_options(args))
     start = time.perf_counter()
     estimator = run_record(record, use_given_events=not args.detect_events,
-                           update_s=args.update_s)
+                           update_s=args.update_s, full_model=not args.closed_form)
     estimates = estimator.estimates
     elapsed = time.perf_counter() - start
     from_positions = estimator.trip_speed_from_positions
