@@ -118,6 +118,26 @@ def _reader(path: Path) -> Iterable[can.Message]:
                       f"{', '.join(CAN_LOG_SUFFIXES)})")
 
 
+def _candump_line(path: Path, frames_read: int) -> str:
+    """For a candump log, where its reader stopped: ", line N: 'text'" (every non-blank line
+    of a candump log is one frame, so the bad line is the one after ``frames_read`` of them);
+    "" for the other formats or an unreadable file."""
+    if path.suffix.lower() != ".log":
+        return ""
+    try:
+        with path.open(encoding="utf-8", errors="replace") as fh:
+            seen = 0
+            for number, line in enumerate(fh, start=1):
+                if line.strip():
+                    if seen == frames_read:
+                        text = line.strip()
+                        return f", line {number}: {text[:80]!r}"
+                    seen += 1
+    except OSError:
+        pass
+    return ""
+
+
 def _check_blf_complete(path: Path) -> None:
     """A BLF header states the file size; a shorter file was cut off while being written."""
     with path.open("rb") as fh:
@@ -153,8 +173,8 @@ def read_can_log(path: str | Path) -> Frames:
         raise
     except (ValueError, IndexError, struct.error, can.CanError, UnicodeDecodeError,
             OSError, EOFError) as exc:
-        raise IngestError(f"{path}: cannot read CAN log after frame {count}: "
-                          f"{type(exc).__name__}: {exc}") from None
+        raise IngestError(f"{path}: cannot read CAN log after frame {count}"
+                          f"{_candump_line(path, count)}: {type(exc).__name__}: {exc}") from None
     frames = collector.frames()
     if len(frames) == 0:
         raise IngestError(f"{path}: no CAN data frames in the log")

@@ -192,6 +192,12 @@ def test_truncated_and_corrupt_logs(tmp_path: Path) -> None:
                    "   0.000100 1  100  Rx   d 8 zz 00 00 00 00 00 00 00\n")
     with pytest.raises(IngestError, match=r"bad.asc: cannot read CAN log after frame 0"):
         read_can_log(asc)
+    # candump: the bad line is named by number and quoted (every non-blank line is a frame)
+    dump = tmp_path / "bad.log"
+    dump.write_text("(0.000000) can0 123#0102\n\n(0.001000) can0 12G#00\n")
+    with pytest.raises(IngestError, match=r"bad.log: cannot read CAN log after frame 1, line 3: "
+                                          r"'\(0.001000\) can0 12G#00': ValueError"):
+        read_can_log(dump)
     empty = tmp_path / "empty.log"
     empty.write_text("")
     with pytest.raises(IngestError, match=r"empty.log: no CAN data frames"):
