@@ -73,11 +73,26 @@ def test_phases_and_predictions_meet_the_criteria(test_id: str) -> None:
     _assert_criteria(*_run(test_id))
 
 
-@pytest.mark.parametrize("test_id", ["O5", "T6", "A1", "A8", "AN"])
+@pytest.mark.parametrize("test_id", ["O5", "T6", "A1", "AN"])
 def test_the_closed_form_alone_meets_the_criteria_on_angle_records_but_o6(test_id: str) -> None:
     # OnlineConfig(full_model=False): the rolling phase from the closed form only (which also
-    # runs before the full model takes over and sets the floor of its SDs)
+    # runs before the full model takes over and sets the floor of its SDs; A8, a roll rate
+    # after trip, runs it anyway)
     _assert_criteria(*_run(test_id, full_model=False))
+
+
+def test_the_full_models_bands_are_at_least_the_closed_forms_on_a_record() -> None:
+    # O6, rolling, 0.4 s past the peak (the full model in use): the SDs of θf and df are the
+    # closed form's or more; the two runs' draws differ, hence 0.8 at worst (seen 0.95) and
+    # the median ≥ 0.97 (seen 1.01). Unwidened, the full model's were about half
+    full, _, _, _ = _run("O6")
+    closed, _, _, _ = _run("O6", full_model=False)
+    ratios = np.array([(e.thetaf_sd_rad / c.thetaf_sd_rad, e.df_sd_m / c.df_sd_m)
+                       for e, c in zip(full, closed, strict=True)
+                       if e.phase == c.phase == Phase.ROLLING and e.peak_s is not None
+                       and e.t_s > e.peak_s + 0.4])
+    assert ratios.shape[0] > 100
+    assert ratios.min() >= 0.8 and np.median(ratios, axis=0).min() >= 0.97
 
 
 def test_full_model_draws_are_widened_to_the_closed_forms_spread() -> None:
