@@ -2,10 +2,11 @@
 bags/ (it reads the generator's truth for the true phase times: an evaluation, not a fit), and
 with ``--fresh N`` on N new synthetic tests it was not tuned on (random parameters as in
 `ingest.synth.quick`, a 1 kHz roll-rate sensor or, with ``--angles``, quarter-roll video
-angles, with ``--digitised``, roll angles read off a graph every 0.1 s).
+angles, with ``--digitised``, roll angles read off a graph every 0.1 s, with ``--dead-rate``,
+a roll-rate sensor dying before the peak and quarter-roll video angles).
 
 Run: ``.venv/bin/python bench/online_eval.py [[--detect-events] [--leave-one-out] | --fresh N
-[--angles | --digitised] [--positions N] [--seed S]] [--closed-form]``. Prints one
+[--angles | --digitised | --dead-rate] [--positions N] [--seed S]] [--closed-form]``. Prints one
 row per test: phase accuracy (samples more than 50 ms from a true phase change), when rolling
 is declared relative to the true peak, the prediction errors of df and θf at that moment and the
 largest from halfway through the roll on, and how often the 1-σ bands hold the measured values;
@@ -126,6 +127,9 @@ def main() -> None:
     ap.add_argument("--angles", action="store_true", help="fresh tests with video angles")
     ap.add_argument("--digitised", action="store_true",
                     help="fresh tests with roll angles digitised every 0.1 s")
+    ap.add_argument("--dead-rate", action="store_true",
+                    help="fresh tests with a roll-rate sensor that dies between first contact "
+                         "and the peak, and video angles")
     ap.add_argument("--positions", type=int, default=0, metavar="N",
                     help="fresh tests with N video positions (0.3 m of error; default none)")
     ap.add_argument("--detect-events", action="store_true",
@@ -139,7 +143,8 @@ def main() -> None:
     args = ap.parse_args()
     if args.fresh:
         fresh(args.fresh, args.seed,
-              "digitised" if args.digitised else "angles" if args.angles else "rate",
+              "digitised" if args.digitised else "angles" if args.angles
+              else "dead-rate" if args.dead_rate else "rate",
               args.positions, not args.closed_form)
     else:
         bags(args.detect_events, args.leave_one_out, not args.closed_form)

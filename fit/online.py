@@ -62,13 +62,13 @@ class OnlineConfig:
         update_s: time between two predictions.
         prior_leave_out: Table 3 test ids left out of the prior population (to evaluate the
             estimator on a bag made from a test with priors that test is not part of).
-        full_model: from roll angles alone (no roll rate since trip), with roll initiation,
-            first contact and the trip speed given, the rolling phase's predictions from the
-            full model's posterior (`fit.online_full`), their SDs at least the closed form's;
-            False: the closed form only. On the bags it meets every criterion, O6 included
-            (the closed form: 20 % off from half-time); on fresh synthetic tests from angles
-            it is within 10 % from half-time more often, its bands holding about as often
-            (docs/online.md).
+        full_model: from roll angles alone after the peak (no roll rate since it), with
+            roll initiation, first contact and the trip speed given, the rolling phase's
+            predictions from the full model's posterior (`fit.online_full`), their SDs at
+            least the closed form's; False: the closed form only. On the bags it meets every
+            criterion, O6 included (the closed form: 20 % off from half-time); on fresh
+            synthetic tests from angles it is within 10 % from half-time more often, its
+            bands holding about as often (docs/online.md).
 
     Raises:
         FitError: r_m, k_m or update_s not a positive number, or fewer than 100 prior draws.
@@ -1017,25 +1017,26 @@ class OnlineEstimator:
 
     def _full_posterior(self, t_s: float, t_end: float, trip: float, v0: float,
                         v0_assumed: bool, t1_rel: float) -> FullPosterior | None:
-        """With `OnlineConfig.full_model`, from roll angles alone (no roll rate since trip),
-        roll initiation and first contact given, a known trip speed and an angle
-        `FULL_MODEL_AFTER_PEAK_S` past the declared peak: the full model's posterior given
-        every angle and position since roll initiation (`fit.online_full`), recomputed when
-        data come, censored by a missing quarter-roll step; else None. The model runs from
-        the trip state, so a detected one will not do: from roll angles first contact is
-        found 0.06–0.2 s late and the speed from positions 10 % low, and O5 was then 41 % off
-        from half-time against the closed form's 7 % (`bench/online_eval.py
+        """With `OnlineConfig.full_model`, from roll angles alone after the peak (no roll rate
+        since it: none, clipped, or a sensor dead before it), roll initiation and first
+        contact given, a known trip speed and an angle `FULL_MODEL_AFTER_PEAK_S` past the
+        declared peak: the full model's posterior given every angle and position since roll
+        initiation (`fit.online_full`; a roll rate before the peak is not used in it),
+        recomputed when data come, censored by a missing quarter-roll step; else None. The
+        model runs from the trip state, so a detected one will not do: from roll angles first
+        contact is found 0.06–0.2 s late and the speed from positions 10 % low, and O5 was
+        then 41 % off from half-time against the closed form's 7 % (`bench/online_eval.py
         --detect-events`)."""
+        assert self.peak_s is not None
         if (not self.cfg.full_model or v0_assumed or self.cfg.trip_s is None
                 or self.cfg.first_contact_s is None
-                or (self._t and self._t[-1] >= trip)  # a roll rate since trip: not used here
+                or (self._t and self._t[-1] >= self.peak_s)  # a roll rate since the peak
                 or self._w0 is None or self._theta0 is None):
             return None
         ta = np.asarray(self._angle_t)
         sel = (ta >= trip) & (ta <= t_end)
         if sel.sum() < 6:
             return None
-        assert self.peak_s is not None
         if float(ta[sel][-1]) < self.peak_s + FULL_MODEL_AFTER_PEAK_S:
             return None  # the closed form until the angles run past the peak
         pos = self._positions_since(trip, t_end)

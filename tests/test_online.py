@@ -73,12 +73,20 @@ def test_phases_and_predictions_meet_the_criteria(test_id: str) -> None:
     _assert_criteria(*_run(test_id))
 
 
-@pytest.mark.parametrize("test_id", ["O5", "T6", "A1", "AN"])
+@pytest.mark.parametrize("test_id", ["O5", "T6", "A1", "A8", "AN"])
 def test_the_closed_form_alone_meets_the_criteria_on_angle_records_but_o6(test_id: str) -> None:
     # OnlineConfig(full_model=False): the rolling phase from the closed form only (which also
-    # runs before the full model takes over and sets the floor of its SDs; A8, a roll rate
-    # after trip, runs it anyway)
+    # runs before the full model takes over and sets the floor of its SDs)
     _assert_criteria(*_run(test_id, full_model=False))
+
+
+def test_fresh_tests_with_a_sensor_dead_before_the_peak() -> None:
+    # bench/online_eval.py --dead-rate: the roll rate ends between first contact and the end
+    # of sliding; quarter-roll video angles run on to rest
+    for sol, rec in fresh_tests(3, 3, rotation="dead-rate"):
+        assert rec.roll_rate is not None and rec.roll_angle is not None
+        assert float(sol.t1_s) <= rec.roll_rate.t_s[-1] < float(sol.t2_s)
+        assert rec.roll_angle.values[-1] > 0.8 * float(sol.thetaf_rad)
 
 
 def test_the_full_models_bands_are_at_least_the_closed_forms_on_a_record() -> None:

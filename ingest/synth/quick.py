@@ -40,8 +40,10 @@ def synthetic_record(sol: Solution, rng: np.random.Generator, *, rotation: str =
                      test_id: str = "SYN") -> TestRecord:
     """A record of one synthetic test: the true motion of ``sol`` (impacts, plateau), a
     1 kHz roll-rate sensor, video roll angles at quarter rolls or roll angles digitised from a
-    graph every 0.1 s with 2° of reading error, as O5, O6 and T6 (``rotation``: "rate",
-    "angles", "digitised", "none"),
+    graph every 0.1 s with 2° of reading error, as O5, O6 and T6, or a roll-rate sensor that
+    dies at a random time between first contact and the end of sliding, with quarter-roll
+    video angles throughout, as A8 (``rotation``: "rate", "angles", "digitised", "dead-rate",
+    "none"),
     ``positions`` video positions, and the given inputs and totals measured with the errors of
     ``measured`` (None: exact). Times from roll initiation."""
     m = true_motion(sol, rng)
@@ -55,6 +57,13 @@ def synthetic_record(sol: Solution, rng: np.random.Generator, *, rotation: str =
     elif rotation == "digitised":
         dig = ins.digitized(m, rng, "roll_angle", 0.1, deg_to_rad(2.0))
         channels["roll_angle"] = Channel(dig.t_s, dig.values, "rad", "synthetic digitised angles")
+    elif rotation == "dead-rate":
+        rr = ins.roll_rate_sensor(m, rng)
+        alive = rr.t_s < rng.uniform(float(sol.t1_s), float(sol.t2_s))
+        channels["roll_rate"] = Channel(rr.t_s[alive], rr.values[alive], "rad/s",
+                                        "synthetic 1 kHz sensor, dead before the peak")
+        ang = ins.video_roll_angles(m, rng)
+        channels["roll_angle"] = Channel(ang.t_s, ang.values, "rad", "synthetic video angles")
     if positions:
         pos = ins.video_positions(m, rng, positions)
         channels["distance"] = Channel(pos.t_s, pos.values, "m", "synthetic video positions")

@@ -20,11 +20,11 @@ of that: the predicted rest distance (ft) and number of rolls with their 1-sigma
 time, the measured values, the roll rate tracked and the phases declared.
 
 The record's roll initiation, first contact and trip speed are given to the estimator
-(--detect-events: it finds them itself). From roll angles alone (video, digitised graphs; no
-usable roll rate since trip), with those given, the rolling phase's predictions come from the
-full model's posterior given every angle and position since roll initiation, their 1-sigma
-bands at least as wide as the closed form's (--closed-form: the closed form only; see
-docs/online.md). SI units in the messages.
+(--detect-events: it finds them itself). From roll angles alone after the peak (video,
+digitised graphs; no usable roll rate since the peak), with those given, the rolling phase's
+predictions come from the full model's posterior given every angle and position since roll
+initiation, their 1-sigma bands at least as wide as the closed form's (--closed-form: the
+closed form only; see docs/online.md). SI units in the messages.
 
 """ + FORMATS
 
