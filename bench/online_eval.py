@@ -124,12 +124,13 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--fresh", type=int, default=0, help="N new synthetic tests instead")
     ap.add_argument("--seed", type=int, default=7)
-    ap.add_argument("--angles", action="store_true", help="fresh tests with video angles")
-    ap.add_argument("--digitised", action="store_true",
-                    help="fresh tests with roll angles digitised every 0.1 s")
-    ap.add_argument("--dead-rate", action="store_true",
-                    help="fresh tests with a roll-rate sensor that dies between first contact "
-                         "and the peak, and video angles")
+    rotation = ap.add_mutually_exclusive_group()
+    rotation.add_argument("--angles", action="store_true", help="fresh tests with video angles")
+    rotation.add_argument("--digitised", action="store_true",
+                          help="fresh tests with roll angles digitised every 0.1 s")
+    rotation.add_argument("--dead-rate", action="store_true",
+                          help="fresh tests with a roll-rate sensor that dies between first "
+                               "contact and the peak, and video angles")
     ap.add_argument("--positions", type=int, default=0, metavar="N",
                     help="fresh tests with N video positions (0.3 m of error; default none)")
     ap.add_argument("--detect-events", action="store_true",
