@@ -735,8 +735,7 @@ class OnlineEstimator:
             speed, distance = float(h.v_m_s), float(h.d_m)
 
         def stat(x: FloatArray) -> tuple[float, float]:
-            mean = float(np.sum(wts * x))
-            return mean, float(np.sqrt(np.sum(wts * (x - mean) ** 2)))
+            return _weighted_mean_sd(x, wts)
 
         df, df_sd = stat(draws["df"])
         thf, thf_sd = stat(draws["thf"])
@@ -895,8 +894,9 @@ class OnlineEstimator:
         rel = t_end - trip
         # the closed form always: its spread is the floor of the full model's; the full
         # model's draws, where they are used, then set the share at rest (`_p_stopped`)
-        closed = self._closed_form(t_s, t_end, trip, v0, v0_assumed, t1_rel, theta)
-        full = self._full_posterior(t_s, t_end, trip, v0, v0_assumed, t1_rel)
+        nxt = self._missing_step(t_end)  # quarter-roll video: the step not yet come, or None
+        closed = self._closed_form(t_s, t_end, trip, v0, v0_assumed, t1_rel, theta, nxt)
+        full = self._full_posterior(t_s, t_end, trip, v0, v0_assumed, t1_rel, nxt)
         return closed if full is None else self._from_full_model(full, rel, closed[0])
 
     def _from_full_model(self, full: FullPosterior, rel: float, closed: dict[str, FloatArray]
@@ -921,9 +921,10 @@ class OnlineEstimator:
         return (draws, float(np.sum(fw * now.v_m_s[:, 0])), float(np.sum(fw * now.d_m[:, 0])))
 
     def _closed_form(self, t_s: float, t_end: float, trip: float, v0: float, v0_assumed: bool,
-                     t1_rel: float, theta: float
+                     t1_rel: float, theta: float, nxt: float | None
                      ) -> tuple[dict[str, FloatArray], float, float]:
-        """`_after_peak` in closed form (its docstring says how), up to ``t_end`` (s)."""
+        """`_after_peak` in closed form (its docstring says how), up to ``t_end`` (s);
+        ``nxt``: `_missing_step` at ``t_end``."""
         cfg = self.cfg
         r, k, g = cfg.r_m, cfg.k_m, cfg.g_m_s2
         assert self.peak_s is not None
@@ -997,7 +998,6 @@ class OnlineEstimator:
         f_s = (v0s - v2) / (g * np.maximum(t2 - t1_rel, 1e-3))
         h2 = -alpha2 * (r**2 + k**2) / g
         wts = np.full(n, 1.0 / n)
-        nxt = self._missing_step(t_end)
         if nxt is not None and np.mean(thf) < 2 * nxt - self._angle_rolled(-1):
             # quarter-roll video near the end of the roll (less than two steps left): no
             # angle at the next step yet, so the roll has not reached it; the draws whose own
@@ -1016,17 +1016,18 @@ class OnlineEstimator:
                 float(np.sum(wts * w)) * r, float(np.sum(wts * d_now)))
 
     def _full_posterior(self, t_s: float, t_end: float, trip: float, v0: float,
-                        v0_assumed: bool, t1_rel: float) -> FullPosterior | None:
+                        v0_assumed: bool, t1_rel: float, nxt: float | None
+                        ) -> FullPosterior | None:
         """With `OnlineConfig.full_model`, from roll angles alone after the peak (no roll rate
         since it: none, clipped, or a sensor dead before it), roll initiation and first
         contact given, a known trip speed and an angle `FULL_MODEL_AFTER_PEAK_S` past the
         declared peak: the full model's posterior given every angle and position since roll
         initiation (`fit.online_full`; a roll rate before the peak is not used in it),
-        recomputed when data come, censored by a missing quarter-roll step; else None. The
-        model runs from the trip state, so a detected one will not do: from roll angles first
-        contact is found 0.06–0.2 s late and the speed from positions 10 % low, and O5 was
-        then 41 % off from half-time against the closed form's 7 % (`bench/online_eval.py
-        --detect-events`)."""
+        recomputed when data come, censored by a missing quarter-roll step (``nxt``,
+        `_missing_step` at ``t_end``); else None. The model runs from the trip state, so a
+        detected one will not do: from roll angles first contact is found 0.06–0.2 s late
+        and the speed from positions 10 % low, and O5 was then 41 % off from half-time
+        against the closed form's 7 % (`bench/online_eval.py --detect-events`)."""
         assert self.peak_s is not None
         if (not self.cfg.full_model or v0_assumed or self.cfg.trip_s is None
                 or self.cfg.first_contact_s is None
@@ -1059,7 +1060,6 @@ class OnlineEstimator:
             self._full_cache = (key, fresh, self._rng.standard_normal(m),
                                 self._rng.standard_normal(m))
         post = self._full_cache[1]
-        nxt = self._missing_step(t_end)
         if post is None or nxt is None:
             return post
         # quarter-roll video: the next step has not come, so the roll had not reached it a
@@ -1397,10 +1397,15 @@ def _at_least_as_wide(x: FloatArray, w: FloatArray, other: FloatArray, w_other: 
                       ) -> FloatArray:
     """Draws ``x`` (weights ``w``) scaled about their weighted mean so that their weighted SD
     is at least that of ``other`` (weights ``w_other``); the mean is kept."""
-    mean = float(np.sum(w * x))
-    sd = float(np.sqrt(np.sum(w * (x - mean) ** 2)))
-    floor = float(np.sqrt(np.sum(w_other * (other - np.sum(w_other * other)) ** 2)))
+    mean, sd = _weighted_mean_sd(x, w)
+    floor = _weighted_mean_sd(other, w_other)[1]
     return x if sd >= floor or sd == 0.0 else mean + (x - mean) * (floor / sd)
+
+
+def _weighted_mean_sd(x: FloatArray, w: FloatArray) -> tuple[float, float]:
+    """The mean and SD of ``x`` under weights ``w`` (summing to 1)."""
+    mean = float(np.sum(w * x))
+    return mean, float(np.sqrt(np.sum(w * (x - mean) ** 2)))
 
 
 def _hinge_fits(t: FloatArray, theta: FloatArray, taus: FloatArray, curved_before: bool = True
@@ -1481,8 +1486,7 @@ def _robust_posterior(prior_mean: float, prior_sd: float, measured: float, measu
                 - 0.5 * ((x - measured) / measured_sd) ** 2)
     w = np.exp(log_post - log_post.max())
     w /= w.sum()
-    mean = float(np.sum(w * x))
-    return mean, float(np.sqrt(np.sum(w * (x - mean) ** 2)))
+    return _weighted_mean_sd(x, w)
 
 
 PRIOR_DOF = 4.0

@@ -32,7 +32,6 @@ def estimate_fields(est: Estimate) -> dict[str, float | int]:
     }
 
 
-
 def phase_line(t_rel_s: float, phase: int, df_m: float, df_sd_m: float, thf_rad: float,
                thf_sd_rad: float) -> str:
     """One line for an estimate: its time from roll initiation (s), its phase and the
