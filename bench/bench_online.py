@@ -1,66 +1,117 @@
-"""Benchmark of the streaming estimator: cost per sample, and offline speed vs real time (1 kHz
-roll-rate records, and records of roll angles only, with the full model's posterior (the
-default) and with the closed form only).
+"""Benchmark of the streaming estimator: speed against real time per input kind, the time of
+one update (median, p99), and how the cost per sample grows with the record's length.
 
-Run: ``.venv/bin/python bench/bench_online.py``. Medians over repeats.
+Run: ``.venv/bin/python bench/bench_online.py [--n N]``. On the first N (default 10) seeds of
+the physics evaluation split, per input kind (1 kHz roll rate, quarter-roll video angles,
+digitised angles; positions with each): the median of the records' real-time factors, and
+over all their pushes that completed an update, the median and 99th percentile of the time of
+that push. Then one rate record made 5, 20 and 60 s long by running its rest on (the sensor's
+noise at rest): the cost per sample and per update. This machine's figures go in the note.
 """
 
 from __future__ import annotations
 
+import argparse
 import statistics
 import time
-from pathlib import Path
+from dataclasses import replace
 
-from fit.online import OnlineConfig, OnlineEstimator, estimate_record
-from ingest.mcap_record import read_record
+import numpy as np
 
-BAGS = Path(__file__).resolve().parents[1] / "bags"
+from fit.online import run_record
+from fit.online.estimator import OnlineEstimator
+from ingest.record import Channel, TestRecord
+from ingest.synth.physics_tests import EVAL_SEEDS, KINDS, physics_record, physics_test
+
+
+def update_times(record: TestRecord) -> tuple[float, list[float]]:
+    """Replay ``record`` as `run_record` does, timing each push and tick; returns the
+    real-time factor and the times (s) of the calls that completed an update."""
+    est_holder: list[OnlineEstimator] = []
+    original = OnlineEstimator.__init__
+    times: list[float] = []
+
+    def timed(method_name: str) -> None:
+        method = getattr(OnlineEstimator, method_name)
+
+        def wrapper(self: OnlineEstimator, *args: float) -> object:
+            start = time.perf_counter()
+            out = method(self, *args)
+            if out:
+                times.append(time.perf_counter() - start)
+            return out
+
+        setattr(OnlineEstimator, method_name, wrapper)
+
+    def init(self: OnlineEstimator, *args: object, **kwargs: object) -> None:
+        original(self, *args, **kwargs)  # type: ignore[arg-type]
+        est_holder.append(self)
+
+    saved = {name: getattr(OnlineEstimator, name)
+             for name in ("push_roll_rate", "push_roll_angle", "push_position", "tick")}
+    OnlineEstimator.__init__ = init  # type: ignore[method-assign]
+    for name in saved:
+        timed(name)
+    try:
+        start = time.perf_counter()
+        run_record(record)
+        elapsed = time.perf_counter() - start
+    finally:
+        OnlineEstimator.__init__ = original  # type: ignore[method-assign]
+        for name, method in saved.items():
+            setattr(OnlineEstimator, name, method)
+    ests = est_holder[0].estimates
+    return (ests[-1].t_s - ests[0].t_s) / elapsed, times
+
+
+def at_length(record: TestRecord, seconds: float, rng: np.random.Generator) -> TestRecord:
+    """The record's roll rate cut, or run on at rest (1 deg/s of noise), to ``seconds`` after
+    roll initiation (at 0)."""
+    rate = record.roll_rate
+    assert rate is not None
+    keep = rate.t_s <= seconds
+    if not keep.all():
+        return replace(record, roll_rate=Channel(rate.t_s[keep], rate.values[keep], rate.unit,
+                                                 rate.source))
+    t_more = np.arange(rate.t_s[-1] + 0.001, seconds, 0.001)
+    values = np.concatenate([rate.values, rng.normal(0.0, np.radians(1.0), t_more.size)])
+    return replace(record, roll_rate=Channel(np.concatenate([rate.t_s, t_more]), values,
+                                             rate.unit, rate.source))
 
 
 def main() -> None:
-    """Time the estimator on the 1 kHz records (after a warm-up run: imports are once)."""
-    estimate_record(read_record(BAGS / "S3.mcap"))
-    for name in ("S2", "S1", "A2"):
-        record = read_record(BAGS / f"{name}.mcap")
-        rate = record.roll_rate
-        assert rate is not None and record.vehicle is not None
-        times = []
+    """Time the kinds, then the lengths."""
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--n", type=int, default=10, help="evaluation seeds (default 10)")
+    args = ap.parse_args()
+    run_record(physics_record(physics_test(EVAL_SEEDS[0]), "rate"))  # warm-up: imports
+    tests = [physics_test(seed) for seed in list(EVAL_SEEDS)[: args.n]]
+    for kind in KINDS:
+        factors, times = [], []
+        for test in tests:
+            factor, t = update_times(physics_record(test, kind))
+            factors.append(factor)
+            times += t
+        ms = 1e3 * np.array(times)
+        print(f"{kind:9s}: {statistics.median(factors):5.1f}× real time (median of "
+              f"{len(tests)}, lowest {min(factors):.1f}×); a push that completes an update: "
+              f"median {np.median(ms):.2f} ms, p99 {np.percentile(ms, 99):.2f} ms, max "
+              f"{ms.max():.2f} ms ({ms.size} updates)")
+    rng = np.random.default_rng(0)
+    base = physics_record(tests[0], "rate")
+    for seconds in (5.0, 20.0, 60.0):
+        rec = at_length(base, seconds, rng)
+        assert rec.roll_rate is not None
+        runs: list[float] = []
         for _ in range(3):
             start = time.perf_counter()
-            estimate_record(record)
-            times.append(time.perf_counter() - start)
-        t = statistics.median(times)
-        span = float(rate.t_s[-1] - rate.t_s[0])
-        print(f"{name}: rollover estimate over {span:.1f} s of 1 kHz data: median {t:.2f} s, "
-              f"{span / t:.1f} × real time, {1e6 * t / rate.t_s.size:.0f} µs per sample "
-              "(100 Hz predictions included)")
-        est = OnlineEstimator(OnlineConfig(r_m=record.vehicle.r_m, k_m=record.vehicle.k_m,
-                                           update_s=1e9))
-        start = time.perf_counter()
-        for t_s, w in zip(rate.t_s, rate.values, strict=True):
-            est.push_roll_rate(float(t_s), float(w))
-        per = (time.perf_counter() - start) / rate.t_s.size
-        print(f"   without predictions (phase tracking only): {1e6 * per:.1f} µs per sample")
-    for name in ("O5", "AN"):
-        # roll angles only (digitised every 0.1 s, quarter-roll video): the estimator moves on
-        # with the clock between them, a prediction every 10 ms
-        record = read_record(BAGS / f"{name}.mcap")
-        angle = record.roll_angle
-        assert angle is not None
-        span = float(angle.t_s[-1] - angle.t_s[0])
-        medians = []
-        for full in (False, True):  # the closed form only, then the default (the full model)
-            times = []
-            for _ in range(3):
-                start = time.perf_counter()
-                n = len(estimate_record(record, full_model=full))
-                times.append(time.perf_counter() - start)
-            t = statistics.median(times)
-            medians.append(t)
-            print(f"{name}{'' if full else ' (closed form only)'}: rollover estimate over "
-                  f"{span:.1f} s of {angle.t_s.size} roll angles: median {t:.2f} s, "
-                  f"{span / t:.1f} × real time, {1e6 * t / n:.0f} µs per prediction ({n})")
-        print(f"   full model / closed form: {medians[1] / medians[0]:.2f}×")
+            est = run_record(rec)
+            runs.append(time.perf_counter() - start)
+        took = statistics.median(runs)
+        n = rec.roll_rate.t_s.size
+        print(f"{tests[0].test_id}-rate run to {seconds:4.0f} s after roll initiation: "
+              f"{n} samples in {took:.2f} s, {1e6 * took / n:.1f} µs per sample, "
+              f"{1e3 * took / len(est.estimates):.2f} ms per estimate")
 
 
 if __name__ == "__main__":

@@ -1,154 +1,169 @@
-"""How the streaming estimator does against the node issue's criteria: on the 12 records in
-bags/ (it reads the generator's truth for the true phase times: an evaluation, not a fit), and
-with ``--fresh N`` on N new synthetic tests it was not tuned on (random parameters as in
-`ingest.synth.quick`, a 1 kHz roll-rate sensor or, with ``--angles``, quarter-roll video
-angles, with ``--digitised``, roll angles read off a graph every 0.1 s, with ``--dead-rate``,
-a roll-rate sensor dying before the peak and quarter-roll video angles).
+"""The streaming estimator against the truth: the rigid-body physics tests (an independent
+source: not made from the model the estimator assumes) and the 12 records in bags/.
 
-Run: ``.venv/bin/python bench/online_eval.py [[--detect-events] [--leave-one-out] | --fresh N
-[--angles | --digitised | --dead-rate] [--positions N] [--seed S]] [--closed-form]``. Prints one
-row per test: phase accuracy (samples more than 50 ms from a true phase change), when rolling
-is declared relative to the true peak, the prediction errors of df and θf at that moment and the
-largest from halfway through the roll on, and how often the 1-σ bands hold the measured values;
-for fresh tests a summary.
+Run: ``.venv/bin/python bench/online_eval.py --physics eval`` (the evaluation split, the
+numbers we report), ``--physics dev`` (the development split, to calibrate on), ``--bags``
+(the 12 bags: it reads the generator's truth for the true phase times), ``--kind`` to take one
+input kind, ``--n`` to take the first N seeds of a split, ``--jobs`` worker processes.
+
+Prints a row per test and a summary per input kind against the criteria: the worst error of
+df and θf from half-time, how often the 1-σ and 2-σ bands hold the final values, θf at rest,
+when rest is declared against the true rest, estimates whose θf is 2 SDs below the angle
+already reached, and the speed against real time.
 """
 
 from __future__ import annotations
 
 import argparse
 import json
+import time
+from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
-from fit.model import Phase
-from fit.online import estimate_record
+from fit.online import Tuning, run_record
+from fit.online.score import Score, score
+from fit.units import rad_to_rolls
+from ingest.events import measured_roll_angle
 from ingest.mcap_record import read_record
-from ingest.record import TestRecord
-from ingest.synth.quick import fresh_tests
+from ingest.synth.physics_tests import DEV_SEEDS, EVAL_SEEDS, KINDS, physics_record, physics_test
 
 BAGS = Path(__file__).resolve().parents[1] / "bags"
 
 
 @dataclass(frozen=True)
-class Row:
-    """One test against the criteria (fractions, seconds)."""
+class Result:
+    """One test's score and run time."""
 
     test_id: str
-    phase_right: float
-    declared_s: float | None  # rolling declared − true peak
-    then: tuple[float, float] | None  # |df|, |θf| relative errors when declared
-    worst_half: float
-    band: tuple[float, float]
+    kind: str
+    score: Score
+    thetaf_rad: float
+    real_time: float
 
-    def markdown(self) -> str:
-        """The row of the table."""
-        declared = "never" if self.declared_s is None else f"{1000 * self.declared_s:+.0f} ms"
-        then = "—" if self.then is None else (f"{100 * self.then[0]:.0f} %, "
-                                              f"{100 * self.then[1]:.0f} %")
-        return (f"| {self.test_id} | {100 * self.phase_right:.1f} % | {declared} | {then} | "
-                f"{100 * self.worst_half:.0f} % | {100 * self.band[0]:.0f} %, "
-                f"{100 * self.band[1]:.0f} % |")
+    def row(self) -> str:
+        """A table row."""
+        s = self.score
+        rest = ("never" if s.rest_declared_s is None else f"{s.rest_declared_s:+.2f} s")
+        return (f"| {self.test_id} | {100 * s.worst_half_df:.0f} % | "
+                f"{100 * s.worst_half_thetaf:.0f} % | {100 * s.band1_df:.0f} %, "
+                f"{100 * s.band1_thetaf:.0f} % | {100 * s.band2_df:.0f} %, "
+                f"{100 * s.band2_thetaf:.0f} % | {rad_to_rolls(s.rest_thetaf_rad):.3f} | {rest} "
+                f"| {s.below_measured} | {self.real_time:.0f}× |")
 
 
-def evaluate(rec: TestRecord, t1: float, t2: float, tf: float, detect: bool = False,
-             leave_out: bool = False, full_model: bool = True) -> Row:
-    """Run the estimator over ``rec`` and score it; t1, t2, tf: the true first contact, end of
-    sliding and rest, s from roll initiation. ``detect``: the estimator is not told the
-    record's roll initiation, first contact and trip speed (as the node, unless given them).
-    ``leave_out``: the priors from the other Table 3 tests (the record made from one).
-    ``full_model``: False for the closed form only (`OnlineConfig.full_model`)."""
+HEADER = ("| test | worst df error from half-time | worst θf error | 1-σ band holds df, θf | "
+          "2-σ band holds | θf error at rest, rolls | rest declared − true | θf 2 σ below "
+          "angle reached | speed |\n|---|---|---|---|---|---|---|---|---|")
+
+
+def physics_one(seed: int, kind: str, tuning: Tuning | None = None) -> Result:
+    """Run and score one physics test of one input kind (with the default tuning, or
+    ``tuning``)."""
+    test = physics_test(seed)
+    rec = physics_record(test, kind)
+    start = time.perf_counter()
+    est = run_record(rec, tuning=tuning)
+    elapsed = time.perf_counter() - start
+    span = est.estimates[-1].t_s - est.estimates[0].t_s
+    run = test.run
+    s = score(est.estimates, 0.0, float(run.d_m[-1]), float(run.theta_rad[-1]), run.rest_s,
+              measured_roll_angle(rec))
+    return Result(rec.test_id, kind, s, float(run.theta_rad[-1]), span / elapsed)
+
+
+def summary(kind: str, results: list[Result]) -> str:
+    """The criteria over the tests of one input kind."""
+    s = [r.score for r in results]
+    n = len(s)
+    worst = np.mean([x.worst_half <= 0.10 for x in s])
+    b1 = np.array([[x.band1_df, x.band1_thetaf] for x in s])
+    b2 = np.array([[x.band2_df, x.band2_thetaf] for x in s])
+    rest_err = np.array([x.rest_thetaf_rad for x in s])
+    thf = np.array([r.thetaf_rad for r in results])
+    limit = 0.01 * thf if kind == "rate" else np.full(n, np.pi / 2)
+    at_rest = np.mean(np.nan_to_num(rest_err, nan=np.inf) <= limit)
+    early = np.mean([x.rest_declared_s is not None and x.rest_declared_s < -0.2 for x in s])
+    never = np.mean([x.rest_declared_s is None for x in s])
+    below = sum(x.below_measured for x in s)
+    speed = np.median([r.real_time for r in results])
+    rest_rule = "1 % of the total" if kind == "rate" else "a quarter roll"
+    return (f"**{kind}** ({n} tests): worst error of df and θf from half-time ≤ 10 % in "
+            f"{worst:.0%}; 1-σ bands hold (median) df {np.median(b1[:, 0]):.0%}, θf "
+            f"{np.median(b1[:, 1]):.0%} (lowest {b1[:, 0].min():.0%}, {b1[:, 1].min():.0%}); "
+            f"2-σ (median) {np.median(b2[:, 0]):.0%}, {np.median(b2[:, 1]):.0%}; θf at rest "
+            f"within {rest_rule} in {at_rest:.0%}; rest declared more than 0.2 s before the "
+            f"true rest in {early:.0%}, not before the data end in {never:.0%}; estimates with "
+            f"θf 2 σ below the angle measured: {below}; speed (median) {speed:.0f}× real time")
+
+
+def physics(split: str, kinds: tuple[str, ...], n: int | None, jobs: int) -> None:
+    """Evaluate one split of the physics tests."""
+    seeds = list(EVAL_SEEDS if split == "eval" else DEV_SEEDS)[:n]
+    jobs_list = [(seed, kind) for kind in kinds for seed in seeds]
+    with ProcessPoolExecutor(jobs) as pool:
+        results = list(pool.map(physics_one, *zip(*jobs_list, strict=True)))
+    for kind in kinds:
+        mine = [r for r in results if r.kind == kind]
+        print(f"\n{kind}, {split} split (seeds {seeds[0]}–{seeds[-1]}):\n\n{HEADER}")
+        print("\n".join(r.row() for r in mine))
+    print()
+    for kind in kinds:
+        print(summary(kind, [r for r in results if r.kind == kind]) + "\n")
+
+
+BAG_HEADER = ("| test | phase right | rolling declared − true peak | df, θf error then | "
+              "worst error from half-time | 1-σ band holds df, θf | θf 2 σ below angle "
+              "reached |\n|---|---|---|---|---|---|---|")
+
+
+def bag_one(path: Path, detect: bool) -> str:
+    """Run and score one bag."""
+    rec = read_record(path)
+    truth = json.loads((BAGS / "truth" / f"{rec.test_id}.json").read_text())["model"]
     assert rec.roll_initiation is not None
     assert rec.rest_distance_m is not None and rec.total_roll_rad is not None
     t0 = rec.roll_initiation.t_s
-    ests = estimate_record(rec, use_given_events=not detect,
-                           prior_leave_out=(rec.test_id,) if leave_out else (),
-                           full_model=full_model)
-    t = np.array([e.t_s - t0 for e in ests])
-    phase = np.array([int(e.phase) for e in ests])
-    true_phase = np.select([t < 0, t < t1, t < t2, t < tf], [0, 1, 2, 3], 4)
-    far = np.min(np.abs(t[:, None] - np.array([0, t1, t2, tf])[None, :]), axis=1) > 0.05
-    acc = float(np.mean(phase[far] == true_phase[far]))
-    df, thf = rec.rest_distance_m, rec.total_roll_rad
-    at = next((e for e in ests if e.phase >= Phase.ROLLING), None)
-    half = [e for e, te in zip(ests, t, strict=True) if te >= 0.5 * tf]
-    post = [e for e, te in zip(ests, t, strict=True) if te >= 0 and np.isfinite(e.df_m)]
-    worst = max(max(abs(e.df_m / df - 1), abs(e.thetaf_rad / thf - 1)) for e in half)
-    band_d = float(np.mean([abs(e.df_m - df) <= e.df_sd_m for e in post]))
-    band_t = float(np.mean([abs(e.thetaf_rad - thf) <= e.thetaf_sd_rad for e in post]))
-    return Row(rec.test_id, acc, None if at is None else at.t_s - t0 - t2,
-               None if at is None else (abs(at.df_m / df - 1), abs(at.thetaf_rad / thf - 1)),
-               worst, (band_d, band_t))
+    est = run_record(rec, use_given_events=not detect)
+    times = (truth["t1_s"], truth["t2_s"], truth["tf_s"])
+    s = score(est.estimates, t0, rec.rest_distance_m, rec.total_roll_rad, truth["tf_s"],
+              measured_roll_angle(rec), times, truth["t2_s"])
+    declared = ("never" if s.rolling_declared_s is None
+                else f"{1000 * s.rolling_declared_s:+.0f} ms")
+    return (f"| {rec.test_id} | {100 * s.phase_right:.1f} % | {declared} | "
+            f"{100 * s.then_df:.0f} %, {100 * s.then_thetaf:.0f} % | "
+            f"{100 * s.worst_half:.0f} % | {100 * s.band1_df:.0f} %, "
+            f"{100 * s.band1_thetaf:.0f} % | {s.below_measured} |")
 
 
-HEADER = ("| test | phase right | rolling declared − true peak | df, θf error then | worst "
-          "error from half-time | 1-σ band holds df, θf |\n|---|---|---|---|---|---|")
-
-
-def bags(detect: bool, leave_out: bool, full_model: bool = True) -> None:
+def bags(detect: bool, jobs: int) -> None:
     """Evaluate every record in bags/."""
-    print(HEADER)
-    for path in sorted(BAGS.glob("*.mcap")):
-        rec = read_record(path)
-        truth = json.loads((BAGS / "truth" / f"{rec.test_id}.json").read_text())["model"]
-        print(evaluate(rec, truth["t1_s"], truth["t2_s"], truth["tf_s"], detect,
-                       leave_out, full_model).markdown())
-
-
-def fresh(n: int, seed: int, rotation: str, positions: int = 0,
-          full_model: bool = True) -> None:
-    """Evaluate n new synthetic tests (with ``positions`` video positions) and summarise."""
-    rows = []
-    print(HEADER)
-    for sol, rec in fresh_tests(seed, n, rotation=rotation, positions=positions):
-        row = evaluate(rec, float(sol.t1_s), float(sol.t2_s), float(sol.tf_s),
-                       full_model=full_model)
-        rows.append(row)
-        print(row.markdown())
-    lag = np.array([np.inf if r.declared_s is None else r.declared_s for r in rows])
-    print(f"\n{n} fresh tests ({rotation}, {positions} positions, seed {seed}): rolling "
-          f"declared within 150 ms of the true peak in {np.mean(np.abs(lag) <= 0.15):.0%}, "
-          f"early by more than 150 ms in "
-          f"{np.mean(lag < -0.15):.0%}, never in {np.mean(~np.isfinite(lag)):.0%}; median "
-          f"lag {1000 * np.median(lag[np.isfinite(lag)]):+.0f} ms; phase right ≥ 95 % in "
-          f"{np.mean([r.phase_right >= 0.95 for r in rows]):.0%}; df and θf within 25 % when "
-          f"declared in {np.mean([r.then is not None and max(r.then) <= 0.25 for r in rows]):.0%}"
-          f"; worst error from half-time "
-          f"≤ 10 % in {np.mean([r.worst_half <= 0.10 for r in rows]):.0%}; both bands ≥ 60 % in "
-          f"{np.mean([min(r.band) >= 0.6 for r in rows]):.0%}")
+    paths = sorted(BAGS.glob("*.mcap"))
+    with ProcessPoolExecutor(jobs) as pool:
+        rows = list(pool.map(bag_one, paths, [detect] * len(paths)))
+    print(BAG_HEADER)
+    print("\n".join(rows))
 
 
 def main() -> None:
     """Parse the arguments and evaluate."""
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--fresh", type=int, default=0, help="N new synthetic tests instead")
-    ap.add_argument("--seed", type=int, default=7)
-    rotation = ap.add_mutually_exclusive_group()
-    rotation.add_argument("--angles", action="store_true", help="fresh tests with video angles")
-    rotation.add_argument("--digitised", action="store_true",
-                          help="fresh tests with roll angles digitised every 0.1 s")
-    rotation.add_argument("--dead-rate", action="store_true",
-                          help="fresh tests with a roll-rate sensor that dies between first "
-                               "contact and the peak, and video angles")
-    ap.add_argument("--positions", type=int, default=0, metavar="N",
-                    help="fresh tests with N video positions (0.3 m of error; default none)")
+    what = ap.add_mutually_exclusive_group()
+    what.add_argument("--physics", choices=("dev", "eval"),
+                      help="a split of the physics tests")
+    what.add_argument("--bags", action="store_true", help="the 12 records in bags/ (default)")
+    ap.add_argument("--kind", choices=KINDS, help="one input kind (default: all)")
+    ap.add_argument("--n", type=int, help="the first N seeds of the split")
     ap.add_argument("--detect-events", action="store_true",
-                    help="bags/: do not tell the estimator the trip, contact and speed")
-    ap.add_argument("--leave-one-out", action="store_true",
-                    help="bags/: priors from the other 11 Table 3 tests, not the one the "
-                         "record was made from")
-    ap.add_argument("--closed-form", action="store_true",
-                    help="from roll angles alone, the closed form only, not the full model's "
-                         "posterior (OnlineConfig(full_model=False))")
+                    help="bags: do not tell the estimator the trip, contact and speed")
+    ap.add_argument("--jobs", type=int, default=2, help="worker processes (default 2)")
     args = ap.parse_args()
-    if args.fresh:
-        fresh(args.fresh, args.seed,
-              "digitised" if args.digitised else "angles" if args.angles
-              else "dead-rate" if args.dead_rate else "rate",
-              args.positions, not args.closed_form)
+    if args.physics:
+        physics(args.physics, (args.kind,) if args.kind else KINDS, args.n, args.jobs)
     else:
-        bags(args.detect_events, args.leave_one_out, not args.closed_form)
+        bags(args.detect_events, args.jobs)
 
 
 if __name__ == "__main__":

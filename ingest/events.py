@@ -11,6 +11,7 @@ for `rest_hold_s`, else the time the roll angle or distance reaches its final va
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -141,3 +142,33 @@ def detect_events(record: TestRecord, options: EventOptions = EventOptions()) ->
                   first_contact_s=record.first_contact_s, peak_roll_rate_s=peak_t,
                   peak_roll_rate_rad_s=peak_v, peak_note=peak_note, rest_s=rest_t,
                   rest_source=rest_src)
+
+
+def measured_roll_angle(rec: TestRecord) -> Callable[[FloatArray], FloatArray]:
+    """The roll angle measured by each time (s from roll initiation, rad, roll direction +):
+    the usable roll rate integrated from the angle at roll initiation, or the largest roll
+    angle sampled so far. For scoring an estimator against what it had seen.
+
+    Raises:
+        IngestError: the record has no roll initiation, or no roll rate or roll angle.
+    """
+    if rec.roll_initiation is None:
+        raise IngestError(f"{rec.test_id}: no roll initiation to measure the roll from")
+    start = rec.roll_initiation.roll_angle_rad or 0.0
+    if rec.roll_rate is not None:
+        rate = rec.roll_rate
+        after = (rate.t_s >= rec.roll_initiation.t_s) & rate.usable
+        t = rate.t_s[after] - rec.roll_initiation.t_s
+        angle = start + cumulative_trapezoid(rate.values[after] * rec.roll_direction, t,
+                                             initial=0)
+        return lambda x: np.asarray(np.interp(x, t, angle))
+    if rec.roll_angle is None:
+        raise IngestError(f"{rec.test_id}: no roll rate or roll angle to measure the roll from")
+    t_a = rec.roll_angle.t_s - rec.roll_initiation.t_s
+    a = np.maximum.accumulate(rec.roll_angle.values)
+
+    def sampled(x: FloatArray) -> FloatArray:
+        i = np.searchsorted(t_a, x, side="right") - 1
+        return np.asarray(np.where(i >= 0, a[np.maximum(i, 0)], start))
+
+    return sampled

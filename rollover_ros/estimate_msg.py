@@ -7,12 +7,15 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
+import numpy.typing as npt
+
 from fit.model import Phase
 from fit.online import Estimate
 from fit.units import m_to_ft, rad_to_rolls
 
 
-def estimate_fields(est: Estimate) -> dict[str, float | int]:
+def estimate_fields(est: Estimate) -> dict[str, float | int | npt.NDArray[np.float64]]:
     """Every field but the header (SI; times on the input clock; NaN where unknown)."""
 
     def f(x: float | None) -> float:
@@ -20,6 +23,7 @@ def estimate_fields(est: Estimate) -> dict[str, float | int]:
 
     return {
         "phase": int(est.phase),
+        "phase_probability": np.asarray(est.phase_probability, dtype=np.float64),
         "rest_distance_m": f(est.df_m), "rest_distance_sd_m": f(est.df_sd_m),
         "total_roll_angle_rad": f(est.thetaf_rad),
         "total_roll_angle_sd_rad": f(est.thetaf_sd_rad),

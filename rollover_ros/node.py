@@ -269,6 +269,10 @@ class RolloverNode(Node):
         if c.out_of_order or c.duplicate:
             problems.append(f"{c.out_of_order} out-of-order and {c.duplicate} duplicated "
                             "stamps")
+        if c.time_jump:
+            problems.append(f"{c.time_jump} stamps far ahead of the clock")
+        if c.outlier:
+            problems.append(f"{c.outlier} samples far from the predicted")
         if self._bad_frames:
             problems.append(f"{self._bad_frames} CAN frames of the wrong length")
         if self._bad_imu:
@@ -280,7 +284,8 @@ class RolloverNode(Node):
             ("out_of_order", c.out_of_order), ("duplicate", c.duplicate),
             ("bad_frames", self._bad_frames), ("bad_imu", self._bad_imu),
             ("phase", self._estimator.phase.name),
-            ("samples", len(self._estimator._t)))]
+            ("time_jump", c.time_jump), ("outlier", c.outlier),
+            ("samples", self._estimator.samples))]
         gps = DiagnosticStatus(name="rollover_estimator: GPS", hardware_id="GPS")
         gps_problems = []
         if not self._gps_fix or c.gps_no_fix:

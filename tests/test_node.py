@@ -134,6 +134,50 @@ def test_bad_input_over_the_wire_is_reported(ros_env: dict[str, str]) -> None:
     talker.destroy_node()
 
 
+def test_a_far_future_stamp_does_not_stop_the_node(ros_env: dict[str, str]) -> None:
+    # one Imu stamped 2^31 - 1 s among samples at 10 s: it is counted as a time jump on
+    # /diagnostics, and the estimates go on with the samples after it
+    from diagnostic_msgs.msg import DiagnosticArray
+    from rclpy.node import Node
+    from rollover_msgs.msg import RolloverEstimate
+    from sensor_msgs.msg import Imu
+
+    talker = Node("test_far_future")
+    pub = talker.create_publisher(Imu, "/roll_rate", 1000)
+    got: list[Any] = []
+    diags: list[Any] = []
+    talker.create_subscription(RolloverEstimate, "/rollover/estimate", got.append, 1000)
+    talker.create_subscription(DiagnosticArray, "/diagnostics", diags.append, 10)
+    node = subprocess.Popen([*ROLLOVER, "node", "-p", "r_m=1.1", "-p", "k_m=0.68"],
+                            env=ros_env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
+    try:
+        deadline = time.time() + 20.0
+        while pub.get_subscription_count() < 1 and time.time() < deadline:
+            time.sleep(0.05)
+        time.sleep(0.5)
+        stamps = [10.0 + 0.001 * i for i in range(100)] + [2.0**31 - 1] + [
+            10.1 + 0.001 * i for i in range(200)]
+        for i, t in enumerate(stamps):
+            msg = Imu()
+            msg.header.stamp.sec = int(t)
+            msg.header.stamp.nanosec = round((t % 1) * 1e9)
+            msg.angular_velocity.x = 0.02 + 0.01 * ((i * 7) % 5 - 2)  # a sensor's noise
+            pub.publish(msg)
+            if i % 20 == 0:
+                _collect(talker, 0.01)
+        _collect(talker, 5.0, until=lambda: any(
+            "far ahead" in s.message for d in diags for s in d.status))
+        assert node.poll() is None, "the node died"
+    finally:
+        node.terminate()
+        out = node.communicate(timeout=10)[0].decode()
+    after = [m for m in got if m.header.stamp.sec == 10 and m.header.stamp.nanosec > 150_000_000]
+    assert len(after) >= 10, out[-2000:]
+    assert all(m.header.stamp.sec < 100 for m in got)
+    assert any("1 stamps far ahead of the clock" in s.message for d in diags for s in d.status)
+    talker.destroy_node()
+
+
 def test_direct_can_input_from_a_python_can_virtual_bus(ros_env: dict[str, str]) -> None:
     import can
 
@@ -152,9 +196,9 @@ def test_direct_can_input_from_a_python_can_virtual_bus(ros_env: dict[str, str])
                 pass
             sender.send(msg)
         deadline = time.time() + 10
-        while time.time() < deadline and len(node._estimator._t) < 3000:
+        while time.time() < deadline and node._estimator.samples < 3000:
             time.sleep(0.05)
-        assert len(node._estimator._t) == 3000
+        assert node._estimator.samples == 3000
         assert node._estimator.phase >= 2  # it saw the roll begin
     finally:
         sender.shutdown()

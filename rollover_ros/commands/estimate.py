@@ -20,11 +20,12 @@ of that: the predicted rest distance (ft) and number of rolls with their 1-sigma
 time, the measured values, the roll rate tracked and the phases declared.
 
 The record's roll initiation, first contact and trip speed are given to the estimator
-(--detect-events: it finds them itself). From roll angles alone after the peak (video,
-digitised graphs; no usable roll rate since the peak), with those given, the rolling phase's
-predictions come from the full model's posterior given every angle and position since roll
-initiation, their 1-sigma bands at least as wide as the closed form's (--closed-form: the
-closed form only; see docs/online.md). SI units in the messages.
+(--detect-events: it finds them itself). Every channel the record has goes in: roll rate,
+roll angles (video, digitised graphs), positions, GPS speed before trip. The estimator is
+the node's (docs/online.md): weighted parameter sets of the model, each weighted by every
+sample through a correlated model-discrepancy filter, predictions anchored on the measured
+state. Also prints the phase changes with the phase probabilities, and the samples it
+skipped and why. SI units in the messages.
 
 """ + FORMATS
 
@@ -40,9 +41,6 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
                    help="also draw the predictions over time with their 1-σ bands (PNG)")
     p.add_argument("--detect-events", action="store_true",
                    help="do not give the estimator the record's trip, contact and speed")
-    p.add_argument("--closed-form", action="store_true",
-                   help="from roll angles alone, predict the rolling phase in closed form "
-                        "only, not from the full model's posterior")
     p.add_argument("--update-s", type=float, default=0.01,
                    help="time between estimates, s (default 0.01: 100 Hz)")
     p.set_defaults(run=run)
@@ -60,6 +58,7 @@ def estimate_message(est: Any, store: Any) -> Any:
 def run(args: argparse.Namespace) -> int:
     """Estimate and write. Raises RolloverError for bad input."""
     from fit.atomic import atomic_output
+    from fit.model import Phase
     from fit.online import ASSUMED_V0_M_S, run_record
     from fit.units import m_s_to_mph, m_to_ft, rad_to_rolls
     from ingest import ros_types as rt
@@ -71,7 +70,7 @@ def run(args: argparse.Namespace) -> int:
     record = read_inputs(args.inputs, ingest_options(args))
     start = time.perf_counter()
     estimator = run_record(record, use_given_events=not args.detect_events,
-                           update_s=args.update_s, full_model=not args.closed_form)
+                           update_s=args.update_s)
     estimates = estimator.estimates
     elapsed = time.perf_counter() - start
     from_positions = estimator.trip_speed_from_positions
@@ -113,8 +112,15 @@ def run(args: argparse.Namespace) -> int:
         if est.phase != last_phase:
             ref = est.trip_s if est.trip_s is not None else t0
             print("  " + phase_line(est.t_s - ref, est.phase, est.df_m, est.df_sd_m,
-                                    est.thetaf_rad, est.thetaf_sd_rad))
+                                    est.thetaf_rad, est.thetaf_sd_rad)
+                  + (f"  (P {est.phase_probability[est.phase]:.2f})"
+                     if est.phase != Phase.PRE_TRIP else ""))
             last_phase = est.phase
+    skipped = estimator.counters
+    if skipped.total():
+        print("  skipped samples: " + ", ".join(
+            f"{name.replace('_', ' ')} {n}" for name, n in vars(skipped).items()
+            if n and name != "resync"))
     final = estimates[-1]
     if record.rest_distance_m is not None and record.total_roll_rad is not None:
         print(f"  measured: df {m_to_ft(record.rest_distance_m):.1f} ft, θf "

@@ -10,6 +10,8 @@ uint8 PHASE_REST=4
 
 std_msgs/Header header
 uint8 phase
+# the probability of each phase, in PHASE_* order (pre-trip, airborne, sliding, rolling, rest)
+float64[5] phase_probability
 
 # predicted rest: distance from the trip point, total roll angle, time of rest; 1-sigma
 float64 rest_distance_m

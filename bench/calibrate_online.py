@@ -1,0 +1,64 @@
+"""The calibration of the estimator's discrepancy scales on the physics development split
+(`ingest.synth.physics_tests.DEV_SEEDS`; the evaluation split is never used here).
+
+Run: ``.venv/bin/python bench/calibrate_online.py [--n N] [--kind KIND] NAME=V1,V2,... ...``
+with `fit.online.Tuning` fields and the values to try: every combination is run over the
+first N development seeds and summarised (median and lowest 1-σ band coverage of df and θf,
+median 2-σ coverage, the share of tests within 10 % from half-time). The defaults in
+`fit.online.config.Tuning` are the combination chosen with it.
+"""
+
+from __future__ import annotations
+
+import argparse
+import itertools
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import replace
+
+import numpy as np
+from online_eval import physics_one
+
+from fit.online import Tuning
+from ingest.synth.physics_tests import DEV_SEEDS, KINDS
+
+
+def main() -> None:
+    """Parse the grid and run it."""
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("grid", nargs="+", metavar="NAME=V1,V2", help="a Tuning field and values")
+    ap.add_argument("--n", type=int, default=20, help="development seeds (default 20)")
+    ap.add_argument("--kind", choices=KINDS, action="append", help="input kinds (default all)")
+    ap.add_argument("--jobs", type=int, default=2)
+    args = ap.parse_args()
+    names, values = [], []
+    for item in args.grid:
+        name, _, vals = item.partition("=")
+        if name not in Tuning.__dataclass_fields__:
+            ap.error(f"{name} is not a Tuning field")
+        names.append(name)
+        values.append([float(v) for v in vals.split(",")])
+    kinds = tuple(args.kind or KINDS)
+    seeds = list(DEV_SEEDS)[: args.n]
+    print("| " + " | ".join(names) + " | kind | 1-σ df, θf (median) | lowest | 2-σ (median) "
+          "| ≤ 10 % from half-time | median worst |")
+    print("|" + "---|" * (len(names) + 6))
+    with ProcessPoolExecutor(args.jobs) as pool:
+        for combo in itertools.product(*values):
+            tuning = replace(Tuning(), **dict(zip(names, combo, strict=True)))
+            jobs = [(seed, kind) for kind in kinds for seed in seeds]
+            results = list(pool.map(physics_one, *zip(*jobs, strict=True),
+                                    [tuning] * len(jobs)))
+            for kind in kinds:
+                s = [r.score for r in results if r.kind == kind]
+                b1 = np.array([[x.band1_df, x.band1_thetaf] for x in s])
+                b2 = np.array([[x.band2_df, x.band2_thetaf] for x in s])
+                worst = np.array([x.worst_half for x in s])
+                print("| " + " | ".join(f"{c:g}" for c in combo) + f" | {kind} | "
+                      f"{np.median(b1[:, 0]):.0%}, {np.median(b1[:, 1]):.0%} | "
+                      f"{b1[:, 0].min():.0%}, {b1[:, 1].min():.0%} | "
+                      f"{np.median(b2[:, 0]):.0%}, {np.median(b2[:, 1]):.0%} | "
+                      f"{np.mean(worst <= 0.10):.0%} | {np.median(worst):.0%} |", flush=True)
+
+
+if __name__ == "__main__":
+    main()

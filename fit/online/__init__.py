@@ -1,0 +1,24 @@
+"""The streaming estimator: live phase and rest predictions of a rollover in progress.
+
+Sequential importance sampling over the pseudo-cylindrical model's unknowns, each particle a
+whole motion in closed form, weighted by every sample through a correlated model-discrepancy
+filter; predictions anchored on the measured state; phases as probabilities. The parts:
+
+- `fit.online.config`: what it is told (`OnlineConfig`) and every tuned number (`Tuning`);
+- `fit.online.screen`: the gates every sample passes (`Counters` of what was skipped);
+- `fit.online.particles`, `fit.online.trajectory`: the state and the sampler;
+- `fit.online.discrepancy`: the noise model and likelihood;
+- `fit.online.predict`, `fit.online.phase`: predictions, phase probabilities, the label;
+- `fit.online.estimator`: `OnlineEstimator`, samples in, `Estimate` out;
+- `fit.online.replay`: a test record replayed through it (`run_record`).
+
+docs/online.md describes the algorithm, its parameters and its validation.
+"""
+
+from fit.online.config import ASSUMED_V0_M_S, OnlineConfig, OnlineError, Tuning
+from fit.online.estimator import Estimate, OnlineEstimator
+from fit.online.replay import estimate_record, run_record
+from fit.online.screen import Counters
+
+__all__ = ["ASSUMED_V0_M_S", "Counters", "Estimate", "OnlineConfig", "OnlineError",
+           "OnlineEstimator", "Tuning", "estimate_record", "run_record"]

@@ -1,0 +1,160 @@
+"""What the streaming estimator is told (`OnlineConfig`) and every number it was tuned with
+(`Tuning`), each with its meaning and unit. SI throughout."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from fit.errors import RolloverError
+from fit.units import G_STANDARD_M_S2, deg_to_rad
+
+ASSUMED_V0_M_S = 18.0
+"""The centre of the trip-speed prior when no speed is given, no GPS speed came before trip
+and no position has been seen, m/s (40 mph; Table 3's trip speeds have median 18.6 m/s)."""
+
+
+class OnlineError(RolloverError):
+    """The estimator was configured with values it cannot use."""
+
+
+@dataclass(frozen=True)
+class Tuning:
+    """The estimator's tuned numbers. The discrepancy scales were calibrated once on the
+    physics development split (`ingest.synth.physics_tests.DEV_SEEDS`); the sensor numbers
+    are the instruments' stated errors.
+
+    Attributes:
+        particles: number of weighted parameter sets.
+        resample_ess: resample when the effective sample size falls below this fraction.
+        jitter_shrink: Liu–West shrinkage a of the rejuvenation kernel (0 < a < 1): the
+            particles are pulled toward their mean by a and jittered by √(1 − a²) of their
+            spread, which keeps the spread the posterior had.
+        prior_widen: the Table 3 priors of f_s, h1/r and h2/r with their SDs times this (the
+            12 tests are a small sample of vehicles and surfaces).
+        fast_sd_rad_s: stationary SD of the fast roll-rate discrepancy (an AR(1) process: the
+            impact staircase about the model's line), rad/s.
+        fast_tau_s: its correlation time, s.
+        slow_walk_rad_s: the persisting roll-rate offset's random walk: its SD after 1 s,
+            rad/s.
+        slope_walk_rad_s2: the roll-acceleration offset's random walk: its SD after 1 s,
+            rad/s² (a deceleration that is not constant).
+        decel_factor: the deceleration the remaining roll is predicted with, α2 less the
+            filtered offset of the roll acceleration, is within this factor of the particle's
+            own α2.
+        distance_walk_m: the distance discrepancy, a random walk: its SD after 1 s, m.
+        rate_noise_rad_s: the roll-rate sensor's white noise, rad/s per sample.
+        angle_sd_rad: the reading error of a roll angle (video, digitised), rad.
+        angle_time_sd_s: the timing error of a roll angle (video frames), s; it adds the
+            roll rate times this to the angle's error.
+        position_sd_m: the error of a CG position, m.
+        gps_sd_m_s: the error of a GPS speed, m/s.
+        gps_window_s: the GPS speeds averaged for the trip speed: those of this long before
+            trip, s.
+        given_v0_rel, given_omega0_rel: the relative SDs of a given trip speed and roll rate.
+        given_theta0_rad: the SD of a given roll angle at trip, rad.
+        given_t1_s: the SD of a given first-contact time, s.
+        t1_range_s: the prior of the first-contact time after trip when it is not given
+            (uniform), s.
+        v0_prior_sd_m_s: the SD of the trip-speed prior about `ASSUMED_V0_M_S`, m/s.
+        rest_rate_rad_s: a particle past its model rest is at rest while its filtered roll
+            rate is below this, rad/s.
+        phase_margin: the published phase changes when another phase's probability exceeds
+            the current one's by this much ...
+        rest_hold_s: ... and to rest only once it has done so for this long, s (as
+            `ingest.events` marks rest: the roll rate below 10 deg/s for 0.5 s).
+        gate_sd: a sample more than this many predictive SDs ...
+        rate_jump_rad_s, angle_jump_rad, distance_jump_m, speed_jump_m_s: ... plus this much
+            from the predicted value is an outlier (the largest change an impact makes).
+        resync_samples: that many consecutive rejected samples of one stream that agree with
+            each other (within the jump) are taken as data: the state was wrong, not them.
+        max_gap_s: a stamp more than this far ahead of the clock is a time jump, s.
+        stuck_s: a run of identical roll-rate values longer than this is a dead sensor, s.
+        trip_angle_rad: with no roll initiation given, it is when the roll angle (the roll
+            rate integrated from a level start) reaches this, rad.
+    """
+
+    particles: int = 600
+    resample_ess: float = 0.5
+    jitter_shrink: float = 0.97
+    prior_widen: float = 1.5
+    fast_sd_rad_s: float = 1.5
+    fast_tau_s: float = 0.3
+    slow_walk_rad_s: float = 0.3
+    slope_walk_rad_s2: float = 0.4
+    decel_factor: float = 2.0
+    distance_walk_m: float = 0.5
+    rate_noise_rad_s: float = deg_to_rad(1.0)
+    angle_sd_rad: float = deg_to_rad(2.0)
+    angle_time_sd_s: float = 0.02
+    position_sd_m: float = 0.3
+    gps_sd_m_s: float = 0.3
+    gps_window_s: float = 2.0
+    given_v0_rel: float = 0.02
+    given_omega0_rel: float = 0.05
+    given_theta0_rad: float = deg_to_rad(2.0)
+    given_t1_s: float = 0.02
+    t1_range_s: tuple[float, float] = (0.03, 0.5)
+    v0_prior_sd_m_s: float = 6.0
+    rest_rate_rad_s: float = deg_to_rad(10.0)
+    phase_margin: float = 0.2
+    rest_hold_s: float = 0.5
+    gate_sd: float = 6.0
+    rate_jump_rad_s: float = 10.0
+    angle_jump_rad: float = np.pi
+    distance_jump_m: float = 10.0
+    speed_jump_m_s: float = 10.0
+    resync_samples: int = 20
+    max_gap_s: float = 2.0
+    stuck_s: float = 0.05
+    trip_angle_rad: float = deg_to_rad(45.0)
+
+
+@dataclass(frozen=True)
+class OnlineConfig:
+    """What the estimator is told (SI; times on the input clock).
+
+    Attributes:
+        r_m, k_m: the vehicle.
+        surface: "pavement" or "dirt" (selects the f_s prior).
+        trip_s, first_contact_s, v0_m_s: given where known (else detected, inferred, or from
+            GPS before trip).
+        omega0_rad_s, theta0_rad: the roll rate (in the roll direction) and the roll angle at
+            roll initiation, given where known (else from the data at the detected trip).
+        g_m_s2: gravity.
+        clip_rad_s: the roll-rate sensor's range limit (samples at it are clipped), or None.
+        update_s: time between two estimates, s.
+        seed: the random seed of the particles (the estimator is deterministic per seed).
+        prior_leave_out: Table 3 test ids left out of the prior population (to evaluate on a
+            bag made from a test with priors that test is not part of).
+        tuning: the tuned numbers.
+
+    Raises:
+        OnlineError: r_m, k_m or update_s not a positive number, or fewer than 100 particles.
+    """
+
+    r_m: float
+    k_m: float
+    surface: str = "pavement"
+    trip_s: float | None = None
+    first_contact_s: float | None = None
+    v0_m_s: float | None = None
+    omega0_rad_s: float | None = None
+    theta0_rad: float | None = None
+    g_m_s2: float = G_STANDARD_M_S2
+    clip_rad_s: float | None = None
+    update_s: float = 0.01
+    seed: int = 0
+    prior_leave_out: tuple[str, ...] = ()
+    tuning: Tuning = field(default_factory=Tuning)
+
+    def __post_init__(self) -> None:
+        for name in ("r_m", "k_m", "update_s"):
+            value = getattr(self, name)
+            if not (np.isfinite(value) and value > 0):
+                raise OnlineError(f"online estimator: {name} must be a positive number, got "
+                                  f"{value}")
+        if self.tuning.particles < 100:
+            raise OnlineError(f"online estimator: at least 100 particles, got "
+                              f"{self.tuning.particles}")

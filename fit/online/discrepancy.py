@@ -1,0 +1,150 @@
+"""The likelihood: the data are the model plus a correlated discrepancy plus sensor noise.
+
+A rigid vehicle does not decelerate smoothly: its roll rate is a staircase (flat in flight,
+stepping at each impact) about the model's straight lines, and its deceleration changes over
+the roll. Residuals are therefore not white. Each particle's data are modelled as its model
+motion plus a discrepancy process, linear and Gaussian (state `DIM` = 5):
+
+- ``FAST``: an AR(1) (Ornstein–Uhlenbeck) roll-rate discrepancy, stationary SD
+  `Tuning.fast_sd_rad_s`, correlation time `Tuning.fast_tau_s`: the staircase;
+- ``SLOW``: a roll-rate offset that persists, a random walk (`Tuning.slow_walk_rad_s` after
+  1 s) driven also by ...
+- ``SLOPE``: an offset of the roll acceleration, itself a random walk
+  (`Tuning.slope_walk_rad_s2` after 1 s): a deceleration that is not the model's constant;
+- ``ANGLE``: the roll-angle discrepancy, the integral of FAST and SLOW;
+- ``DIST``: a random-walk distance discrepancy, `Tuning.distance_walk_m` after 1 s.
+
+A roll-rate sample sees model + FAST + SLOW + noise, a roll angle model + ANGLE + reading error,
+a position model + DIST + error. Given a particle's parameters the discrepancy is a Kalman
+filter; its covariance is the same for every particle (the same dynamics and the same
+samples), so only its mean is kept per particle (Rao–Blackwellisation) and the particle's
+weight is multiplied by the filter's predictive density of each sample.
+
+The scales are calibrated once, on the physics development split (`bench/calibrate_online.py`),
+for the predictions' bands: how far the roll's remaining deceleration strays from the
+model's. They are not estimated per record from the short-term scatter of the roll rate, which
+says little about that (a staircase is flat most of the time).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import numpy.typing as npt
+from scipy.special import ndtr
+
+from fit.online.config import Tuning
+
+FloatArray = npt.NDArray[np.float64]
+
+SQRT_2PI = math.sqrt(2 * math.pi)
+DIM = 5
+FAST, SLOW, SLOPE, ANGLE, DIST = range(DIM)
+RATE_H = np.array([1.0, 1.0, 0.0, 0.0, 0.0])
+ANGLE_H = np.array([0.0, 0.0, 0.0, 1.0, 0.0])
+DIST_H = np.array([0.0, 0.0, 0.0, 0.0, 1.0])
+
+
+class Discrepancy:
+    """The discrepancy filter's covariance (common to the particles) and its steps, which
+    move the particles' means (N × `DIM`)."""
+
+    def __init__(self, tuning: Tuning) -> None:
+        self.tau = tuning.fast_tau_s
+        self.fast_var = tuning.fast_sd_rad_s**2
+        self.slow_q = tuning.slow_walk_rad_s**2
+        self.slope_q = tuning.slope_walk_rad_s2**2
+        self.dist_q = tuning.distance_walk_m**2
+        self.P = np.zeros((DIM, DIM))
+        self.P[FAST, FAST] = self.fast_var
+        self._steps: dict[float, tuple[FloatArray, FloatArray]] = {}
+
+    def predict(self, disc: FloatArray, dt: float) -> FloatArray:
+        """Move the particles' means and the covariance ``dt`` s on; returns the means."""
+        if dt <= 0:
+            return disc
+        key = round(dt, 7)
+        if key not in self._steps:
+            if len(self._steps) > 1000:
+                self._steps.clear()
+            self._steps[key] = self._step(dt)
+        F, Q = self._steps[key]
+        self.P = F @ self.P @ F.T + Q
+        return disc @ F.T
+
+    def _step(self, dt: float) -> tuple[FloatArray, FloatArray]:
+        """The transition and process noise over ``dt``."""
+        phi = math.exp(-dt / self.tau)
+        F = np.eye(DIM)
+        F[FAST, FAST] = phi
+        F[SLOW, SLOPE] = dt
+        F[ANGLE, FAST], F[ANGLE, SLOW], F[ANGLE, SLOPE] = self.tau * (1 - phi), dt, dt * dt / 2
+        Q = np.zeros((DIM, DIM))
+        Q[FAST, FAST] = self.fast_var * (1 - phi * phi)
+        Q[ANGLE, ANGLE] = self.fast_var * dt**3 / (3 * self.tau)
+        # white noise on SLOPE (and on SLOW) through the chain SLOPE → SLOW → ANGLE
+        qa, qs = self.slope_q, self.slow_q
+        chain = (ANGLE, SLOW, SLOPE)
+        block = qa * np.array([[dt**5 / 20, dt**4 / 8, dt**3 / 6], [dt**4 / 8, dt**3 / 3,
+                               dt**2 / 2], [dt**3 / 6, dt**2 / 2, dt]])
+        block[:2, :2] += qs * np.array([[dt**3 / 3, dt**2 / 2], [dt**2 / 2, dt]])
+        Q[np.ix_(chain, chain)] += block
+        Q[DIST, DIST] = self.dist_q * dt
+        return F, Q
+
+    def innovation_var(self, H: FloatArray, noise_var: float) -> float:
+        """The predictive variance of a sample seen through ``H`` with ``noise_var``."""
+        return float(H @ self.P @ H) + noise_var
+
+    def update(self, disc: FloatArray, model_value: FloatArray, y: float, H: FloatArray,
+               noise_var: float) -> FloatArray:
+        """Condition on a sample ``y`` (model part ``model_value`` per particle): updates the
+        means in place and the covariance; returns each particle's log predictive density."""
+        S = self.innovation_var(H, noise_var)
+        K = self.P @ H / S
+        innov = y - (model_value + disc @ H)
+        disc += np.outer(innov, K)
+        IKH = np.eye(DIM) - np.outer(K, H)
+        self.P = IKH @ self.P @ IKH.T + np.outer(K, K) * noise_var
+        return np.asarray(-0.5 * innov * innov / S - 0.5 * math.log(2 * math.pi * S))
+
+    def truncate(self, disc: FloatArray, model_value: FloatArray, lower: float, upper: float,
+                 H: FloatArray, noise_var: float) -> FloatArray:
+        """Condition on a sample seen through ``H`` lying in [``lower``, ``upper``] (a censored
+        observation: past the last quarter-roll step, the next not yet reached): each
+        particle's mean moves to its truncated normal's mean along the gain, the covariance
+        shrinks by the particles' mean variance factor (an assumed-density step); returns each
+        particle's log probability of the interval."""
+        S = self.innovation_var(H, noise_var)
+        s = math.sqrt(S)
+        mu = model_value + disc @ H
+        a, b = (lower - mu) / s, (upper - mu) / s
+        mass = np.maximum(ndtr(b) - ndtr(a), 1e-300)
+        pa, pb = np.exp(-0.5 * a * a) / SQRT_2PI, np.exp(-0.5 * b * b) / SQRT_2PI
+        factor = np.clip(1 + (a * pa - b * pb) / mass - ((pa - pb) / mass) ** 2, 0.0, 1.0)
+        K = self.P @ H / S
+        disc += np.outer(s * (pa - pb) / mass, K)
+        self.P = self.P - np.outer(K, K) * S * (1.0 - float(factor.mean()))
+        return np.asarray(np.log(mass))
+
+    def future(self, disc: FloatArray, horizon_s: FloatArray
+               ) -> tuple[FloatArray, FloatArray, FloatArray]:
+        """What the discrepancy adds to the roll over each particle's remaining time
+        ``horizon_s``: the expected extra roll from the fast part (its decay), and the
+        variances of the total roll and of the roll still to come (rad²): today's uncertainty
+        of FAST, SLOW (which the remaining roll follows for the horizon) and ANGLE carried
+        through, and the integral of the noise still to come (the AR(1), and the random walks
+        of SLOW and SLOPE). SLOPE's own uncertainty acts through the deceleration and is
+        the caller's (`fit.online.predict`)."""
+        T = np.maximum(horizon_s, 0.0)
+        decay = self.tau * (1 - np.exp(-T / self.tau))
+        extra = decay * disc[:, FAST]
+        ou = self.fast_var * self.tau**2 * (2 * T / self.tau - 3 + 4 * np.exp(-T / self.tau)
+                                            - np.exp(-2 * T / self.tau))
+        noise = ou + self.slow_q * T**3 / 3 + self.slope_q * T**5 / 20
+        P = self.P  # g·P·g with g = (decay, T, 0, [1], 0) over (FAST, SLOW, SLOPE, ANGLE, DIST)
+        var_inc = (decay * decay * P[FAST, FAST] + T * T * P[SLOW, SLOW]
+                   + 2 * decay * T * P[FAST, SLOW]) + noise
+        var_total = var_inc + P[ANGLE, ANGLE] + 2 * (decay * P[FAST, ANGLE] + T * P[SLOW, ANGLE])
+        return np.asarray(extra), np.asarray(var_total), np.asarray(var_inc)

@@ -1,0 +1,471 @@
+"""The streaming estimator: samples in, phase and rest predictions out.
+
+Feed samples as they arrive (`OnlineEstimator.push_roll_rate`, ``push_roll_angle``,
+``push_position``, ``push_gps_speed``; ``tick`` moves the clock on between sparse samples);
+every `OnlineConfig.update_s` it appends an `Estimate` to ``estimates`` and returns it.
+
+Before roll initiation it keeps what the trip needs: the GPS speed, the roll rate and the roll
+angle (the roll rate integrated from a level start). At roll initiation (given, or when the
+roll angle reaches `Tuning.trip_angle_rad`) it draws the particles (`fit.online.particles`)
+and from then on every screened sample (`fit.online.screen`) reweights them through the
+discrepancy filter (`fit.online.discrepancy`); roll-rate samples are averaged over each
+update interval first. The predictions and phase probabilities come from the particles
+(`fit.online.predict`), the label from `fit.online.phase`. One mechanism for every input
+kind: a stream that is missing, clipped or dead simply adds no likelihood.
+"""
+
+from __future__ import annotations
+
+import math
+import statistics
+from collections import deque
+from dataclasses import dataclass
+
+import numpy as np
+
+from fit.model import Phase
+from fit.online.config import ASSUMED_V0_M_S, OnlineConfig, OnlineError
+from fit.online.discrepancy import ANGLE_H, DIM, DIST_H, RATE_H, Discrepancy
+from fit.online.particles import V0, Particles, TripPrior, natural
+from fit.online.phase import PhaseLabel
+from fit.online.predict import Prediction, predict
+from fit.online.screen import Counters, Screen
+from fit.online.trajectory import State
+from fit.paper import published_tests
+from fit.speed import Priors, SpeedError
+
+NAN = float("nan")
+QUARTER_RAD = math.pi / 2
+STEP_TOLERANCE_RAD = math.radians(0.5)
+"""Roll angles all within this of a multiple of a quarter roll are quarter-roll steps."""
+DIRECTION_ANGLE_RAD = math.radians(10.0)
+"""The roll direction is the sign of the integrated roll rate once it passes this."""
+
+
+@dataclass(frozen=True)
+class Estimate:
+    """One update (SI; times on the input clock).
+
+    ``df_m`` is the predicted rest distance from the trip point, ``thetaf_rad`` the predicted
+    total roll angle, ``tf_s`` the predicted time of rest; ``*_sd`` their standard deviations
+    (NaN before roll initiation). ``speed_m_s``, ``distance_m``, ``roll_rate_rad_s``,
+    ``roll_angle_rad`` the filtered state now; ``f_s``, ``h1_m``, ``h2_m`` the parameters'
+    posterior means; ``phase_probability`` P(pre-trip), P(airborne), P(sliding), P(rolling),
+    P(rest).
+    """
+
+    t_s: float
+    phase: Phase
+    df_m: float
+    df_sd_m: float
+    thetaf_rad: float
+    thetaf_sd_rad: float
+    tf_s: float
+    tf_sd_s: float
+    speed_m_s: float
+    distance_m: float
+    roll_rate_rad_s: float
+    roll_angle_rad: float
+    f_s: float
+    h1_m: float
+    h2_m: float
+    trip_s: float | None
+    first_contact_s: float | None
+    peak_s: float | None
+    phase_probability: tuple[float, float, float, float, float] = (1.0, 0.0, 0.0, 0.0, 0.0)
+
+
+class OnlineEstimator:
+    """Feed samples in time order (others are skipped and counted); read `estimates`.
+
+    Raises:
+        OnlineError: at roll initiation, if no parameter set drawn from the priors is valid
+            for the model with the trip state it was told.
+    """
+
+    def __init__(self, config: OnlineConfig) -> None:
+        self.cfg = config
+        tu = self.tuning = config.tuning
+        try:
+            self.priors = Priors.from_tests(
+                [t for t in published_tests() if t.test_id not in config.prior_leave_out],
+                config.surface)
+        except SpeedError as exc:
+            raise OnlineError(f"online estimator: {exc}") from None
+        self._rng = np.random.default_rng(config.seed)
+        self.screen = Screen(tu.max_gap_s, tu.resync_samples, tu.stuck_s, config.clip_rad_s)
+        self.estimates: list[Estimate] = []
+        self.trip_s = config.trip_s
+        self.label = PhaseLabel(tu.phase_margin, tu.rest_hold_s)
+        self._p: Particles | None = None
+        self._disc = Discrepancy(tu)
+        self._t_state = -math.inf
+        self._direction = 0
+        self._pending: list[tuple[float, float]] = []
+        self._signed_angle = 0.0
+        self._pre_angle = 0.0
+        self._last_rate: tuple[float, float] | None = None
+        self._recent: deque[float] = deque(maxlen=20)
+        self._angles: deque[tuple[float, float]] = deque(maxlen=2)
+        self._gps: deque[tuple[float, float]] = deque(maxlen=200)
+        self._bin: list[tuple[float, float]] = []
+        self._last_emit = -math.inf
+        self._update = 0
+        self._samples = 0
+        self._positions = 0
+        self._v0_from = ""
+        self._gate_rate = (0.0, math.inf)
+        self._stepped: bool | None = None
+        self._last_rate_s = -math.inf
+        self._last_angle: float | None = None
+        self._pred: Prediction | None = None
+
+    # ----- what the node and the commands read ---------------------------------------
+    @property
+    def counters(self) -> Counters:
+        """The skipped samples, by reason."""
+        return self.screen.counters
+
+    @property
+    def phase(self) -> Phase:
+        """The published phase."""
+        return self.label.phase
+
+    @property
+    def samples(self) -> int:
+        """How many samples were used."""
+        return self._samples
+
+    @property
+    def trip_speed_assumed(self) -> bool:
+        """True while the trip speed comes from the prior alone (`ASSUMED_V0_M_S`): none
+        given, no GPS speed before trip (or none yet), no position since."""
+        if self._p is None:
+            return self.cfg.v0_m_s is None and not self._gps
+        return self._v0_from == "prior" and self._positions == 0
+
+    @property
+    def trip_speed_from_positions(self) -> float | None:
+        """The trip speed's posterior mean where it comes from positions after roll
+        initiation (none given, no GPS before trip), m/s; else None."""
+        if self._v0_from != "prior" or self._positions == 0 or self._p is None:
+            return None
+        return float(np.dot(self._p.weights, natural(self._p.x)[:, V0]))
+
+    # ----- input ---------------------------------------------------------------------
+    def push_roll_rate(self, t_s: float, rate_rad_s: float) -> list[Estimate]:
+        """A roll-rate sample (rad/s; either sign convention: the roll direction is found
+        from the data). Returns the estimates it completed."""
+        scr = self.screen
+        if not scr.check_time("roll_rate", t_s, rate_rad_s):
+            return []
+        if scr.roll_rate_dead(t_s, rate_rad_s):  # a good stamp: the clock moves on
+            scr.commit("roll_rate", t_s)
+            return self._until(t_s) if self._p is not None else self._pre_trip(t_s)
+        if self._direction == 0:
+            return self._find_direction(t_s, rate_rad_s)
+        return self._rate(t_s, rate_rad_s * self._direction)
+
+    def push_roll_angle(self, t_s: float, angle_rad: float) -> list[Estimate]:
+        """A total roll angle (rad, in the roll direction: video, digitised graphs)."""
+        if not self.screen.check_time("roll_angle", t_s, angle_rad):
+            return []
+        out = self._until(t_s)
+        if self._p is None:
+            if not self.screen.admit_value("roll_angle", angle_rad, 0.0, 200.0):
+                return out
+            self._accept("roll_angle", t_s)
+            self._note_angle(angle_rad)
+            self._angles.append((t_s, angle_rad))
+            if self.trip_s is None and angle_rad >= self.tuning.trip_angle_rad:
+                self._start(t_s, theta0=angle_rad)
+            return out + self._pre_trip(t_s)
+        self._observe("roll_angle", t_s, angle_rad)
+        return out
+
+    def push_position(self, t_s: float, distance_m: float) -> list[Estimate]:
+        """A CG distance from the trip point (m: video analysis)."""
+        if not self.screen.check_time("position", t_s, distance_m):
+            return []
+        out = self._until(t_s)
+        if self._p is not None:  # before roll initiation: not a distance from the trip point
+            self._observe("position", t_s, distance_m)
+        return out
+
+    def push_gps_speed(self, t_s: float, speed_m_s: float, fix: bool = True) -> None:
+        """A GPS speed over ground (m/s); used before roll initiation only (after it, the
+        antenna rotates with the body)."""
+        if not self.screen.check_time("gps_speed", t_s, speed_m_s):
+            return
+        if not fix:
+            self.counters.gps_no_fix += 1
+            return
+        if self._p is not None:
+            return
+        centre = float(np.median([v for _, v in self._gps])) if self._gps else speed_m_s
+        if not (0 <= speed_m_s < 150 and self.screen.admit_value(
+                "gps_speed", speed_m_s, centre,
+                self.tuning.gate_sd * self.tuning.gps_sd_m_s + self.tuning.speed_jump_m_s)):
+            return
+        self._accept("gps_speed", t_s)
+        self._gps.append((t_s, speed_m_s))
+
+    def tick(self, t_s: float) -> list[Estimate]:
+        """Move the clock on to ``t_s`` with no sample (between sparse samples)."""
+        if not self.screen.check_time("tick", t_s):
+            return []
+        self.screen.commit("tick", t_s)
+        return self._until(t_s) + (self._pre_trip(t_s) if self._p is None else [])
+
+    # ----- internals -----------------------------------------------------------------
+    def _accept(self, stream: str, t_s: float) -> None:
+        self.screen.commit(stream, t_s)
+        self._samples += 1
+
+    def _find_direction(self, t_s: float, rate: float) -> list[Estimate]:
+        """Hold samples until the integrated roll rate shows the roll's direction."""
+        if self._pending:
+            t_prev, r_prev = self._pending[-1]
+            self._signed_angle += 0.5 * (rate + r_prev) * (t_s - t_prev)
+        self.screen.commit("roll_rate", t_s)  # held, not skipped: in order from here on
+        self._pending.append((t_s, rate))
+        given = self.cfg.omega0_rad_s if self.trip_s is not None else None
+        if abs(self._signed_angle) < DIRECTION_ANGLE_RAD and not (
+                given is not None and abs(rate) > 0.5 * given):
+            if len(self._pending) > 100_000:
+                self._pending = self._pending[-10_000:]
+            return self._pre_trip(t_s)
+        self._direction = 1 if (self._signed_angle or rate) > 0 else -1
+        held, self._pending = self._pending, []
+        out: list[Estimate] = []
+        for t, r in held:
+            out += self._rate(t, r * self._direction)
+        return out
+
+    def _rate(self, t_s: float, rate: float) -> list[Estimate]:
+        tu = self.tuning
+        if self._p is None:
+            centre = statistics.median(self._recent) if self._recent else rate
+            allowance = tu.gate_sd * tu.rate_noise_rad_s + tu.rate_jump_rad_s
+        else:
+            centre, allowance = self._gate_rate
+        if not self.screen.admit_value("roll_rate", rate, centre, allowance):
+            return []
+        self._accept("roll_rate", t_s)
+        self._last_rate_s = t_s
+        out: list[Estimate] = []
+        if self._p is None:
+            if self._last_rate is not None:
+                t0, r0 = self._last_rate
+                self._pre_angle += 0.5 * (rate + r0) * (t_s - t0)
+            self._last_rate = (t_s, rate)
+            self._recent.append(rate)
+            if self.trip_s is not None and t_s >= self.trip_s:
+                self._start(self.trip_s)
+            elif self.trip_s is None and self._pre_angle >= tu.trip_angle_rad:
+                self._start(t_s, theta0=self._pre_angle)
+            else:
+                return self._pre_trip(t_s)
+        out += self._until(t_s)
+        self._bin.append((t_s, rate))
+        return out
+
+    def _until(self, t_s: float) -> list[Estimate]:
+        """What is due by a sample or a tick at ``t_s``: roll initiation, if given and passed;
+        then each update time up to ``t_s`` (roll initiation plus whole multiples of
+        `OnlineConfig.update_s`, whichever samples were skipped): the roll-rate samples before
+        it, then its estimate. After a gap longer than `Tuning.max_gap_s` only the last
+        update time is estimated."""
+        if self._p is None and self.trip_s is not None and t_s >= self.trip_s:
+            self._start(self.trip_s)
+        if self._p is None or self.trip_s is None:
+            return []
+        step = self.cfg.update_s
+        late = int((t_s - self.trip_s) / step + 1e-9)
+        if (late - self._update) * step > self.tuning.max_gap_s:
+            self._flush(self.trip_s + self._update * step)
+            self._update = late - 1
+        out: list[Estimate] = []
+        while self._update < late:
+            self._update += 1
+            t_update = self.trip_s + self._update * step
+            out.append(self._estimate(t_update, self._flush(t_update)))
+        return out
+
+    def _trip_prior(self, theta0: float | None) -> TripPrior:
+        cfg, tu, pr = self.cfg, self.tuning, self.priors
+        trip = self.trip_s if self.trip_s is not None else 0.0
+        if cfg.v0_m_s is not None:
+            v0, v0_sd, self._v0_from = cfg.v0_m_s, tu.given_v0_rel * cfg.v0_m_s, "given"
+        else:
+            recent = [v for t, v in self._gps if trip - tu.gps_window_s <= t <= trip]
+            if recent:
+                v0, self._v0_from = float(np.mean(recent)), "gps"
+                v0_sd = max(float(np.std(recent)), tu.gps_sd_m_s / math.sqrt(len(recent)))
+            else:
+                v0, v0_sd, self._v0_from = ASSUMED_V0_M_S, tu.v0_prior_sd_m_s, "prior"
+        if cfg.omega0_rad_s is not None:
+            w0, w0_sd = cfg.omega0_rad_s, tu.given_omega0_rel * cfg.omega0_rad_s
+        elif self._recent:
+            w0 = float(np.mean(self._recent))
+            w0_sd = max(float(np.std(self._recent)), tu.given_omega0_rel * abs(w0))
+        elif len(self._angles) == 2:
+            (ta, a), (tb, b) = self._angles
+            w0 = (b - a) / (tb - ta)
+            w0_sd = 0.3 * abs(w0)
+        else:
+            w0 = math.exp(pr.omega0_rad_s.mu)
+            w0_sd = w0 * pr.omega0_rad_s.sigma
+        if cfg.theta0_rad is not None:
+            th0, th0_sd = cfg.theta0_rad, tu.given_theta0_rad
+        elif theta0 is not None:
+            th0, th0_sd = theta0, 2 * tu.given_theta0_rad
+        else:
+            th0, th0_sd = math.exp(pr.theta0_rad.mu), 0.3
+        t1 = (cfg.first_contact_s - trip) if cfg.first_contact_s is not None else None
+        return TripPrior(v0, v0_sd, max(abs(w0), 0.1), w0_sd, th0, th0_sd,
+                         None if t1 is None else max(t1, 0.0), tu.given_t1_s, tu.t1_range_s)
+
+    def _start(self, trip_s: float, theta0: float | None = None) -> None:
+        """Roll initiation at ``trip_s``: draw the particles."""
+        self.trip_s = trip_s
+        tu, cfg = self.tuning, self.cfg
+        prior = self._trip_prior(theta0)
+        try:
+            self._p = Particles.draw(tu.particles, prior, self.priors, tu.prior_widen,
+                                     DIM, cfg.r_m, cfg.k_m, cfg.g_m_s2, self._rng)
+        except ValueError as exc:
+            raise OnlineError(f"online estimator at roll initiation (t = {trip_s:.3f} s): "
+                              f"{exc}") from None
+        self._t_state = trip_s
+        self._update = 0
+        self._bin = [(t, r) for t, r in self._bin if t > trip_s]
+        self.label.start(trip_s)
+
+    def _advance(self, t_s: float) -> None:
+        assert self._p is not None
+        if t_s > self._t_state:
+            self._p.disc = self._disc.predict(self._p.disc, t_s - self._t_state)
+            self._t_state = t_s
+
+    def _flush(self, t_s: float) -> State | None:
+        """Reweight with the roll-rate samples since the last update (their mean, at their
+        mean time) and move on to the update time ``t_s``; returns the model's state then
+        (None if there were no samples)."""
+        bin_, self._bin = self._bin, []
+        if self._p is None or self.trip_s is None or not bin_:
+            return None
+        p = self._p
+        t = sum(b[0] for b in bin_) / len(bin_)
+        y = sum(b[1] for b in bin_) / len(bin_)
+        st = p.traj.at(t_s - self.trip_s)
+        model = st.omega_rad_s - st.alpha_rad_s2 * (t_s - t)  # the model at the mean time
+        self._advance(t)
+        noise = self.tuning.rate_noise_rad_s**2 / len(bin_)
+        p.reweight(self._disc.update(p.disc, model, y, RATE_H, noise))
+        self._advance(t_s)
+        filtered = st.omega_rad_s + p.disc @ RATE_H
+        w = p.weights
+        centre = float(np.dot(w, filtered))
+        sd = math.sqrt(float(np.dot(w, (filtered - centre) ** 2))
+                       + self._disc.innovation_var(RATE_H, self.tuning.rate_noise_rad_s**2))
+        self._gate_rate = (centre, self.tuning.gate_sd * sd + self.tuning.rate_jump_rad_s)
+        if self._maybe_resample():
+            return None
+        return st
+
+    def _observe(self, stream: str, t_s: float, value: float) -> None:
+        """Screen and use a roll angle or a position after roll initiation."""
+        assert self._p is not None and self.trip_s is not None
+        tu, p = self.tuning, self._p
+        self._advance(t_s)
+        st = p.traj.at(t_s - self.trip_s)
+        w = p.weights
+        if stream == "roll_angle":
+            h, model, jump = ANGLE_H, st.theta_rad, tu.angle_jump_rad
+            omega = float(np.dot(w, st.omega_rad_s))
+            noise = tu.angle_sd_rad**2 + (omega * tu.angle_time_sd_s) ** 2
+        else:
+            h, model, jump, noise = DIST_H, st.d_m, tu.distance_jump_m, tu.position_sd_m**2
+        pred = model + p.disc @ h
+        centre = float(np.dot(w, pred))
+        sd = math.sqrt(float(np.dot(w, (pred - centre) ** 2))
+                       + self._disc.innovation_var(h, noise))
+        if not self.screen.admit_value(stream, value, centre, tu.gate_sd * sd + jump):
+            return
+        self._accept(stream, t_s)
+        if stream == "position":
+            self._positions += 1
+        else:
+            self._note_angle(value)
+        p.reweight(self._disc.update(p.disc, model, value, h, noise))
+        self._maybe_resample()
+
+    def _note_angle(self, angle_rad: float) -> None:
+        """Keep whether the roll angles come at quarter-roll steps (video), and the last."""
+        steps = angle_rad / QUARTER_RAD
+        on_step = abs(steps - round(steps)) * QUARTER_RAD <= STEP_TOLERANCE_RAD
+        self._stepped = on_step and self._stepped is not False
+        self._last_angle = angle_rad
+
+    def _censor(self, st: State) -> bool:
+        """Quarter-roll angles: that the next step has not been seen by now (the model's
+        ``st``) is itself an observation: the roll angle is past the last step and short of
+        the next, within the angle's errors. Returns whether the particles were resampled."""
+        p = self._p
+        if not self._stepped or self._last_angle is None or p is None:
+            return False
+        omega = float(np.dot(p.weights, st.omega_rad_s + p.disc @ RATE_H))
+        noise = self.tuning.angle_sd_rad**2 + (omega * self.tuning.angle_time_sd_s) ** 2
+        p.reweight(self._disc.truncate(p.disc, st.theta_rad, self._last_angle,
+                                       self._last_angle + QUARTER_RAD, ANGLE_H, noise))
+        return self._maybe_resample()
+
+    def _maybe_resample(self) -> bool:
+        """Resample if the weights have degenerated; whether it did."""
+        assert self._p is not None
+        if self._p.ess() >= self.tuning.resample_ess * self._p.x.shape[0]:
+            return False
+        self._p.resample(self._rng, self.tuning.jitter_shrink,
+                         self._t_state - (self.trip_s or 0.0))
+        return True
+
+    def _pre_trip(self, t_s: float) -> list[Estimate]:
+        """Before roll initiation: an estimate (no prediction) every update interval."""
+        if t_s - self._last_emit < self.cfg.update_s - 1e-9:
+            return []
+        self._last_emit = t_s
+        est = Estimate(t_s, Phase.PRE_TRIP, NAN, NAN, NAN, NAN, NAN, NAN,
+                       self._gps[-1][1] if self._gps else NAN, NAN,
+                       self._recent[-1] if self._recent else NAN,
+                       self._pre_angle if self._direction else NAN, NAN, NAN, NAN, None, None,
+                       None)
+        self.estimates.append(est)
+        return [est]
+
+    def _estimate(self, t_s: float, state: State | None = None) -> Estimate:
+        """The estimate at update time ``t_s`` (``state``: the model's then, if known)."""
+        assert self._p is not None and self.trip_s is not None
+        self._advance(t_s)
+        rel = t_s - self.trip_s
+        if state is None:
+            state = self._p.traj.at(rel)
+        if self._censor(state):
+            state = self._p.traj.at(rel)
+        rate_live = t_s - self._last_rate_s <= self.tuning.fast_tau_s
+        pr = predict(self._p, self._disc, state, rel, self.cfg.r_m,
+                     self.tuning.rest_rate_rad_s, self.tuning.decel_factor, rate_live)
+        self._pred = pr
+        phase = self.label.update(t_s, pr.phase_probability)
+        contact = self.cfg.first_contact_s
+        if contact is None and Phase.SLIDING in self.label.first_s:
+            contact = self.trip_s + pr.t1_s
+        est = Estimate(
+            t_s=t_s, phase=phase, df_m=pr.df_m, df_sd_m=pr.df_sd_m, thetaf_rad=pr.thetaf_rad,
+            thetaf_sd_rad=pr.thetaf_sd_rad, tf_s=self.trip_s + pr.tf_s, tf_sd_s=pr.tf_sd_s,
+            speed_m_s=pr.v_m_s, distance_m=pr.d_m, roll_rate_rad_s=pr.omega_rad_s,
+            roll_angle_rad=pr.theta_rad, f_s=pr.f_s, h1_m=pr.h1_m, h2_m=pr.h2_m,
+            trip_s=self.trip_s, first_contact_s=contact,
+            peak_s=self.label.first_s.get(Phase.ROLLING), phase_probability=pr.phase_probability)
+        self.estimates.append(est)
+        return est

@@ -1,0 +1,184 @@
+"""The estimator's state: weighted parameter sets of the model (particles), drawn from the
+priors, resampled and rejuvenated.
+
+Each particle is one parameter set of the pseudo-cylindrical model — the trip state (v0, ω0,
+θ0), the first-contact time t1, f_s, h1/r, h2/r — and so one whole motion, in closed form
+(`fit.online.trajectory`). Sequential importance sampling: the weights are multiplied by the
+likelihood of each new sample (`fit.online.discrepancy`); when the effective sample size
+falls below `Tuning.resample_ess`, the particles are resampled (systematic) and rejuvenated by
+a Liu–West kernel (shrink toward the mean by a, jitter by √(1 − a²) of the weighted
+covariance; a jittered set outside the model keeps its old values). Parameters that must be
+positive are jittered in log space.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import numpy.typing as npt
+
+from fit.model import RolloverParams, Solution, solve
+from fit.online.discrepancy import ANGLE, DIST, SLOW
+from fit.online.trajectory import Trajectories
+from fit.speed import Priors
+
+FloatArray = npt.NDArray[np.float64]
+
+NAMES = ("v0", "omega0", "theta0", "t1", "f_s", "h1_r", "h2_r")
+"""The columns of `Particles.x`: v0 (log m/s), ω0 (log rad/s), θ0 (rad), t1 (s from trip),
+f_s (log), h1/r, h2/r (log)."""
+_LOG = np.array([True, True, False, False, True, False, True])
+V0, OMEGA0, THETA0, T1, FS, H1, H2 = range(7)
+
+
+@dataclass(frozen=True)
+class TripPrior:
+    """The priors of the trip state and first contact (SI): means and SDs; ``t1_range`` a
+    uniform prior where first contact is not given (then ``t1_s`` is None)."""
+
+    v0_m_s: float
+    v0_sd: float
+    omega0_rad_s: float
+    omega0_sd: float
+    theta0_rad: float
+    theta0_sd: float
+    t1_s: float | None
+    t1_sd: float
+    t1_range: tuple[float, float]
+
+
+def natural(x: FloatArray) -> FloatArray:
+    """The parameters in their own units (undo the log columns)."""
+    out = x.copy()
+    out[:, _LOG] = np.exp(x[:, _LOG])
+    return out
+
+
+def model_params(x: FloatArray, r_m: float, k_m: float, g_m_s2: float) -> RolloverParams:
+    """The model's parameter sets of particles ``x`` (N × 7)."""
+    n = natural(x)
+    return RolloverParams(r_m=r_m, k_m=k_m, v0_m_s=n[:, V0], omega0_rad_s=n[:, OMEGA0],
+                          theta0_rad=n[:, THETA0], t1_s=n[:, T1], f_s=n[:, FS],
+                          h1_m=n[:, H1] * r_m, h2_m=n[:, H2] * r_m, g_m_s2=g_m_s2)
+
+
+class Particles:
+    """N weighted parameter sets and what the likelihood keeps per particle.
+
+    Attributes:
+        x: the parameters, N × 7 (`NAMES`).
+        logw: log weights (normalised to a maximum of 0).
+        disc: the discrepancy's filtered mean per particle, N × `fit.online.discrepancy.DIM`.
+        traj: each particle's closed form.
+    """
+
+    def __init__(self, x: FloatArray, disc_dim: int, r_m: float, k_m: float,
+                 g_m_s2: float) -> None:
+        self._r, self._k, self._g = r_m, k_m, g_m_s2
+        self.x = x
+        self.logw = np.zeros(x.shape[0])
+        self.disc = np.zeros((x.shape[0], disc_dim))
+        self.traj = Trajectories.of(self._solve(x)[0])
+
+    @classmethod
+    def draw(cls, n: int, trip: TripPrior, priors: Priors, widen: float, disc_dim: int,
+             r_m: float, k_m: float, g_m_s2: float, rng: np.random.Generator) -> Particles:
+        """``n`` sets from the priors, each valid for the model (invalid draws redrawn).
+
+        Raises:
+            ValueError: no valid set in 20 rounds of draws (the priors contradict the model).
+        """
+        kept: list[FloatArray] = []
+        have = 0
+        for _ in range(20):
+            x = _prior_draws(2 * n, trip, priors, widen, rng)
+            sol = solve(model_params(x, r_m, k_m, g_m_s2), invalid="mask")
+            good = x[np.asarray(sol.valid) & _ordered(sol)]
+            kept.append(good)
+            have += good.shape[0]
+            if have >= n:
+                break
+        if have == 0:
+            raise ValueError("no parameter set drawn from the priors is valid for the model")
+        x = np.concatenate(kept)[:n]
+        if x.shape[0] < n:  # repeat what there is
+            x = x[np.arange(n) % x.shape[0]]
+        return cls(x, disc_dim, r_m, k_m, g_m_s2)
+
+    def _solve(self, x: FloatArray) -> tuple[Solution, npt.NDArray[np.bool_]]:
+        sol = solve(model_params(x, self._r, self._k, self._g), invalid="mask")
+        return sol, np.asarray(sol.valid) & _ordered(sol)
+
+    @property
+    def weights(self) -> FloatArray:
+        """Normalised weights."""
+        w = np.exp(self.logw - self.logw.max())
+        return np.asarray(w / w.sum())
+
+    def ess(self) -> float:
+        """Effective sample size."""
+        w = self.weights
+        return float(1.0 / np.sum(w * w))
+
+    def reweight(self, loglik: FloatArray) -> None:
+        """Multiply the weights by a likelihood (given as logs). A likelihood that is not
+        finite for every particle, or that no particle explains, leaves the weights alone
+        (the sample was screened; this is a last line of defence)."""
+        new = self.logw + loglik
+        top = np.max(new)
+        if np.isfinite(top):
+            self.logw = new - top
+
+    def resample(self, rng: np.random.Generator, shrink: float, t_rel: float) -> None:
+        """Systematic resampling, then the Liu–West jitter (``shrink`` = a). A jittered
+        particle keeps its filtered state at ``t_rel`` (s from roll initiation): what its
+        model moved is taken into its discrepancy, so the roll angle, roll rate and distance
+        it had filtered from the data stay as they were."""
+        w = self.weights
+        n = w.size
+        positions = (rng.random() + np.arange(n)) / n
+        idx = np.minimum(np.searchsorted(np.cumsum(w), positions), n - 1)
+        x, disc = self.x[idx], self.disc[idx]
+        mean = x.mean(axis=0)
+        cov = np.cov(x, rowvar=False) + np.eye(x.shape[1]) * 1e-12
+        jitter = rng.multivariate_normal(np.zeros(x.shape[1]), cov * (1 - shrink**2), n,
+                                         method="cholesky")
+        moved = shrink * x + (1 - shrink) * mean + jitter
+        moved[:, T1] = np.maximum(moved[:, T1], 0.0)
+        sol, ok = self._solve(moved)
+        x = np.where(ok[:, None], moved, x)
+        if not ok.all():
+            sol = solve(model_params(x, self._r, self._k, self._g), invalid="mask")
+        before = Trajectories.of(self._solve(self.x[idx])[0]).at(t_rel)
+        self.traj = Trajectories.of(sol)
+        after = self.traj.at(t_rel)
+        disc = disc.copy()
+        disc[:, SLOW] += before.omega_rad_s - after.omega_rad_s
+        disc[:, ANGLE] += before.theta_rad - after.theta_rad
+        disc[:, DIST] += before.d_m - after.d_m
+        self.x, self.disc = x, disc
+        self.logw = np.zeros(n)
+
+
+def _ordered(sol: Solution) -> npt.NDArray[np.bool_]:
+    """Sets whose phases are in order with some sliding (t1 < t2 < tf)."""
+    return np.asarray((sol.t2_s > sol.t1_s) & (sol.tf_s > sol.t2_s), dtype=bool)
+
+
+def _prior_draws(n: int, trip: TripPrior, priors: Priors, widen: float,
+                 rng: np.random.Generator) -> FloatArray:
+    x = np.empty((n, 7))
+    z = rng.standard_normal((n, 7))
+    x[:, V0] = np.log(np.maximum(trip.v0_m_s + trip.v0_sd * z[:, V0], 1.0))
+    x[:, OMEGA0] = np.log(np.maximum(trip.omega0_rad_s + trip.omega0_sd * z[:, OMEGA0], 0.05))
+    x[:, THETA0] = trip.theta0_rad + trip.theta0_sd * z[:, THETA0]
+    if trip.t1_s is None:
+        x[:, T1] = rng.uniform(*trip.t1_range, n)
+    else:
+        x[:, T1] = np.maximum(trip.t1_s + trip.t1_sd * z[:, T1], 0.0)
+    x[:, FS] = priors.f_s.mu + widen * priors.f_s.sigma * z[:, FS]
+    x[:, H1] = priors.h1_over_r.mean + widen * priors.h1_over_r.sd * z[:, H1]
+    h2 = priors.h2_over_r.mean + widen * priors.h2_over_r.sd * z[:, H2]
+    x[:, H2] = np.log(np.maximum(h2, 0.05))
+    return x

@@ -1,0 +1,137 @@
+"""Predictions anchored on the measurements, and the phase probabilities, from the particles.
+
+For each particle, at time t:
+
+- the motion now is its model state plus its filtered discrepancy (`fit.online.discrepancy`):
+  roll angle θ̂ = θ_model + ANGLE (so it follows the measured angle, or the integrated
+  measured roll rate), roll rate ω̂ = ω_model + FAST + SLOW, distance d̂ = d_model + DIST;
+- the remaining motion is the model's closed form started from that state: the slow part of
+  the roll-rate discrepancy persists (the roll goes on at ω_model + SLOW), the fast part
+  decays with its correlation time; airborne until t1, sliding until v = ω·r, rolling at the
+  particle's α2 until the roll rate reaches 0;
+- so θf = θ̂ + remaining roll ≥ θ̂: never below the angle measured so far; df = d̂ +
+  remaining distance; tf = t + remaining time;
+- the spread of θf and df is the particles' weighted spread plus the discrepancy's own
+  variance over the remaining time.
+
+A particle is at rest once its remaining time is 0 and, while a roll rate is being measured,
+its filtered roll rate is below `Tuning.rest_rate_rad_s`; a particle past its model rest
+whose data still roll is rolling again (rest is not absorbing).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import numpy.typing as npt
+
+from fit.model import Phase
+from fit.online.discrepancy import ANGLE, DIST, FAST, SLOPE, SLOW, Discrepancy
+from fit.online.particles import FS, H1, H2, Particles, natural
+from fit.online.trajectory import State
+
+FloatArray = npt.NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class Prediction:
+    """Weighted summaries of the particles at one time (SI; times from roll initiation)."""
+
+    thetaf_rad: float
+    thetaf_sd_rad: float
+    df_m: float
+    df_sd_m: float
+    tf_s: float
+    tf_sd_s: float
+    theta_rad: float
+    omega_rad_s: float
+    d_m: float
+    v_m_s: float
+    f_s: float
+    h1_m: float
+    h2_m: float
+    t1_s: float
+    phase_probability: tuple[float, float, float, float, float]
+    """P(pre-trip) (always 0 after trip), P(airborne), P(sliding), P(rolling), P(rest)."""
+
+
+def _mean_var(x: FloatArray, w: FloatArray) -> tuple[float, float]:
+    m = float(np.dot(w, x))
+    return m, float(np.dot(w, (x - m) ** 2))
+
+
+def predict(p: Particles, disc_filter: Discrepancy, st: State, t_rel: float, r_m: float,
+            rest_rate_rad_s: float, decel_factor: float, rate_live: bool) -> Prediction:
+    """The predictions at ``t_rel`` s from roll initiation, where the particles' model state
+    is ``st`` (see the module docstring); ``rate_live``: a roll rate was measured within the
+    last update or so."""
+    tr = p.traj
+    d = p.disc
+    w = p.weights
+    theta_now = st.theta_rad + d[:, ANGLE]
+    omega_now = st.omega_rad_s + d[:, FAST] + d[:, SLOW]
+    omega_slow = np.maximum(st.omega_rad_s + d[:, SLOW], 0.0)
+    dist_now = st.d_m + d[:, DIST]
+    air = st.phase == Phase.AIRBORNE
+    slide = st.phase == Phase.SLIDING
+    # airborne: to first contact at the model's rates
+    dt_air = np.where(air, tr.t1 - t_rel, 0.0)
+    th_air = omega_slow * dt_air
+    d_air = st.v_m_s * dt_air
+    # sliding until v = ω·r (closing at α1·r + f_s·g > 0 for a valid set), at α1 plus the
+    # filtered offset while sliding now
+    sliding = air | slide
+    alpha1 = np.where(slide, tr.alpha1 + d[:, SLOPE], tr.alpha1)
+    closing = np.maximum(alpha1 * r_m - tr.a1, 1e-6)
+    t_sl = np.where(sliding, np.maximum(st.v_m_s - omega_slow * r_m, 0.0) / closing, 0.0)
+    t_sl = np.where(sliding & (alpha1 < 0),  # the roll would stop while sliding
+                    np.minimum(t_sl, omega_slow / np.maximum(-alpha1, 1e-9)), t_sl)
+    th_sl = omega_slow * t_sl + 0.5 * alpha1 * t_sl**2
+    d_sl = st.v_m_s * t_sl + 0.5 * tr.a1 * t_sl**2
+    w2 = np.maximum(np.where(sliding, omega_slow + alpha1 * t_sl, omega_slow), 0.0)
+    # rolling until ω = 0: at α2, less the filtered offset of the roll acceleration where
+    # rolling now (bounded); what that offset's uncertainty does to the remaining roll, from
+    # the remaining roll at the offset ± its SD (bounded the same way)
+    own = np.maximum(-tr.alpha2, 1e-6)
+    bound = np.log(decel_factor)
+    slope_sd = np.sqrt(disc_filter.P[SLOPE, SLOPE])
+
+    def decel_at(offset: FloatArray) -> FloatArray:
+        return np.where(sliding, own, own * np.exp(np.clip(-offset / own, -bound, bound)))
+
+    decel = decel_at(d[:, SLOPE])
+    t_roll = w2 / decel
+    th_roll = 0.5 * w2 * w2 / decel
+    var_slope = (0.25 * w2 * w2 * (1 / decel_at(d[:, SLOPE] - slope_sd)
+                                   - 1 / decel_at(d[:, SLOPE] + slope_sd))) ** 2
+    remaining_s = dt_air + t_sl + t_roll
+    extra, var_theta, var_extra = disc_filter.future(d, remaining_s)
+    var_theta = var_theta + var_slope
+    var_extra = var_extra + var_slope
+    extra = np.maximum(extra, -(th_air + th_sl + th_roll))
+    roll_left = th_air + th_sl + th_roll + extra
+    thetaf = theta_now + roll_left
+    df = dist_now + d_air + d_sl + r_m * (th_roll + extra)
+    var_df = disc_filter.P[DIST, DIST] + disc_filter.dist_q * remaining_s + r_m**2 * var_extra
+
+    m_th, v_th = _mean_var(thetaf, w)
+    m_d, v_d = _mean_var(df, w)
+    m_t, v_t = _mean_var(remaining_s, w)
+    still = (remaining_s <= 0.0) | (st.phase == Phase.REST)
+    at_rest = still & ((np.abs(omega_now) < rest_rate_rad_s) if rate_live else True)
+    phase = np.where(at_rest, Phase.REST,
+                     np.where(air, Phase.AIRBORNE, np.where(slide, Phase.SLIDING,
+                                                            Phase.ROLLING)))
+    probs = np.bincount(phase, weights=w, minlength=5)[:5]
+    nat = natural(p.x)
+    return Prediction(
+        thetaf_rad=m_th, thetaf_sd_rad=float(np.sqrt(v_th + np.dot(w, var_theta))),
+        df_m=m_d, df_sd_m=float(np.sqrt(v_d + np.dot(w, var_df))),
+        tf_s=t_rel + m_t, tf_sd_s=float(np.sqrt(v_t)),
+        theta_rad=float(np.dot(w, theta_now)), omega_rad_s=float(np.dot(w, omega_now)),
+        d_m=float(np.dot(w, dist_now)), v_m_s=float(np.dot(w, st.v_m_s)),
+        f_s=float(np.dot(w, nat[:, FS])), h1_m=float(np.dot(w, nat[:, H1])) * r_m,
+        h2_m=float(np.dot(w, nat[:, H2])) * r_m, t1_s=float(np.dot(w, tr.t1)),
+        phase_probability=(0.0, float(probs[1]), float(probs[2]), float(probs[3]),
+                           float(probs[4])))

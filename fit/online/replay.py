@@ -1,0 +1,77 @@
+"""A test record replayed through the estimator as if it were arriving live (the offline run
+behind ``rollover estimate`` and the evaluations)."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import numpy as np
+
+from fit.online.config import OnlineConfig, OnlineError, Tuning
+from fit.online.estimator import Estimate, OnlineEstimator
+from fit.paper import first_surface
+
+
+def run_record(record: object, *, use_given_events: bool = True, update_s: float = 0.01,
+               prior_leave_out: tuple[str, ...] = (), tuning: Tuning | None = None,
+               seed: int = 0) -> OnlineEstimator:
+    """Run the estimator over a test record's usable samples in time order and return it (its
+    ``estimates``, ``counters``, ``trip_speed_assumed``). ``use_given_events``: tell it the
+    record's roll initiation (its time, and the trip speed, roll rate and roll angle there)
+    and first contact where the record has them (else it finds them itself). Every channel
+    goes in (roll rate, roll angle, positions, GPS speed); between samples more than
+    ``update_s`` apart the estimator is ticked every ``update_s``.
+
+    Raises:
+        OnlineError: the record has no vehicle or no rotation data.
+    """
+    from ingest.record import TestRecord
+
+    if not isinstance(record, TestRecord):
+        raise OnlineError(f"run_record needs a TestRecord, got {type(record).__name__}")
+    if record.vehicle is None:
+        raise OnlineError(f"{record.test_id}: the record has no vehicle (r, k)")
+    if record.roll_rate is None and record.roll_angle is None:
+        raise OnlineError(f"{record.test_id}: no roll rate or roll angle to estimate from")
+    ri = record.roll_initiation if use_given_events else None
+    surface = first_surface(record.surface or "pavement")
+    cfg = OnlineConfig(
+        r_m=record.vehicle.r_m, k_m=record.vehicle.k_m,
+        surface=surface if surface in ("pavement", "dirt") else "pavement",
+        trip_s=ri.t_s if ri else None,
+        first_contact_s=record.first_contact_s if use_given_events else None,
+        v0_m_s=ri.speed_m_s if ri else None,
+        omega0_rad_s=(abs(ri.roll_rate_rad_s) if ri and ri.roll_rate_rad_s is not None
+                      else None),
+        theta0_rad=(abs(ri.roll_angle_rad) if ri and ri.roll_angle_rad is not None else None),
+        update_s=update_s, prior_leave_out=prior_leave_out, seed=seed,
+        tuning=tuning if tuning is not None else Tuning())
+    est = OnlineEstimator(cfg)
+    streams = [(0, record.gps_speed), (1, record.roll_angle), (2, record.roll_rate),
+               (3, record.distance)]
+    times, kinds, values = [], [], []
+    for kind, ch in streams:
+        if ch is not None:
+            good = ch.usable
+            times.append(ch.t_s[good])
+            values.append(ch.values[good] * (record.roll_direction if kind == 2 else 1))
+            kinds.append(np.full(int(good.sum()), kind))
+    t_all = np.concatenate(times)
+    order = np.lexsort((np.concatenate(kinds), t_all))
+    t_all, k_all, v_all = t_all[order], np.concatenate(kinds)[order], np.concatenate(values)[order]
+    push: dict[int, Callable[[float, float], object]] = {
+        0: est.push_gps_speed, 1: est.push_roll_angle, 2: est.push_roll_rate,
+        3: est.push_position}
+    last = float(t_all[0]) if t_all.size else 0.0
+    for t, kind, value in zip(t_all.tolist(), k_all.tolist(), v_all.tolist(), strict=True):
+        if t - last > update_s:  # between sparse samples the clock moves on
+            for tick in np.arange(last + update_s, t, update_s):
+                est.tick(float(tick))
+        last = t
+        push[kind](t, value)
+    return est
+
+
+def estimate_record(record: object, **kwargs: object) -> list[Estimate]:
+    """The estimates of `run_record` (same arguments; raises the same)."""
+    return run_record(record, **kwargs).estimates  # type: ignore[arg-type]

@@ -1,0 +1,139 @@
+"""Input screening: every sample is judged before it may touch the estimator's state.
+
+Per stream (roll rate, roll angle, position, GPS speed, clock ticks), in this order:
+
+- a value that is NaN or infinite is skipped (``nonfinite``);
+- a stamp not after the stream's last accepted one is skipped (``duplicate`` if equal, else
+  ``out_of_order``);
+- a stamp more than `Tuning.max_gap_s` ahead of the estimator's clock is skipped
+  (``time_jump``), unless `Tuning.resync_samples` consecutive such stamps of the stream come
+  in order, each within the gap of the one before: then the clock has really moved on;
+- roll rates at the sensor's range limit are skipped (``clipped``), and so are runs of
+  identical values longer than `Tuning.stuck_s` (``stuck``: a dead sensor);
+- a value farther from the estimator's predictive distribution than `Tuning.gate_sd` SDs
+  plus the stream's jump allowance is skipped (``outlier``), unless `Tuning.resync_samples`
+  consecutive rejected values agree with each other within that allowance.
+
+Skipped samples move neither the state nor the clock (but for clipped and stuck roll rates,
+whose stamps are good); each is counted in `Counters`, which the node publishes on
+/diagnostics.
+"""
+
+from __future__ import annotations
+
+import math
+from collections import deque
+from dataclasses import dataclass, field
+
+STREAMS = ("roll_rate", "roll_angle", "position", "gps_speed", "tick")
+
+
+@dataclass
+class Counters:
+    """How many samples were skipped, and why."""
+
+    nonfinite: int = 0
+    out_of_order: int = 0
+    duplicate: int = 0
+    time_jump: int = 0
+    outlier: int = 0
+    clipped: int = 0
+    stuck: int = 0
+    gps_no_fix: int = 0
+    resync: int = 0
+    """Runs of rejected samples taken as data after all (time or value)."""
+
+    def total(self) -> int:
+        """Every skipped sample."""
+        return (self.nonfinite + self.out_of_order + self.duplicate + self.time_jump
+                + self.outlier + self.clipped + self.stuck + self.gps_no_fix)
+
+
+@dataclass
+class _Stream:
+    last_t: float = -math.inf
+    ahead: list[float] = field(default_factory=list)
+    rejected: deque[float] = field(default_factory=deque)
+
+
+class Screen:
+    """The gates of one estimator (see the module docstring).
+
+    Args:
+        max_gap_s, resync_samples, stuck_s: as in `fit.online.config.Tuning`.
+        clip_rad_s: the roll-rate sensor's range limit, or None.
+    """
+
+    def __init__(self, max_gap_s: float, resync_samples: int, stuck_s: float,
+                 clip_rad_s: float | None) -> None:
+        self.counters = Counters()
+        self.clock_s = -math.inf
+        self._gap = max_gap_s
+        self._resync = resync_samples
+        self._stuck_s = stuck_s
+        self._clip = clip_rad_s
+        self._streams = {name: _Stream() for name in STREAMS}
+        self._run_value = math.nan
+        self._run_start = -math.inf
+
+    def check_time(self, stream: str, t_s: float, value: float = 0.0) -> bool:
+        """Whether a sample's stamp and value may be used: finite, in order, not a time jump.
+        Counts the reason where not. Only `commit` moves the clock."""
+        s = self._streams[stream]
+        if not (math.isfinite(t_s) and math.isfinite(value)):
+            self.counters.nonfinite += 1
+            return False
+        if t_s <= s.last_t:
+            if t_s == s.last_t:
+                self.counters.duplicate += 1
+            else:
+                self.counters.out_of_order += 1
+            return False
+        if self.clock_s > -math.inf and t_s > self.clock_s + self._gap:
+            if s.ahead and not (s.ahead[-1] < t_s <= s.ahead[-1] + self._gap):
+                s.ahead.clear()
+            s.ahead.append(t_s)
+            if len(s.ahead) < self._resync:
+                self.counters.time_jump += 1
+                return False
+            self.counters.resync += 1
+        return True
+
+    def commit(self, stream: str, t_s: float) -> None:
+        """A sample of ``stream`` at ``t_s`` was used: the stream and the clock move on."""
+        s = self._streams[stream]
+        s.ahead.clear()
+        s.last_t = t_s
+        self.clock_s = max(self.clock_s, t_s)
+
+    def roll_rate_dead(self, t_s: float, rate_rad_s: float) -> bool:
+        """Whether a roll rate is clipped or part of a stuck run (counted)."""
+        if self._clip is not None and abs(rate_rad_s) >= self._clip * (1 - 1e-9):
+            self.counters.clipped += 1
+            return True
+        if rate_rad_s != self._run_value:
+            self._run_value, self._run_start = rate_rad_s, t_s
+            return False
+        if t_s - self._run_start > self._stuck_s:
+            self.counters.stuck += 1
+            return True
+        return False
+
+    def admit_value(self, stream: str, value: float, centre: float, allowance: float
+                    ) -> bool:
+        """Whether a value is within ``allowance`` of ``centre`` (the predictive distribution's
+        centre; the allowance is its gate), or one of `Tuning.resync_samples` consecutive
+        rejected values that agree with each other within ``allowance``. Counts outliers."""
+        s = self._streams[stream]
+        if abs(value - centre) <= allowance:
+            s.rejected.clear()
+            return True
+        s.rejected.append(value)
+        while len(s.rejected) > self._resync:
+            s.rejected.popleft()
+        if len(s.rejected) == self._resync and max(s.rejected) - min(s.rejected) <= allowance:
+            s.rejected.clear()
+            self.counters.resync += 1
+            return True
+        self.counters.outlier += 1
+        return False

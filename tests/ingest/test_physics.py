@@ -1,0 +1,93 @@
+"""ingest.synth.physics and physics_tests: the rigid-body rollovers the estimator is validated
+on (an independent source), and `rollover synth --physics`."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from fit.units import deg_to_rad
+from ingest.mcap_record import read_record
+from ingest.synth.physics import STILL_RATE_RAD_S, STILL_SPEED_M_S
+from ingest.synth.physics_tests import DEV_SEEDS, EVAL_SEEDS, KINDS, physics_record, physics_test
+from rollover_ros.cli import main
+
+
+def test_a_seed_gives_the_same_test_every_time() -> None:
+    a, b = physics_test(1003), physics_test(1003)
+    assert a.truth == b.truth
+    assert np.array_equal(a.roll_rate.values, b.roll_rate.values)
+    assert physics_test(1004).truth != a.truth
+
+
+def test_the_splits_do_not_overlap() -> None:
+    assert not set(DEV_SEEDS) & set(EVAL_SEEDS)
+    assert len(DEV_SEEDS) == len(EVAL_SEEDS) == 40
+
+
+@pytest.mark.parametrize("seed", [1000, 1005, 2003])
+def test_a_run_rolls_and_comes_to_rest_losing_energy(seed: int) -> None:
+    test = physics_test(seed)
+    run, case = test.run, test.case
+    assert (run.theta_rad[-1] - run.theta_rad[0]) / (2 * np.pi) >= 1.0
+    assert 0.0 < run.first_contact_s < 1.0 and run.first_contact_s <= test.peak_s
+    assert run.rest_s < run.t_s[-1]
+    after = run.t_s > run.rest_s
+    assert np.all(np.abs(run.omega_rad_s[after]) < STILL_RATE_RAD_S)
+    assert np.all(np.abs(run.v_m_s[after]) < STILL_SPEED_M_S)
+    m, g = case.mass_kg, 9.80665
+    energy = (0.5 * m * run.v_m_s**2 + 0.5 * m * case.k_m**2 * run.omega_rad_s**2
+              + m * g * run.height_m)
+    assert energy[-1] < 0.05 * energy[0]
+    # the roll rate is a staircase: most 1 ms steps are small, a few are impacts
+    steps = np.abs(np.diff(run.omega_rad_s[run.t_s < run.rest_s]))
+    assert np.median(steps) < 0.01 and steps.max() > 0.5
+    assert test.truth["df_m"] == pytest.approx(run.d_m[-1])
+
+
+def test_the_records_of_each_input_kind() -> None:
+    test = physics_test(1001)
+    for kind in KINDS:
+        rec = physics_record(test, kind)
+        assert rec.synthetic and "physics engine" in rec.provenance["note"]
+        assert rec.total_roll_rad == pytest.approx(test.run.theta_rad[-1])
+        assert rec.rest_distance_m == pytest.approx(test.run.d_m[-1])
+        assert (rec.roll_rate is not None) == (kind == "rate")
+        assert (rec.roll_angle is not None) == (kind != "rate")
+        assert rec.distance is not None and rec.gps_speed is not None
+        assert rec.gps_speed.t_s.max() < 0  # GPS before trip only
+    video = physics_record(test, "video").roll_angle
+    assert video is not None
+    quarters = video.values / (np.pi / 2)
+    assert quarters == pytest.approx(np.round(quarters), abs=1e-9)  # quarter-roll steps
+
+
+def test_synth_physics_writes_files_our_ingest_reads_back(tmp_path: Path) -> None:
+    assert main(["synth", "--physics", "--n", "1", "--seed", "1002", "--out",
+                 str(tmp_path)]) == 0
+    test = physics_test(1002)
+    truth = json.loads((tmp_path / "truth" / "P1002.json").read_text())
+    assert truth["rest_s"] == pytest.approx(test.run.rest_s)
+    assert "SYNTHETIC" in truth["note"]
+    for kind in KINDS:
+        rec = read_record(tmp_path / f"P1002-{kind}.mcap")
+        mem = physics_record(test, kind)
+        assert rec.synthetic and rec.total_roll_rad == pytest.approx(mem.total_roll_rad,
+                                                                     abs=1e-3)
+        assert rec.roll_initiation is not None and mem.roll_initiation is not None
+        t0 = rec.roll_initiation.t_s
+        if kind == "rate":
+            assert rec.roll_rate is not None and mem.roll_rate is not None
+            assert rec.roll_rate.t_s - t0 == pytest.approx(mem.roll_rate.t_s, abs=1e-5)
+            assert rec.roll_rate.values * rec.roll_direction == pytest.approx(
+                mem.roll_rate.values, abs=deg_to_rad(0.05) + 1e-9)
+        else:
+            assert rec.roll_angle is not None and mem.roll_angle is not None
+            assert rec.roll_angle.values == pytest.approx(mem.roll_angle.values,
+                                                          abs=deg_to_rad(0.01))
+        assert rec.distance is not None and mem.distance is not None
+        assert rec.distance.values == pytest.approx(mem.distance.values, abs=0.01)
+    assert main(["synth", "--physics", "--n", "0", "--out", str(tmp_path)]) == 1

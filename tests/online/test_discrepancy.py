@@ -1,0 +1,69 @@
+"""fit.online.discrepancy: the correlated discrepancy filter behind the likelihood."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from scipy.stats import norm
+
+from fit.online.config import Tuning
+from fit.online.discrepancy import ANGLE, ANGLE_H, DIM, FAST, RATE_H, SLOPE, Discrepancy
+
+
+def test_the_fast_part_is_an_ar1_with_its_stationary_variance() -> None:
+    tu = Tuning()
+    f = Discrepancy(tu)
+    disc = np.full((1, DIM), 0.0)
+    disc[0, FAST] = 1.0
+    disc = f.predict(disc, tu.fast_tau_s)
+    assert disc[0, FAST] == pytest.approx(math.exp(-1.0))
+    for _ in range(200):
+        f.predict(disc, 0.05)
+    assert f.P[FAST, FAST] == pytest.approx(tu.fast_sd_rad_s**2, rel=1e-6)
+    # the slope offset's random walk: its variance grows by slope_walk² per second
+    before = f.P[SLOPE, SLOPE]
+    f.predict(disc, 2.0)
+    assert f.P[SLOPE, SLOPE] - before == pytest.approx(2.0 * tu.slope_walk_rad_s2**2)
+
+
+def test_the_weight_is_the_predictive_density_and_the_mean_moves_by_the_gain() -> None:
+    f = Discrepancy(Tuning())
+    f.predict(np.zeros((1, DIM)), 0.5)
+    S = f.innovation_var(RATE_H, 0.01)
+    K = f.P @ RATE_H / S
+    disc = np.zeros((3, DIM))
+    model = np.array([0.0, 1.0, 2.0])
+    P_before = f.P.copy()
+    loglik = f.update(disc, model, 1.5, RATE_H, 0.01)
+    assert loglik == pytest.approx(norm.logpdf(1.5, model, math.sqrt(S)))
+    assert disc == pytest.approx(np.outer(1.5 - model, K))
+    assert f.P[FAST, FAST] < P_before[FAST, FAST]
+
+
+def test_truncation_moves_the_mean_into_the_interval() -> None:
+    f = Discrepancy(Tuning())
+    f.predict(np.zeros((1, DIM)), 1.0)
+    noise = 0.01
+    disc = np.zeros((2, DIM))
+    model = np.array([10.0, 11.0])  # one particle inside [10, 10.5], one above it
+    S = f.innovation_var(ANGLE_H, noise)
+    logp = f.truncate(disc, model, 10.0, 10.5, ANGLE_H, noise)
+    s = math.sqrt(S)
+    assert logp == pytest.approx(np.log(norm.cdf((10.5 - model) / s)
+                                        - norm.cdf((10.0 - model) / s)))
+    after = model + disc[:, ANGLE]
+    assert 10.0 < after[0] < 10.5 and after[1] < 11.0
+    assert f.innovation_var(ANGLE_H, noise) < S
+
+
+def test_the_future_roll_variance_grows_with_the_time_left() -> None:
+    f = Discrepancy(Tuning())
+    f.predict(np.zeros((1, DIM)), 0.3)
+    disc = np.zeros((3, DIM))
+    extra, var_total, var_inc = f.future(disc, np.array([0.0, 1.0, 3.0]))
+    assert np.all(extra == 0)
+    assert var_inc[0] == pytest.approx(0.0, abs=1e-12)
+    assert var_total[0] == pytest.approx(f.P[ANGLE, ANGLE])
+    assert np.all(np.diff(var_inc) > 0) and np.all(var_total >= var_inc)

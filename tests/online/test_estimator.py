@@ -1,0 +1,139 @@
+"""fit.online.estimator: bad samples, the roll direction, rest that is not absorbing."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from fit.model import Phase, RolloverParams, history, solve
+from fit.online import Estimate, OnlineConfig, OnlineError, OnlineEstimator, Tuning
+from ingest.mcap_record import read_record
+
+BAGS = Path(__file__).resolve().parents[2] / "bags"
+
+
+def _config(record_id: str = "S3") -> tuple[OnlineConfig, np.ndarray, np.ndarray]:
+    """The S3 record's vehicle and trip state, and its roll rate (roll direction +)."""
+    rec = read_record(BAGS / f"{record_id}.mcap")
+    assert rec.vehicle is not None and rec.roll_rate is not None and rec.roll_initiation
+    ri = rec.roll_initiation
+    cfg = OnlineConfig(r_m=rec.vehicle.r_m, k_m=rec.vehicle.k_m, surface="dirt",
+                       trip_s=ri.t_s, first_contact_s=rec.first_contact_s,
+                       v0_m_s=ri.speed_m_s, omega0_rad_s=ri.roll_rate_rad_s,
+                       theta0_rad=ri.roll_angle_rad)
+    good = rec.roll_rate.usable
+    return cfg, rec.roll_rate.t_s[good], rec.roll_rate.values[good] * rec.roll_direction
+
+
+def _run(cfg: OnlineConfig, t: np.ndarray, w: np.ndarray) -> OnlineEstimator:
+    est = OnlineEstimator(cfg)
+    for ti, wi in zip(t.tolist(), w.tolist(), strict=True):
+        est.push_roll_rate(ti, wi)
+    return est
+
+
+def _by_time(ests: list[Estimate]) -> dict[float, Estimate]:
+    return {e.t_s: e for e in ests}
+
+
+@pytest.fixture(scope="module")
+def clean() -> tuple[OnlineConfig, np.ndarray, np.ndarray, OnlineEstimator]:
+    cfg, t, w = _config()
+    return cfg, t, w, _run(cfg, t, w)
+
+
+@pytest.mark.parametrize("bad", ["1e30", "nan", "far-future", "out-of-order", "duplicate"])
+def test_a_bad_sample_does_not_move_the_estimates_beyond_one_update(
+        clean: tuple[OnlineConfig, np.ndarray, np.ndarray, OnlineEstimator], bad: str) -> None:
+    cfg, t, w, ref = clean
+    assert cfg.trip_s is not None and cfg.first_contact_s is not None
+    i = int(np.searchsorted(t, cfg.first_contact_s + 0.2))  # during sliding
+    t2, w2 = t.copy(), w.copy()
+    if bad == "1e30":
+        w2[i] = 1e30
+    elif bad == "nan":
+        w2[i] = np.nan
+    elif bad == "far-future":
+        t2[i] = 2.0**31 - 1
+    elif bad == "out-of-order":
+        t2[i], t2[i + 1] = t2[i + 1], t2[i]
+    else:
+        t2, w2 = np.insert(t2, i, t2[i]), np.insert(w2, i, w2[i])
+    est = _run(cfg, t2, w2)
+    assert est.counters.total() == 1
+    after = [e for e in est.estimates if e.t_s > t[i] + cfg.update_s + 1e-6]
+    ref_at = _by_time(ref.estimates)
+    assert len(after) > 100 and all(e.t_s in ref_at for e in after)
+    for e in after:
+        r = ref_at[e.t_s]
+        assert e.phase == r.phase
+        assert abs(e.thetaf_rad - r.thetaf_rad) <= 0.05 * r.thetaf_sd_rad + 1e-9
+        assert abs(e.df_m - r.df_m) <= 0.05 * r.df_sd_m + 1e-9
+    assert all(np.isfinite(e.thetaf_rad) and e.thetaf_rad < 100 for e in est.estimates
+               if e.phase != Phase.PRE_TRIP)
+
+
+def test_the_roll_direction_is_found_from_the_data(
+        clean: tuple[OnlineConfig, np.ndarray, np.ndarray, OnlineEstimator]) -> None:
+    # the same roll to the left: REP 103 roll rates negative; the same estimates
+    cfg, t, w, ref = clean
+    mirrored = _run(cfg, t, -w)
+    assert [e.thetaf_rad for e in mirrored.estimates] == pytest.approx(
+        [e.thetaf_rad for e in ref.estimates], rel=1e-9, nan_ok=True)
+
+
+def test_at_rest_the_total_roll_is_the_integrated_roll_rate(
+        clean: tuple[OnlineConfig, np.ndarray, np.ndarray, OnlineEstimator]) -> None:
+    cfg, t, w, ref = clean
+    assert cfg.trip_s is not None and cfg.theta0_rad is not None
+    after = t >= cfg.trip_s
+    measured = cfg.theta0_rad + float(np.trapezoid(w[after], t[after]))
+    rest = [e for e in ref.estimates if e.phase == Phase.REST]
+    assert len(rest) > 50
+    for e in rest:
+        assert abs(e.thetaf_rad - measured) <= 0.005 * measured
+        assert e.thetaf_sd_rad <= 0.01 * measured
+
+
+def test_rest_is_not_absorbing() -> None:
+    # the model's roll to rest, 1 s at rest, then a roll of 4 rad/s decelerating to rest
+    # again (a sensor with 1 deg/s of noise): the label goes back to rolling, and θf follows
+    # the roll angle up
+    params = RolloverParams(r_m=1.0, k_m=0.65, v0_m_s=14.0, omega0_rad_s=3.0, theta0_rad=1.0,
+                            t1_s=0.2, f_s=0.8, h1_m=0.4, h2_m=0.4)
+    sol = solve(params)
+    tf = float(sol.tf_s)
+    t = np.arange(0.0, tf + 1.0, 0.001)
+    w = np.asarray(history(sol, t).omega_rad_s)
+    t_more = np.arange(tf + 1.0, tf + 3.5, 0.001)
+    w_more = np.maximum(4.0 - 2.5 * (t_more - t_more[0]), 0.0)
+    noise = np.random.default_rng(2).normal(0.0, np.radians(1.0), t.size + t_more.size)
+    est = OnlineEstimator(OnlineConfig(r_m=1.0, k_m=0.65, trip_s=0.0, first_contact_s=0.2,
+                                       v0_m_s=14.0, omega0_rad_s=3.0, theta0_rad=1.0))
+    for ti, wi in zip(np.concatenate([t, t_more]).tolist(),
+                      (np.concatenate([w, w_more]) + noise).tolist(), strict=True):
+        est.push_roll_rate(ti, wi)
+    phases = [(e.t_s, e.phase) for e in est.estimates]
+    first_rest = next(ts for ts, p in phases if p == Phase.REST)
+    assert first_rest < tf + 1.0
+    resumed = next(ts for ts, p in phases if p == Phase.ROLLING and ts > first_rest)
+    assert resumed - (tf + 1.0) <= 0.1
+    assert est.estimates[-1].phase == Phase.REST
+    total = 1.0 + float(np.trapezoid(np.concatenate([w, w_more]), np.concatenate([t, t_more])))
+    assert est.estimates[-1].thetaf_rad == pytest.approx(total, rel=0.01)
+
+
+def test_before_roll_initiation_there_is_no_prediction() -> None:
+    est = OnlineEstimator(OnlineConfig(r_m=1.0, k_m=0.65))
+    out = [e for i in range(50) for e in est.push_roll_rate(0.01 * i, 0.05)]
+    assert out and all(e.phase == Phase.PRE_TRIP and np.isnan(e.thetaf_rad) for e in out)
+    assert est.trip_speed_assumed
+
+
+@pytest.mark.parametrize("bad", [{"update_s": 0.0}, {"update_s": float("nan")}, {"r_m": -1.0},
+                                 {"tuning": Tuning(particles=10)}])
+def test_a_config_out_of_range_is_refused(bad: dict[str, object]) -> None:
+    with pytest.raises(OnlineError, match="online estimator: "):
+        OnlineConfig(**{"r_m": 1.0, "k_m": 0.7, **bad})  # type: ignore[arg-type]

@@ -1,0 +1,60 @@
+"""fit.online.particles: draws from the priors, resampling and the Liu–West jitter."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from fit.model import solve
+from fit.online.discrepancy import ANGLE, DIM, DIST, FAST, SLOW
+from fit.online.particles import FS, H2, V0, Particles, TripPrior, model_params, natural
+from fit.paper import published_tests
+from fit.speed import Priors
+
+TRIP = TripPrior(v0_m_s=18.0, v0_sd=0.4, omega0_rad_s=4.0, omega0_sd=0.2, theta0_rad=1.0,
+                 theta0_sd=0.03, t1_s=0.25, t1_sd=0.02, t1_range=(0.03, 0.5))
+
+
+def _draw(n: int = 800, seed: int = 1) -> Particles:
+    priors = Priors.from_tests(published_tests(), "pavement")
+    return Particles.draw(n, TRIP, priors, 1.5, DIM, 1.05, 0.66, 9.80665,
+                          np.random.default_rng(seed))
+
+
+def test_draws_are_valid_model_sets_around_the_trip_state() -> None:
+    p = _draw()
+    sol = solve(model_params(p.x, 1.05, 0.66, 9.80665), invalid="mask")
+    assert np.all(sol.valid) and np.all(sol.t2_s > sol.t1_s)
+    nat = natural(p.x)
+    assert np.mean(nat[:, V0]) == pytest.approx(18.0, abs=0.1)
+    assert np.all(nat[:, FS] > 0) and np.all(nat[:, H2] > 0)
+    assert p.ess() == pytest.approx(800)
+
+
+def test_resampling_keeps_the_weighted_spread_and_the_filtered_state() -> None:
+    p = _draw()
+    rng = np.random.default_rng(3)
+    p.disc[:, FAST] = rng.normal(0, 0.5, 800)
+    p.disc[:, SLOW] = rng.normal(0, 0.2, 800)
+    t = 1.2
+    # weight toward high trip speeds, resample
+    p.reweight(-0.5 * ((natural(p.x)[:, V0] - 18.3) / 0.2) ** 2)
+    w = p.weights
+    mean_before = float(np.dot(w, natural(p.x)[:, V0]))
+    sd_before = float(np.sqrt(np.dot(w, (natural(p.x)[:, V0] - mean_before) ** 2)))
+    state = p.traj.at(t)
+    filtered = np.stack([state.theta_rad + p.disc[:, ANGLE],
+                         state.omega_rad_s + p.disc[:, FAST] + p.disc[:, SLOW],
+                         state.d_m + p.disc[:, DIST]], axis=1)
+    idx_before = {tuple(np.round(row, 9)) for row in filtered}
+    p.resample(np.random.default_rng(4), 0.97, t)
+    v0 = natural(p.x)[:, V0]
+    assert np.mean(v0) == pytest.approx(mean_before, abs=0.05)
+    assert np.std(v0) == pytest.approx(sd_before, rel=0.2)
+    after = p.traj.at(t)
+    filtered_after = np.stack([after.theta_rad + p.disc[:, ANGLE],
+                               after.omega_rad_s + p.disc[:, FAST] + p.disc[:, SLOW],
+                               after.d_m + p.disc[:, DIST]], axis=1)
+    # every jittered particle has the filtered state of the one it was drawn from
+    assert {tuple(np.round(row, 9)) for row in filtered_after} <= idx_before
+    assert np.all(p.logw == 0)

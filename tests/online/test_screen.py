@@ -1,0 +1,78 @@
+"""fit.online.screen: the gates every sample passes."""
+
+from __future__ import annotations
+
+import math
+
+from fit.online.screen import Screen
+
+
+def _screen(clip: float | None = None) -> Screen:
+    return Screen(max_gap_s=2.0, resync_samples=5, stuck_s=0.05, clip_rad_s=clip)
+
+
+def _take(scr: Screen, stream: str, t: float, value: float = 0.0) -> bool:
+    if scr.check_time(stream, t, value):
+        scr.commit(stream, t)
+        return True
+    return False
+
+
+def test_nan_out_of_order_and_duplicate_stamps_are_counted_and_skipped() -> None:
+    scr = _screen()
+    assert _take(scr, "roll_rate", 1.0)
+    assert not _take(scr, "roll_rate", 1.001, math.nan)
+    assert not _take(scr, "roll_rate", math.inf)
+    assert not _take(scr, "roll_rate", 1.0)
+    assert not _take(scr, "roll_rate", 0.5)
+    c = scr.counters
+    assert (c.nonfinite, c.duplicate, c.out_of_order) == (2, 1, 1)
+    assert scr.clock_s == 1.0  # nothing skipped moved the clock
+
+
+def test_streams_keep_their_own_order() -> None:
+    scr = _screen()
+    assert _take(scr, "roll_rate", 1.0)
+    assert _take(scr, "position", 0.9)  # a sparse stream may lag the clock
+    assert not _take(scr, "position", 0.8)
+
+
+def test_a_far_future_stamp_is_skipped_and_the_clock_stays() -> None:
+    scr = _screen()
+    assert _take(scr, "roll_rate", 10.0)
+    assert not _take(scr, "roll_rate", 2.0**31 - 1)
+    assert scr.counters.time_jump == 1 and scr.clock_s == 10.0
+    assert _take(scr, "roll_rate", 10.001)  # the next good sample is taken
+
+
+def test_a_run_of_consistent_stamps_ahead_is_taken_as_the_clock_moving_on() -> None:
+    scr = _screen()
+    assert _take(scr, "roll_rate", 10.0)
+    results = [_take(scr, "roll_rate", 100.0 + 0.001 * i) for i in range(6)]
+    assert results == [False] * 4 + [True, True]
+    assert scr.counters.time_jump == 4 and scr.counters.resync == 1
+    assert scr.clock_s > 100.0
+
+
+def test_clipped_and_stuck_roll_rates() -> None:
+    scr = _screen(clip=5.0)
+    assert scr.roll_rate_dead(0.0, 5.0) and scr.roll_rate_dead(0.001, -5.2)
+    assert scr.counters.clipped == 2
+    dead = [scr.roll_rate_dead(0.01 * i, 1.25) for i in range(10)]
+    assert dead[:6] == [False] * 6 and all(dead[6:])  # longer than 50 ms: stuck
+    assert scr.counters.stuck == 4
+    assert not scr.roll_rate_dead(0.2, 1.3)  # it moves again
+
+
+def test_values_far_from_the_prediction_are_outliers_unless_they_persist() -> None:
+    scr = _screen()
+    assert scr.admit_value("roll_rate", 1.0, 0.9, 0.5)
+    assert not scr.admit_value("roll_rate", 1e30, 0.9, 0.5)
+    assert scr.counters.outlier == 1
+    # five rejected values that agree with each other: the state was wrong, not the data
+    taken = [scr.admit_value("roll_rate", 20.0 + 0.01 * i, 0.9, 0.5) for i in range(5)]
+    assert taken == [False] * 4 + [True]
+    assert scr.counters.resync == 1
+    # scattered garbage never agrees with itself
+    garbage = [scr.admit_value("roll_rate", v, 0.9, 0.5) for v in (50, -80, 300, -7, 90, 40)]
+    assert not any(garbage)
