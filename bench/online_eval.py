@@ -28,7 +28,14 @@ from fit.online.score import Score, score
 from fit.units import rad_to_rolls
 from ingest.events import measured_roll_angle
 from ingest.mcap_record import read_record
-from ingest.synth.physics_tests import DEV_SEEDS, EVAL_SEEDS, KINDS, physics_record, physics_test
+from ingest.synth.physics_tests import (
+    DEV_SEEDS,
+    EVAL_SEEDS,
+    KINDS,
+    PhysicsTest,
+    physics_record,
+    physics_test,
+)
 
 BAGS = Path(__file__).resolve().parents[1] / "bags"
 
@@ -42,6 +49,7 @@ class Result:
     score: Score
     thetaf_rad: float
     real_time: float
+    yardstick: float
 
     def row(self) -> str:
         """A table row."""
@@ -71,7 +79,27 @@ def physics_one(seed: int, kind: str, tuning: Tuning | None = None) -> Result:
     run = test.run
     s = score(est.estimates, 0.0, float(run.d_m[-1]), float(run.theta_rad[-1]), run.rest_s,
               measured_roll_angle(rec))
-    return Result(rec.test_id, kind, s, float(run.theta_rad[-1]), span / elapsed)
+    return Result(rec.test_id, kind, s, float(run.theta_rad[-1]), span / elapsed,
+                  yardstick(test))
+
+
+def yardstick(test: PhysicsTest) -> float:
+    """What a line can do: from the true roll rate (no noise, every sample), a least-squares
+    line since the peak, and θf = the true angle now + ω²/(2·|slope|), every 0.1 s from
+    half the rest time on; the largest relative error of θf. No estimator sees this: it says
+    how far the roll's remaining deceleration strays from the one so far."""
+    run = test.run
+    worst = 0.0
+    for t in np.arange(0.5 * run.rest_s, run.rest_s, 0.1):
+        span = (run.t_s >= test.peak_s) & (run.t_s <= t)
+        if span.sum() < 20:
+            continue
+        slope = np.polyfit(run.t_s[span], run.omega_rad_s[span], 1)[0]
+        i = int(np.searchsorted(run.t_s, t))
+        w = max(float(run.omega_rad_s[i]), 0.0)
+        thf = run.theta_rad[i] + w * w / (2 * max(-slope, 1e-3))
+        worst = max(worst, abs(thf / run.theta_rad[-1] - 1))
+    return worst
 
 
 def summary(kind: str, results: list[Result]) -> str:
@@ -90,13 +118,16 @@ def summary(kind: str, results: list[Result]) -> str:
     below = sum(x.below_measured for x in s)
     speed = np.median([r.real_time for r in results])
     rest_rule = "1 % of the total" if kind == "rate" else "a quarter roll"
+    line = np.mean([r.yardstick <= 0.10 for r in results])
     return (f"**{kind}** ({n} tests): worst error of df and θf from half-time ≤ 10 % in "
             f"{worst:.0%}; 1-σ bands hold (median) df {np.median(b1[:, 0]):.0%}, θf "
             f"{np.median(b1[:, 1]):.0%} (lowest {b1[:, 0].min():.0%}, {b1[:, 1].min():.0%}); "
             f"2-σ (median) {np.median(b2[:, 0]):.0%}, {np.median(b2[:, 1]):.0%}; θf at rest "
             f"within {rest_rule} in {at_rest:.0%}; rest declared more than 0.2 s before the "
             f"true rest in {early:.0%}, not before the data end in {never:.0%}; estimates with "
-            f"θf 2 σ below the angle measured: {below}; speed (median) {speed:.0f}× real time")
+            f"θf 2 σ below the angle measured: {below}; speed (median) {speed:.0f}× real time. "
+            f"Yardstick: a line through the true roll rate since the peak puts θf within 10 % "
+            f"from half-time in {line:.0%}")
 
 
 def physics(split: str, kinds: tuple[str, ...], n: int | None, jobs: int) -> None:

@@ -9,14 +9,16 @@ filter; predictions anchored on the measured state; phases as probabilities. The
 - `fit.online.particles`, `fit.online.trajectory`: the state and the sampler;
 - `fit.online.discrepancy`: the noise model and likelihood;
 - `fit.online.predict`, `fit.online.phase`: predictions, phase probabilities, the label;
-- `fit.online.estimator`: `OnlineEstimator`, samples in, `Estimate` out;
+- `fit.online.trip`: what the trip needs, before roll initiation;
+- `fit.online.estimator`: `OnlineEstimator`, samples in, `Estimate` (`fit.online.estimate`) out;
 - `fit.online.replay`: a test record replayed through it (`run_record`).
 
 docs/online.md describes the algorithm, its parameters and its validation.
 """
 
 from fit.online.config import ASSUMED_V0_M_S, OnlineConfig, OnlineError, Tuning
-from fit.online.estimator import Estimate, OnlineEstimator
+from fit.online.estimate import Estimate
+from fit.online.estimator import OnlineEstimator
 from fit.online.replay import estimate_record, run_record
 from fit.online.screen import Counters
 

@@ -18,19 +18,19 @@ from __future__ import annotations
 
 import math
 import statistics
-from collections import deque
-from dataclasses import dataclass
 
 import numpy as np
 
 from fit.model import Phase
-from fit.online.config import ASSUMED_V0_M_S, OnlineConfig, OnlineError
+from fit.online.config import OnlineConfig, OnlineError
 from fit.online.discrepancy import ANGLE_H, DIM, DIST_H, RATE_H, Discrepancy
-from fit.online.particles import V0, Particles, TripPrior, natural
+from fit.online.estimate import Estimate
+from fit.online.particles import V0, Particles, natural
 from fit.online.phase import PhaseLabel
-from fit.online.predict import Prediction, predict
+from fit.online.predict import predict
 from fit.online.screen import Counters, Screen
 from fit.online.trajectory import State
+from fit.online.trip import BeforeTrip
 from fit.paper import published_tests
 from fit.speed import Priors, SpeedError
 
@@ -38,41 +38,6 @@ NAN = float("nan")
 QUARTER_RAD = math.pi / 2
 STEP_TOLERANCE_RAD = math.radians(0.5)
 """Roll angles all within this of a multiple of a quarter roll are quarter-roll steps."""
-DIRECTION_ANGLE_RAD = math.radians(10.0)
-"""The roll direction is the sign of the integrated roll rate once it passes this."""
-
-
-@dataclass(frozen=True)
-class Estimate:
-    """One update (SI; times on the input clock).
-
-    ``df_m`` is the predicted rest distance from the trip point, ``thetaf_rad`` the predicted
-    total roll angle, ``tf_s`` the predicted time of rest; ``*_sd`` their standard deviations
-    (NaN before roll initiation). ``speed_m_s``, ``distance_m``, ``roll_rate_rad_s``,
-    ``roll_angle_rad`` the filtered state now; ``f_s``, ``h1_m``, ``h2_m`` the parameters'
-    posterior means; ``phase_probability`` P(pre-trip), P(airborne), P(sliding), P(rolling),
-    P(rest).
-    """
-
-    t_s: float
-    phase: Phase
-    df_m: float
-    df_sd_m: float
-    thetaf_rad: float
-    thetaf_sd_rad: float
-    tf_s: float
-    tf_sd_s: float
-    speed_m_s: float
-    distance_m: float
-    roll_rate_rad_s: float
-    roll_angle_rad: float
-    f_s: float
-    h1_m: float
-    h2_m: float
-    trip_s: float | None
-    first_contact_s: float | None
-    peak_s: float | None
-    phase_probability: tuple[float, float, float, float, float] = (1.0, 0.0, 0.0, 0.0, 0.0)
 
 
 class OnlineEstimator:
@@ -100,25 +65,16 @@ class OnlineEstimator:
         self._p: Particles | None = None
         self._disc = Discrepancy(tu)
         self._t_state = -math.inf
-        self._direction = 0
-        self._pending: list[tuple[float, float]] = []
-        self._signed_angle = 0.0
-        self._pre_angle = 0.0
-        self._last_rate: tuple[float, float] | None = None
-        self._recent: deque[float] = deque(maxlen=20)
-        self._angles: deque[tuple[float, float]] = deque(maxlen=2)
-        self._gps: deque[tuple[float, float]] = deque(maxlen=200)
+        self._pre = BeforeTrip(config, self.priors)
         self._bin: list[tuple[float, float]] = []
         self._last_emit = -math.inf
         self._update = 0
         self._samples = 0
         self._positions = 0
-        self._v0_from = ""
         self._gate_rate = (0.0, math.inf)
         self._stepped: bool | None = None
         self._last_rate_s = -math.inf
         self._last_angle: float | None = None
-        self._pred: Prediction | None = None
 
     # ----- what the node and the commands read ---------------------------------------
     @property
@@ -141,14 +97,14 @@ class OnlineEstimator:
         """True while the trip speed comes from the prior alone (`ASSUMED_V0_M_S`): none
         given, no GPS speed before trip (or none yet), no position since."""
         if self._p is None:
-            return self.cfg.v0_m_s is None and not self._gps
-        return self._v0_from == "prior" and self._positions == 0
+            return self.cfg.v0_m_s is None and not self._pre.gps
+        return self._pre.v0_from == "prior" and self._positions == 0
 
     @property
     def trip_speed_from_positions(self) -> float | None:
         """The trip speed's posterior mean where it comes from positions after roll
         initiation (none given, no GPS before trip), m/s; else None."""
-        if self._v0_from != "prior" or self._positions == 0 or self._p is None:
+        if self._pre.v0_from != "prior" or self._positions == 0 or self._p is None:
             return None
         return float(np.dot(self._p.weights, natural(self._p.x)[:, V0]))
 
@@ -162,9 +118,13 @@ class OnlineEstimator:
         if scr.roll_rate_dead(t_s, rate_rad_s):  # a good stamp: the clock moves on
             scr.commit("roll_rate", t_s)
             return self._until(t_s) if self._p is not None else self._pre_trip(t_s)
-        if self._direction == 0:
-            return self._find_direction(t_s, rate_rad_s)
-        return self._rate(t_s, rate_rad_s * self._direction)
+        if self._pre.direction == 0:
+            scr.commit("roll_rate", t_s)  # held, not skipped: in order from here on
+            out: list[Estimate] = []
+            for t, rate in self._pre.hold(t_s, rate_rad_s, self.trip_s):
+                out += self._rate(t, rate)
+            return out if self._pre.direction else self._pre_trip(t_s)
+        return self._rate(t_s, rate_rad_s * self._pre.direction)
 
     def push_roll_angle(self, t_s: float, angle_rad: float) -> list[Estimate]:
         """A total roll angle (rad, in the roll direction: video, digitised graphs)."""
@@ -176,7 +136,7 @@ class OnlineEstimator:
                 return out
             self._accept("roll_angle", t_s)
             self._note_angle(angle_rad)
-            self._angles.append((t_s, angle_rad))
+            self._pre.angles.append((t_s, angle_rad))
             if self.trip_s is None and angle_rad >= self.tuning.trip_angle_rad:
                 self._start(t_s, theta0=angle_rad)
             return out + self._pre_trip(t_s)
@@ -202,13 +162,14 @@ class OnlineEstimator:
             return
         if self._p is not None:
             return
-        centre = float(np.median([v for _, v in self._gps])) if self._gps else speed_m_s
+        gps = self._pre.gps
+        centre = statistics.median(v for _, v in gps) if gps else speed_m_s
         if not (0 <= speed_m_s < 150 and self.screen.admit_value(
                 "gps_speed", speed_m_s, centre,
                 self.tuning.gate_sd * self.tuning.gps_sd_m_s + self.tuning.speed_jump_m_s)):
             return
         self._accept("gps_speed", t_s)
-        self._gps.append((t_s, speed_m_s))
+        gps.append((t_s, speed_m_s))
 
     def tick(self, t_s: float) -> list[Estimate]:
         """Move the clock on to ``t_s`` with no sample (between sparse samples)."""
@@ -222,48 +183,19 @@ class OnlineEstimator:
         self.screen.commit(stream, t_s)
         self._samples += 1
 
-    def _find_direction(self, t_s: float, rate: float) -> list[Estimate]:
-        """Hold samples until the integrated roll rate shows the roll's direction."""
-        if self._pending:
-            t_prev, r_prev = self._pending[-1]
-            self._signed_angle += 0.5 * (rate + r_prev) * (t_s - t_prev)
-        self.screen.commit("roll_rate", t_s)  # held, not skipped: in order from here on
-        self._pending.append((t_s, rate))
-        given = self.cfg.omega0_rad_s if self.trip_s is not None else None
-        if abs(self._signed_angle) < DIRECTION_ANGLE_RAD and not (
-                given is not None and abs(rate) > 0.5 * given):
-            if len(self._pending) > 100_000:
-                self._pending = self._pending[-10_000:]
-            return self._pre_trip(t_s)
-        self._direction = 1 if (self._signed_angle or rate) > 0 else -1
-        held, self._pending = self._pending, []
-        out: list[Estimate] = []
-        for t, r in held:
-            out += self._rate(t, r * self._direction)
-        return out
-
     def _rate(self, t_s: float, rate: float) -> list[Estimate]:
-        tu = self.tuning
-        if self._p is None:
-            centre = statistics.median(self._recent) if self._recent else rate
-            allowance = tu.gate_sd * tu.rate_noise_rad_s + tu.rate_jump_rad_s
-        else:
-            centre, allowance = self._gate_rate
+        centre, allowance = self._gate_rate if self._p is not None else self._pre.rate_gate(rate)
         if not self.screen.admit_value("roll_rate", rate, centre, allowance):
             return []
         self._accept("roll_rate", t_s)
         self._last_rate_s = t_s
         out: list[Estimate] = []
         if self._p is None:
-            if self._last_rate is not None:
-                t0, r0 = self._last_rate
-                self._pre_angle += 0.5 * (rate + r0) * (t_s - t0)
-            self._last_rate = (t_s, rate)
-            self._recent.append(rate)
+            self._pre.add_rate(t_s, rate)
             if self.trip_s is not None and t_s >= self.trip_s:
                 self._start(self.trip_s)
-            elif self.trip_s is None and self._pre_angle >= tu.trip_angle_rad:
-                self._start(t_s, theta0=self._pre_angle)
+            elif self.trip_s is None and self._pre.angle_rad >= self.tuning.trip_angle_rad:
+                self._start(t_s, theta0=self._pre.angle_rad)
             else:
                 return self._pre_trip(t_s)
         out += self._until(t_s)
@@ -292,45 +224,11 @@ class OnlineEstimator:
             out.append(self._estimate(t_update, self._flush(t_update)))
         return out
 
-    def _trip_prior(self, theta0: float | None) -> TripPrior:
-        cfg, tu, pr = self.cfg, self.tuning, self.priors
-        trip = self.trip_s if self.trip_s is not None else 0.0
-        if cfg.v0_m_s is not None:
-            v0, v0_sd, self._v0_from = cfg.v0_m_s, tu.given_v0_rel * cfg.v0_m_s, "given"
-        else:
-            recent = [v for t, v in self._gps if trip - tu.gps_window_s <= t <= trip]
-            if recent:
-                v0, self._v0_from = float(np.mean(recent)), "gps"
-                v0_sd = max(float(np.std(recent)), tu.gps_sd_m_s / math.sqrt(len(recent)))
-            else:
-                v0, v0_sd, self._v0_from = ASSUMED_V0_M_S, tu.v0_prior_sd_m_s, "prior"
-        if cfg.omega0_rad_s is not None:
-            w0, w0_sd = cfg.omega0_rad_s, tu.given_omega0_rel * cfg.omega0_rad_s
-        elif self._recent:
-            w0 = float(np.mean(self._recent))
-            w0_sd = max(float(np.std(self._recent)), tu.given_omega0_rel * abs(w0))
-        elif len(self._angles) == 2:
-            (ta, a), (tb, b) = self._angles
-            w0 = (b - a) / (tb - ta)
-            w0_sd = 0.3 * abs(w0)
-        else:
-            w0 = math.exp(pr.omega0_rad_s.mu)
-            w0_sd = w0 * pr.omega0_rad_s.sigma
-        if cfg.theta0_rad is not None:
-            th0, th0_sd = cfg.theta0_rad, tu.given_theta0_rad
-        elif theta0 is not None:
-            th0, th0_sd = theta0, 2 * tu.given_theta0_rad
-        else:
-            th0, th0_sd = math.exp(pr.theta0_rad.mu), 0.3
-        t1 = (cfg.first_contact_s - trip) if cfg.first_contact_s is not None else None
-        return TripPrior(v0, v0_sd, max(abs(w0), 0.1), w0_sd, th0, th0_sd,
-                         None if t1 is None else max(t1, 0.0), tu.given_t1_s, tu.t1_range_s)
-
     def _start(self, trip_s: float, theta0: float | None = None) -> None:
         """Roll initiation at ``trip_s``: draw the particles."""
         self.trip_s = trip_s
         tu, cfg = self.tuning, self.cfg
-        prior = self._trip_prior(theta0)
+        prior = self._pre.prior(trip_s, theta0)
         try:
             self._p = Particles.draw(tu.particles, prior, self.priors, tu.prior_widen,
                                      DIM, cfg.r_m, cfg.k_m, cfg.g_m_s2, self._rng)
@@ -435,11 +333,11 @@ class OnlineEstimator:
         if t_s - self._last_emit < self.cfg.update_s - 1e-9:
             return []
         self._last_emit = t_s
+        pre = self._pre
         est = Estimate(t_s, Phase.PRE_TRIP, NAN, NAN, NAN, NAN, NAN, NAN,
-                       self._gps[-1][1] if self._gps else NAN, NAN,
-                       self._recent[-1] if self._recent else NAN,
-                       self._pre_angle if self._direction else NAN, NAN, NAN, NAN, None, None,
-                       None)
+                       pre.gps[-1][1] if pre.gps else NAN, NAN,
+                       pre.recent[-1] if pre.recent else NAN,
+                       pre.angle_rad if pre.direction else NAN, NAN, NAN, NAN, None, None, None)
         self.estimates.append(est)
         return [est]
 
@@ -455,7 +353,6 @@ class OnlineEstimator:
         rate_live = t_s - self._last_rate_s <= self.tuning.fast_tau_s
         pr = predict(self._p, self._disc, state, rel, self.cfg.r_m,
                      self.tuning.rest_rate_rad_s, self.tuning.decel_factor, rate_live)
-        self._pred = pr
         phase = self.label.update(t_s, pr.phase_probability)
         contact = self.cfg.first_contact_s
         if contact is None and Phase.SLIDING in self.label.first_s:

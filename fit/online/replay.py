@@ -8,7 +8,8 @@ from collections.abc import Callable
 import numpy as np
 
 from fit.online.config import OnlineConfig, OnlineError, Tuning
-from fit.online.estimator import Estimate, OnlineEstimator
+from fit.online.estimate import Estimate
+from fit.online.estimator import OnlineEstimator
 from fit.paper import first_surface
 
 

@@ -10,7 +10,7 @@ import numpy as np
 import numpy.typing as npt
 
 from fit.model import Phase
-from fit.online.estimator import Estimate
+from fit.online.estimate import Estimate
 
 FloatArray = npt.NDArray[np.float64]
 

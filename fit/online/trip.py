@@ -1,0 +1,109 @@
+"""Before roll initiation: what the trip needs (`BeforeTrip`).
+
+The estimator keeps, until roll initiation, the roll direction (the sign of the roll rate
+integrated from the first sample, once past `DIRECTION_ANGLE_RAD`; samples are held until
+then), the roll angle integrated from a level start (for detecting the trip), the last roll
+rates and roll angles (the roll rate at trip), and the GPS speeds (the trip speed); and makes
+the trip state's prior from them and from what it was told.
+"""
+
+from __future__ import annotations
+
+import math
+import statistics
+from collections import deque
+
+import numpy as np
+
+from fit.online.config import ASSUMED_V0_M_S, OnlineConfig
+from fit.online.particles import TripPrior
+from fit.speed import Priors
+
+DIRECTION_ANGLE_RAD = math.radians(10.0)
+"""The roll direction is the sign of the integrated roll rate once it passes this."""
+
+
+class BeforeTrip:
+    """The pre-trip record of one estimator."""
+
+    def __init__(self, config: OnlineConfig, priors: Priors) -> None:
+        self.cfg, self.tuning, self.priors = config, config.tuning, priors
+        self.direction = 0
+        self.angle_rad = 0.0
+        self.v0_from = ""
+        """Where the trip speed came from: "given", "gps" or "prior" (set by `prior`)."""
+        self._pending: list[tuple[float, float]] = []
+        self._signed = 0.0
+        self._last: tuple[float, float] | None = None
+        self.recent: deque[float] = deque(maxlen=20)
+        self.angles: deque[tuple[float, float]] = deque(maxlen=2)
+        self.gps: deque[tuple[float, float]] = deque(maxlen=200)
+
+    def hold(self, t_s: float, rate: float, trip_s: float | None) -> list[tuple[float, float]]:
+        """Hold a roll rate until the roll's direction shows; returns the held samples in the
+        roll direction once it does (an empty list before). With roll initiation given, a
+        roll rate above half the given trip roll rate shows it too."""
+        if self._pending:
+            t_prev, r_prev = self._pending[-1]
+            self._signed += 0.5 * (rate + r_prev) * (t_s - t_prev)
+        self._pending.append((t_s, rate))
+        given = self.cfg.omega0_rad_s if trip_s is not None else None
+        if abs(self._signed) < DIRECTION_ANGLE_RAD and not (
+                given is not None and abs(rate) > 0.5 * given):
+            if len(self._pending) > 100_000:
+                self._pending = self._pending[-10_000:]
+            return []
+        self.direction = 1 if (self._signed or rate) > 0 else -1
+        held, self._pending = self._pending, []
+        return [(t, r * self.direction) for t, r in held]
+
+    def rate_gate(self, rate: float) -> tuple[float, float]:
+        """The centre (the median of the last roll rates) and allowance of the outlier gate
+        for a roll rate before trip."""
+        tu = self.tuning
+        centre = statistics.median(self.recent) if self.recent else rate
+        return centre, tu.gate_sd * tu.rate_noise_rad_s + tu.rate_jump_rad_s
+
+    def add_rate(self, t_s: float, rate: float) -> None:
+        """A roll rate taken (roll direction +): the integrated angle moves on."""
+        if self._last is not None:
+            t0, r0 = self._last
+            self.angle_rad += 0.5 * (rate + r0) * (t_s - t0)
+        self._last = (t_s, rate)
+        self.recent.append(rate)
+
+    def prior(self, trip_s: float, theta0: float | None) -> TripPrior:
+        """The trip state's prior at roll initiation ``trip_s``: what was told, else the data
+        (the GPS speeds of `Tuning.gps_window_s` before trip; the last roll rates, or the last
+        two roll angles' slope; the detected trip angle ``theta0``), else Table 3's priors."""
+        cfg, tu, pr = self.cfg, self.tuning, self.priors
+        if cfg.v0_m_s is not None:
+            v0, v0_sd, self.v0_from = cfg.v0_m_s, tu.given_v0_rel * cfg.v0_m_s, "given"
+        else:
+            recent = [v for t, v in self.gps if trip_s - tu.gps_window_s <= t <= trip_s]
+            if recent:
+                v0, self.v0_from = float(np.mean(recent)), "gps"
+                v0_sd = max(float(np.std(recent)), tu.gps_sd_m_s / math.sqrt(len(recent)))
+            else:
+                v0, v0_sd, self.v0_from = ASSUMED_V0_M_S, tu.v0_prior_sd_m_s, "prior"
+        if cfg.omega0_rad_s is not None:
+            w0, w0_sd = cfg.omega0_rad_s, tu.given_omega0_rel * cfg.omega0_rad_s
+        elif self.recent:
+            w0 = float(np.mean(self.recent))
+            w0_sd = max(float(np.std(self.recent)), tu.given_omega0_rel * abs(w0))
+        elif len(self.angles) == 2:
+            (ta, a), (tb, b) = self.angles
+            w0 = (b - a) / (tb - ta)
+            w0_sd = 0.3 * abs(w0)
+        else:
+            w0 = math.exp(pr.omega0_rad_s.mu)
+            w0_sd = w0 * pr.omega0_rad_s.sigma
+        if cfg.theta0_rad is not None:
+            th0, th0_sd = cfg.theta0_rad, tu.given_theta0_rad
+        elif theta0 is not None:
+            th0, th0_sd = theta0, 2 * tu.given_theta0_rad
+        else:
+            th0, th0_sd = math.exp(pr.theta0_rad.mu), 0.3
+        t1 = (cfg.first_contact_s - trip_s) if cfg.first_contact_s is not None else None
+        return TripPrior(v0, v0_sd, max(abs(w0), 0.1), w0_sd, th0, th0_sd,
+                         None if t1 is None else max(t1, 0.0), tu.given_t1_s, tu.t1_range_s)
