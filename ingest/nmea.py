@@ -26,12 +26,19 @@ from ingest.record import Channel, SampleFlag
 _PREFIX = re.compile(r"^\s*(?P<t>\d+(?:\.\d+)?)[\s,;]+(?P<s>[$!].*)$")
 
 
+_SENTENCE = re.compile(r"\$[A-Z]{2}(RMC|VTG|GGA|GSA|GSV|GLL|ZDA|GNS)\b")
+SNIFF_LINES = 200
+"""How many lines of a text file are looked at for an NMEA sentence (captures may begin with
+comments, receiver banners and proprietary sentences)."""
+
+
 def looks_like_nmea(path: Path) -> bool:
-    """True if one of the first lines of a text file is an NMEA sentence."""
+    """True if one of a text file's first `SNIFF_LINES` lines holds a standard NMEA sentence
+    (any talker: GP, GN, GL, GA, BD, ...)."""
     try:
         with path.open("r", encoding="ascii", errors="replace") as fh:
-            for _, line in zip(range(20), fh, strict=False):
-                if re.search(r"\$(GP|GN|GL|GA|BD)(RMC|VTG|GGA|GSA|GSV)", line):
+            for _, line in zip(range(SNIFF_LINES), fh, strict=False):
+                if _SENTENCE.search(line):
                     return True
     except OSError:
         return False
@@ -78,12 +85,22 @@ def read_nmea(path: str | Path) -> Part:
         if kind not in ("RMC", "VTG", "GGA"):
             continue
         t = prefix_t
-        if kind == "RMC" and getattr(msg, "datestamp", None):
-            date = msg.datestamp
-        if t is None and kind in ("RMC", "GGA") and getattr(msg, "timestamp", None):
+        try:  # pynmea2 leaves a malformed date or time field as the string it read
+            datestamp = getattr(msg, "datestamp", None) if kind == "RMC" else None
+            timestamp = getattr(msg, "timestamp", None)
+        except (TypeError, ValueError):
+            bad.append(number)
+            continue
+        if (datestamp is not None and not isinstance(datestamp, dt.date)) or (
+                timestamp is not None and not isinstance(timestamp, dt.time)):
+            bad.append(number)
+            continue
+        if datestamp:
+            date = datestamp
+        if t is None and kind in ("RMC", "GGA") and timestamp:
             if date is None:
                 continue  # a GGA before the first RMC: no date yet
-            stamp = dt.datetime.combine(date, msg.timestamp)
+            stamp = dt.datetime.combine(date, timestamp)
             if stamp.tzinfo is None:
                 stamp = stamp.replace(tzinfo=dt.UTC)
             t = stamp.timestamp()

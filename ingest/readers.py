@@ -26,7 +26,7 @@ import numpy as np
 
 from ingest.bag import BagTopics, read_bag
 from ingest.can_log import read_can_part
-from ingest.errors import IngestError
+from ingest.errors import IngestError, UnknownFormatError, reading
 from ingest.events import EventOptions, detect_trip, integrated_angle
 from ingest.isomme import is_isomme, read_isomme
 from ingest.mcap_record import is_record, read_record
@@ -77,22 +77,29 @@ def kind_of(path: Path) -> str:
             return "isomme"
         if (path / "metadata.yaml").is_file():
             return "bag"
-        raise IngestError(f"{path}: a folder, but not a video-analysis export (test.yaml), an "
-                          "ISO-MME data set (*.mme) or a rosbag2 bag (metadata.yaml)")
+        raise UnknownFormatError(f"{path}: a folder, but not a video-analysis export "
+                                 "(test.yaml), an ISO-MME data set (*.mme) or a rosbag2 bag "
+                                 "(metadata.yaml)")
     if suffix == ".mme":
         return "isomme"
     if suffix == ".mcap":
-        return "record" if is_record(path) else "bag"
+        with reading(path, "an MCAP file"):
+            return "record" if is_record(path) else "bag"
     if suffix in (".db3", ".bag"):
         return "bag"
     if suffix in (".asc", ".blf", ".trc"):
         return "can"
     if suffix == ".log":
         return "nmea" if looks_like_nmea(path) else "can"
-    if suffix in (".nmea", ".txt") and looks_like_nmea(path):
+    if suffix == ".nmea" or (suffix == ".txt" and looks_like_nmea(path)):
         return "nmea"
-    raise IngestError(f"{path}: unknown kind of input (suffix {suffix!r}); see "
+    raise UnknownFormatError(f"{path}: unknown kind of input (suffix {suffix!r}); see "
                       "'rollover ingest --help' for the formats read")
+
+
+KIND_NAMES = {"video": "a video-analysis folder", "isomme": "an ISO-MME data set",
+              "nmea": "an NMEA log", "record": "a test record", "bag": "a ROS bag",
+              "can": "a CAN log"}
 
 
 def read_part(path: str | Path, options: IngestOptions, signal_map: SignalMap | None,
@@ -100,24 +107,26 @@ def read_part(path: str | Path, options: IngestOptions, signal_map: SignalMap | 
     """One input's contribution (``kind`` from `kind_of` if not given).
 
     Raises:
-        IngestError: bad input, naming the input.
+        IngestError: bad input, naming the input (`CorruptInputError` for whatever the
+            libraries raise while reading it).
     """
     path = Path(path)
     kind = kind or kind_of(path)
-    if kind == "video":
-        return read_video_folder(path)
-    if kind == "isomme":
-        return read_isomme(path, options.quality)
-    if kind == "nmea":
-        return read_nmea(path)
-    if kind == "record":
-        return record_part(read_record(path), str(path))
-    if kind == "bag":
-        return read_bag(path, options.topics, signal_map, options.quality)
-    if signal_map is None:
-        raise IngestError(f"{path}: a CAN log needs a DBC (--dbc FILE, or rr3k / oxts for the "
-                          "shipped ones) or a signal map (--map FILE)")
-    return read_can_part(path, signal_map, options.quality)
+    with reading(path, KIND_NAMES[kind]):
+        if kind == "video":
+            return read_video_folder(path)
+        if kind == "isomme":
+            return read_isomme(path, options.quality)
+        if kind == "nmea":
+            return read_nmea(path)
+        if kind == "record":
+            return record_part(read_record(path), str(path))
+        if kind == "bag":
+            return read_bag(path, options.topics, signal_map, options.quality)
+        if signal_map is None:
+            raise IngestError(f"{path}: a CAN log needs a DBC (--dbc FILE, or rr3k / oxts for "
+                              "the shipped ones) or a signal map (--map FILE)")
+        return read_can_part(path, signal_map, options.quality)
 
 
 def record_part(record: TestRecord, source: str) -> Part:

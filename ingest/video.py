@@ -28,7 +28,7 @@ import numpy as np
 import yaml
 
 from ingest import quantities as q
-from ingest.errors import IngestError
+from ingest.errors import CorruptInputError, IngestError, MetadataError
 from ingest.part import Part
 from ingest.record import Channel, RollInitiation, SampleFlag, Vehicle
 
@@ -47,6 +47,42 @@ def is_video_folder(path: Path) -> bool:
     return path.is_dir() and (path / "test.yaml").is_file()
 
 
+SURFACES = ("pavement", "asphalt", "concrete", "dirt", "soil", "gravel", "grass", "sand")
+"""The surfaces a test.yaml may name (one, or several slid on in turn: "pavement/dirt")."""
+MAX_DISTANCE_M = 10_000.0
+MIN_POSITION_M = -1.0
+"""A position read off video or a graph may fall just behind the trip point by its reading
+error; further behind is not a distance from it."""
+MAX_ROLL_RAD = 1000.0
+
+
+def _ranged(mapping: Any, base: str, kind: str, where: str, low: float, high: float,
+            rule: str) -> float | None:
+    """The SI value of ``base`` (as `quantities.value`), refused outside [low, high] SI with
+    the key and its value as written.
+
+    Raises:
+        MetadataError: a value out of range (``rule`` says what it must be).
+    """
+    value = q.value(mapping, base, kind, where)
+    if value is not None and not (low <= value <= high):
+        hit = q.find(mapping.keys(), base, kind, where)
+        assert hit is not None
+        raise MetadataError(f"{where}: {hit[0]} = {mapping[hit[0]]!r}: {rule}")
+    return value
+
+
+def _surface(value: Any, where: str) -> str | None:
+    if value is None or value == "":
+        return None
+    parts = [p.strip().lower() for p in str(value).split("/")]
+    unknown = [p for p in parts if p not in SURFACES]
+    if unknown:
+        raise MetadataError(f"{where}: surface = {value!r}: {', '.join(unknown)} is not a "
+                            f"known surface ({', '.join(SURFACES)}, or several as a/b)")
+    return str(value)
+
+
 def _vehicle(spec: Any, where: str) -> Vehicle | None:
     if spec is None:
         return None
@@ -62,8 +98,12 @@ def _vehicle(spec: Any, where: str) -> Vehicle | None:
     if r is None or k is None:
         raise IngestError(f"{where}: vehicle needs k (k_ft or k_m) and r (r_ft, r_m, or "
                           "height and width)")
-    if not (r > 0 and k > 0):
-        raise IngestError(f"{where}: vehicle r and k must be > 0, got r = {r} m, k = {k} m")
+    if not 0.3 <= r <= 3.0:
+        raise MetadataError(f"{where}: vehicle r = {r:.4g} m: the effective radius "
+                            "(H + W)/π must be 0.3–3 m")
+    if not 0 < k < r:
+        raise MetadataError(f"{where}: vehicle k = {k:.4g} m: the roll radius of gyration must "
+                            f"be > 0 and below r ({r:.4g} m)")
     return Vehicle(name=str(spec.get("name", "")), r_m=r, k_m=k, height_m=h, width_m=w)
 
 
@@ -102,6 +142,12 @@ def _read_csv(path: Path, base: str, kind: str, origin_s: float
     if not np.all(np.isfinite(t)):
         raise IngestError(f"{where}: a time is NaN or infinite (line "
                           f"{int(np.flatnonzero(~np.isfinite(t))[0]) + 2})")
+    out = np.isfinite(v) & ((v < MIN_POSITION_M) | (v > MAX_DISTANCE_M))
+    if kind == "length" and out.any():
+        i = int(np.flatnonzero(out)[0])
+        raise MetadataError(f"{where}: line {i + 2}: {v_col[0]} = {v_list[i]!r}: a distance "
+                            "from the trip point must be 0–10 km (down to −1 m: a reading "
+                            "error near the trip point)")
     warnings = []
     flags = np.zeros(t.size, np.uint8)
     bad = ~np.isfinite(v)
@@ -130,8 +176,11 @@ def read_video_folder(path: str | Path) -> Part:
         meta = yaml.safe_load(meta_path.read_text(encoding="utf-8"))
     except FileNotFoundError:
         raise IngestError(f"{path}: no test.yaml") from None
+    except UnicodeDecodeError as exc:
+        raise CorruptInputError(f"{where}: not UTF-8 text: {exc.reason} at byte "
+                                f"{exc.start}") from None
     except yaml.YAMLError as exc:
-        raise IngestError(f"{where}: not valid YAML: {exc}") from None
+        raise IngestError(f"{where}: not valid YAML: {' '.join(str(exc).split())}") from None
     if not isinstance(meta, dict) or "test_id" not in meta:
         raise IngestError(f"{where}: needs at least test_id")
     origin = q.value(meta, "clock_origin", "time", where) or 0.0
@@ -153,22 +202,33 @@ def read_video_folder(path: str | Path) -> Part:
         if t0 is None:
             raise IngestError(f"{where}: roll_initiation needs t_s")
         roll_initiation = RollInitiation(
-            t_s=t0 + origin, speed_m_s=q.value(ri_spec, "speed", "speed", where),
-            roll_rate_rad_s=q.value(ri_spec, "roll_rate", "rate", where),
-            roll_angle_rad=q.value(ri_spec, "roll_angle", "angle", where), source=where)
+            t_s=t0 + origin,
+            speed_m_s=_ranged(ri_spec, "speed", "speed", where, 0.0, 100.0,
+                              "a trip speed must be 0–100 m/s (0–224 mph)"),
+            roll_rate_rad_s=_ranged(ri_spec, "roll_rate", "rate", where, -100.0, 100.0,
+                                    "a roll rate must be within ±100 rad/s (±5730 deg/s)"),
+            roll_angle_rad=_ranged(ri_spec, "roll_angle", "angle", where, -MAX_ROLL_RAD,
+                                   MAX_ROLL_RAD, "a roll angle must be within ±160 rolls"),
+            source=where)
     synthetic = meta.get("synthetic", False)
     if not isinstance(synthetic, bool):
         raise IngestError(f"{where}: synthetic must be true or false, got {synthetic!r}")
-    provenance = {str(k): str(v) for k, v in (meta.get("provenance") or {}).items()}
+    raw_provenance = meta.get("provenance") or {}
+    if not isinstance(raw_provenance, dict):
+        raise MetadataError(f"{where}: provenance = {raw_provenance!r}: must be a mapping "
+                            "(note, generator, ...)")
+    provenance = {str(k): str(v) for k, v in raw_provenance.items()}
     if meta.get("source"):
         provenance["test_source"] = str(meta["source"])
     return Part(
         source=str(path), channels=channels, test_id=str(meta["test_id"]),
         vehicle=_vehicle(meta.get("vehicle"), where),
-        surface=str(meta["surface"]) if meta.get("surface") else None,
+        surface=_surface(meta.get("surface"), where),
         synthetic=synthetic, provenance=provenance, roll_initiation=roll_initiation,
         first_contact_s=_shifted(q.value(meta, "first_contact", "time", where), origin),
-        rest_distance_m=q.value(meta, "rest_distance", "length", where),
-        total_roll_rad=q.value(meta, "total_roll", "angle", where),
+        rest_distance_m=_ranged(meta, "rest_distance", "length", where, 0.0, MAX_DISTANCE_M,
+                                "a rest distance must be 0–10 km"),
+        total_roll_rad=_ranged(meta, "total_roll", "angle", where, 0.0, MAX_ROLL_RAD,
+                               "a total roll angle must be 0–160 rolls"),
         warnings=tuple(warnings),
     )

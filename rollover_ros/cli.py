@@ -3,8 +3,11 @@
 from __future__ import annotations
 
 import argparse
+import signal
 import sys
+import threading
 from collections.abc import Sequence
+from types import FrameType
 
 from fit.errors import RolloverError
 from rollover_ros.commands import (
@@ -43,19 +46,41 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+class Terminated(BaseException):
+    """SIGTERM arrived: unwinds like Ctrl-C, so that no output is left half written."""
+
+
+def _terminate(_signum: int, _frame: FrameType | None) -> None:
+    raise Terminated
+
+
 def main(argv: Sequence[str] | None = None) -> int:
-    """Run the command line; returns the exit status (0 ok, 1 error in the data, 2 usage)."""
+    """Run the command line; returns the exit status (0 ok, 1 error in the data, 2 usage,
+    130 interrupted, 143 terminated). Output files are written whole or not at all, on any
+    of them."""
     parser = build_parser()
     args = parser.parse_args(argv)
+    if threading.current_thread() is threading.main_thread():
+        signal.signal(signal.SIGTERM, _terminate)
     try:
         status: int = args.run(args)
-    except RolloverError as exc:
-        print(f"rollover {args.command}: error: {exc}", file=sys.stderr)
+    except (RolloverError, OSError) as exc:
+        print(f"rollover {args.command}: error: {one_line(str(exc))}", file=sys.stderr)
         return 1
-    except OSError as exc:
-        print(f"rollover {args.command}: error: {exc}", file=sys.stderr)
-        return 1
+    except KeyboardInterrupt:
+        print(f"rollover {args.command}: interrupted", file=sys.stderr)
+        return 130
+    except Terminated:
+        print(f"rollover {args.command}: terminated", file=sys.stderr)
+        return 143
     return status
+
+
+def one_line(text: str, limit: int = 400) -> str:
+    """An error message on one line (a library's may hold newlines), at most ``limit``
+    characters."""
+    flat = " ".join(text.split())
+    return flat if len(flat) <= limit else flat[: limit - 4] + " ..."
 
 
 if __name__ == "__main__":

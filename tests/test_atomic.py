@@ -3,7 +3,11 @@
 from __future__ import annotations
 
 import os
+import signal
 import stat
+import subprocess
+import sys
+import time
 from pathlib import Path
 
 import pytest
@@ -38,3 +42,24 @@ def test_a_missing_folder_is_named_not_the_temporary_file(tmp_path: Path) -> Non
     with pytest.raises(FileNotFoundError) as caught:
         write_text_atomic(target, "x")
     assert caught.value.filename == str(target) and ".tmp" not in str(caught.value)
+
+
+@pytest.mark.parametrize(("sig", "status"), [(signal.SIGTERM, 143), (signal.SIGINT, 130)])
+def test_a_signal_while_writing_leaves_no_temporary_file(tmp_path: Path, sig: int,
+                                                         status: int) -> None:
+    # `rollover ingest` of a 1 kHz CAN log: signalled once its temporary output appears
+    bags = Path(__file__).resolve().parents[1] / "bags"
+    proc = subprocess.Popen([sys.executable, "-m", "rollover_ros.cli", "ingest",
+                             str(bags / "S1" / "can.asc"), "--dbc", "rr3k", "-o",
+                             str(tmp_path / "out.mcap")], stderr=subprocess.PIPE, text=True)
+    deadline = time.monotonic() + 60
+    while not list(tmp_path.glob(".out.mcap.*.tmp")) and time.monotonic() < deadline:
+        if proc.poll() is not None:
+            pytest.fail("finished before it was signalled")
+        time.sleep(0.002)
+    proc.send_signal(sig)
+    _, err = proc.communicate(timeout=30)
+    assert proc.returncode == status, err
+    assert not list(tmp_path.iterdir())  # neither the temporary file nor a half output
+    assert err.strip().splitlines()[-1] in ("rollover ingest: terminated",
+                                            "rollover ingest: interrupted")

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import math
 import sys
 
 from ingest.bag import BagTopics
@@ -27,6 +28,18 @@ reported, and left out of fits; units are SI inside (rad/s, rad, m, m/s).
 """
 
 
+def finite_float(text: str) -> float:
+    """An option's number, refused (a usage error) if it is not a finite number."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
+    if not math.isfinite(value) or abs(value) > 1e12:
+        raise argparse.ArgumentTypeError(f"{text!r}: a time must be a finite number of "
+                                         "seconds (at most 1e12)")
+    return value
+
+
 def add_input_options(p: argparse.ArgumentParser) -> None:
     """The inputs and the options of reading them (shared by ingest, inspect and fit)."""
     p.add_argument("inputs", nargs="+", metavar="INPUT", help="input files or folders")
@@ -42,7 +55,7 @@ def add_input_options(p: argparse.ArgumentParser) -> None:
                    help="where a bag has both Imu and CAN frames: the topic the roll rate "
                         "comes from")
     p.add_argument("--test-id", help="test id where no input gives one")
-    p.add_argument("--trip-time", type=float, metavar="S",
+    p.add_argument("--trip-time", type=finite_float, metavar="S",
                    help="roll initiation time on the inputs' clock, s (else given by "
                         "test.yaml or detected: roll angle reaching 45 deg)")
     p.add_argument("--roll-direction", choices=("right", "left"),

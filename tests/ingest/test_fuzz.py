@@ -1,0 +1,135 @@
+"""A mutation fuzz of the readers: mutated copies of the sample inputs in bags/ (truncated,
+bytes flipped, ranges zeroed or duplicated, lines deleted, repeated, edited or replaced by
+garbage) either read or are refused with an `IngestError` — never another exception, never a
+hang. Seeded: the same mutants every run. Plus a hypothesis test that edits text inputs."""
+
+from __future__ import annotations
+
+import random
+import shutil
+import signal
+from collections.abc import Iterator
+from pathlib import Path
+from types import FrameType
+
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from ingest.errors import IngestError
+from ingest.readers import IngestOptions, read_inputs
+
+BAGS = Path(__file__).resolve().parents[2] / "bags"
+MUTANTS = 40
+"""Mutants per input kind (the whole fuzz runs in about 15 s here)."""
+HANG_S = 20
+TEXT = (".asc", ".log", ".trc", ".nmea", ".yaml", ".csv")
+CASES = {  # input kind: (what to copy from bags/, the file in it to mutate, options)
+    "blf": ("S0/can.blf", None, IngestOptions(dbc="rr3k")),
+    "asc": ("S1/can.asc", None, IngestOptions(dbc="rr3k")),
+    "candump": ("S2/can.log", None, IngestOptions(dbc="rr3k")),
+    "trc": ("S4/can.trc", None, IngestOptions(dbc="rr3k")),
+    "nmea": ("S0/gps.nmea", None, IngestOptions()),
+    "sqlite-bag": ("S3/bag", "bag.db3", IngestOptions(dbc="rr3k")),
+    "mcap-bag": ("A2/bag", "bag.mcap.zstd", IngestOptions(dbc="rr3k")),
+    "bag-metadata": ("A2/bag", "metadata.yaml", IngestOptions(dbc="rr3k")),
+    "record": ("S3.mcap", None, IngestOptions()),
+    "video-yaml": ("AN", "test.yaml", IngestOptions()),
+    "video-csv": ("AN", "roll_angle.csv", IngestOptions()),
+}
+
+
+def mutate(data: bytes, rng: random.Random, text: bool) -> bytes:
+    """One mutation of ``data``."""
+    n = len(data)
+    kind = rng.choice(["truncate", "flip", "zero", "dup"] + ["lines"] * (3 if text else 0))
+    if kind == "truncate":
+        return data[: rng.randrange(n)]
+    if kind == "flip":
+        b = bytearray(data)
+        for _ in range(rng.randint(1, 10)):
+            b[rng.randrange(n)] = rng.randrange(256)
+        return bytes(b)
+    i = rng.randrange(n)
+    j = min(n, i + rng.randint(1, 4096))
+    if kind == "zero":
+        return data[:i] + bytes(j - i) + data[j:]
+    if kind == "dup":
+        return data[:j] + data[i:j] + data[j:]
+    lines = data.split(b"\n")
+    k = rng.randrange(len(lines))
+    op = rng.choice(["delete", "repeat", "garbage", "edit"])
+    if op == "delete":
+        del lines[k]
+    elif op == "repeat":
+        lines.insert(k, lines[k])
+    elif op == "garbage":
+        lines.insert(k, bytes(rng.randrange(256) for _ in range(rng.randint(1, 40))))
+    elif lines[k]:
+        line = bytearray(lines[k])
+        line[rng.randrange(len(line))] = rng.choice(b"0123456789-.eE,:;xZ na")
+        lines[k] = bytes(line)
+    return b"\n".join(lines)
+
+
+class HangError(Exception):
+    """A read took longer than `HANG_S`."""
+
+
+def _alarm(_signum: int, _frame: FrameType | None) -> None:
+    raise HangError
+
+
+def _read_mutant(work: Path, case: str, data: bytes | None, rng: random.Random | None) -> None:
+    """Copy the case's input into ``work``, mutate it (with ``rng``, or set it to ``data``),
+    read it; fail on anything but an IngestError."""
+    src, inner, options = CASES[case]
+    source = BAGS / src
+    dst = work / source.name
+    shutil.rmtree(work, ignore_errors=True)
+    work.mkdir(parents=True)
+    if source.is_dir():
+        shutil.copytree(source, dst)
+    else:
+        shutil.copy(source, dst)
+    target = dst / inner if inner else dst
+    if rng is not None:
+        data = mutate(target.read_bytes(), rng, target.suffix in TEXT)
+    assert data is not None
+    target.write_bytes(data)
+    previous = signal.signal(signal.SIGALRM, _alarm)
+    signal.alarm(HANG_S)
+    try:
+        read_inputs([dst], options)
+    except IngestError:
+        pass
+    except HangError:
+        pytest.fail(f"{case}: reading a mutant hung for {HANG_S} s")
+    finally:
+        signal.alarm(0)
+        signal.signal(signal.SIGALRM, previous)
+
+
+@pytest.fixture
+def work(tmp_path: Path) -> Iterator[Path]:
+    yield tmp_path / "mutant"
+
+
+@pytest.mark.parametrize("case", sorted(CASES))
+def test_mutants_read_or_are_refused_with_an_ingest_error(case: str, work: Path) -> None:
+    rng = random.Random(f"fuzz-{case}")
+    for _ in range(MUTANTS):
+        _read_mutant(work, case, None, rng)
+
+
+@settings(max_examples=40, deadline=None, suppress_health_check=[HealthCheck.too_slow,
+                                                                  HealthCheck.function_scoped_fixture])
+@given(case=st.sampled_from(["asc", "candump", "nmea", "video-yaml", "video-csv"]),
+       position=st.floats(0.0, 1.0), insert=st.binary(max_size=64),
+       cut=st.integers(0, 200))
+def test_edited_text_inputs_read_or_are_refused(case: str, position: float, insert: bytes,
+                                                cut: int, work: Path) -> None:
+    src, inner, _ = CASES[case]
+    data = ((BAGS / src / inner) if inner else (BAGS / src)).read_bytes()
+    at = int(position * len(data))
+    _read_mutant(work, case, data[:at] + insert + data[at + cut:], None)
