@@ -12,10 +12,10 @@ from dataclasses import dataclass
 
 import numpy as np
 import numpy.typing as npt
-from cantools.database.can import Signal
+from cantools.database.can import Message, Signal
 
 from ingest.can_frames import Frames
-from ingest.errors import IngestError
+from ingest.errors import DecodeError, IngestError
 from ingest.quality import QualityOptions, assess, describe
 from ingest.record import CHANNEL_UNITS, Channel, SampleFlag
 from ingest.signal_map import SignalMap, SignalSpec
@@ -104,7 +104,7 @@ def decode_frame(spec: SignalSpec, data: bytes) -> float | None:
         return None
     if spec.status is not None and raw_value(data, spec.status) not in spec.status_ok:
         return None
-    factor, _ = si_factor(spec.signal.unit, msg.name)
+    factor, _ = si_factor(spec.signal_unit, msg.name)
     raw = raw_value(data, spec.signal)
     return (raw * float(spec.signal.scale) + float(spec.signal.offset)) * factor * spec.sign
 
@@ -127,6 +127,16 @@ def _counter_gaps(counter: IntArray, bits: int) -> tuple[npt.NDArray[np.bool_], 
     return gap, missing
 
 
+def _of_message(frames: Frames, msg: Message) -> npt.NDArray[np.bool_]:
+    """The frames of a DBC message: its identifier, and 29-bit where the message is."""
+    return np.asarray((frames.arbitration_id == msg.frame_id)
+                      & (frames.is_extended == bool(msg.is_extended_frame)), dtype=bool)
+
+
+def _id_bits(msg: Message) -> str:
+    return "29-bit" if msg.is_extended_frame else "11-bit"
+
+
 def decode_channel(frames: Frames, spec: SignalSpec,
                    options: QualityOptions = QualityOptions()) -> tuple[Channel, list[str], int]:
     """Decode one mapped channel from the frames of its message.
@@ -141,17 +151,22 @@ def decode_channel(frames: Frames, spec: SignalSpec,
     msg, sig = spec.message, spec.signal
     name = f"0x{msg.frame_id:X} {msg.name}.{sig.name}"
     where = f"{frames.source}: {name}"
-    sel = frames.select(frames.arbitration_id == msg.frame_id)
+    sel = frames.select(_of_message(frames, msg))
     if len(sel) == 0:
-        raise IngestError(f"{frames.source}: no frames of {msg.name} (0x{msg.frame_id:X}), "
-                          f"which the signal map reads {spec.channel} from")
+        raise IngestError(f"{frames.source}: no frames of {msg.name} (0x{msg.frame_id:X}, "
+                          f"{_id_bits(msg)}), which the signal map reads {spec.channel} from")
     warnings: list[str] = []
-    right = sel.dlc == msg.length
+    right = sel.dlc >= msg.length
     wrong = int(np.count_nonzero(~right))
+    longer = sorted({int(x) for x in sel.dlc[sel.dlc > msg.length]})
+    if longer:  # decoded from their first bytes, as cantools does with allow_excess
+        warnings.append(f"{where}: {int(np.count_nonzero(sel.dlc > msg.length))} frame(s) "
+                        f"longer than the DBC's {msg.length} bytes (DLC {longer}): decoded "
+                        "from their first bytes")
     if wrong:
         lengths = sorted({int(x) for x in sel.dlc[~right]})
         if wrong == len(sel):
-            raise IngestError(f"{where}: every frame has DLC {lengths}, the DBC says "
+            raise DecodeError(f"{where}: every frame has DLC {lengths}, the DBC says "
                               f"{msg.length}")
         warnings.append(f"{where}: skipped {wrong} frame(s) with DLC {lengths} (the DBC says "
                         f"{msg.length})")
@@ -174,9 +189,9 @@ def decode_channel(frames: Frames, spec: SignalSpec,
         t = sel.t_s
 
     raw = raw_values(sel.data, sig)
-    factor, si_unit = si_factor(sig.unit, where)
+    factor, si_unit = si_factor(spec.signal_unit, where)
     if si_unit != CHANNEL_UNITS[spec.channel]:
-        raise IngestError(f"{where}: unit {sig.unit!r} is not a unit of {spec.channel} "
+        raise DecodeError(f"{where}: unit {spec.signal_unit!r} is not a unit of {spec.channel} "
                           f"({CHANNEL_UNITS[spec.channel]})")
     values = physical(raw, sig) * factor * spec.sign
     status_bad = None
@@ -210,8 +225,7 @@ def decode(frames: Frames, signal_map: SignalMap,
     channels: dict[str, Channel] = {}
     warnings: list[str] = []
     wrong_total = 0
-    present = set(np.unique(frames.arbitration_id).tolist())
-    absent = [s for s in signal_map.specs if s.message.frame_id not in present]
+    absent = [s for s in signal_map.specs if not _of_message(frames, s.message).any()]
     if len(absent) == len(signal_map.specs):
         wanted = ", ".join(f"{s.message.name} (0x{s.message.frame_id:X}) for {s.channel}"
                            for s in absent)
@@ -226,7 +240,9 @@ def decode(frames: Frames, signal_map: SignalMap,
         channels[spec.channel] = channel
         warnings += found
         wrong_total += wrong
-    mapped = np.isin(frames.arbitration_id, list(signal_map.frame_ids))
+    mapped = np.zeros(len(frames), dtype=bool)
+    for spec in signal_map.specs:
+        mapped |= _of_message(frames, spec.message)
     ids, counts = np.unique(frames.arbitration_id[~mapped], return_counts=True)
     skipped = {int(i): int(c) for i, c in zip(ids, counts, strict=True)}
     if skipped:

@@ -10,6 +10,7 @@ A map is a small YAML file (see ``ingest/dbc/*.yaml``)::
       counter: Counter              # optional rolling-counter signal of the same message
       status: Status                # optional status signal; status_ok: values meaning ok
       status_ok: [0]
+      unit: deg/s                   # optional: the signal's unit where the DBC gives none
 
 Two DBCs ship with their maps: the project's RR3K sensor and the OxTS RT layout.
 """
@@ -26,7 +27,7 @@ import yaml
 from cantools.database.can import Database, Message, Signal
 from cantools.database.errors import UnsupportedDatabaseFormatError
 
-from ingest.errors import IngestError
+from ingest.errors import CorruptInputError, IngestError, MetadataError
 
 MAPPABLE = ("roll_rate", "roll_angle", "speed", "gps_speed")
 """Record channels a CAN signal can feed."""
@@ -46,6 +47,13 @@ class SignalSpec:
     counter: Signal | None = None
     status: Signal | None = None
     status_ok: tuple[int, ...] = (0,)
+    unit: str | None = None
+    """The map's ``unit:`` for the signal, where given; else the DBC's."""
+
+    @property
+    def signal_unit(self) -> str | None:
+        """The unit the signal's values are in: the map's, else the DBC's."""
+        return self.unit if self.unit is not None else self.signal.unit
 
 
 @dataclass(frozen=True)
@@ -95,13 +103,42 @@ def load_dbc(path_or_name: str | Path) -> tuple[Database, str]:
     return db, str(path)
 
 
-def _message(db: Database, ref: Any, where: str) -> Message:
+def _message(db: Database, ref: Any, where: str, channel: str) -> Message:
     try:
         if isinstance(ref, int) or (isinstance(ref, str) and ref.lower().startswith("0x")):
             return db.get_message_by_frame_id(int(ref, 16) if isinstance(ref, str) else ref)
         return db.get_message_by_name(str(ref))
+    except ValueError:
+        raise MetadataError(f"{where}: {channel}.message = {ref!r}: not a frame id (0x followed "
+                            "by hexadecimal digits) nor a message name") from None
     except KeyError:
         raise IngestError(f"{where}: the DBC has no message {ref!r}") from None
+
+
+def _sign(entry: dict[str, Any], where: str, channel: str) -> float:
+    raw = entry.get("sign", 1)
+    try:
+        sign = float(raw)
+    except (TypeError, ValueError):
+        sign = float("nan")
+    if sign not in (1.0, -1.0):
+        raise MetadataError(f"{where}: {channel}.sign = {raw!r}: must be 1 or -1")
+    return sign
+
+
+def _status_ok(entry: dict[str, Any], where: str, channel: str) -> tuple[int, ...]:
+    raw = entry.get("status_ok", [0])
+    out = []
+    for x in raw if isinstance(raw, list) else [raw]:
+        try:
+            number = float(x)
+        except (TypeError, ValueError):
+            number = float("nan")
+        if isinstance(x, bool) or not number.is_integer():
+            raise MetadataError(f"{where}: {channel}.status_ok = {raw!r}: must be a whole "
+                                "number or a list of them")
+        out.append(int(number))
+    return tuple(out)
 
 
 def _signal(msg: Message, name: Any, where: str) -> Signal:
@@ -144,8 +181,10 @@ def load_signal_map(map_path: str | Path | None, dbc: str | Path | None) -> Sign
         spec = yaml.safe_load(Path(map_path).read_text(encoding="utf-8"))
     except FileNotFoundError:
         raise IngestError(f"{map_path}: no such signal map") from None
+    except (UnicodeDecodeError, OSError) as exc:
+        raise CorruptInputError(f"{map_path}: cannot read the signal map: {exc}") from None
     except yaml.YAMLError as exc:
-        raise IngestError(f"{map_path}: not valid YAML: {exc}") from None
+        raise IngestError(f"{map_path}: not valid YAML: {' '.join(str(exc).split())}") from None
     if not isinstance(spec, dict):
         raise IngestError(f"{map_path}: a signal map is a YAML mapping of channels")
     if dbc is None:
@@ -163,16 +202,14 @@ def load_signal_map(map_path: str | Path | None, dbc: str | Path | None) -> Sign
                               f"{', '.join(MAPPABLE)}")
         if not isinstance(entry, dict) or "message" not in entry or "signal" not in entry:
             raise IngestError(f"{where}: {channel} needs 'message' and 'signal'")
-        msg = _message(db, entry["message"], where)
-        sign = float(entry.get("sign", 1))
-        if sign not in (1.0, -1.0):
-            raise IngestError(f"{where}: {channel}.sign must be 1 or -1, got {sign}")
+        msg = _message(db, entry["message"], where, channel)
         specs.append(SignalSpec(
             channel=channel, message=msg, signal=_signal(msg, entry["signal"], where),
-            sign=sign,
+            sign=_sign(entry, where, channel),
             counter=_signal(msg, entry["counter"], where) if "counter" in entry else None,
             status=_signal(msg, entry["status"], where) if "status" in entry else None,
-            status_ok=tuple(int(x) for x in entry.get("status_ok", [0])),
+            status_ok=_status_ok(entry, where, channel),
+            unit=str(entry["unit"]) if entry.get("unit") is not None else None,
         ))
     if not specs:
         raise IngestError(f"{where}: maps no channel")

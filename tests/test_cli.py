@@ -123,9 +123,10 @@ def test_bad_numbers_are_reported_in_the_unit_given(capsys: pytest.CaptureFixtur
     assert status == 1 and "the rest distance must be > 0, got -5 ft" in err
     status, _, err = run(capsys, "speed", "--distance-m", "nan", *vehicle)
     assert status == 1 and "the rest distance must be > 0, got nan m" in err
-    status, _, err = run(capsys, "estimate", str(Path(__file__).parents[1] / "bags" / "S3.mcap"),
-                         "-o", str(tmp_path / "e.mcap"), "--update-s", "0")
-    assert status == 1 and "update_s must be a positive number, got 0.0" in err
+    with pytest.raises(SystemExit) as info:  # the option's range: a usage error
+        main(["estimate", str(Path(__file__).parents[1] / "bags" / "S3.mcap"), "-o",
+              str(tmp_path / "e.mcap"), "--update-s", "0"])
+    assert info.value.code == 2 and "'0': must be 0.001–1 s" in capsys.readouterr().err
     assert not list(tmp_path.iterdir())
 
 

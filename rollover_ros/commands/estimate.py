@@ -7,6 +7,7 @@ import sys
 import time
 from typing import Any
 
+from rollover_ros.commands.arg_types import number_in
 from rollover_ros.commands.ingest_cmd import FORMATS, add_input_options, ingest_options
 
 HELP = "run the online phase/rest estimator over a test and write its estimates to MCAP"
@@ -41,8 +42,8 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
                    help="also draw the predictions over time with their 1-σ bands (PNG)")
     p.add_argument("--detect-events", action="store_true",
                    help="do not give the estimator the record's trip, contact and speed")
-    p.add_argument("--update-s", type=float, default=0.01,
-                   help="time between estimates, s (default 0.01: 100 Hz)")
+    p.add_argument("--update-s", type=number_in(0.001, 1.0, " s"), default=0.01,
+                   help="time between estimates, s (0.001–1; default 0.01: 100 Hz)")
     p.set_defaults(run=run)
 
 

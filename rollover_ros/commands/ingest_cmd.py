@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import argparse
-import math
 import sys
 
 from ingest.bag import BagTopics
@@ -11,6 +10,7 @@ from ingest.errors import IngestError
 from ingest.inspect import describe_record
 from ingest.mcap_record import write_record
 from ingest.readers import IngestOptions, read_inputs
+from rollover_ros.commands.arg_types import finite_float
 
 FORMATS = """\
 Inputs (any number; each channel from one of them):
@@ -26,18 +26,6 @@ deg/s) and --dbc oxts (OxTS RT default layout; AngRateX clips at +-327.67 deg/s)
 Samples that are clipped, stuck, garbage, without GPS fix or after trip (GPS) are flagged,
 reported, and left out of fits; units are SI inside (rad/s, rad, m, m/s).
 """
-
-
-def finite_float(text: str) -> float:
-    """An option's number, refused (a usage error) if it is not a finite number."""
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
-    if not math.isfinite(value) or abs(value) > 1e12:
-        raise argparse.ArgumentTypeError(f"{text!r}: a time must be a finite number of "
-                                         "seconds (at most 1e12)")
-    return value
 
 
 def add_input_options(p: argparse.ArgumentParser) -> None:

@@ -28,6 +28,7 @@ from fit.units import (
     rad_to_rolls,
     rolls_to_rad,
 )
+from rollover_ros.commands.arg_types import number_in
 
 HELP = "evaluate the model for one parameter set: phases, rest distance, rolls, time history"
 DESCRIPTION = """\
@@ -102,8 +103,8 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
                    "paper units)")
     p.add_argument("--history", metavar="OUT.csv",
                    help="write the time history v, d, ω, θ and the phase (SI columns) to a CSV")
-    p.add_argument("--dt", type=float, default=0.01, metavar="S",
-                   help="time step of --history in s (default 0.01)")
+    p.add_argument("--dt", type=number_in(1e-4, 1.0, " s"), default=0.01, metavar="S",
+                   help="time step of --history in s (1e-4–1; default 0.01)")
     p.add_argument("--plot", metavar="OUT.png",
                    help="draw speed, roll rate and sliding velocity v − ω·r vs time, phases "
                         "shaded (PNG)")

@@ -11,6 +11,7 @@ from typing import Any
 from fit.atomic import write_text_atomic
 from fit.errors import RolloverError
 from fit.units import deg_to_rad, ft_to_m, m_s_to_mph, rolls_to_rad
+from rollover_ros.commands.arg_types import number_in
 
 HELP = "estimate the trip speed from rest distance, number of rolls, vehicle and surface"
 DESCRIPTION = """\
@@ -53,7 +54,8 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
     p.add_argument("--trip-angle-deg", type=float, help="roll angle at roll initiation, deg")
     p.add_argument("--first-contact-s", type=float,
                    help="first ground contact, s after roll initiation")
-    p.add_argument("--draws", type=int, default=400_000, help="prior draws (default 400000)")
+    p.add_argument("--draws", type=number_in(1000, 5_000_000, "", whole=True), default=400_000,
+                   help="prior draws (1000–5000000; default 400000)")
     p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
     p.add_argument("--json", action="store_true", help="print the result as JSON")
     p.add_argument("--plot", metavar="OUT.png", help="tornado chart of what drives the answer")

@@ -80,3 +80,38 @@ def test_a_trip_time_that_is_not_finite_is_a_usage_error(
     assert exc.value.code == 2
     assert "--trip-time" in capsys.readouterr().err
     assert not list(tmp_path.iterdir())
+
+
+@pytest.mark.parametrize(("key", "value", "said"), [
+    ("sign", "abc", "roll_rate.sign = 'abc': must be 1 or -1"),
+    ("status_ok", "zero", "roll_rate.status_ok = 'zero': must be a whole number"),
+    ("status_ok", "[0.5]", "roll_rate.status_ok = [0.5]: must be a whole number"),
+    ("message", "0xZZ", "roll_rate.message = '0xZZ': not a frame id"),
+])
+def test_a_signal_map_value_of_the_wrong_type_is_refused(
+        tmp_path: Path, key: str, value: str, said: str,
+        capsys: pytest.CaptureFixture[str]) -> None:
+    shipped = Path(__file__).resolve().parents[2] / "ingest" / "dbc"
+    shutil.copy(shipped / "rollover_rr3k.dbc", tmp_path)
+    lines = []
+    for line in (shipped / "rollover_rr3k.yaml").read_text(encoding="utf-8").splitlines():
+        lines.append(f"  {key}: {value}" if line.strip().startswith(f"{key}:") else line)
+    (tmp_path / "map.yaml").write_text("\n".join(lines) + "\n", encoding="utf-8")
+    log = AN.parent / "S2" / "can.log"
+    assert main(["inspect", str(log), "--map", str(tmp_path / "map.yaml")]) == 1
+    assert said in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("argv", [
+    ["speed", "--distance-ft", "150", "--rolls", "4", "--r-ft", "3.6", "--k-ft", "2.2",
+     "--surface", "dirt", "--draws", "1e9"],
+    ["model", "--test", "S3", "--history", "x.csv", "--dt", "1e-9"],
+    ["estimate", str(AN), "-o", "x.mcap", "--update-s", "1e-7"],
+])
+def test_options_that_would_exhaust_memory_or_time_are_refused(
+        argv: list[str], capsys: pytest.CaptureFixture[str]) -> None:
+    with pytest.raises(SystemExit) as exc:
+        main(argv)
+    assert exc.value.code == 2
+    err = capsys.readouterr().err
+    assert "must be" in err and ("1000–5e+06" in err or "0.0001–1 s" in err or "0.001–1 s" in err)

@@ -1,0 +1,39 @@
+"""Option types that refuse what a command cannot use: not a number, not finite, or outside
+the range that keeps memory and time bounded (argparse reports a usage error, exit 2)."""
+
+from __future__ import annotations
+
+import argparse
+import math
+from collections.abc import Callable
+
+
+def finite_float(text: str) -> float:
+    """A finite number (a time on the inputs' clock: at most 1e12 s)."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
+    if not math.isfinite(value) or abs(value) > 1e12:
+        raise argparse.ArgumentTypeError(f"{text!r}: a time must be a finite number of "
+                                         "seconds (at most 1e12)")
+    return value
+
+
+def number_in(low: float, high: float, unit: str, whole: bool = False
+              ) -> Callable[[str], float]:
+    """A type for numbers in [``low``, ``high``] (``unit`` names them in the message; a whole
+    number where ``whole``)."""
+
+    def parse(text: str) -> float:
+        try:
+            value = float(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
+        if whole and not value.is_integer():
+            raise argparse.ArgumentTypeError(f"{text!r} is not a whole number")
+        if not low <= value <= high:
+            raise argparse.ArgumentTypeError(f"{text!r}: must be {low:g}–{high:g}{unit}")
+        return int(value) if whole else value
+
+    return parse
