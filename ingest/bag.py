@@ -1,11 +1,13 @@
-"""ROS bags (rosbag2 MCAP or sqlite3, ROS 1) through rosbags' AnyReader.
+"""ROS bags (rosbag2 MCAP or sqlite3 through rosbags' rosbag2 reader, ROS 1 through its
+AnyReader).
 
 Roll rate from ``sensor_msgs/msg/Imu`` (``angular_velocity.x``, REP 103) or from CAN frames
 recorded as ``can_msgs/msg/Frame`` (ros2_socketcan layout) decoded with the DBC; GPS from
 ``sensor_msgs/msg/NavSatFix`` (its fix status) and ``geometry_msgs/msg/TwistStamped``
 (horizontal speed). Topics are found by message type; where a bag has several topics of one
-type, name the one to read (`BagTopics`). Times are the header stamps (the log time where a
-stamp is zero).
+type, name the one to read (`BagTopics`). Topics of other types are not parsed (a bag may
+hold service events or messages whose definitions this typestore lacks). Times are the header
+stamps (the log time where a stamp is zero).
 """
 
 from __future__ import annotations
@@ -17,11 +19,14 @@ from typing import Any
 import numpy as np
 from rosbags.highlevel import AnyReader, AnyReaderError
 from rosbags.interfaces import Connection
+from rosbags.rosbag2 import Reader as Rosbag2Reader
+from rosbags.rosbag2 import ReaderError
+from rosbags.typesys.store import Typestore
 
 from ingest import ros_types as rt
 from ingest.can_decode import decode
 from ingest.can_frames import FrameCollector
-from ingest.errors import IngestError
+from ingest.errors import CorruptInputError, IngestError
 from ingest.part import Part
 from ingest.quality import QualityOptions, assess, describe
 from ingest.record import Channel, SampleFlag
@@ -68,6 +73,44 @@ def _time(msg: Any, log_ns: int) -> float:
     return (ns if ns else log_ns) / 1e9
 
 
+class _Bag:
+    """A bag open for reading: rosbag2 through its own reader (no message definition is
+    parsed until a message of it is deserialized), ROS 1 through AnyReader."""
+
+    def __init__(self, path: Path, store: Typestore) -> None:
+        self.store = store
+        self.ros1 = path.suffix.lower() == ".bag"
+        self.reader: Any = (AnyReader([path], default_typestore=store) if self.ros1
+                            else Rosbag2Reader(path))
+
+    def __enter__(self) -> _Bag:
+        self.reader.open()
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self.reader.close()
+
+    @property
+    def connections(self) -> list[Connection]:
+        return list(self.reader.connections)
+
+    def messages(self, connections: list[Connection]) -> Any:
+        return self.reader.messages(connections=connections)
+
+    def deserialize(self, raw: bytes, conn: Connection) -> Any:
+        if self.ros1:
+            return self.reader.deserialize(raw, conn.msgtype)
+        return self.store.deserialize_cdr(raw, conn.msgtype)
+
+
+def _check_format(path: Path, conns: list[Connection]) -> None:
+    for c in conns:
+        fmt = getattr(c.ext, "serialization_format", "cdr")
+        if fmt != "cdr":
+            raise IngestError(f"{path}: topic {c.topic} is serialized as {fmt!r}; this reads "
+                              "CDR (the ROS 2 default)")
+
+
 def read_bag(path: str | Path, topics: BagTopics = BagTopics(),
              signal_map: SignalMap | None = None,
              options: QualityOptions = QualityOptions()) -> Part:
@@ -85,10 +128,10 @@ def read_bag(path: str | Path, topics: BagTopics = BagTopics(),
     twist: tuple[list[float], list[float]] = ([], [])
     collector = FrameCollector(f"{path}")
     try:
-        with AnyReader([path], default_typestore=store) as reader:
-            if not reader.connections:
+        with _Bag(path, store) as reader:
+            conns = reader.connections
+            if not conns:
                 raise IngestError(f"{path}: the bag has no topics")
-            conns = list(reader.connections)
             picked = {
                 "imu": _pick(conns, rt.IMU, topics.imu, path, "--imu-topic"),
                 "can": _pick(conns, rt.CAN_FRAME, topics.can, path, "--can-topic"),
@@ -114,10 +157,12 @@ def read_bag(path: str | Path, topics: BagTopics = BagTopics(),
             if picked["can"] is not None and signal_map is None:
                 raise IngestError(f"{path}: topic {picked['can'].topic} holds CAN frames; give "
                                   "a DBC (--dbc) or a signal map (--map) to decode them")
-            by_id = {id(c): k for k, c in picked.items() if c is not None}
-            for conn, log_ns, raw in reader.messages(connections=chosen):
-                kind = by_id[id(conn)]
-                msg: Any = reader.deserialize(raw, conn.msgtype)
+            if not reader.ros1:
+                _check_format(path, chosen)
+            by_id = {(c.id, c.topic): k for k, c in picked.items() if c is not None}
+            for conn, log_ns, raw in reader.messages(chosen):
+                kind = by_id[(conn.id, conn.topic)]
+                msg: Any = reader.deserialize(raw, conn)
                 t = _time(msg, log_ns)
                 if kind == "imu":
                     imu[0].append(t)
@@ -135,13 +180,15 @@ def read_bag(path: str | Path, topics: BagTopics = BagTopics(),
                     twist[1].append(float(np.hypot(msg.twist.linear.x, msg.twist.linear.y)))
     except IngestError:
         raise
-    except (AnyReaderError, OSError, ValueError, IndexError, KeyError, AssertionError) as exc:
-        raise IngestError(f"{path}: cannot read the bag: {type(exc).__name__}: {exc}") from None
+    except (AnyReaderError, ReaderError, OSError, ValueError, IndexError, KeyError,
+            AssertionError) as exc:
+        raise CorruptInputError(f"{path}: cannot read the bag: {type(exc).__name__}: "
+                                f"{' '.join(str(exc).split())}") from None
 
     channels: dict[str, Channel] = {}
     if imu[0]:
         topic = picked["imu"].topic if picked["imu"] else ""
-        ti, vi = _sorted(imu, f"{path}: {topic}")
+        ti, vi = _sorted(imu, f"{path}: {topic}", warnings)
         flags = assess(ti, vi, is_rate=True, options=options)
         source = f"{path}: {topic} (sensor_msgs/msg/Imu angular_velocity.x)"
         warnings += describe(source, ti, flags & ~np.uint8(SampleFlag.DROPOUT))
@@ -161,7 +208,7 @@ def read_bag(path: str | Path, topics: BagTopics = BagTopics(),
         warnings += report.warnings
     if twist[0]:
         topic = picked["twist"].topic if picked["twist"] else ""
-        tw, vw = _sorted(twist, f"{path}: {topic}")
+        tw, vw = _sorted(twist, f"{path}: {topic}", warnings)
         flags = np.zeros(tw.size, np.uint8)
         if fixes[0]:
             ft, ok = np.array(fixes[0]), np.array(fixes[1])
@@ -181,16 +228,24 @@ def read_bag(path: str | Path, topics: BagTopics = BagTopics(),
     return Part(source=str(path), channels=channels, warnings=tuple(warnings))
 
 
-def _sorted(samples: tuple[list[float], list[float]], where: str
+def _sorted(samples: tuple[list[float], list[float]], where: str, warnings: list[str]
             ) -> tuple[np.ndarray[Any, np.dtype[np.float64]],
                        np.ndarray[Any, np.dtype[np.float64]]]:
-    """Samples in time order. Raises IngestError if stamps go backwards or repeat."""
+    """Samples in header-stamp order: messages recorded out of stamp order are put in order,
+    and a repeated stamp (a driver that stamped two messages alike) keeps its first message;
+    either is said in ``warnings``, not fatal."""
     t = np.array(samples[0], dtype=np.float64)
     v = np.array(samples[1], dtype=np.float64)
-    dt = np.diff(t)
-    if np.any(dt <= 0):
-        i = int(np.flatnonzero(dt <= 0)[0])
-        what = "repeats" if dt[i] == 0 else "goes backwards"
-        raise IngestError(f"{where}: header time {what} at message {i + 1} "
-                          f"(t = {t[i + 1]:.6f} s after {t[i]:.6f} s)")
+    backwards = int(np.count_nonzero(np.diff(t) < 0))
+    if backwards:
+        order = np.argsort(t, kind="stable")
+        t, v = t[order], v[order]
+        warnings.append(f"{where}: {backwards} message(s) recorded out of header-stamp "
+                        "order: put in order")
+    repeated = np.concatenate([[False], np.diff(t) == 0])
+    if repeated.any():
+        first = int(np.flatnonzero(repeated)[0])
+        warnings.append(f"{where}: {int(repeated.sum())} message(s) with a header stamp "
+                        f"already seen (first at t = {t[first]:.6f} s): dropped")
+        t, v = t[~repeated], v[~repeated]
     return t, v

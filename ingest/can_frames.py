@@ -7,18 +7,27 @@ Vector ``.asc`` (ASCReader, absolute timestamps) and ``.blf`` (BLFReader), PEAK 
 
 from __future__ import annotations
 
+import gzip
 import struct
-from collections.abc import Iterable
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import can
 import numpy as np
 import numpy.typing as npt
 
-from ingest.errors import IngestError
+from ingest.errors import IngestError, UnknownFormatError
 
 CAN_LOG_SUFFIXES = (".log", ".asc", ".blf", ".trc")
+GZIP_SUFFIXES = (".log.gz", ".asc.gz", ".trc.gz")
+"""Text CAN logs compressed with gzip (read through a decompressing stream)."""
+
+
+def log_suffix(path: Path) -> str:
+    """The log format's suffix: ".asc" for ``x.asc`` and ``x.asc.gz``."""
+    suffix = path.suffix.lower()
+    return Path(path.stem).suffix.lower() if suffix == ".gz" else suffix
 
 
 @dataclass(frozen=True)
@@ -104,25 +113,37 @@ class FrameCollector:
         )
 
 
-def _reader(path: Path) -> Iterable[can.Message]:
-    suffix = path.suffix.lower()
+def open_reader(path: Path) -> can.io.generic.MessageReader:
+    """python-can's reader for the log's format (a context manager that closes the file).
+
+    Raises:
+        UnknownFormatError: not a CAN log format this reads.
+    """
+    suffix = log_suffix(path)
+    source: Any = path
+    if path.suffix.lower() == ".gz":
+        if suffix == ".blf":
+            raise UnknownFormatError(f"{path}: a compressed BLF; BLF compresses itself, "
+                                     "give it uncompressed")
+        # closed with the reader (python-can's readers close the file they are given)
+        source = gzip.open(path, "rt", encoding="utf-8", errors="replace")  # noqa: SIM115
     if suffix == ".asc":
-        return can.ASCReader(path, relative_timestamp=False)
+        return can.ASCReader(source, relative_timestamp=False)
     if suffix == ".blf":
-        return can.BLFReader(path)
+        return can.BLFReader(source)
     if suffix == ".log":
-        return can.CanutilsLogReader(path)
+        return can.CanutilsLogReader(source)
     if suffix == ".trc":
-        return can.TRCReader(path)
-    raise IngestError(f"{path}: not a CAN log this reads (suffixes: "
-                      f"{', '.join(CAN_LOG_SUFFIXES)})")
+        return can.TRCReader(source)
+    raise UnknownFormatError(f"{path}: not a CAN log this reads (suffixes: "
+                             f"{', '.join(CAN_LOG_SUFFIXES + GZIP_SUFFIXES)})")
 
 
 def _candump_line(path: Path, frames_read: int) -> str:
     """For a candump log, where its reader stopped: ", line N: 'text'" (every non-blank line
     of a candump log is one frame, so the bad line is the one after ``frames_read`` of them);
     "" for the other formats or an unreadable file."""
-    if path.suffix.lower() != ".log":
+    if path.suffix.lower() != ".log":  # not for .log.gz either
         return ""
     try:
         with path.open(encoding="utf-8", errors="replace") as fh:
@@ -165,10 +186,10 @@ def read_can_log(path: str | Path) -> Frames:
     collector = FrameCollector(str(path))
     count = 0
     try:
-        reader = _reader(path)
-        for count, msg in enumerate(reader, start=1):  # noqa: B007 (count used after loop)
-            collector.add(msg.timestamp, msg.arbitration_id, msg.is_extended_id, msg.data,
-                          is_error=msg.is_error_frame, is_remote=msg.is_remote_frame)
+        with open_reader(path) as reader:
+            for count, msg in enumerate(reader, start=1):  # noqa: B007 (count used after)
+                collector.add(msg.timestamp, msg.arbitration_id, msg.is_extended_id, msg.data,
+                              is_error=msg.is_error_frame, is_remote=msg.is_remote_frame)
     except IngestError:
         raise
     except (ValueError, IndexError, struct.error, can.CanError, UnicodeDecodeError,

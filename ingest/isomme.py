@@ -94,8 +94,9 @@ def read_isomme(path: str | Path, options: QualityOptions = QualityOptions()) ->
                           "'Sampling interval'") from None
     if not dt > 0:
         raise IngestError(f"{where}: sampling interval must be > 0, got {dt}")
-    try:
-        values = np.array([float(x) for x in data_lines], dtype=np.float64)
+    try:  # ISO-MME marks a sample it has no value for NOVALUE: flagged, not refused
+        values = np.array([np.nan if x.strip().upper() == "NOVALUE" else float(x)
+                           for x in data_lines], dtype=np.float64)
     except ValueError as exc:
         raise IngestError(f"{where}: a value is not a number: {exc}") from None
     stated = info.get("Number of samples")

@@ -25,6 +25,7 @@ from pathlib import Path
 import numpy as np
 
 from ingest.bag import BagTopics, read_bag
+from ingest.can_frames import GZIP_SUFFIXES
 from ingest.can_log import read_can_part
 from ingest.errors import IngestError, UnknownFormatError, reading
 from ingest.events import EventOptions, detect_trip, integrated_angle
@@ -87,7 +88,8 @@ def kind_of(path: Path) -> str:
             return "record" if is_record(path) else "bag"
     if suffix in (".db3", ".bag"):
         return "bag"
-    if suffix in (".asc", ".blf", ".trc"):
+    if suffix in (".asc", ".blf", ".trc") or any(path.name.lower().endswith(g)
+                                                 for g in GZIP_SUFFIXES):
         return "can"
     if suffix == ".log":
         return "nmea" if looks_like_nmea(path) else "can"

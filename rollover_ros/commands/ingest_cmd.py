@@ -3,20 +3,24 @@
 from __future__ import annotations
 
 import argparse
+import math
 import sys
+from pathlib import Path
+from typing import Any
 
 from ingest.bag import BagTopics
 from ingest.errors import IngestError
 from ingest.inspect import describe_record
 from ingest.mcap_record import write_record
 from ingest.readers import IngestOptions, read_inputs
+from ingest.record import SampleFlag, TestRecord
 from rollover_ros.commands.arg_types import finite_float
 
 FORMATS = """\
 Inputs (any number; each channel from one of them):
   folder with test.yaml + CSVs   video analysis / spreadsheet export (see README: schema)
   folder with *.mme              ISO-MME data set (vehicle roll-rate channel ..VEHC......AVX.)
-  .log .asc .blf .trc            CAN log (candump, Vector ASC/BLF, PEAK TRC) + --dbc/--map
+  .log .asc .blf .trc (.gz)      CAN log (candump, Vector ASC/BLF, PEAK TRC) + --dbc/--map
   .mcap .db3 .bag, bag folder    ROS bag: sensor_msgs/Imu, can_msgs/Frame, NavSatFix,
                                  TwistStamped (topics found by type, or --*-topic)
   .log .nmea .txt with NMEA      GPS speed (RMC, VTG, GGA), used before trip only
@@ -75,9 +79,14 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
     q = sub.add_parser("inspect", help="show what a record or raw input holds",
                        description="Print what a test record or raw inputs hold: channels, "
                                    "rates, duration, flagged samples with their time ranges, "
-                                   "events, measured totals, warnings.\n\n" + FORMATS,
+                                   "events, measured totals, warnings. A CAN log given "
+                                   "without --dbc or --map: its frames per identifier "
+                                   "(11/29-bit, count, rate, DLCs, CAN FD, time span).\n\n"
+                                   + FORMATS,
                        formatter_class=argparse.RawDescriptionHelpFormatter)
     add_input_options(q)
+    q.add_argument("--json", action="store_true",
+                   help="print the same as JSON (strict: no NaN; null where not known)")
     q.set_defaults(run=run_inspect)
 
 
@@ -93,6 +102,58 @@ def run_ingest(args: argparse.Namespace) -> int:
 
 
 def run_inspect(args: argparse.Namespace) -> int:
-    """Print what the inputs hold. Raises IngestError."""
-    print(describe_record(read_inputs(args.inputs, ingest_options(args))))
+    """Print what the inputs hold (``--json``: as JSON). CAN logs given without a DBC or map
+    are described by their frames. Raises IngestError."""
+    import json
+
+    from ingest.can_stats import describe_frames, frame_stats
+    from ingest.readers import kind_of
+
+    options = ingest_options(args)
+    frames_only = options.dbc is None and options.signal_map is None
+    logs = [p for p in args.inputs if frames_only and kind_of(Path(p)) == "can"]
+    rest = [p for p in args.inputs if p not in logs]
+    stats = [frame_stats(p) for p in logs]
+    record = read_inputs(rest, options) if rest else None
+    if args.json:
+        out: dict[str, Any] = {"can_logs": [s.as_json() for s in stats]}
+        if record is not None:
+            out["record"] = record_summary(record)
+        print(json.dumps(out, indent=1, allow_nan=False))
+        return 0
+    for s in stats:
+        print(describe_frames(s))
+    if record is not None:
+        print(describe_record(record))
     return 0
+
+
+def record_summary(record: TestRecord) -> dict[str, Any]:
+    """A record's metadata, channels and totals as JSON-ready values (SI; null where not
+    known)."""
+    def num(x: float | None) -> float | None:
+        return None if x is None or not math.isfinite(x) else float(x)
+
+    ri = record.roll_initiation
+    return {
+        "test_id": record.test_id, "synthetic": record.synthetic, "source": record.source,
+        "surface": record.surface,
+        "vehicle": None if record.vehicle is None else {
+            "name": record.vehicle.name, "r_m": record.vehicle.r_m, "k_m": record.vehicle.k_m},
+        "roll_direction": record.roll_direction,
+        "roll_initiation": None if ri is None else {
+            "t_s": num(ri.t_s), "speed_m_s": num(ri.speed_m_s),
+            "roll_rate_rad_s": num(ri.roll_rate_rad_s), "roll_angle_rad": num(ri.roll_angle_rad),
+            "source": ri.source},
+        "first_contact_s": num(record.first_contact_s),
+        "rest_distance_m": num(record.rest_distance_m),
+        "total_roll_rad": num(record.total_roll_rad),
+        "channels": {name: {
+            "unit": ch.unit, "samples": int(ch.t_s.size), "usable": int(ch.usable.sum()),
+            "rate_hz": num(ch.rate_hz), "first_s": num(float(ch.t_s[0])),
+            "last_s": num(float(ch.t_s[-1])), "source": ch.source,
+            "flagged": {str(flag.name).lower(): ch.count(flag) for flag in SampleFlag
+                        if ch.count(flag)}}
+            for name, ch in record.channels().items()},
+        "warnings": list(record.warnings),
+    }

@@ -140,8 +140,11 @@ def test_repeated_stamps_and_nan_rates(tmp_path: Path) -> None:
         for i, t in enumerate([0, 1, 2, 2, 3]):
             t_ns = _ns(T0 + t / 1000)
             w.write(conn, t_ns + i, store.serialize_cdr(rt.imu(t_ns, 0.1), rt.IMU))
-    with pytest.raises(IngestError, match=r"/imu: header time repeats at message 3"):
-        read_bag(path)
+    # a repeated stamp keeps its first message and says so; the rest of the topic is read
+    rep = read_bag(path)
+    assert rep.channels["roll_rate"].t_s.size == 4
+    assert any("/imu: 1 message(s) with a header stamp already seen" in w
+               for w in rep.warnings)
     path = tmp_path / "nan"
     with Writer(path, version=9, storage_plugin=StoragePlugin.MCAP) as w:
         conn = w.add_connection("/imu", rt.IMU, typestore=store)

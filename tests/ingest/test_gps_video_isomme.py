@@ -186,3 +186,13 @@ def test_isomme_bad_input(tmp_path: Path) -> None:
     _write_isomme(tmp_path / "c", "10VEHC0000CGAVXP", [1.0, 2.0, 3.0], unit="g")
     with pytest.raises(IngestError, match="unit 'g' is not one this reads"):
         read_isomme(tmp_path / "c")
+
+
+def test_isomme_novalue_samples_are_flagged_not_refused(tmp_path: Path) -> None:
+    values: list[object] = [float(v) for v in np.linspace(0, 500, 300)]
+    values[40] = "NOVALUE"
+    _write_isomme(tmp_path, "10VEHC0000CGAVXP", values)  # type: ignore[arg-type]
+    ch = read_isomme(tmp_path).channels["roll_rate"]
+    assert ch.t_s.size == 300
+    assert np.flatnonzero(~ch.usable).tolist() == [40]
+    assert ch.count(SampleFlag.NONFINITE) == 1

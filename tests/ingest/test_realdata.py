@@ -118,3 +118,44 @@ def test_nmea_is_recognised_by_content_after_a_banner(tmp_path: Path) -> None:
         assert record.gps_speed is not None
         assert record.gps_speed.values == pytest.approx(
             [(20 + i) * 1852 / 3600 for i in range(5)])
+
+
+@pytest.mark.parametrize("name", ["logfile.asc", "test_CanMessage.blf", "test_CanFdMessage.asc",
+                                  "test_CanMessage_V2_1.trc", "test_CanMessage.asc.gz"])
+def test_inspect_without_a_dbc_counts_the_frames_as_python_can_reads_them(
+        name: str, capsys: pytest.CaptureFixture[str]) -> None:
+    import gzip
+    import json
+    from collections import Counter
+
+    import can
+
+    log = REALDATA / "can" / name
+    assert main(["inspect", str(log), "--json"]) == 0
+    out = json.loads(capsys.readouterr().out,
+                     parse_constant=lambda c: pytest.fail(f"not strict JSON: {c}"))
+    (stats,) = out["can_logs"]
+    readers = {".asc": can.ASCReader, ".blf": can.BLFReader, ".trc": can.TRCReader}
+    if name.endswith(".gz"):
+        with gzip.open(log, "rt") as fh:
+            messages = list(can.ASCReader(fh))
+    else:
+        messages = list(readers[log.suffix](log))
+    data = [m for m in messages if not (m.is_error_frame or m.is_remote_frame)]
+    expected = Counter((m.arbitration_id, m.is_extended_id) for m in data)
+    assert {(i["id"], i["extended"]): i["count"] for i in stats["ids"]} == dict(expected)
+    assert stats["error_frames"] == sum(m.is_error_frame for m in messages)
+    assert any(i["fd"] for i in stats["ids"]) == any(m.is_fd for m in data)
+    assert main(["inspect", str(log)]) == 0
+    assert "no DBC given: frames only" in capsys.readouterr().out
+
+
+def test_a_bag_with_service_events_is_read_past_them(capsys: pytest.CaptureFixture[str]
+                                                     ) -> None:
+    # service-event topics' definitions are not parsed: the bag is read for the topics we
+    # read (here none), not refused with the definitions' text
+    bag = (REALDATA / "bags" / "rosbag2_test_resources" / "rosbag2_cpp" / "test" /
+           "rosbag2_cpp" / "bags" / "topics_and_services.mcap")
+    assert main(["inspect", str(bag)]) == 1
+    err = capsys.readouterr().err
+    assert "no topic of a type this reads" in err and "Could not parse" not in err
