@@ -1,6 +1,7 @@
 """Benchmark of CAN ingest: our reader (python-can's reader into arrays, then the vectorised
 decode with quality checks) against the plain loop (python-can's reader and cantools'
-per-frame ``decode_message``), on the same BLF and ASC logs of roll-rate frames.
+per-frame ``decode_message``), on the same BLF, ASC and MDF4 (ASAM bus logging, python-can's
+MF4Writer) logs of roll-rate frames.
 
 Run: ``.venv/bin/python bench/bench_ingest.py [--frames N] [--repeats R]``. Prints medians and
 the ratio from the same run; the machines are noisy, so read the ratios.
@@ -32,7 +33,8 @@ def write_logs(folder: Path, n: int) -> dict[str, Path]:
     payloads = [msg.encode({"RollRate": float(r), "PitchRate": 0.0, "YawRate": 0.0,
                             "Status": 0, "Counter": i % 256}) for i, r in enumerate(rates)]
     paths = {}
-    for suffix, writer_cls in ((".blf", can.BLFWriter), (".asc", can.ASCWriter)):
+    for suffix, writer_cls in ((".blf", can.BLFWriter), (".asc", can.ASCWriter),
+                               (".mf4", can.MF4Writer)):
         path = folder / f"rr3k_{n}{suffix}"
         with writer_cls(path) as writer:
             for i, data in enumerate(payloads):
@@ -52,8 +54,9 @@ def ours(path: Path) -> int:
 def plain(path: Path) -> int:
     """python-can's reader and cantools' per-frame decode, values into a list."""
     db, _ = load_dbc("rr3k")
-    reader = (can.ASCReader(path, relative_timestamp=False) if path.suffix == ".asc"
-              else can.BLFReader(path))
+    reader: can.io.generic.MessageReader = (
+        can.ASCReader(path, relative_timestamp=False) if path.suffix == ".asc"
+        else can.MF4Reader(path) if path.suffix == ".mf4" else can.BLFReader(path))
     t, v = [], []
     for m in reader:
         if m.arbitration_id == 0x100:
@@ -74,7 +77,8 @@ def main() -> None:
     with tempfile.TemporaryDirectory() as tmp:
         start = time.perf_counter()
         paths = write_logs(Path(tmp), args.frames)
-        print(f"wrote {args.frames} frames as BLF and ASC in {time.perf_counter() - start:.1f} s")
+        print(f"wrote {args.frames} frames as BLF, ASC and MF4 in "
+              f"{time.perf_counter() - start:.1f} s")
         for suffix, path in paths.items():
             assert ours(path) == plain(path) == args.frames
             t_ours = median_time(partial(ours, path), args.repeats)

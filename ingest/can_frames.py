@@ -135,6 +135,8 @@ def open_reader(path: Path) -> can.io.generic.MessageReader:
         return can.CanutilsLogReader(source)
     if suffix == ".trc":
         return can.TRCReader(source)
+    if suffix == ".mf4":  # an ASAM MDF4 bus log, through asammdf
+        return can.MF4Reader(source)
     raise UnknownFormatError(f"{path}: not a CAN log this reads (suffixes: "
                              f"{', '.join(CAN_LOG_SUFFIXES + GZIP_SUFFIXES)})")
 
@@ -181,6 +183,10 @@ def read_can_log(path: str | Path) -> Frames:
     path = Path(path)
     if not path.is_file():
         raise IngestError(f"{path}: no such file")
+    if path.suffix.lower() == ".mf4":  # read as arrays, not frame by frame
+        from ingest.mdf import bus_frames
+
+        return bus_frames(path)
     if path.suffix.lower() == ".blf":
         _check_blf_complete(path)
     collector = FrameCollector(str(path))

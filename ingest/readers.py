@@ -23,6 +23,7 @@ from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
+import yaml
 
 from ingest.bag import BagTopics, read_bag
 from ingest.can_frames import GZIP_SUFFIXES
@@ -31,6 +32,7 @@ from ingest.errors import IngestError, UnknownFormatError, reading
 from ingest.events import EventOptions, detect_trip, integrated_angle
 from ingest.isomme import is_isomme, read_isomme
 from ingest.mcap_record import is_record, read_record
+from ingest.mdf import MdfMap, is_mdf_map, load_mdf_map, read_mdf
 from ingest.nmea import looks_like_nmea, read_nmea
 from ingest.part import Part, merge
 from ingest.quality import QualityOptions
@@ -83,6 +85,8 @@ def kind_of(path: Path) -> str:
                                  "(metadata.yaml)")
     if suffix == ".mme":
         return "isomme"
+    if suffix == ".mf4":
+        return "mdf"
     if suffix == ".mcap":
         with reading(path, "an MCAP file"):
             return "record" if is_record(path) else "bag"
@@ -100,12 +104,13 @@ def kind_of(path: Path) -> str:
 
 
 KIND_NAMES = {"video": "a video-analysis folder", "isomme": "an ISO-MME data set",
+              "mdf": "an MDF4 file",
               "nmea": "an NMEA log", "record": "a test record", "bag": "a ROS bag",
               "can": "a CAN log"}
 
 
 def read_part(path: str | Path, options: IngestOptions, signal_map: SignalMap | None,
-              kind: str | None = None) -> Part:
+              kind: str | None = None, mdf_map: MdfMap | None = None) -> Part:
     """One input's contribution (``kind`` from `kind_of` if not given).
 
     Raises:
@@ -125,6 +130,8 @@ def read_part(path: str | Path, options: IngestOptions, signal_map: SignalMap | 
             return record_part(read_record(path), str(path))
         if kind == "bag":
             return read_bag(path, options.topics, signal_map, options.quality)
+        if kind == "mdf":
+            return read_mdf(path, signal_map, mdf_map, options.quality)
         if signal_map is None:
             raise IngestError(f"{path}: a CAN log needs a DBC (--dbc FILE, or rr3k / oxts for "
                               "the shipped ones) or a signal map (--map FILE)")
@@ -142,6 +149,24 @@ def record_part(record: TestRecord, source: str) -> Part:
                 total_roll_rad=record.total_roll_rad, warnings=record.warnings)
 
 
+def load_maps(options: IngestOptions) -> tuple[SignalMap | None, MdfMap | None]:
+    """The DBC signal map and the MDF channel map the options name (``--map`` is one or the
+    other: ``message``/``signal`` entries, or ``channel`` entries).
+
+    Raises:
+        IngestError: as `load_signal_map` and `load_mdf_map`.
+    """
+    if options.signal_map is not None and Path(options.signal_map).is_file():
+        with reading(options.signal_map, "a signal map"):
+            spec = yaml.safe_load(Path(options.signal_map).read_text(encoding="utf-8"))
+        if is_mdf_map(spec):
+            mdf_map = load_mdf_map(options.signal_map)
+            return (load_signal_map(None, options.dbc) if options.dbc else None), mdf_map
+    if options.dbc is not None or options.signal_map is not None:
+        return load_signal_map(options.signal_map, options.dbc), None
+    return None, None
+
+
 def read_inputs(inputs: Sequence[str | Path], options: IngestOptions = IngestOptions()
                 ) -> TestRecord:
     """Read every input and assemble one test record.
@@ -153,11 +178,9 @@ def read_inputs(inputs: Sequence[str | Path], options: IngestOptions = IngestOpt
     if not paths:
         raise IngestError("no input given")
     kinds = [kind_of(p) for p in paths]
-    signal_map = None
-    if options.dbc is not None or options.signal_map is not None:
-        signal_map = load_signal_map(options.signal_map, options.dbc)
-    part = merge([read_part(p, options, signal_map, k) for p, k in zip(paths, kinds,
-                                                                         strict=True)])
+    signal_map, mdf_map = load_maps(options)
+    part = merge([read_part(p, options, signal_map, k, mdf_map)
+                  for p, k in zip(paths, kinds, strict=True)])
     return assemble(part, options, default_id=paths[0].stem)
 
 

@@ -21,6 +21,8 @@ Inputs (any number; each channel from one of them):
   folder with test.yaml + CSVs   video analysis / spreadsheet export (see README: schema)
   folder with *.mme              ISO-MME data set (vehicle roll-rate channel ..VEHC......AVX.)
   .log .asc .blf .trc (.gz)      CAN log (candump, Vector ASC/BLF, PEAK TRC) + --dbc/--map
+  .mf4                           ASAM MDF4: CAN bus log + --dbc/--map, or decoded signals +
+                                 --map with channel: entries
   .mcap .db3 .bag, bag folder    ROS bag: sensor_msgs/Imu, can_msgs/Frame, NavSatFix,
                                  TwistStamped (topics found by type, or --*-topic)
   .log .nmea .txt with NMEA      GPS speed (RMC, VTG, GGA), used before trip only
