@@ -118,13 +118,16 @@ class DecodeReport:
     wrong_length: int
 
 
-def _counter_gaps(counter: IntArray, bits: int) -> tuple[npt.NDArray[np.bool_], int]:
-    """Samples preceded by missing frames according to a rolling counter; frames missing."""
+def counter_gaps(counter: IntArray, bits: int) -> tuple[npt.NDArray[np.bool_], int, int]:
+    """What a rolling counter of ``bits`` bits says: the samples preceded by missing frames,
+    how many frames are missing (a step of k > 1, modulo the wrap, is k − 1 missing), and how
+    many frames repeat the counter of the one before (a step of 0: sent twice, not 2^bits − 1
+    missing)."""
     step = np.diff(counter) % (1 << bits)
     gap = np.zeros(counter.size, dtype=bool)
-    gap[1:] = step != 1
-    missing = int(np.sum((step - 1) % (1 << bits)))
-    return gap, missing
+    gap[1:] = step > 1
+    missing = int(np.sum(step[step > 1] - 1))
+    return gap, missing, int(np.count_nonzero(step == 0))
 
 
 def _of_message(frames: Frames, msg: Message) -> npt.NDArray[np.bool_]:
@@ -202,11 +205,14 @@ def decode_channel(frames: Frames, spec: SignalSpec,
                    is_rate=spec.channel == "roll_rate", options=options)
     if spec.counter is not None:
         counter = raw_values(sel.data, spec.counter)
-        gap, missing = _counter_gaps(counter, int(spec.counter.length))
+        gap, missing, repeated = counter_gaps(counter, int(spec.counter.length))
         flags[gap] |= np.uint8(SampleFlag.DROPOUT)
         if missing:
             warnings.append(f"{where}: the rolling counter {spec.counter.name} shows {missing} "
                             "missing frame(s)")
+        if repeated:
+            warnings.append(f"{where}: {repeated} frame(s) repeat the rolling counter "
+                            f"{spec.counter.name} of the frame before")
     if dt.size and frames.t_s.max() - t[-1] > 10 * float(np.median(dt)):
         warnings.append(f"{where}: the frames stop at t = {t[-1]:.3f} s, "
                         f"{frames.t_s.max() - t[-1]:.3f} s before the log ends")

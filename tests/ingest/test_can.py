@@ -202,3 +202,13 @@ def test_truncated_and_corrupt_logs(tmp_path: Path) -> None:
     empty.write_text("")
     with pytest.raises(IngestError, match=r"empty.log: no CAN data frames"):
         read_can_log(empty)
+
+
+def test_a_rolling_counter_repeat_is_not_a_wrap_of_missing_frames() -> None:
+    from ingest.can_decode import counter_gaps
+
+    # 4-bit counter: 14, 15, 0 (wrap), 0 (repeat), 1, 4 (2 missing), 5
+    counter = np.array([14, 15, 0, 0, 1, 4, 5], dtype=np.int64)
+    gap, missing, repeated = counter_gaps(counter, 4)
+    assert gap.tolist() == [False, False, False, False, False, True, False]
+    assert (missing, repeated) == (2, 1)

@@ -20,8 +20,8 @@ from ingest.errors import IngestError
 from ingest.readers import IngestOptions, read_inputs
 
 BAGS = Path(__file__).resolve().parents[2] / "bags"
-MUTANTS = 40
-"""Mutants per input kind (the whole fuzz runs in about 15 s here)."""
+MUTANTS = 50
+"""Mutants per input kind (the whole fuzz runs in about 20 s here)."""
 HANG_S = 20
 TEXT = (".asc", ".log", ".trc", ".nmea", ".yaml", ".csv")
 CASES = {  # input kind: (what to copy from bags/, the file in it to mutate, options)
@@ -36,7 +36,26 @@ CASES = {  # input kind: (what to copy from bags/, the file in it to mutate, opt
     "record": ("S3.mcap", None, IngestOptions()),
     "video-yaml": ("AN", "test.yaml", IngestOptions()),
     "video-csv": ("AN", "roll_angle.csv", IngestOptions()),
+    "mf4": ("", None, IngestOptions(dbc="rr3k")),  # written by python-can's MF4Writer
 }
+_MF4: list[Path] = []
+
+
+def _mf4_log() -> Path:
+    """An MDF4 bus log of RR3K frames (made once per session)."""
+    if not _MF4:
+        import tempfile
+
+        import can
+
+        from tests.ingest.helpers import rr3k_messages
+
+        path = Path(tempfile.mkdtemp()) / "bus.mf4"
+        with can.MF4Writer(path) as writer:
+            for m in rr3k_messages(500):
+                writer.on_message_received(m)
+        _MF4.append(path)
+    return _MF4[0]
 
 
 def mutate(data: bytes, rng: random.Random, text: bool) -> bytes:
@@ -84,7 +103,7 @@ def _read_mutant(work: Path, case: str, data: bytes | None, rng: random.Random |
     """Copy the case's input into ``work``, mutate it (with ``rng``, or set it to ``data``),
     read it; fail on anything but an IngestError."""
     src, inner, options = CASES[case]
-    source = BAGS / src
+    source = _mf4_log() if case == "mf4" else BAGS / src
     dst = work / source.name
     shutil.rmtree(work, ignore_errors=True)
     work.mkdir(parents=True)
