@@ -2,8 +2,9 @@
 
 cantools supplies the database and each signal's layout (start bit, length, byte order, sign,
 scale, offset, limits); the bits are pulled out of all frames of a message at once by viewing
-the 8 data bytes of every frame as one 64-bit integer. `tests/test_can_decode.py` checks the
-result against cantools' own per-frame decode.
+the 8 data bytes that hold it (the first 8, or for a CAN FD signal further on, the 8 from the
+byte of its first bit) of every frame as one 64-bit integer. The tests check the result
+against cantools' own per-frame decode.
 """
 
 from __future__ import annotations
@@ -24,36 +25,43 @@ from ingest.unit_names import si_factor
 IntArray = npt.NDArray[np.int64]
 
 
-def _bit_layout(signal: Signal) -> tuple[bool, int, int]:
-    """(little-endian, shift, length) of ``signal`` in the 64-bit word of 8 data bytes read in
-    its byte order.
+def _bit_layout(signal: Signal) -> tuple[bool, int, int, int]:
+    """(little-endian, byte offset, shift, length) of ``signal`` in the 64-bit word of the 8
+    data bytes from the offset, read in its byte order: the first 8 bytes where the signal
+    lies in them, else (CAN FD) the 8 from the byte of its first bit.
 
     Raises:
-        IngestError: the signal does not fit in 8 bytes.
+        DecodeError: a signal of more than 63 bits, or one that spans more than 8 bytes.
     """
     length = int(signal.length)
     if length > 63:
-        raise IngestError(f"signal {signal.name}: {length}-bit signals are not supported")
+        raise DecodeError(f"signal {signal.name}: {length}-bit signals are not supported")
     little = signal.byte_order == "little_endian"
     if little:
-        shift = int(signal.start)
+        first = int(signal.start)  # LSB, counted from the frame's first bit
+        offset = 0 if first + length <= 64 else first // 8
+        shift = first - 8 * offset
     else:  # Motorola: DBC start bit is the MSB, numbered bit 7..0 within each byte
         msb_from_top = (int(signal.start) // 8) * 8 + (7 - int(signal.start) % 8)
-        shift = 64 - msb_from_top - length
+        offset = 0 if msb_from_top + length <= 64 else msb_from_top // 8
+        shift = 64 - (msb_from_top - 8 * offset) - length
     if shift < 0 or shift + length > 64:
-        raise IngestError(f"signal {signal.name}: bits {signal.start}+{length} do not fit in "
+        raise DecodeError(f"signal {signal.name}: bits {signal.start}+{length} span more than "
                           "8 bytes")
-    return little, shift, length
+    return little, offset, shift, length
 
 
 def raw_values(data: npt.NDArray[np.uint8], signal: Signal) -> IntArray:
-    """The raw integer of ``signal`` in each frame (rows of 8 data bytes), sign-extended.
+    """The raw integer of ``signal`` in each frame (rows of data bytes), sign-extended.
 
     Raises:
-        IngestError: the signal does not fit in 8 bytes.
+        DecodeError: as `_bit_layout`.
     """
-    little, shift, length = _bit_layout(signal)
-    words = np.ascontiguousarray(data, dtype=np.uint8)
+    little, offset, shift, length = _bit_layout(signal)
+    window = data[:, offset: offset + 8]
+    if window.shape[1] < 8:
+        window = np.pad(window, ((0, 0), (0, 8 - window.shape[1])))
+    words = np.ascontiguousarray(window, dtype=np.uint8)
     value = words.view("<u8" if little else ">u8").reshape(-1)
     raw = ((value >> np.uint64(shift)) & np.uint64((1 << length) - 1)).astype(np.int64)
     if signal.is_signed:
@@ -62,14 +70,15 @@ def raw_values(data: npt.NDArray[np.uint8], signal: Signal) -> IntArray:
 
 
 def raw_value(data: bytes, signal: Signal) -> int:
-    """`raw_values` for one frame's data (at most 8 bytes, zero-padded), in plain integers:
-    a few times faster than a one-row array, for frames decoded as they arrive.
+    """`raw_values` for one frame's data, in plain integers: a few times faster than a
+    one-row array, for frames decoded as they arrive.
 
     Raises:
-        IngestError: the signal does not fit in 8 bytes.
+        DecodeError: as `_bit_layout`.
     """
-    little, shift, length = _bit_layout(signal)
-    word = int.from_bytes(data.ljust(8, b"\0")[:8], "little" if little else "big")
+    little, offset, shift, length = _bit_layout(signal)
+    word = int.from_bytes(data[offset: offset + 8].ljust(8, b"\0"),
+                          "little" if little else "big")
     raw = (word >> shift) & ((1 << length) - 1)
     if signal.is_signed and raw >= 1 << (length - 1):
         raw -= 1 << length
@@ -256,8 +265,7 @@ def decode(frames: Frames, signal_map: SignalMap,
         more = f" and {len(skipped) - 8} more" if len(skipped) > 8 else ""
         warnings.append(f"{frames.source}: skipped {sum(skipped.values())} frame(s) with "
                         f"identifiers not in the signal map: {listed}{more}")
-    for kind, n in (("error", frames.error_frames), ("remote", frames.remote_frames),
-                    ("CAN FD", frames.fd_frames)):
+    for kind, n in (("error", frames.error_frames), ("remote", frames.remote_frames)):
         if n:
             warnings.append(f"{frames.source}: skipped {n} {kind} frame(s)")
     return channels, DecodeReport(tuple(warnings), skipped, wrong_total)

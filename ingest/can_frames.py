@@ -32,16 +32,18 @@ def log_suffix(path: Path) -> str:
 
 @dataclass(frozen=True)
 class Frames:
-    """Classic CAN frames (up to 8 data bytes) in arrival order.
+    """CAN frames (classic, up to 8 data bytes, and CAN FD, up to 64) in arrival order.
 
     Attributes:
         t_s: timestamps, s (absolute POSIX time where the log has it).
         arbitration_id: CAN identifiers.
         is_extended: 29-bit identifiers.
         dlc: data length of each frame, bytes.
-        data: the data bytes, zero-padded to 8: shape (N, 8).
+        data: the data bytes, zero-padded: shape (N, 8), or (N, 64) where CAN FD frames of
+            more than 8 bytes are among them.
         source: the file (or topic) the frames came from.
-        error_frames, remote_frames, fd_frames: frames skipped, by kind.
+        error_frames, remote_frames: frames skipped, by kind.
+        fd_frames: CAN FD frames of more than 8 data bytes among them.
     """
 
     t_s: npt.NDArray[np.float64]
@@ -75,11 +77,17 @@ class FrameCollector:
         self._data = bytearray()
         self.error_frames = 0
         self.remote_frames = 0
-        self.fd_frames = 0
+        self._fd: list[tuple[int, bytes]] = []
+
+    @property
+    def fd_frames(self) -> int:
+        """CAN FD frames of more than 8 bytes collected."""
+        return len(self._fd)
 
     def add(self, t_s: float, arbitration_id: int, is_extended: bool, data: bytes | bytearray,
             *, is_error: bool = False, is_remote: bool = False) -> None:
-        """Add one frame; error, remote and CAN FD (> 8 bytes) frames are counted, not kept."""
+        """Add one frame (up to 64 data bytes); error and remote frames are counted, not
+        kept."""
         if is_error:
             self.error_frames += 1
             return
@@ -87,16 +95,29 @@ class FrameCollector:
             self.remote_frames += 1
             return
         n = len(data)
-        if n > 8:
-            self.fd_frames += 1
+        if n > 64:
+            self.error_frames += 1
             return
+        if n > 8:  # CAN FD: kept aside, the 8-byte rows stay compact
+            self._fd.append((len(self._t), bytes(data)))
+            data = b""
         self._t.append(t_s)
         self._id.append(arbitration_id)
         self._ext.append(is_extended)
         self._dlc.append(n)
         self._data += data
-        if n < 8:
-            self._data += bytes(8 - n)
+        if len(data) < 8:
+            self._data += bytes(8 - len(data))
+
+    def _rows(self) -> npt.NDArray[np.uint8]:
+        rows = np.frombuffer(bytes(self._data), dtype=np.uint8).reshape(-1, 8).copy()
+        if not self._fd:
+            return rows
+        wide = np.zeros((rows.shape[0], 64), dtype=np.uint8)
+        wide[:, :8] = rows
+        for i, data in self._fd:
+            wide[i, : len(data)] = np.frombuffer(data, dtype=np.uint8)
+        return wide
 
     def frames(self) -> Frames:
         """The frames collected so far."""
@@ -105,7 +126,7 @@ class FrameCollector:
             arbitration_id=np.array(self._id, dtype=np.uint32),
             is_extended=np.array(self._ext, dtype=bool),
             dlc=np.array(self._dlc, dtype=np.uint8),
-            data=np.frombuffer(bytes(self._data), dtype=np.uint8).reshape(-1, 8).copy(),
+            data=self._rows(),
             source=self.source,
             error_frames=self.error_frames,
             remote_frames=self.remote_frames,

@@ -96,8 +96,7 @@ def load_mdf_map(path: str | Path) -> MdfMap:
 
 
 def bus_frames(path: str | Path) -> Frames:
-    """The classic CAN data frames of an MDF4 bus log, in time order (CAN FD frames, of more
-    than 8 bytes, are counted and left out, as `ingest.can_frames.FrameCollector` does).
+    """The CAN data frames (classic and CAN FD) of an MDF4 bus log, in time order.
 
     Raises:
         IngestError: not a bus log, or no data frame.
@@ -129,13 +128,13 @@ def bus_frames(path: str | Path) -> Frames:
     width = max(p[4].shape[1] for p in parts)
     data = np.concatenate([np.pad(p[4], ((0, 0), (0, width - p[4].shape[1])))
                            for p in parts]).astype(np.uint8)
-    classic = dlc <= 8
-    order = np.argsort(t[classic], kind="stable")
-    frames = Frames(t_s=t[classic][order], arbitration_id=ident[classic][order],
-                    is_extended=ext[classic][order], dlc=dlc[classic][order].astype(np.uint8),
-                    data=np.ascontiguousarray(data[classic][order][:, :8]), source=str(path),
-                    error_frames=int(errors), remote_frames=int(remotes),
-                    fd_frames=int(np.count_nonzero(~classic)))
+    fd = dlc > 8
+    order = np.argsort(t, kind="stable")
+    frames = Frames(t_s=t[order], arbitration_id=ident[order], is_extended=ext[order],
+                    dlc=dlc[order].astype(np.uint8),
+                    data=np.ascontiguousarray(data[order][:, : 64 if fd.any() else 8]),
+                    source=str(path), error_frames=int(errors), remote_frames=int(remotes),
+                    fd_frames=int(np.count_nonzero(fd)))
     if len(frames) == 0:
         raise IngestError(f"{path}: no CAN data frames in the log")
     return frames

@@ -107,3 +107,47 @@ def test_frames_longer_than_the_dbc_and_a_unit_from_the_map(tmp_path: Path) -> N
     smap.write_text(smap.read_text().replace("  unit: degrees\n", ""), encoding="utf-8")
     with pytest.raises(IngestError, match=r"add 'unit: \.\.\.'"):
         read_inputs([log], IngestOptions(signal_map=str(smap)))
+
+
+@pytest.mark.parametrize("suffix", [".asc", ".blf", ".mf4"])
+def test_can_fd_frames_decode_as_cantools_decodes_them(tmp_path: Path, suffix: str) -> None:
+    # a 64-byte CAN FD message with a little-endian roll rate at byte 50 and a big-endian
+    # roll angle at bytes 60-61 (beyond the first 8 bytes), among classic frames
+    from cantools.database import Database
+    from cantools.database.can import Message, Signal
+    from cantools.database.conversion import BaseConversion
+
+    tenth = BaseConversion.factory(scale=0.1)
+    rate = Signal("RollRate", start=400, length=16, is_signed=True, conversion=tenth,
+                  unit="deg/s")
+    angle = Signal("RollAngle", start=487, length=16, byte_order="big_endian",
+                   is_signed=True, conversion=tenth, unit="deg")
+    fd = Message(frame_id=0x1F0, name="FdGyro", length=64, signals=[rate, angle], is_fd=True)
+    db = Database(messages=[fd])
+    dbc = tmp_path / "fd.dbc"
+    dbc.write_text(db.as_dbc_string(), encoding="utf-8")
+    (tmp_path / "fd.yaml").write_text(
+        f"dbc: {dbc}\nroll_rate:\n  message: FdGyro\n  signal: RollRate\n"
+        "roll_angle:\n  message: FdGyro\n  signal: RollAngle\n", encoding="utf-8")
+    t = np.arange(400) * 1e-3
+    frames = []
+    for i, ti in enumerate(t):
+        data = fd.encode({"RollRate": round(250 * np.sin(3 * ti), 1),
+                          "RollAngle": round(90 * ti, 1)})
+        frames.append(can.Message(timestamp=1.7e9 + ti, arbitration_id=0x1F0,
+                                  is_extended_id=False, is_fd=True, data=bytes(data)))
+        if i % 4 == 0:  # a classic frame of another id in between
+            frames.append(can.Message(timestamp=1.7e9 + ti + 1e-4, arbitration_id=0x55,
+                                      is_extended_id=False, data=bytes(8)))
+    writers = {".asc": can.ASCWriter, ".blf": can.BLFWriter, ".mf4": can.MF4Writer}
+    log = tmp_path / f"fd{suffix}"
+    with writers[suffix](log) as writer:
+        for m in frames:
+            writer.on_message_received(m)
+    record = read_inputs([log], IngestOptions(signal_map=str(tmp_path / "fd.yaml")))
+    assert record.roll_rate is not None and record.roll_angle is not None
+    expected: list[Any] = [fd.decode(bytes(m.data)) for m in frames if m.arbitration_id == 0x1F0]
+    assert np.degrees(record.roll_rate.values * record.roll_direction) == pytest.approx(
+        [e["RollRate"] for e in expected], abs=1e-9)
+    assert np.degrees(record.roll_angle.values * record.roll_direction) == pytest.approx(
+        [e["RollAngle"] for e in expected], abs=1e-9)
