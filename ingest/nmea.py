@@ -45,6 +45,22 @@ def looks_like_nmea(path: Path) -> bool:
     return False
 
 
+def _other_line(text: str) -> str | None:
+    """What a line that is no standard NMEA sentence is (comment, proprietary, AIS, text,
+    binary), or None for a standard sentence (or one that may be, to be parsed)."""
+    if text.startswith("#"):
+        return "comment"
+    if not text.isascii() or any(ord(c) < 32 for c in text):
+        return "binary"
+    if text.startswith("!"):
+        return "AIS"
+    if text.startswith("$P"):
+        return "proprietary"
+    if len(text) > 6 and text[0] == "$" and text[3:6] == "TXT":
+        return "text"
+    return None
+
+
 @dataclass
 class _Epoch:
     t_s: float
@@ -69,6 +85,7 @@ def read_nmea(path: str | Path) -> Part:
     bad: list[int] = []
     date: dt.date | None = None
     last_t: float | None = None
+    skipped: dict[str, int] = {}
     for number, line in enumerate(lines, start=1):
         text = line.strip()
         if not text:
@@ -76,6 +93,10 @@ def read_nmea(path: str | Path) -> Part:
         prefix_t: float | None = None
         if m := _PREFIX.match(text):
             prefix_t, text = float(m["t"]), m["s"]
+        other = _other_line(text)
+        if other is not None:
+            skipped[other] = skipped.get(other, 0) + 1
+            continue
         try:
             msg = pynmea2.parse(text)
         except (pynmea2.ParseError, ValueError, AttributeError):
@@ -128,6 +149,9 @@ def read_nmea(path: str | Path) -> Part:
         except (TypeError, ValueError):
             bad.append(number)
     warnings = []
+    if skipped:
+        warnings.append(f"{path}: skipped " + ", ".join(
+            f"{n} {kind} line(s)" for kind, n in sorted(skipped.items())))
     if bad:
         shown = ", ".join(str(n) for n in bad[:5]) + (" ..." if len(bad) > 5 else "")
         warnings.append(f"{path}: skipped {len(bad)} line(s) that are not valid NMEA "

@@ -104,7 +104,9 @@ def test_nmea_is_recognised_by_content_after_a_banner(tmp_path: Path) -> None:
     # by content; a .nmea file is NMEA by its name
     import pynmea2
 
-    banner = [f"# capture comment {i}" for i in range(25)] + ["$PMTK010,001*2E"] * 5
+    banner = ([f"# capture comment {i}" for i in range(25)] + ["$PMTK010,001*2E"] * 5
+              + ["$GNTXT,01,01,02,u-blox AG*4C", "!AIVDM,1,1,,A,13aG?P0P00PD;88MD5MTDww@2<0L,0*7B",
+                 "\x00\x01\xb5b binary"])
     epochs = []
     for i in range(5):
         hms = f"1200{i:02d}.00"
@@ -113,11 +115,13 @@ def test_nmea_is_recognised_by_content_after_a_banner(tmp_path: Path) -> None:
                                                     "", ""))))
     for name in ("capture.log", "capture.nmea"):
         log = tmp_path / name
-        log.write_text("\n".join(banner + epochs) + "\n", encoding="ascii")
+        log.write_text("\n".join(banner + epochs) + "\n", encoding="latin-1")
         record = read_inputs([log], IngestOptions())
         assert record.gps_speed is not None
         assert record.gps_speed.values == pytest.approx(
             [(20 + i) * 1852 / 3600 for i in range(5)])
+        assert any("skipped 1 AIS line(s), 1 binary line(s), 25 comment line(s), "
+                   "5 proprietary line(s), 1 text line(s)" in w for w in record.warnings)
 
 
 @pytest.mark.parametrize("name", ["logfile.asc", "test_CanMessage.blf", "test_CanFdMessage.asc",
