@@ -29,7 +29,7 @@ from ingest.errors import IngestError, MetadataError
 from ingest.part import Part
 from ingest.quality import QualityOptions, assess, describe
 from ingest.record import CHANNEL_UNITS, Channel, SampleFlag
-from ingest.signal_map import MAPPABLE, SignalMap
+from ingest.signal_map import MAPPABLE, SignalMap, map_sign
 from ingest.unit_names import si_factor
 
 BUS_CHANNEL = "CAN_DataFrame.ID"
@@ -81,14 +81,7 @@ def load_mdf_map(path: str | Path) -> MdfMap:
                                 f"{', '.join(MAPPABLE)}")
         if not isinstance(entry, dict) or not entry.get("channel"):
             raise MetadataError(f"{where}: {channel} needs 'channel' (the MDF channel name)")
-        raw_sign = entry.get("sign", 1)
-        try:
-            sign = float(raw_sign)
-        except (TypeError, ValueError):
-            sign = float("nan")
-        if sign not in (1.0, -1.0):
-            raise MetadataError(f"{where}: {channel}.sign = {raw_sign!r}: must be 1 or -1")
-        out.append(MdfChannel(channel, str(entry["channel"]), sign,
+        out.append(MdfChannel(channel, str(entry["channel"]), map_sign(entry, where, channel),
                               str(entry["unit"]) if entry.get("unit") else None))
     if not out:
         raise MetadataError(f"{where}: maps no channel")

@@ -115,7 +115,12 @@ def _message(db: Database, ref: Any, where: str, channel: str) -> Message:
         raise IngestError(f"{where}: the DBC has no message {ref!r}") from None
 
 
-def _sign(entry: dict[str, Any], where: str, channel: str) -> float:
+def map_sign(entry: dict[str, Any], where: str, channel: str) -> float:
+    """A map entry's ``sign`` (default 1).
+
+    Raises:
+        MetadataError: a sign that is not 1 or -1.
+    """
     raw = entry.get("sign", 1)
     try:
         sign = float(raw)
@@ -205,7 +210,7 @@ def load_signal_map(map_path: str | Path | None, dbc: str | Path | None) -> Sign
         msg = _message(db, entry["message"], where, channel)
         specs.append(SignalSpec(
             channel=channel, message=msg, signal=_signal(msg, entry["signal"], where),
-            sign=_sign(entry, where, channel),
+            sign=map_sign(entry, where, channel),
             counter=_signal(msg, entry["counter"], where) if "counter" in entry else None,
             status=_signal(msg, entry["status"], where) if "status" in entry else None,
             status_ok=_status_ok(entry, where, channel),
