@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import os
 import signal
 import sys
 import threading
@@ -64,6 +65,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         signal.signal(signal.SIGTERM, _terminate)
     try:
         status: int = args.run(args)
+    except BrokenPipeError:  # the reader of our output went away (| head): quietly
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        return 141
     except (RolloverError, OSError) as exc:
         print(f"rollover {args.command}: error: {one_line(str(exc))}", file=sys.stderr)
         return 1

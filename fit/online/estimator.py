@@ -337,7 +337,8 @@ class OnlineEstimator:
         est = Estimate(t_s, Phase.PRE_TRIP, NAN, NAN, NAN, NAN, NAN, NAN,
                        pre.gps[-1][1] if pre.gps else NAN, NAN,
                        pre.recent[-1] if pre.recent else NAN,
-                       pre.angle_rad if pre.direction else NAN, NAN, NAN, NAN, None, None, None)
+                       pre.angle_rad if pre.direction else NAN, NAN, NAN, NAN, self.trip_s,
+                       self.cfg.first_contact_s, None)
         self.estimates.append(est)
         return [est]
 
