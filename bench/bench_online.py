@@ -18,9 +18,9 @@ from dataclasses import replace
 
 import numpy as np
 
-from fit.online import run_record
 from fit.online.estimator import OnlineEstimator
 from ingest.record import Channel, TestRecord
+from ingest.replay import run_record
 from ingest.synth.physics_tests import EVAL_SEEDS, KINDS, physics_record, physics_test
 
 

@@ -23,11 +23,12 @@ from pathlib import Path
 
 import numpy as np
 
-from fit.online import Tuning, run_record
+from fit.online import Tuning
 from fit.online.score import Score, score
 from fit.units import rad_to_rolls
 from ingest.events import measured_roll_angle
 from ingest.mcap_record import read_record
+from ingest.replay import run_record
 from ingest.synth.physics_tests import (
     DEV_SEEDS,
     EVAL_SEEDS,

@@ -30,3 +30,20 @@ def test_the_cli_for_table3_does_not_import_rclpy() -> None:
     code = ("import sys; from rollover_ros.cli import build_parser; build_parser(); "
             "sys.exit('rclpy' in sys.modules)")
     assert subprocess.run([sys.executable, "-c", code], check=False).returncode == 0
+
+
+def test_the_online_estimator_imports_nothing_above_fit() -> None:
+    # fit/online/ (lazy imports included): the records it is replayed from are ingest's, so
+    # the replay lives in ingest.replay; the estimator takes plain numbers
+    import ast
+    from pathlib import Path
+
+    online = Path(__file__).resolve().parents[1] / "fit" / "online"
+    upward = []
+    for path in sorted(online.glob("*.py")):
+        for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+            names = ([a.name for a in node.names] if isinstance(node, ast.Import)
+                     else [node.module or ""] if isinstance(node, ast.ImportFrom) else [])
+            upward += [f"{path.name}: {n}" for n in names
+                       if n.split(".")[0] in ("ingest", "rollover_ros")]
+    assert upward == []

@@ -76,7 +76,7 @@ def test_replayed_record_through_the_node(ros_env: dict[str, str]) -> None:
     assert stamps.size > 100 and np.median(np.diff(stamps)) <= 0.02  # ≥ 50 Hz in the roll
     # told what `rollover estimate` is told (--from-record: the trip's time, speed, roll rate
     # and angle, first contact), the node's first prediction is the offline one
-    from fit.online import estimate_record
+    from ingest.replay import estimate_record
 
     first = next(m for m in got if m.phase == RolloverEstimate.PHASE_AIRBORNE)
     offline = next(e for e in estimate_record(record) if e.phase == Phase.AIRBORNE)

@@ -11,7 +11,9 @@ filter; predictions anchored on the measured state; phases as probabilities. The
 - `fit.online.predict`, `fit.online.phase`: predictions, phase probabilities, the label;
 - `fit.online.trip`: what the trip needs, before roll initiation;
 - `fit.online.estimator`: `OnlineEstimator`, samples in, `Estimate` (`fit.online.estimate`) out;
-- `fit.online.replay`: a test record replayed through it (`run_record`).
+- `fit.online.score`: a run scored against a test's truth (for evaluations).
+
+A test record is replayed through it by `ingest.replay.run_record` (records are `ingest`'s).
 
 docs/online.md describes the algorithm, its parameters and its validation.
 """
@@ -19,8 +21,7 @@ docs/online.md describes the algorithm, its parameters and its validation.
 from fit.online.config import ASSUMED_V0_M_S, OnlineConfig, OnlineError, Tuning
 from fit.online.estimate import Estimate
 from fit.online.estimator import OnlineEstimator
-from fit.online.replay import estimate_record, run_record
 from fit.online.screen import Counters
 
 __all__ = ["ASSUMED_V0_M_S", "Counters", "Estimate", "OnlineConfig", "OnlineError",
-           "OnlineEstimator", "Tuning", "estimate_record", "run_record"]
+           "OnlineEstimator", "Tuning"]

@@ -60,12 +60,13 @@ def run(args: argparse.Namespace) -> int:
     """Estimate and write. Raises RolloverError for bad input."""
     from fit.atomic import atomic_output
     from fit.model import Phase
-    from fit.online import ASSUMED_V0_M_S, run_record
+    from fit.online import ASSUMED_V0_M_S
     from fit.units import m_s_to_mph, m_to_ft, rad_to_rolls
     from ingest import ros_types as rt
     from ingest.errors import IngestError
     from ingest.mcap_record import Ros2McapWriter
     from ingest.readers import read_inputs
+    from ingest.replay import run_record
     from rollover_ros.estimate_msg import phase_line
 
     record = read_inputs(args.inputs, ingest_options(args))

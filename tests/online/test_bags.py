@@ -12,10 +12,10 @@ import numpy as np
 import pytest
 
 from fit.model import Phase
-from fit.online import run_record
 from fit.online.score import Score, score
 from ingest.events import measured_roll_angle
 from ingest.mcap_record import read_record
+from ingest.replay import run_record
 
 BAGS = Path(__file__).resolve().parents[2] / "bags"
 ALL = ("A1", "A2", "A8", "AN", "O5", "O6", "S0", "S1", "S2", "S3", "S4", "T6")

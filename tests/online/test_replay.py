@@ -1,4 +1,4 @@
-"""fit.online.replay and ``rollover estimate``: records through the estimator, its MCAP and
+"""ingest.replay and ``rollover estimate``: records through the estimator, its MCAP and
 figure; the priors; the message definition."""
 
 from __future__ import annotations
@@ -11,9 +11,10 @@ import numpy as np
 import pytest
 
 from fit.model import Phase
-from fit.online import OnlineConfig, OnlineError, OnlineEstimator, estimate_record, run_record
+from fit.online import OnlineConfig, OnlineError, OnlineEstimator
 from fit.units import deg_to_rad
 from ingest.mcap_record import read_record
+from ingest.replay import estimate_record, run_record
 from rollover_ros.cli import main
 
 ROOT = Path(__file__).resolve().parents[2]

@@ -1,19 +1,20 @@
-"""A test record replayed through the estimator as if it were arriving live (the offline run
-behind ``rollover estimate`` and the evaluations)."""
+"""A test record replayed through the streaming estimator (`fit.online`) as if it were
+arriving live: the offline run behind ``rollover estimate`` and the evaluations. It lives
+here, above `fit`, because it reads records; the estimator itself takes plain numbers."""
 
 from __future__ import annotations
 
 from collections.abc import Callable
+from typing import Any
 
 import numpy as np
 
-from fit.online.config import OnlineConfig, OnlineError, Tuning
-from fit.online.estimate import Estimate
-from fit.online.estimator import OnlineEstimator
+from fit.online import Estimate, OnlineConfig, OnlineError, OnlineEstimator, Tuning
 from fit.paper import first_surface
+from ingest.record import TestRecord
 
 
-def run_record(record: object, *, use_given_events: bool = True, update_s: float = 0.01,
+def run_record(record: TestRecord, *, use_given_events: bool = True, update_s: float = 0.01,
                prior_leave_out: tuple[str, ...] = (), tuning: Tuning | None = None,
                seed: int = 0) -> OnlineEstimator:
     """Run the estimator over a test record's usable samples in time order and return it (its
@@ -26,10 +27,6 @@ def run_record(record: object, *, use_given_events: bool = True, update_s: float
     Raises:
         OnlineError: the record has no vehicle or no rotation data.
     """
-    from ingest.record import TestRecord
-
-    if not isinstance(record, TestRecord):
-        raise OnlineError(f"run_record needs a TestRecord, got {type(record).__name__}")
     if record.vehicle is None:
         raise OnlineError(f"{record.test_id}: the record has no vehicle (r, k)")
     if record.roll_rate is None and record.roll_angle is None:
@@ -73,6 +70,6 @@ def run_record(record: object, *, use_given_events: bool = True, update_s: float
     return est
 
 
-def estimate_record(record: object, **kwargs: object) -> list[Estimate]:
+def estimate_record(record: TestRecord, **kwargs: Any) -> list[Estimate]:
     """The estimates of `run_record` (same arguments; raises the same)."""
-    return run_record(record, **kwargs).estimates  # type: ignore[arg-type]
+    return run_record(record, **kwargs).estimates
