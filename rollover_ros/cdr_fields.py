@@ -17,6 +17,13 @@ from __future__ import annotations
 
 import struct
 
+from fit.errors import RolloverError
+
+
+class CdrError(RolloverError, ValueError):
+    """Bytes that are not the CDR encoding of the message they were received as."""
+
+
 _HEADER = 4
 _LITTLE = {b"\x00\x01", b"\x00\x03"}  # CDR_LE, PL_CDR_LE
 _BIG = {b"\x00\x00", b"\x00\x02"}
@@ -29,7 +36,7 @@ def _endian(buf: bytes | bytearray | memoryview) -> str:
         return "<"
     if kind in _BIG:
         return ">"
-    raise ValueError(f"not a CDR message (encapsulation {kind.hex() or 'missing'})")
+    raise CdrError(f"not a CDR message (encapsulation {kind.hex() or 'missing'})")
 
 
 def _header(buf: bytes | bytearray | memoryview, end: str) -> tuple[float, int]:
@@ -43,7 +50,7 @@ def imu_stamp_and_roll_rate(buf: bytes | bytearray | memoryview) -> tuple[float,
     """(header stamp, s; angular_velocity.x, rad/s) of a serialized sensor_msgs/msg/Imu.
 
     Raises:
-        ValueError: the bytes are not a CDR-encoded Imu (unknown encapsulation, too short).
+        CdrError: the bytes are not a CDR-encoded Imu (unknown encapsulation, too short).
     """
     end = _endian(buf)
     try:
@@ -51,7 +58,7 @@ def imu_stamp_and_roll_rate(buf: bytes | bytearray | memoryview) -> tuple[float,
         body = (past + 7) & ~7  # aligned to 8
         (rate_x,) = struct.unpack_from(end + "d", buf, _HEADER + body + _AFTER_STRING_TO_RATE_X)
     except struct.error as exc:
-        raise ValueError(f"a serialized Imu of {len(buf)} bytes is too short: {exc}") from exc
+        raise CdrError(f"a serialized Imu of {len(buf)} bytes is too short: {exc}") from exc
     return stamp, rate_x
 
 
@@ -59,7 +66,7 @@ def frame_fields(buf: bytes | bytearray | memoryview) -> tuple[float, int, bytes
     """(header stamp, s; id; the first dlc bytes of data) of a serialized can_msgs/msg/Frame.
 
     Raises:
-        ValueError: the bytes are not a CDR-encoded Frame (unknown encapsulation, too short, a
+        CdrError: the bytes are not a CDR-encoded Frame (unknown encapsulation, too short, a
             dlc over 8).
     """
     end = _endian(buf)
@@ -70,9 +77,9 @@ def frame_fields(buf: bytes | bytearray | memoryview) -> tuple[float, int, bytes
         start = _HEADER + body + 8
         data = bytes(buf[start:start + 8])
     except struct.error as exc:
-        raise ValueError(f"a serialized Frame of {len(buf)} bytes is too short: {exc}") from exc
+        raise CdrError(f"a serialized Frame of {len(buf)} bytes is too short: {exc}") from exc
     if len(data) < 8:
-        raise ValueError(f"a serialized Frame of {len(buf)} bytes is too short for its data")
+        raise CdrError(f"a serialized Frame of {len(buf)} bytes is too short for its data")
     if dlc > 8:
-        raise ValueError(f"a CAN frame with dlc {dlc} (at most 8)")
+        raise CdrError(f"a CAN frame with dlc {dlc} (at most 8)")
     return stamp, frame_id, data[:dlc]
