@@ -17,10 +17,9 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from rosbags.highlevel import AnyReader, AnyReaderError
+from rosbags.highlevel import AnyReader
 from rosbags.interfaces import Connection
 from rosbags.rosbag2 import Reader as Rosbag2Reader
-from rosbags.rosbag2 import ReaderError
 from rosbags.typesys.store import Typestore
 
 from ingest import ros_types as rt
@@ -127,6 +126,7 @@ def read_bag(path: str | Path, topics: BagTopics = BagTopics(),
     fixes: tuple[list[float], list[bool]] = ([], [])
     twist: tuple[list[float], list[float]] = ([], [])
     collector = FrameCollector(f"{path}")
+    read, where = 0, ""
     try:
         with _Bag(path, store) as reader:
             conns = reader.connections
@@ -161,6 +161,8 @@ def read_bag(path: str | Path, topics: BagTopics = BagTopics(),
                 _check_format(path, chosen)
             by_id = {(c.id, c.topic): k for k, c in picked.items() if c is not None}
             for conn, log_ns, raw in reader.messages(chosen):
+                read += 1
+                where = f"message {read} ({conn.topic})"
                 kind = by_id[(conn.id, conn.topic)]
                 msg: Any = reader.deserialize(raw, conn)
                 t = _time(msg, log_ns)
@@ -180,10 +182,14 @@ def read_bag(path: str | Path, topics: BagTopics = BagTopics(),
                     twist[1].append(float(np.hypot(msg.twist.linear.x, msg.twist.linear.y)))
     except IngestError:
         raise
-    except (AnyReaderError, ReaderError, OSError, ValueError, IndexError, KeyError,
-            AssertionError) as exc:
-        raise CorruptInputError(f"{path}: cannot read the bag: {type(exc).__name__}: "
-                                f"{' '.join(str(exc).split())}") from None
+    except MemoryError:
+        raise CorruptInputError(f"{path}: cannot read the bag{f' at {where}' if read else ''}: "
+                                "a length in it is corrupt (it asks for more memory than "
+                                "there is)") from None
+    except Exception as exc:  # rosbags, zstd, apsw, CDR: the bag is corrupt there
+        at = f" at {where}" if read else ""
+        raise CorruptInputError(f"{path}: cannot read the bag{at}: {type(exc).__name__}: "
+                                f"{' '.join(str(exc).split())[:200]}") from None
 
     channels: dict[str, Channel] = {}
     if imu[0]:

@@ -17,7 +17,7 @@ import can
 import numpy as np
 import numpy.typing as npt
 
-from ingest.errors import IngestError, UnknownFormatError
+from ingest.errors import CorruptInputError, IngestError, UnknownFormatError
 
 CAN_LOG_SUFFIXES = (".log", ".asc", ".blf", ".trc")
 GZIP_SUFFIXES = (".log.gz", ".asc.gz", ".trc.gz")
@@ -219,10 +219,13 @@ def read_can_log(path: str | Path) -> Frames:
                               is_error=msg.is_error_frame, is_remote=msg.is_remote_frame)
     except IngestError:
         raise
-    except (ValueError, IndexError, struct.error, can.CanError, UnicodeDecodeError,
-            OSError, EOFError) as exc:
-        raise IngestError(f"{path}: cannot read CAN log after frame {count}"
-                          f"{_candump_line(path, count)}: {type(exc).__name__}: {exc}") from None
+    except MemoryError:
+        raise CorruptInputError(f"{path}: cannot read CAN log after frame {count}: a length "
+                                "in it is corrupt") from None
+    except Exception as exc:  # the reader boundary: zlib, BLF, struct, unicode, ...
+        raise CorruptInputError(f"{path}: cannot read CAN log after frame {count}"
+                                f"{_candump_line(path, count)}: {type(exc).__name__}: "
+                                f"{' '.join(str(exc).split())[:200]}") from None
     frames = collector.frames()
     if len(frames) == 0:
         raise IngestError(f"{path}: no CAN data frames in the log")
