@@ -152,3 +152,34 @@ def test_edited_text_inputs_read_or_are_refused(case: str, position: float, inse
     data = ((BAGS / src / inner) if inner else (BAGS / src)).read_bytes()
     at = int(position * len(data))
     _read_mutant(work, case, data[:at] + insert + data[at + cut:], None)
+
+
+@pytest.mark.parametrize("case", sorted(CASES))
+def test_mutants_through_the_cli_leave_nothing_half_written(
+        case: str, tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    from rollover_ros.cli import main
+
+    src, inner, options = CASES[case]
+    rng = random.Random(f"cli-{case}")
+    out_dir = tmp_path / "out"
+    for k in range(5):
+        work = tmp_path / f"m{k}"
+        source = _mf4_log() if case == "mf4" else BAGS / src
+        dst = work / source.name
+        work.mkdir()
+        if source.is_dir():
+            shutil.copytree(source, dst)
+        else:
+            shutil.copy(source, dst)
+        target = dst / inner if inner else dst
+        target.write_bytes(mutate(target.read_bytes(), rng, target.suffix in TEXT))
+        shutil.rmtree(out_dir, ignore_errors=True)
+        out_dir.mkdir()
+        dbc = ["--dbc", options.dbc] if options.dbc else []
+        status = main(["ingest", str(dst), *dbc, "-o", str(out_dir / "r.mcap")])
+        err = capsys.readouterr().err
+        assert status in (0, 1), err
+        left = sorted(p.name for p in out_dir.iterdir())
+        assert left == (["r.mcap"] if status == 0 else []), (case, k, err)
+        if status == 1:
+            assert err.startswith("rollover ingest: error: ") and "Traceback" not in err
