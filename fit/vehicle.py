@@ -16,22 +16,31 @@ def _require_positive(name: str, value_m: float) -> None:
 
 @dataclass(frozen=True)
 class Vehicle:
-    """A vehicle as the model sees it.
+    """A vehicle as the model sees it (the one vehicle type: the model's, a record's).
 
     Attributes:
         r_m: effective radius in m, ``r = (H + W)/π`` (also the constant CG height).
         k_m: roll radius of gyration about the CG in m.
+        name: what the vehicle is ("2003 Ford Explorer Sport"), where known.
+        height_m, width_m: overall height H and width W in m, where known.
 
     Raises:
-        InvalidParameterError: r or k is not finite and positive.
+        InvalidParameterError: r or k is not finite and positive, or H or W given and not.
     """
 
     r_m: float
     k_m: float
+    name: str = ""
+    height_m: float | None = None
+    width_m: float | None = None
 
     def __post_init__(self) -> None:
         _require_positive("effective radius r", self.r_m)
         _require_positive("radius of gyration k", self.k_m)
+        if self.height_m is not None:
+            _require_positive("height H", self.height_m)
+        if self.width_m is not None:
+            _require_positive("width W", self.width_m)
 
     @classmethod
     def from_dimensions_m(cls, height_m: float, width_m: float, k_m: float) -> Vehicle:
@@ -42,7 +51,8 @@ class Vehicle:
         """
         _require_positive("height H", height_m)
         _require_positive("width W", width_m)
-        return cls(r_m=(height_m + width_m) / math.pi, k_m=k_m)
+        return cls(r_m=(height_m + width_m) / math.pi, k_m=k_m, height_m=height_m,
+                   width_m=width_m)
 
     @classmethod
     def from_dimensions_ft(cls, height_ft: float, width_ft: float, k_ft: float) -> Vehicle:

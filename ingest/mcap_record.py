@@ -37,6 +37,7 @@ from rosbags.interfaces import Connection
 from rosbags.rosbag2 import Reader, ReaderError
 
 from fit.atomic import atomic_output
+from fit.vehicle import Vehicle
 from ingest import ros_types as rt
 from ingest.errors import IngestError
 from ingest.record import (
@@ -45,7 +46,6 @@ from ingest.record import (
     FlagArray,
     RollInitiation,
     TestRecord,
-    Vehicle,
     with_roll_sign,
 )
 

@@ -6,8 +6,9 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field, fields
 from typing import Any
 
+from fit.vehicle import Vehicle
 from ingest.errors import IngestError
-from ingest.record import Channel, RollInitiation, Vehicle
+from ingest.record import Channel, RollInitiation
 
 META_FIELDS = ("test_id", "vehicle", "surface", "synthetic", "roll_initiation",
                "first_contact_s", "rest_distance_m", "total_roll_rad")

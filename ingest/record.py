@@ -14,6 +14,7 @@ from enum import IntFlag
 import numpy as np
 import numpy.typing as npt
 
+from fit.vehicle import Vehicle
 from ingest.errors import IngestError
 
 FloatArray = npt.NDArray[np.float64]
@@ -124,17 +125,6 @@ class Channel:
     def rate_hz(self) -> float:
         """Median sample rate, Hz (0 for fewer than two samples)."""
         return float(1.0 / np.median(np.diff(self.t_s))) if self.t_s.size > 1 else 0.0
-
-
-@dataclass(frozen=True)
-class Vehicle:
-    """The vehicle as the model needs it: r and k in m; H and W where known."""
-
-    name: str
-    r_m: float
-    k_m: float
-    height_m: float | None = None
-    width_m: float | None = None
 
 
 @dataclass(frozen=True)

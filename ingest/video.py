@@ -27,10 +27,11 @@ from typing import Any
 import numpy as np
 import yaml
 
+from fit.vehicle import Vehicle
 from ingest import quantities as q
 from ingest.errors import CorruptInputError, IngestError, MetadataError
 from ingest.part import Part
-from ingest.record import Channel, RollInitiation, SampleFlag, Vehicle
+from ingest.record import Channel, RollInitiation, SampleFlag
 
 CSV_FILES = {
     "roll_rate.csv": ("roll_rate", "roll_rate", "rate"),

@@ -25,9 +25,10 @@ from typing import Any
 import numpy as np
 
 from fit.units import deg_to_rad, m_s_to_mph, m_to_ft, rad_to_deg, rad_to_rolls
+from fit.vehicle import Vehicle
 from ingest.cfc import cfc_filter
 from ingest.errors import IngestError
-from ingest.record import Channel, RollInitiation, TestRecord, Vehicle
+from ingest.record import Channel, RollInitiation, TestRecord
 from ingest.synth import instruments as ins
 from ingest.synth import writers as wr
 from ingest.synth.motion import Motion
@@ -142,7 +143,7 @@ def physics_record(test: PhysicsTest, kind: str) -> TestRecord:
     ch["gps_speed"] = Channel(test.gps.t_s[pre], test.gps.values[pre], "m/s", "physics: GPS")
     record = TestRecord(
         test_id=f"{test.test_id}-{kind}",
-        vehicle=Vehicle("physics cross-section", test.case.r_m, test.case.k_m),
+        vehicle=Vehicle(test.case.r_m, test.case.k_m, name="physics cross-section"),
         surface=test.case.surface, source=GENERATOR, synthetic=True,
         provenance={"note": NOTE, "generator": GENERATOR,
                     "generator_version": GENERATOR_VERSION, "seed": str(test.seed)},

@@ -11,7 +11,8 @@ import numpy as np
 from fit.model import RolloverParams, Solution, solve
 from fit.uncertainty import InputUncertainty
 from fit.units import deg_to_rad
-from ingest.record import Channel, RollInitiation, TestRecord, Vehicle
+from fit.vehicle import Vehicle
+from ingest.record import Channel, RollInitiation, TestRecord
 from ingest.synth import instruments as ins
 from ingest.synth.motion import true_motion
 
@@ -76,8 +77,8 @@ def synthetic_record(sol: Solution, rng: np.random.Generator, *, rotation: str =
     v0 = float(sol.v0_m_s)
     w0 = float(sol.omega0_rad_s)
     record = TestRecord(
-        test_id=test_id, vehicle=Vehicle("synthetic", float(np.asarray(p.r_m)),
-                                         float(np.asarray(p.k_m))),
+        test_id=test_id, vehicle=Vehicle(float(np.asarray(p.r_m)), float(np.asarray(p.k_m)),
+                                         name="synthetic"),
         surface="synthetic", source="ingest.synth.quick", synthetic=True,
         provenance={"note": "SYNTHETIC in-memory record"},
         roll_initiation=RollInitiation(
