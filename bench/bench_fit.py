@@ -11,9 +11,8 @@ from pathlib import Path
 
 from timing import median_time
 
-from fit.record_fit import fit_record
-from fit.table3_fit import fit_bags
 from fit.units import G_PAPER_M_S2
+from ingest.fit_setup import fit_bags, fit_record
 from ingest.mcap_record import read_record
 
 BAGS = Path(__file__).resolve().parents[1] / "bags"

@@ -18,8 +18,8 @@ import numpy as np
 
 from fit.fitter import FitError
 from fit.model import solve
-from fit.record_fit import fit_record
 from fit.uncertainty import bootstrap, f_s, h1_m, h2_m
+from ingest.fit_setup import fit_record
 from ingest.synth.quick import random_params, synthetic_record
 
 

@@ -1,25 +1,26 @@
-"""Table 3 reproduced by fitting the test records (bags/<ID>.mcap) and set beside the paper's.
+"""Table 3 reproduced by fitting the tests and set beside the paper's.
 
-Each record is fitted (`fit.record_fit.fit_record`, sliding segments chosen automatically) with
-the paper's g; every parameter, R² and derived row is compared with the printed value:
-f_s within 0.05, h1 and h2 within 0.15 ft, R² no more than 0.05 below the published, every
-other row within 5 % (or the printed value's rounding, as for the reproduction from the
-paper). The fitter reads only the records; the published numbers are used only here, to
-compare.
+Each test's setup (the fitter's inputs and data; `ingest.fit_setup.fit_bags` makes them from
+the records in bags/) is fitted (`fit.record_fit.fit_setup`, sliding segments chosen
+automatically) with the paper's g; every parameter, R² and derived row is compared with the
+printed value: f_s within 0.05, h1 and h2 within 0.15 ft, R² no more than 0.05 below the
+published, every other row within 5 % (or the printed value's rounding, as for the
+reproduction from the paper). The fitter sees only the setups; the published numbers are used
+only here, to compare.
 """
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
 import numpy.typing as npt
 
+from fit.fitter import FitError
 from fit.model import Solution
 from fit.paper import PublishedTest, published_tests
-from fit.record_fit import TestFit, fit_record
+from fit.record_fit import FitSetup, TestFit, fit_setup
 from fit.table3 import D1_ALLOWANCE_FT, DERIVED, RATIO_ALLOWANCE, Cell, Quantity, Reproduction
 from fit.uncertainty import (
     Intervals,
@@ -30,7 +31,7 @@ from fit.uncertainty import (
     h2_m,
     trip_speed_effect,
 )
-from fit.units import G_PAPER_M_S2, m_s_to_mph, m_to_ft, rad_to_deg, rad_to_rolls
+from fit.units import m_s_to_mph, m_to_ft, rad_to_deg, rad_to_rolls
 
 FloatArray = npt.NDArray[np.float64]
 
@@ -105,27 +106,24 @@ def _cells(test: PublishedTest, tf: TestFit, intervals: Intervals | None) -> tup
     return tuple(cells)
 
 
-def fit_bags(folder: str | Path = "bags", uncertainty: bool = False, replicates: int = 200,
-             tests: Sequence[str] | None = None) -> list[FittedTest]:
-    """Fit ``folder/<ID>.mcap`` for each test of Table 3 (or the given IDs).
+def fit_table3(setups: Mapping[str, FitSetup], uncertainty: bool = False,
+               replicates: int = 200) -> list[FittedTest]:
+    """Fit each test of Table 3 from its setup (by test id, in the table's order; made with
+    the paper's g), compare with the printed table, with 90 % intervals and the trip-speed
+    effect where ``uncertainty``.
 
     Raises:
-        IngestError: a record is missing or unreadable.
-        FitError: a record cannot be fitted.
+        FitError: a setup cannot be fitted, or a test id not in Table 3.
     """
-    from ingest.errors import IngestError
-    from ingest.mcap_record import read_record
-
+    known = {t.test_id: t for t in published_tests()}
+    unknown = sorted(set(setups) - set(known))
+    if unknown:
+        raise FitError(f"not tests of Table 3: {', '.join(unknown)}")
     out = []
-    wanted = {t.upper() for t in tests} if tests else None
     for test in published_tests():
-        if wanted is not None and test.test_id not in wanted:
+        if test.test_id not in setups:
             continue
-        path = Path(folder) / f"{test.test_id}.mcap"
-        if not path.is_file():
-            raise IngestError(f"{path}: no record for test {test.test_id} (make them with "
-                              "'rollover synth --out bags')")
-        tf = fit_record(read_record(path), g_m_s2=G_PAPER_M_S2)
+        tf = fit_setup(setups[test.test_id])
         intervals = trip = None
         if uncertainty:
             s = tf.setup

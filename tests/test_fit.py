@@ -14,10 +14,10 @@ import pytest
 
 from fit.fitter import FitError
 from fit.model import solve
-from fit.record_fit import fit_record
-from fit.table3_fit import FittedTest, fit_bags
+from fit.table3_fit import FittedTest
 from fit.uncertainty import bootstrap, f_s
 from fit.units import m_to_ft
+from ingest.fit_setup import fit_bags, fit_record
 from ingest.synth.quick import random_params, synthetic_record
 from rollover_ros.cli import main
 

@@ -32,18 +32,26 @@ def test_the_cli_for_table3_does_not_import_rclpy() -> None:
     assert subprocess.run([sys.executable, "-c", code], check=False).returncode == 0
 
 
-def test_the_online_estimator_imports_nothing_above_fit() -> None:
-    # fit/online/ (lazy imports included): the records it is replayed from are ingest's, so
-    # the replay lives in ingest.replay; the estimator takes plain numbers
+def _upward_imports(package: str, above: tuple[str, ...]) -> list[str]:
+    """The imports of ``package``'s modules (lazy ones included) of the packages ``above``."""
     import ast
     from pathlib import Path
 
-    online = Path(__file__).resolve().parents[1] / "fit" / "online"
-    upward = []
-    for path in sorted(online.glob("*.py")):
+    root = Path(__file__).resolve().parents[1] / package
+    found = []
+    for path in sorted(root.rglob("*.py")):
         for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
             names = ([a.name for a in node.names] if isinstance(node, ast.Import)
-                     else [node.module or ""] if isinstance(node, ast.ImportFrom) else [])
-            upward += [f"{path.name}: {n}" for n in names
-                       if n.split(".")[0] in ("ingest", "rollover_ros")]
-    assert upward == []
+                     else [node.module or ""] if isinstance(node, ast.ImportFrom)
+                     and node.level == 0 else [])
+            found += [f"{path.relative_to(root.parent)}: {n}" for n in names
+                      if n.split(".")[0] in above]
+    return found
+
+
+def test_layers_point_one_way() -> None:
+    # rollover_ros -> ingest -> fit, lazy imports included: the glue that needs records and
+    # models (fitting a record, Table 3 from records, replaying a record through the
+    # estimator) lives in ingest, and fit takes plain arrays
+    assert _upward_imports("fit", ("ingest", "rollover_ros")) == []
+    assert _upward_imports("ingest", ("rollover_ros",)) == []

@@ -52,8 +52,8 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
 def run(args: argparse.Namespace) -> int:
     """Fit and print. Raises RolloverError (IngestError, FitError) for bad input."""
     from fit.fit_report import fit_dict, format_fit
-    from fit.record_fit import fit_record
     from fit.uncertainty import bootstrap, trip_speed_effect
+    from ingest.fit_setup import fit_record
     from ingest.readers import read_inputs
 
     record = read_inputs(args.inputs, ingest_options(args))

@@ -74,7 +74,8 @@ def run(args: argparse.Namespace) -> int:
         else:
             print(format_table(reps, ave_sd(reps)))
         return 0
-    from fit.table3_fit import ROWS, fit_bags, fitted_notes
+    from fit.table3_fit import ROWS, fitted_notes
+    from ingest.fit_setup import fit_bags
 
     fitted = fit_bags(args.bags, uncertainty=args.uncertainty)
     fitted_reps = [f.reproduction for f in fitted]
