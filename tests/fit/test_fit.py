@@ -21,7 +21,7 @@ from ingest.fit_setup import fit_bags, fit_record
 from ingest.synth.quick import random_params, synthetic_record
 from rollover_ros.cli import main
 
-BAGS = Path(__file__).resolve().parents[1] / "bags"
+BAGS = Path(__file__).resolve().parents[2] / "bags"
 # the paper's own numbers disagree here: θ1 = θ0 + ω0·t1 from its printed inputs (docs/table3.md)
 PAPER_INCONSISTENT = {("O6", "theta1_rolls")}
 

@@ -18,7 +18,7 @@ from ingest.synth.generate import GENERATOR_VERSION, generate
 from ingest.synth.plan import PLANS
 from rollover_ros.cli import main
 
-BAGS = Path(__file__).resolve().parents[1] / "bags"
+BAGS = Path(__file__).resolve().parents[2] / "bags"
 IDS = [p.test_id for p in PLANS]
 
 

@@ -11,7 +11,7 @@ from fit.model import Phase, RolloverParams, history, solve
 from fit.online import Estimate, OnlineConfig, OnlineError, OnlineEstimator, Tuning
 from ingest.mcap_record import read_record
 
-BAGS = Path(__file__).resolve().parents[2] / "bags"
+BAGS = Path(__file__).resolve().parents[3] / "bags"
 
 
 def _config(record_id: str = "S3") -> tuple[OnlineConfig, np.ndarray, np.ndarray]:

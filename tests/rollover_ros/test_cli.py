@@ -124,7 +124,7 @@ def test_bad_numbers_are_reported_in_the_unit_given(capsys: pytest.CaptureFixtur
     status, _, err = run(capsys, "speed", "--distance-m", "nan", *vehicle)
     assert status == 1 and "the rest distance must be > 0, got nan m" in err
     with pytest.raises(SystemExit) as info:  # the option's range: a usage error
-        main(["estimate", str(Path(__file__).parents[1] / "bags" / "S3.mcap"), "-o",
+        main(["estimate", str(Path(__file__).parents[2] / "bags" / "S3.mcap"), "-o",
               str(tmp_path / "e.mcap"), "--update-s", "0"])
     assert info.value.code == 2 and "'0': must be 0.001–1 s" in capsys.readouterr().err
     assert not list(tmp_path.iterdir())

@@ -14,7 +14,7 @@ from typing import Any
 import numpy as np
 import pytest
 
-ROOT = Path(__file__).resolve().parents[1]
+ROOT = Path(__file__).resolve().parents[2]
 PROFILE = ROOT / "rollover_ros" / "config" / "fastdds_loopback.xml"
 BAGS = ROOT / "bags"
 ROLLOVER = [sys.executable, "-m", "rollover_ros.cli"]
