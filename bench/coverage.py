@@ -16,7 +16,7 @@ import time
 
 import numpy as np
 
-from fit.fitter import FitError
+from fit.errors import FitError
 from fit.model import solve
 from fit.uncertainty import bootstrap, f_s, h1_m, h2_m
 from ingest.fit_setup import fit_record

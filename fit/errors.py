@@ -1,8 +1,15 @@
 """The project's error classes.
 
 `RolloverError` is the one base class of every error the project raises on purpose; each package
-derives its own from it (`fit.ModelError` here, the ingest and node errors in their packages), so
-a caller can catch everything the project reports with one ``except RolloverError``.
+derives its own from it, so a caller can catch everything the project reports with one
+``except RolloverError``. The `fit` package's tree is all here:
+
+- `ModelError` (and a subclass per condition the model's parameters break, `Condition`);
+- `FitError`: data that cannot be fitted;
+- `SpeedError`: evidence that gives no trip speed;
+- `OnlineError`: an estimator configured with values it cannot use.
+
+`ingest.errors` holds the ingest package's tree.
 """
 
 from __future__ import annotations
@@ -96,3 +103,15 @@ ERROR_FOR_CONDITION: dict[Condition, type[ModelError]] = {
     Condition.INSUFFICIENT_FRICTION: InsufficientFrictionError,
     Condition.STOPS_WHILE_SLIDING: StopsWhileSlidingError,
 }
+
+
+class FitError(RolloverError):
+    """The data cannot be fitted: what is missing, or why no parameter set fits."""
+
+
+class SpeedError(RolloverError):
+    """Evidence that gives no trip speed: invalid, or impossible under the priors."""
+
+
+class OnlineError(RolloverError):
+    """The streaming estimator was configured with values it cannot use."""

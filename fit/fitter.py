@@ -27,7 +27,7 @@ import numpy as np
 import numpy.typing as npt
 from scipy.optimize import Bounds, differential_evolution, minimize_scalar
 
-from fit.errors import RolloverError
+from fit.errors import FitError
 from fit.model import RolloverParams, Solution, history, solve
 from fit.units import G_STANDARD_M_S2
 
@@ -37,10 +37,6 @@ F_S_BOUNDS = (0.05, 3.0)
 """Search range of the sliding drag coefficient."""
 MAX_FIT_SAMPLES = 1500
 """Dense channels are thinned to about this many samples for the fit (R² is unaffected)."""
-
-
-class FitError(RolloverError):
-    """The data cannot be fitted: what is missing, or why no parameter set fits."""
 
 
 FloatLike = float | FloatArray

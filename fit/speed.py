@@ -27,7 +27,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import numpy.typing as npt
 
-from fit.errors import RolloverError
+from fit.errors import SpeedError
 from fit.fitter import take
 from fit.model import RolloverParams, history, solve
 from fit.paper import PublishedTest, first_surface, published_tests
@@ -45,10 +45,6 @@ V0_PRIOR_M_S = (3.0, 45.0)
 """Uniform prior of the trip speed, m/s (7-100 mph)."""
 MIN_ESS = 50.0
 """Fewer effective draws than this: the evidence is outside what the priors produce."""
-
-
-class SpeedError(RolloverError):
-    """Evidence that gives no trip speed: invalid, or impossible under the priors."""
 
 
 def surface_of(test: PublishedTest) -> str:

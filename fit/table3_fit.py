@@ -17,7 +17,7 @@ from dataclasses import dataclass
 import numpy as np
 import numpy.typing as npt
 
-from fit.fitter import FitError
+from fit.errors import FitError
 from fit.model import Solution
 from fit.paper import PublishedTest, published_tests
 from fit.record_fit import FitSetup, TestFit, fit_setup

@@ -30,9 +30,9 @@ from scipy.optimize import minimize
 from scipy.stats import norm
 from scipy.stats import t as t_dist
 
+from fit.errors import FitError
 from fit.fitter import (
     F_S_BOUNDS,
-    FitError,
     FitInputs,
     Observations,
     PointFit,

@@ -17,7 +17,8 @@ from typing import Literal
 
 import numpy as np
 
-from fit.fitter import FitError, FitInputs, Observations
+from fit.errors import FitError
+from fit.fitter import FitInputs, Observations
 from fit.paper import published_tests
 from fit.record_fit import FitSetup, TestFit, fit_setup
 from fit.table3_fit import FittedTest, fit_table3

@@ -18,7 +18,8 @@ A test record is replayed through it by `ingest.replay.run_record` (records are 
 docs/online.md describes the algorithm, its parameters and its validation.
 """
 
-from fit.online.config import ASSUMED_V0_M_S, OnlineConfig, OnlineError, Tuning
+from fit.errors import OnlineError
+from fit.online.config import ASSUMED_V0_M_S, OnlineConfig, Tuning
 from fit.online.estimate import Estimate
 from fit.online.estimator import OnlineEstimator
 from fit.online.screen import Counters

@@ -7,16 +7,12 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from fit.errors import RolloverError
+from fit.errors import OnlineError
 from fit.units import G_STANDARD_M_S2, deg_to_rad
 
 ASSUMED_V0_M_S = 18.0
 """The centre of the trip-speed prior when no speed is given, no GPS speed came before trip
 and no position has been seen, m/s (40 mph; Table 3's trip speeds have median 18.6 m/s)."""
-
-
-class OnlineError(RolloverError):
-    """The estimator was configured with values it cannot use."""
 
 
 @dataclass(frozen=True)

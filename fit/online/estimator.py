@@ -21,8 +21,9 @@ import statistics
 
 import numpy as np
 
+from fit.errors import OnlineError, SpeedError
 from fit.model import Phase
-from fit.online.config import OnlineConfig, OnlineError
+from fit.online.config import OnlineConfig
 from fit.online.discrepancy import ANGLE_H, DIM, DIST_H, RATE_H, Discrepancy
 from fit.online.estimate import Estimate
 from fit.online.particles import V0, Particles, natural
@@ -32,7 +33,7 @@ from fit.online.screen import Counters, Screen
 from fit.online.trajectory import State
 from fit.online.trip import BeforeTrip
 from fit.paper import published_tests
-from fit.speed import Priors, SpeedError
+from fit.speed import Priors
 
 NAN = float("nan")
 QUARTER_RAD = math.pi / 2

@@ -66,7 +66,8 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
 
 
 def _evidence(args: argparse.Namespace) -> Any:
-    from fit.speed import Evidence, SpeedError
+    from fit.errors import SpeedError
+    from fit.speed import Evidence
 
     if args.distance_ft is None and args.distance_m is None:
         raise SpeedError("give the rest distance: --distance-ft or --distance-m")

@@ -12,7 +12,7 @@ from typing import Any
 import numpy as np
 import pytest
 
-from fit.fitter import FitError
+from fit.errors import FitError
 from fit.model import solve
 from fit.table3_fit import FittedTest
 from fit.uncertainty import bootstrap, f_s
