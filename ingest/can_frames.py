@@ -134,6 +134,14 @@ class FrameCollector:
         )
 
 
+def _is_blf(path: Path) -> bool:
+    try:
+        with path.open("rb") as fh:
+            return fh.read(4) == b"LOGG"
+    except OSError:
+        return False
+
+
 def open_reader(path: Path) -> can.io.generic.MessageReader:
     """python-can's reader for the log's format (a context manager that closes the file).
 
@@ -150,7 +158,7 @@ def open_reader(path: Path) -> can.io.generic.MessageReader:
         source = gzip.open(path, "rt", encoding="utf-8", errors="replace")  # noqa: SIM115
     if suffix == ".asc":
         return can.ASCReader(source, relative_timestamp=False)
-    if suffix == ".blf":
+    if suffix == ".blf" or _is_blf(path):
         return can.BLFReader(source)
     if suffix == ".log":
         return can.CanutilsLogReader(source)
@@ -208,7 +216,7 @@ def read_can_log(path: str | Path) -> Frames:
         from ingest.mdf import bus_frames
 
         return bus_frames(path)
-    if path.suffix.lower() == ".blf":
+    if path.suffix.lower() == ".blf" or _is_blf(path):
         _check_blf_complete(path)
     collector = FrameCollector(str(path))
     count = 0

@@ -18,15 +18,15 @@ with ``metadata.yaml``
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 import numpy as np
 import yaml
 
-from ingest.bag import BagTopics, read_bag
-from ingest.can_frames import GZIP_SUFFIXES
+from ingest.bag import BAG_SUFFIXES, BagTopics, read_bag
+from ingest.can_frames import CAN_LOG_SUFFIXES, GZIP_SUFFIXES
 from ingest.can_log import read_can_part
 from ingest.errors import IngestError, UnknownFormatError, reading
 from ingest.events import EventOptions, detect_trip, integrated_angle
@@ -64,78 +64,113 @@ class IngestOptions:
     roll_direction: int | None = None
 
 
+MAGIC = {"mcap": b"\x89MCAP0\r\n", "sqlite": b"SQLite format 3\x00", "rosbag1": b"#ROSBAG V2.0",
+         "mdf": b"MDF     ", "blf": b"LOGG"}
+"""The first bytes of the binary formats recognised by content."""
+
+
+def _starts(path: Path, magic: bytes) -> bool:
+    if not path.is_file():
+        return False
+    try:
+        with path.open("rb") as fh:
+            return fh.read(len(magic)) == magic
+    except OSError:
+        return False
+
+
+@dataclass(frozen=True)
+class Context:
+    """What a reader may need besides the input: the options and the maps."""
+
+    options: IngestOptions
+    signal_map: SignalMap | None
+    mdf_map: MdfMap | None
+
+
+def _can(path: Path, ctx: Context) -> Part:
+    if ctx.signal_map is None:
+        raise IngestError(f"{path}: a CAN log needs a DBC (--dbc FILE, or rr3k / oxts for the "
+                          "shipped ones) or a signal map (--map FILE)")
+    return read_can_part(path, ctx.signal_map, ctx.options.quality)
+
+
+@dataclass(frozen=True)
+class Format:
+    """One input format: its kind, what it is in words, how it is recognised by content and
+    by name, and its reader (one signature for every format)."""
+
+    kind: str
+    what: str
+    by_content: Callable[[Path], bool]
+    suffixes: tuple[str, ...]
+    read: Callable[[Path, Context], Part]
+
+
+FORMATS: tuple[Format, ...] = (
+    Format("video", "a video-analysis folder", is_video_folder, (),
+           lambda p, c: read_video_folder(p)),
+    Format("isomme", "an ISO-MME data set", is_isomme, (".mme",),
+           lambda p, c: read_isomme(p, c.options.quality)),
+    Format("record", "a test record",
+           lambda p: _starts(p, MAGIC["mcap"]) and is_record(p), (),
+           lambda p, c: record_part(read_record(p), str(p))),
+    Format("bag", "a ROS bag",
+           lambda p: (p.is_dir() and (p / "metadata.yaml").is_file())
+           or _starts(p, MAGIC["mcap"]) or _starts(p, MAGIC["sqlite"])
+           or _starts(p, MAGIC["rosbag1"]), BAG_SUFFIXES,
+           lambda p, c: read_bag(p, c.options.topics, c.signal_map, c.options.quality)),
+    Format("mdf", "an MDF4 file", lambda p: _starts(p, MAGIC["mdf"]), (".mf4",),
+           lambda p, c: read_mdf(p, c.signal_map, c.mdf_map, c.options.quality)),
+    Format("nmea", "an NMEA log",
+           lambda p: p.is_file() and p.suffix.lower() in (".log", ".txt", ".nmea")
+           and looks_like_nmea(p), (".nmea",), lambda p, c: read_nmea(p)),
+    Format("can", "a CAN log", lambda p: _starts(p, MAGIC["blf"]),
+           CAN_LOG_SUFFIXES + GZIP_SUFFIXES, _can),
+)
+"""The formats read, in the order they are tried: by content first (folder layout, magic
+bytes, NMEA sentences), then by name."""
+_BY_KIND = {f.kind: f for f in FORMATS}
+KIND_NAMES = {f.kind: f.what for f in FORMATS}
+
+
 def kind_of(path: Path) -> str:
-    """Which reader an input needs: video, isomme, record, bag, can, nmea.
+    """Which format an input is (`FORMATS`): recognised by content, else by its name.
 
     Raises:
-        IngestError: the input does not exist or is of no known kind.
+        IngestError: the input does not exist; `UnknownFormatError`: of no format read.
     """
     if not path.exists():
         raise IngestError(f"{path}: no such file or folder")
-    suffix = path.suffix.lower()
+    with reading(path, "an input"):
+        for f in FORMATS:
+            if f.by_content(path):
+                return f.kind
     if path.is_dir():
-        if is_video_folder(path):
-            return "video"
-        if is_isomme(path):
-            return "isomme"
-        if (path / "metadata.yaml").is_file():
-            return "bag"
         raise UnknownFormatError(f"{path}: a folder, but not a video-analysis export "
                                  "(test.yaml), an ISO-MME data set (*.mme) or a rosbag2 bag "
                                  "(metadata.yaml)")
-    if suffix == ".mme":
-        return "isomme"
-    if suffix == ".mf4":
-        return "mdf"
-    if suffix == ".mcap":
-        with reading(path, "an MCAP file"):
-            return "record" if is_record(path) else "bag"
-    if suffix in (".db3", ".bag"):
-        return "bag"
-    if suffix in (".asc", ".blf", ".trc") or any(path.name.lower().endswith(g)
-                                                 for g in GZIP_SUFFIXES):
-        return "can"
-    if suffix == ".log":
-        return "nmea" if looks_like_nmea(path) else "can"
-    if suffix == ".nmea" or (suffix == ".txt" and looks_like_nmea(path)):
-        return "nmea"
-    raise UnknownFormatError(f"{path}: unknown kind of input (suffix {suffix!r}); see "
-                      "'rollover ingest --help' for the formats read")
-
-
-KIND_NAMES = {"video": "a video-analysis folder", "isomme": "an ISO-MME data set",
-              "mdf": "an MDF4 file",
-              "nmea": "an NMEA log", "record": "a test record", "bag": "a ROS bag",
-              "can": "a CAN log"}
+    name = path.name.lower()
+    for f in FORMATS:
+        if any(name.endswith(s) for s in f.suffixes):
+            return f.kind
+    raise UnknownFormatError(f"{path}: unknown kind of input (suffix {path.suffix.lower()!r}); "
+                             "see 'rollover ingest --help' for the formats read")
 
 
 def read_part(path: str | Path, options: IngestOptions, signal_map: SignalMap | None,
               kind: str | None = None, mdf_map: MdfMap | None = None) -> Part:
-    """One input's contribution (``kind`` from `kind_of` if not given).
+    """One input's contribution, by its format's reader (``kind`` from `kind_of` if not
+    given).
 
     Raises:
         IngestError: bad input, naming the input (`CorruptInputError` for whatever the
             libraries raise while reading it).
     """
     path = Path(path)
-    kind = kind or kind_of(path)
-    with reading(path, KIND_NAMES[kind]):
-        if kind == "video":
-            return read_video_folder(path)
-        if kind == "isomme":
-            return read_isomme(path, options.quality)
-        if kind == "nmea":
-            return read_nmea(path)
-        if kind == "record":
-            return record_part(read_record(path), str(path))
-        if kind == "bag":
-            return read_bag(path, options.topics, signal_map, options.quality)
-        if kind == "mdf":
-            return read_mdf(path, signal_map, mdf_map, options.quality)
-        if signal_map is None:
-            raise IngestError(f"{path}: a CAN log needs a DBC (--dbc FILE, or rr3k / oxts for "
-                              "the shipped ones) or a signal map (--map FILE)")
-        return read_can_part(path, signal_map, options.quality)
+    fmt = _BY_KIND[kind or kind_of(path)]
+    with reading(path, fmt.what):
+        return fmt.read(path, Context(options, signal_map, mdf_map))
 
 
 def record_part(record: TestRecord, source: str) -> Part:

@@ -175,3 +175,24 @@ def test_inspect_raw_oxts_log(tmp_path: Path, capsys: pytest.CaptureFixture[str]
     assert main(["inspect", str(log), "--dbc", "oxts", "--trip-time", str(T0 + 0.5)]) == 0
     text = capsys.readouterr().out
     assert "clipped sample(s)" in text and "CLIPPED: the true peak is higher" in text
+
+
+def test_inputs_are_recognised_by_content_first_then_by_name(tmp_path: Path) -> None:
+    import shutil
+
+    bags = Path(__file__).resolve().parents[2] / "bags"
+    expected = {"AN": "video", "S3.mcap": "record", "S3/bag": "bag", "A2/bag": "bag",
+                "S0/can.blf": "can", "S1/can.asc": "can", "S2/can.log": "can",
+                "S4/can.trc": "can", "S0/gps.nmea": "nmea"}
+    assert {name: kind_of(bags / name) for name in expected} == expected
+    # by content where the name says nothing: a BLF as .bin, NMEA as .log, a record as .mcap
+    blf = tmp_path / "log.bin"
+    shutil.copy(bags / "S0" / "can.blf", blf)
+    nmea = tmp_path / "gps.log"
+    shutil.copy(bags / "S0" / "gps.nmea", nmea)
+    assert (kind_of(blf), kind_of(nmea)) == ("can", "nmea")
+    record = read_inputs([blf], IngestOptions(dbc="rr3k"))
+    assert record.roll_rate is not None and record.roll_rate.t_s.size > 1000
+    with pytest.raises(IngestError, match=r"unknown kind of input \(suffix '\.xyz'\)"):
+        (tmp_path / "x.xyz").write_text("hello")
+        kind_of(tmp_path / "x.xyz")
