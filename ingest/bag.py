@@ -110,76 +110,86 @@ def _check_format(path: Path, conns: list[Connection]) -> None:
                               "CDR (the ROS 2 default)")
 
 
-def read_bag(path: str | Path, topics: BagTopics = BagTopics(),
-             signal_map: SignalMap | None = None,
-             options: QualityOptions = QualityOptions()) -> Part:
-    """Read roll rate and GPS channels from a ROS bag.
+def choose_topics(conns: list[Connection], topics: BagTopics, signal_map: SignalMap | None,
+                  path: Path, warnings: list[str]) -> dict[str, Connection | None]:
+    """The topic to read for each kind (imu, can, fix, twist; None where the bag has none).
 
     Raises:
-        IngestError: unreadable or truncated bag, ambiguous or missing topics, CAN frames
-            without a DBC, time going backwards within a topic.
+        IngestError: no topic of a type this reads, an ambiguous or unknown topic, CAN frames
+            without a DBC or map.
     """
-    path = Path(path)
-    store = rt.typestore()
-    warnings: list[str] = []
-    imu: tuple[list[float], list[float]] = ([], [])
-    fixes: tuple[list[float], list[bool]] = ([], [])
-    twist: tuple[list[float], list[float]] = ([], [])
-    collector = FrameCollector(f"{path}")
+    if not conns:
+        raise IngestError(f"{path}: the bag has no topics")
+    picked = {
+        "imu": _pick(conns, rt.IMU, topics.imu, path, "--imu-topic"),
+        "can": _pick(conns, rt.CAN_FRAME, topics.can, path, "--can-topic"),
+        "fix": _pick(conns, rt.NAVSATFIX, topics.navsatfix, path, "--fix-topic"),
+        "twist": _pick(conns, rt.TWIST_STAMPED, topics.twist, path, "--twist-topic"),
+    }
+    if all(c is None for c in picked.values()):
+        raise IngestError(f"{path}: no topic of a type this reads (sensor_msgs/msg/Imu, "
+                          "can_msgs/msg/Frame, sensor_msgs/msg/NavSatFix, "
+                          "geometry_msgs/msg/TwistStamped)")
+    if topics.roll_rate is not None:
+        rate_topics = {c.topic for c in (picked["imu"], picked["can"]) if c is not None}
+        if topics.roll_rate not in rate_topics:
+            raise IngestError(f"{path}: --roll-rate-topic {topics.roll_rate!r} is not an Imu "
+                              "or CAN frame topic of the bag")
+        can_conn, imu_conn = picked["can"], picked["imu"]
+        if can_conn is not None and topics.roll_rate == can_conn.topic and imu_conn is not None:
+            warnings.append(f"{path}: {imu_conn.topic} not used: the roll rate comes from "
+                            f"{topics.roll_rate}")
+            picked["imu"] = None
+    if picked["can"] is not None and signal_map is None:
+        raise IngestError(f"{path}: topic {picked['can'].topic} holds CAN frames; give a DBC "
+                          "(--dbc) or a signal map (--map) to decode them")
+    return picked
+
+
+@dataclass
+class BagSamples:
+    """The samples read off the chosen topics (times in s: header stamps, else log times)."""
+
+    imu: tuple[list[float], list[float]]
+    fixes: tuple[list[float], list[bool]]
+    twist: tuple[list[float], list[float]]
+    frames: FrameCollector
+
+
+def read_samples(reader: _Bag, picked: dict[str, Connection | None], path: Path
+                 ) -> BagSamples:
+    """Deserialize the chosen topics' messages (only theirs: no other definition is parsed).
+
+    Raises:
+        CorruptInputError: a message or the bag that cannot be read, named with where.
+    """
+    out = BagSamples(([], []), ([], []), ([], []), FrameCollector(str(path)))
+    chosen = [c for c in picked.values() if c is not None]
+    if not reader.ros1:
+        _check_format(path, chosen)
+    by_id = {(c.id, c.topic): k for k, c in picked.items() if c is not None}
     read, where = 0, ""
     try:
-        with _Bag(path, store) as reader:
-            conns = reader.connections
-            if not conns:
-                raise IngestError(f"{path}: the bag has no topics")
-            picked = {
-                "imu": _pick(conns, rt.IMU, topics.imu, path, "--imu-topic"),
-                "can": _pick(conns, rt.CAN_FRAME, topics.can, path, "--can-topic"),
-                "fix": _pick(conns, rt.NAVSATFIX, topics.navsatfix, path, "--fix-topic"),
-                "twist": _pick(conns, rt.TWIST_STAMPED, topics.twist, path, "--twist-topic"),
-            }
-            chosen = [c for c in picked.values() if c is not None]
-            if not chosen:
-                raise IngestError(f"{path}: no topic of a type this reads (sensor_msgs/msg/Imu, "
-                                  "can_msgs/msg/Frame, sensor_msgs/msg/NavSatFix, "
-                                  "geometry_msgs/msg/TwistStamped)")
-            if topics.roll_rate is not None:
-                if topics.roll_rate not in {c.topic for c in chosen if c in
-                                            (picked["imu"], picked["can"])}:
-                    raise IngestError(f"{path}: --roll-rate-topic {topics.roll_rate!r} is not "
-                                      "an Imu or CAN frame topic of the bag")
-                if picked["can"] is not None and topics.roll_rate == picked["can"].topic \
-                        and picked["imu"] is not None:
-                    warnings.append(f"{path}: {picked['imu'].topic} not used: the roll rate "
-                                    f"comes from {topics.roll_rate}")
-                    picked["imu"] = None
-                    chosen = [c for c in picked.values() if c is not None]
-            if picked["can"] is not None and signal_map is None:
-                raise IngestError(f"{path}: topic {picked['can'].topic} holds CAN frames; give "
-                                  "a DBC (--dbc) or a signal map (--map) to decode them")
-            if not reader.ros1:
-                _check_format(path, chosen)
-            by_id = {(c.id, c.topic): k for k, c in picked.items() if c is not None}
-            for conn, log_ns, raw in reader.messages(chosen):
-                read += 1
-                where = f"message {read} ({conn.topic})"
-                kind = by_id[(conn.id, conn.topic)]
-                msg: Any = reader.deserialize(raw, conn)
-                t = _time(msg, log_ns)
-                if kind == "imu":
-                    imu[0].append(t)
-                    imu[1].append(float(msg.angular_velocity.x))
-                elif kind == "can":
-                    n = min(int(msg.dlc), 8)
-                    collector.add(t, int(msg.id), bool(msg.is_extended),
-                                  bytes(np.asarray(msg.data, dtype=np.uint8)[:n]),
-                                  is_error=bool(msg.is_error), is_remote=bool(msg.is_rtr))
-                elif kind == "fix":
-                    fixes[0].append(t)
-                    fixes[1].append(int(msg.status.status) >= 0)
-                else:
-                    twist[0].append(t)
-                    twist[1].append(float(np.hypot(msg.twist.linear.x, msg.twist.linear.y)))
+        for conn, log_ns, raw in reader.messages(chosen):
+            read += 1
+            where = f"message {read} ({conn.topic})"
+            kind = by_id[(conn.id, conn.topic)]
+            msg: Any = reader.deserialize(raw, conn)
+            t = _time(msg, log_ns)
+            if kind == "imu":
+                out.imu[0].append(t)
+                out.imu[1].append(float(msg.angular_velocity.x))
+            elif kind == "can":
+                n = min(int(msg.dlc), 8)
+                out.frames.add(t, int(msg.id), bool(msg.is_extended),
+                               bytes(np.asarray(msg.data, dtype=np.uint8)[:n]),
+                               is_error=bool(msg.is_error), is_remote=bool(msg.is_rtr))
+            elif kind == "fix":
+                out.fixes[0].append(t)
+                out.fixes[1].append(int(msg.status.status) >= 0)
+            else:
+                out.twist[0].append(t)
+                out.twist[1].append(float(np.hypot(msg.twist.linear.x, msg.twist.linear.y)))
     except IngestError:
         raise
     except MemoryError:
@@ -190,17 +200,78 @@ def read_bag(path: str | Path, topics: BagTopics = BagTopics(),
         at = f" at {where}" if read else ""
         raise CorruptInputError(f"{path}: cannot read the bag{at}: {type(exc).__name__}: "
                                 f"{' '.join(str(exc).split())[:200]}") from None
+    return out
 
+
+def imu_channel(samples: BagSamples, conn: Connection | None, path: Path,
+                options: QualityOptions, warnings: list[str]) -> Channel | None:
+    """The roll rate of the Imu topic (REP 103 x), in stamp order, flagged."""
+    if not samples.imu[0]:
+        return None
+    topic = conn.topic if conn else ""
+    t, v = _sorted(samples.imu, f"{path}: {topic}", warnings)
+    flags = assess(t, v, is_rate=True, options=options)
+    source = f"{path}: {topic} (sensor_msgs/msg/Imu angular_velocity.x)"
+    warnings += describe(source, t, flags & ~np.uint8(SampleFlag.DROPOUT))
+    return Channel(t_s=t, values=v, unit="rad/s", source=source, flags=flags)
+
+
+def gps_channel(samples: BagSamples, picked: dict[str, Connection | None], path: Path,
+                warnings: list[str]) -> Channel | None:
+    """The GPS speed (TwistStamped, horizontal), each sample flagged NO_FIX where the last
+    NavSatFix before it reports none.
+
+    Raises:
+        IngestError: every speed sample without a fix.
+    """
+    if not samples.twist[0]:
+        return None
+    topic = picked["twist"].topic if picked["twist"] else ""
+    t, v = _sorted(samples.twist, f"{path}: {topic}", warnings)
+    flags = np.zeros(t.size, np.uint8)
+    if samples.fixes[0]:
+        ft, ok = np.array(samples.fixes[0]), np.array(samples.fixes[1])
+        order = np.argsort(ft, kind="stable")
+        ft, ok = ft[order], ok[order]
+        last = np.searchsorted(ft, t, side="right") - 1
+        no_fix = (last < 0) | ~ok[np.clip(last, 0, None)]
+        flags[no_fix] |= np.uint8(SampleFlag.NO_FIX)
+        if no_fix.all():
+            raise IngestError(f"{path}: no GPS fix: every NavSatFix on "
+                              f"{picked['fix'].topic if picked['fix'] else ''} before a speed "
+                              "sample reports STATUS_NO_FIX")
+        if no_fix.any():
+            warnings.append(f"{path}: {int(no_fix.sum())} GPS speed sample(s) without a fix")
+    return Channel(t_s=t, values=v, unit="m/s", flags=flags,
+                   source=f"{path}: {topic} (TwistStamped, horizontal)")
+
+
+def read_bag(path: str | Path, topics: BagTopics = BagTopics(),
+             signal_map: SignalMap | None = None,
+             options: QualityOptions = QualityOptions()) -> Part:
+    """Read roll rate and GPS channels from a ROS bag: choose the topics, read their samples,
+    make the channels (Imu roll rate, CAN frames decoded, GPS speed with its fix).
+
+    Raises:
+        IngestError: unreadable or truncated bag, ambiguous or missing topics, CAN frames
+            without a DBC, roll rate from both an Imu and CAN frames with no choice made.
+    """
+    path = Path(path)
+    warnings: list[str] = []
+    try:
+        bag = _Bag(path, rt.typestore())
+        with bag as reader:
+            picked = choose_topics(reader.connections, topics, signal_map, path, warnings)
+            samples = read_samples(reader, picked, path)
+    except IngestError:
+        raise
+    except Exception as exc:  # opening: rosbags, apsw, yaml
+        raise CorruptInputError(f"{path}: cannot read the bag: {type(exc).__name__}: "
+                                f"{' '.join(str(exc).split())[:200]}") from None
     channels: dict[str, Channel] = {}
-    if imu[0]:
-        topic = picked["imu"].topic if picked["imu"] else ""
-        ti, vi = _sorted(imu, f"{path}: {topic}", warnings)
-        flags = assess(ti, vi, is_rate=True, options=options)
-        source = f"{path}: {topic} (sensor_msgs/msg/Imu angular_velocity.x)"
-        warnings += describe(source, ti, flags & ~np.uint8(SampleFlag.DROPOUT))
-        channels["roll_rate"] = Channel(t_s=ti, values=vi, unit="rad/s", source=source,
-                                        flags=flags)
-    frames = collector.frames()
+    if (rate := imu_channel(samples, picked["imu"], path, options, warnings)) is not None:
+        channels["roll_rate"] = rate
+    frames = samples.frames.frames()
     if len(frames) and signal_map is not None:
         decoded, report = decode(frames, signal_map, options)
         if "roll_rate" in decoded and "roll_rate" in channels:
@@ -212,25 +283,8 @@ def read_bag(path: str | Path, topics: BagTopics = BagTopics(),
                             f"{topics.roll_rate}")
         channels.update(decoded)
         warnings += report.warnings
-    if twist[0]:
-        topic = picked["twist"].topic if picked["twist"] else ""
-        tw, vw = _sorted(twist, f"{path}: {topic}", warnings)
-        flags = np.zeros(tw.size, np.uint8)
-        if fixes[0]:
-            ft, ok = np.array(fixes[0]), np.array(fixes[1])
-            order = np.argsort(ft, kind="stable")
-            ft, ok = ft[order], ok[order]
-            last = np.searchsorted(ft, tw, side="right") - 1
-            no_fix = (last < 0) | ~ok[np.clip(last, 0, None)]
-            flags[no_fix] |= np.uint8(SampleFlag.NO_FIX)
-            if no_fix.all():
-                raise IngestError(f"{path}: no GPS fix: every NavSatFix on "
-                                  f"{picked['fix'].topic if picked['fix'] else ''} before a "
-                                  "speed sample reports STATUS_NO_FIX")
-            if no_fix.any():
-                warnings.append(f"{path}: {int(no_fix.sum())} GPS speed sample(s) without a fix")
-        channels["gps_speed"] = Channel(t_s=tw, values=vw, unit="m/s", flags=flags,
-                                        source=f"{path}: {topic} (TwistStamped, horizontal)")
+    if (gps := gps_channel(samples, picked, path, warnings)) is not None:
+        channels["gps_speed"] = gps
     return Part(source=str(path), channels=channels, warnings=tuple(warnings))
 
 

@@ -173,3 +173,26 @@ def test_imu_and_can_in_one_bag_need_a_choice(tmp_path: Path) -> None:
     assert from_imu.channels["roll_rate"].values.tolist() == rates.tolist()
     with pytest.raises(IngestError, match="--roll-rate-topic '/gps' is not an Imu or CAN"):
         read_bag(tmp_path / "both", BagTopics(roll_rate="/gps"), smap)
+
+
+def test_the_steps_of_reading_a_bag(tmp_path: Path) -> None:
+    # topic choice, then the GPS join on its own: the last NavSatFix before each speed sample
+    from ingest.bag import BagSamples, _Bag, choose_topics, gps_channel
+    from ingest.can_frames import FrameCollector
+
+    bags = Path(__file__).resolve().parents[2] / "bags"
+    warnings: list[str] = []
+    with _Bag(bags / "S3" / "bag", rt.typestore()) as reader:
+        picked = choose_topics(reader.connections, BagTopics(roll_rate="/from_can_bus"),
+                               load_signal_map(None, "rr3k"), bags / "S3" / "bag", warnings)
+    assert {k: (c.topic if c else None) for k, c in picked.items()} == {
+        "imu": None, "can": "/from_can_bus", "fix": "/gps/fix", "twist": "/gps/vel"}
+    assert warnings == [f"{bags / 'S3' / 'bag'}: /imu/data not used: the roll rate comes from "
+                        "/from_can_bus"]
+    samples = BagSamples(([], []), ([0.0, 1.0, 2.0], [True, False, True]),
+                         ([0.5, 1.5, 2.5, -1.0], [10.0, 11.0, 12.0, 9.0]),
+                         FrameCollector("x"))
+    gps = gps_channel(samples, picked, tmp_path, warnings)
+    assert gps is not None
+    assert gps.t_s.tolist() == [-1.0, 0.5, 1.5, 2.5]  # put in stamp order
+    assert [bool(f & SampleFlag.NO_FIX) for f in gps.flags] == [True, False, True, False]
