@@ -234,7 +234,12 @@ def take_solution(sol: Solution, idx: npt.NDArray[np.intp]) -> Solution:
 
 @dataclass(frozen=True)
 class PointFit:
-    """The best constrained parameter set for one data set."""
+    """The best constrained parameter set for one data set.
+
+    ``success`` and ``message`` are the optimizer's (scipy's bounded scalar search for one
+    sliding segment, differential evolution for several), as scipy.optimize results carry
+    them; a search that did not converge says so in ``notes`` too.
+    """
 
     params: RolloverParams
     solution: Solution
@@ -243,6 +248,8 @@ class PointFit:
     objective: float
     segments: int
     notes: tuple[str, ...] = field(default_factory=tuple)
+    success: bool = True
+    message: str = ""
 
 
 def _one_segment(inputs: FitInputs, trans: Observations | None, rot: Observations | None,
@@ -264,7 +271,15 @@ def _one_segment(inputs: FitInputs, trans: Observations | None, rot: Observation
     res = minimize_scalar(negative, bounds=(lo, hi), method="bounded",
                           options={"xatol": 1e-5})
     f_best = float(res.x) if -res.fun >= sc.objective[best] else float(fs_grid[best])
-    return _point(inputs, np.array(f_best), None, None, trans, rot, 1)
+    return _with_result(_point(inputs, np.array(f_best), None, None, trans, rot, 1),
+                        bool(res.success), str(res.message))
+
+
+def _with_result(point: PointFit, success: bool, message: str) -> PointFit:
+    """The point fit with its optimizer's outcome (and a note where it did not converge)."""
+    notes = point.notes if success else (*point.notes, f"the search did not converge: "
+                                         f"{message}")
+    return replace(point, success=success, message=message, notes=notes)
 
 
 def _point(inputs: FitInputs, f_s: FloatArray, h1_free: FloatArray | None,
@@ -310,7 +325,8 @@ def _n_segments(inputs: FitInputs, trans: Observations | None, rot: Observations
                                  seed=seed, vectorized=True, popsize=25, maxiter=200,
                                  tol=1e-8, polish=False, updating="deferred")
     fs, h1, splits = unpack(np.asarray(res.x, dtype=np.float64)[:, None])
-    return _point(inputs, fs[0], h1[0], splits[0], trans, rot, n)
+    return _with_result(_point(inputs, fs[0], h1[0], splits[0], trans, rot, n),
+                        bool(res.success), str(res.message))
 
 
 def _why_unsolvable(inputs: FitInputs) -> str:

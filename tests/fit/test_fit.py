@@ -18,6 +18,7 @@ from fit.table3_fit import FittedTest
 from fit.uncertainty import bootstrap, f_s
 from fit.units import m_to_ft
 from ingest.fit_setup import fit_bags, fit_record
+from ingest.mcap_record import read_record
 from ingest.synth.quick import random_params, synthetic_record
 from rollover_ros.cli import main
 
@@ -253,3 +254,12 @@ def test_a_subset_of_a_solution_is_the_solution_of_the_subset() -> None:
             assert np.array_equal(np.asarray(getattr(got, f.name)),
                                   np.asarray(getattr(want, f.name))), f.name
     assert np.array_equal(np.asarray(got.params.h1_m), np.asarray(want.params.h1_m))
+
+
+def test_a_fit_carries_its_optimizers_success_and_message() -> None:
+    # as scipy.optimize results do: the bags' fits converge (S0 with two sliding segments,
+    # by differential evolution; the others by the bounded scalar search)
+    for test_id in ("S3", "S0"):
+        fit = fit_record(read_record(BAGS / f"{test_id}.mcap"))
+        assert fit.point.success and fit.point.message
+        assert not any("did not converge" in n for n in fit.point.notes)
