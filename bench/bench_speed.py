@@ -10,7 +10,8 @@ import statistics
 import time
 
 from fit.paper import published_tests
-from fit.speed import Evidence, Priors, estimate
+from fit.priors import Priors
+from fit.speed import Evidence, estimate
 from fit.units import ft_to_m, rolls_to_rad
 
 

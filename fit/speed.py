@@ -30,7 +30,8 @@ import numpy.typing as npt
 from fit.errors import SpeedError
 from fit.fitter import take
 from fit.model import RolloverParams, history, solve
-from fit.paper import PublishedTest, first_surface, published_tests
+from fit.paper import published_tests
+from fit.priors import Priors, surface_of
 from fit.units import (
     G_STANDARD_M_S2,
     deg_to_rad,
@@ -40,112 +41,10 @@ from fit.units import (
 )
 
 FloatArray = npt.NDArray[np.float64]
-SURFACES = ("pavement", "dirt")
 V0_PRIOR_M_S = (3.0, 45.0)
 """Uniform prior of the trip speed, m/s (7-100 mph)."""
 MIN_ESS = 50.0
 """Fewer effective draws than this: the evidence is outside what the priors produce."""
-
-
-def surface_of(test: PublishedTest) -> str:
-    """The surface a test slid on first: "pavement" or "dirt"."""
-    return first_surface(test.surface)
-
-
-@dataclass(frozen=True)
-class LogNormal:
-    """A log-normal prior: the mean and SD of log(x)."""
-
-    mu: float
-    sigma: float
-
-    @classmethod
-    def fit(cls, values: Sequence[float]) -> LogNormal:
-        """Fitted to positive values (sample SD, n − 1)."""
-        logs = np.log(np.asarray(values, dtype=np.float64))
-        return cls(float(logs.mean()), float(logs.std(ddof=1)))
-
-    def draw(self, rng: np.random.Generator, n: int) -> FloatArray:
-        """n draws."""
-        return np.exp(self.mu + self.sigma * rng.standard_normal(n))
-
-    def quantile(self, q: float) -> float:
-        """The q quantile."""
-        from scipy.stats import norm
-
-        return float(np.exp(self.mu + self.sigma * norm.ppf(q)))
-
-
-@dataclass(frozen=True)
-class Normal:
-    """A normal prior truncated to positive values."""
-
-    mean: float
-    sd: float
-
-    @classmethod
-    def fit(cls, values: Sequence[float]) -> Normal:
-        """Fitted to values (sample SD, n − 1)."""
-        arr = np.asarray(values, dtype=np.float64)
-        return cls(float(arr.mean()), float(arr.std(ddof=1)))
-
-    def draw(self, rng: np.random.Generator, n: int) -> FloatArray:
-        """n draws, redrawn where not positive."""
-        out = self.mean + self.sd * rng.standard_normal(n)
-        while (bad := out <= 0).any():
-            out[bad] = self.mean + self.sd * rng.standard_normal(int(bad.sum()))
-        return out
-
-    def quantile(self, q: float) -> float:
-        """The q quantile (of the untruncated normal)."""
-        from scipy.stats import norm
-
-        return float(self.mean + self.sd * norm.ppf(q))
-
-
-Prior = LogNormal | Normal
-
-
-@dataclass(frozen=True)
-class Priors:
-    """Priors of the unknowns for one surface, and the slide-to-stop drag factor."""
-
-    surface: str
-    f_s: LogNormal
-    h1_over_r: Normal
-    h2_over_r: Normal
-    omega0_rad_s: LogNormal
-    theta0_rad: LogNormal
-    t1_s: LogNormal
-    drag_mean: float
-    drag_sd: float
-    tests: tuple[str, ...]
-
-    @classmethod
-    def from_tests(cls, tests: Sequence[PublishedTest], surface: str) -> Priors:
-        """Priors from the printed Table 3 values of ``tests``.
-
-        Raises:
-            SpeedError: an unknown surface, or too few tests of it.
-        """
-        if surface not in SURFACES:
-            raise SpeedError(f"unknown surface {surface!r}: give one of {', '.join(SURFACES)}")
-        same = [t for t in tests if surface_of(t) == surface]
-        if len(same) < 3:
-            raise SpeedError(f"too few {surface} tests for a prior of f_s ({len(same)})")
-        single = [t for t in tests if not t.two_part_sliding]
-        drag = [-t.value("a_overall_g") for t in tests]
-        return cls(
-            surface=surface,
-            f_s=LogNormal.fit([t.value("f_s") for t in same]),
-            h1_over_r=Normal.fit([t.value("h1_ft") / t.value("r_ft") for t in single]),
-            h2_over_r=Normal.fit([t.value("h2_ft") / t.value("r_ft") for t in tests]),
-            omega0_rad_s=LogNormal.fit([deg_to_rad(t.value("omega0_deg_s")) for t in tests]),
-            theta0_rad=LogNormal.fit([rolls_to_rad(t.value("theta0_rolls")) for t in tests]),
-            t1_s=LogNormal.fit([t.value("t1_s") for t in tests]),
-            drag_mean=float(np.mean(drag)), drag_sd=float(np.std(drag, ddof=1)),
-            tests=tuple(t.test_id for t in tests),
-        )
 
 
 @dataclass(frozen=True)

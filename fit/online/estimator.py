@@ -33,7 +33,7 @@ from fit.online.screen import Counters, Screen
 from fit.online.trajectory import State
 from fit.online.trip import BeforeTrip
 from fit.paper import published_tests
-from fit.speed import Priors
+from fit.priors import Priors
 
 NAN = float("nan")
 QUARTER_RAD = math.pi / 2

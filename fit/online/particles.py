@@ -21,7 +21,7 @@ import numpy.typing as npt
 from fit.model import RolloverParams, Solution, solve
 from fit.online.discrepancy import ANGLE, DIST, SLOW
 from fit.online.trajectory import Trajectories
-from fit.speed import Priors
+from fit.priors import Priors
 
 FloatArray = npt.NDArray[np.float64]
 

@@ -17,7 +17,7 @@ import numpy as np
 
 from fit.online.config import ASSUMED_V0_M_S, OnlineConfig
 from fit.online.particles import TripPrior
-from fit.speed import Priors
+from fit.priors import Priors
 
 DIRECTION_ANGLE_RAD = math.radians(10.0)
 """The roll direction is the sign of the integrated roll rate once it passes this."""

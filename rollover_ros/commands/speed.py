@@ -119,7 +119,8 @@ def _mph(x: float) -> str:
 def run(args: argparse.Namespace) -> int:
     """Estimate (or validate) and print. Raises SpeedError for invalid evidence."""
     from fit.paper import published_tests
-    from fit.speed import Priors, estimate
+    from fit.priors import Priors
+    from fit.speed import estimate
 
     if args.validate:
         return _validate(args)

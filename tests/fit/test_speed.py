@@ -8,7 +8,8 @@ import pytest
 
 from fit.errors import SpeedError
 from fit.paper import published_tests
-from fit.speed import Evidence, Priors, estimate, validate
+from fit.priors import Priors
+from fit.speed import Evidence, estimate, validate
 from fit.units import ft_to_m, rolls_to_rad
 from rollover_ros.cli import main
 
