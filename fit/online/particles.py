@@ -139,6 +139,7 @@ class Particles:
         n = w.size
         positions = (rng.random() + np.arange(n)) / n
         idx = np.minimum(np.searchsorted(np.cumsum(w), positions), n - 1)
+        now = self.traj.at(t_rel)  # the drawn particles' model state, before the jitter
         x, disc = self.x[idx], self.disc[idx]
         mean = x.mean(axis=0)
         cov = np.cov(x, rowvar=False) + np.eye(x.shape[1]) * 1e-12
@@ -150,13 +151,12 @@ class Particles:
         x = np.where(ok[:, None], moved, x)
         if not ok.all():
             sol = solve(model_params(x, self._r, self._k, self._g), invalid="mask")
-        before = Trajectories.of(self._solve(self.x[idx])[0]).at(t_rel)
         self.traj = Trajectories.of(sol)
         after = self.traj.at(t_rel)
         disc = disc.copy()
-        disc[:, SLOW] += before.omega_rad_s - after.omega_rad_s
-        disc[:, ANGLE] += before.theta_rad - after.theta_rad
-        disc[:, DIST] += before.d_m - after.d_m
+        disc[:, SLOW] += now.omega_rad_s[idx] - after.omega_rad_s
+        disc[:, ANGLE] += now.theta_rad[idx] - after.theta_rad
+        disc[:, DIST] += now.d_m[idx] - after.d_m
         self.x, self.disc = x, disc
         self.logw = np.zeros(n)
 
