@@ -134,7 +134,10 @@ class FrameCollector:
         )
 
 
-def _is_blf(path: Path) -> bool:
+def is_blf(path: Path) -> bool:
+    """Whether a file begins as a BLF does (its LOGG signature), whatever its name."""
+    if not path.is_file():
+        return False
     try:
         with path.open("rb") as fh:
             return fh.read(4) == b"LOGG"
@@ -158,7 +161,7 @@ def open_reader(path: Path) -> can.io.generic.MessageReader:
         source = gzip.open(path, "rt", encoding="utf-8", errors="replace")  # noqa: SIM115
     if suffix == ".asc":
         return can.ASCReader(source, relative_timestamp=False)
-    if suffix == ".blf" or _is_blf(path):
+    if suffix == ".blf" or is_blf(path):
         return can.BLFReader(source)
     if suffix == ".log":
         return can.CanutilsLogReader(source)
@@ -216,7 +219,7 @@ def read_can_log(path: str | Path) -> Frames:
         from ingest.mdf import bus_frames
 
         return bus_frames(path)
-    if path.suffix.lower() == ".blf" or _is_blf(path):
+    if path.suffix.lower() == ".blf" or is_blf(path):
         _check_blf_complete(path)
     collector = FrameCollector(str(path))
     count = 0

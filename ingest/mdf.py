@@ -21,7 +21,6 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-import yaml
 
 from ingest.can_decode import decode
 from ingest.can_frames import Frames
@@ -60,18 +59,14 @@ def is_mdf_map(spec: Any) -> bool:
         isinstance(v, dict) and "channel" in v for k, v in spec.items() if k != "dbc")
 
 
-def load_mdf_map(path: str | Path) -> MdfMap:
-    """A channel map from YAML: ``roll_rate: {channel: NAME, sign: 1, unit: deg/s}``.
+def load_mdf_map(path: str | Path, spec: Any) -> MdfMap:
+    """A channel map from its parsed YAML ``spec`` (read from ``path``):
+    ``roll_rate: {channel: NAME, sign: 1, unit: deg/s}``.
 
     Raises:
         MetadataError: an unknown record channel, a missing channel name, a bad sign.
     """
     where = str(path)
-    try:
-        spec = yaml.safe_load(Path(path).read_text(encoding="utf-8"))
-    except (OSError, UnicodeDecodeError, yaml.YAMLError) as exc:
-        raise IngestError(f"{where}: cannot read the map: {' '.join(str(exc).split())}"
-                          ) from None
     out = []
     for channel, entry in (spec or {}).items():
         if channel == "dbc":
@@ -145,42 +140,43 @@ def read_mdf(path: str | Path, signal_map: SignalMap | None, mdf_map: MdfMap | N
     from asammdf import MDF
 
     path = Path(path)
-    mdf = MDF(path)
-    try:
-        if BUS_CHANNEL in mdf.channels_db:
-            mdf.close()
-            if signal_map is None:
-                raise IngestError(f"{path}: an MDF4 CAN bus log needs a DBC (--dbc FILE, or "
-                                  "rr3k / oxts) or a signal map (--map FILE)")
-            frames = bus_frames(path)
-            decoded, report = decode(frames, signal_map, options)
-            return Part(source=str(path), channels=decoded, warnings=report.warnings,
-                        provenance={f"dbc:{path.name}": Path(signal_map.dbc_path).name})
-        names = sorted(n for n in mdf.channels_db if n not in ("time", "t"))
-        if mdf_map is None:
-            shown = ", ".join(names[:8]) + (" ..." if len(names) > 8 else "")
-            raise IngestError(f"{path}: an MDF4 file of decoded signals ({shown}); name the "
-                              "channels with --map (roll_rate: {channel: NAME, sign: 1})")
-        start = mdf.start_time.timestamp()
-        channels: dict[str, Channel] = {}
-        warnings: list[str] = []
-        for spec in mdf_map.channels:
-            if spec.name not in mdf.channels_db:
-                raise IngestError(f"{path}: no channel {spec.name!r} ({mdf_map.source} maps "
-                                  f"{spec.channel} to it); the file has: "
-                                  f"{', '.join(names[:12])}")
-            sig = mdf.get(spec.name)
-            where = f"{path}: {spec.name}"
-            unit = spec.unit or (sig.unit or None)
-            factor, si = si_factor(unit, where)
-            if si != CHANNEL_UNITS[spec.channel]:
-                raise IngestError(f"{where}: unit {unit!r} is not a unit of {spec.channel}")
-            t = start + np.asarray(sig.timestamps, dtype=np.float64)
-            v = np.asarray(sig.samples, dtype=np.float64) * factor * spec.sign
-            flags = assess(t, v, is_rate=spec.channel == "roll_rate", options=options)
-            warnings += describe(where, t, flags & ~np.uint8(SampleFlag.DROPOUT))
-            channels[spec.channel] = Channel(t_s=t, values=v, unit=si, source=where,
-                                             flags=flags)
-        return Part(source=str(path), channels=channels, warnings=tuple(warnings))
-    finally:
-        mdf.close()
+    with MDF(path) as mdf:
+        if BUS_CHANNEL not in mdf.channels_db:
+            return _decoded_signals(mdf, path, mdf_map, options)
+    if signal_map is None:
+        raise IngestError(f"{path}: an MDF4 CAN bus log needs a DBC (--dbc FILE, or rr3k / "
+                          "oxts) or a signal map (--map FILE)")
+    decoded, report = decode(bus_frames(path), signal_map, options)
+    return Part(source=str(path), channels=decoded, warnings=report.warnings,
+                provenance={f"dbc:{path.name}": Path(signal_map.dbc_path).name})
+
+
+def _decoded_signals(mdf: Any, path: Path, mdf_map: MdfMap | None,
+                     options: QualityOptions) -> Part:
+    """The mapped channels of an open MDF4 file of decoded signals."""
+    names = sorted(n for n in mdf.channels_db if n not in ("time", "t"))
+    if mdf_map is None:
+        shown = ", ".join(names[:8]) + (" ..." if len(names) > 8 else "")
+        raise IngestError(f"{path}: an MDF4 file of decoded signals ({shown}); name the "
+                          "channels with --map (roll_rate: {channel: NAME, sign: 1})")
+    start = mdf.start_time.timestamp()
+    channels: dict[str, Channel] = {}
+    warnings: list[str] = []
+    for spec in mdf_map.channels:
+        if spec.name not in mdf.channels_db:
+            raise IngestError(f"{path}: no channel {spec.name!r} ({mdf_map.source} maps "
+                              f"{spec.channel} to it); the file has: "
+                              f"{', '.join(names[:12])}")
+        sig = mdf.get(spec.name)
+        where = f"{path}: {spec.name}"
+        unit = spec.unit or (sig.unit or None)
+        factor, si = si_factor(unit, where)
+        if si != CHANNEL_UNITS[spec.channel]:
+            raise IngestError(f"{where}: unit {unit!r} is not a unit of {spec.channel}")
+        t = start + np.asarray(sig.timestamps, dtype=np.float64)
+        v = np.asarray(sig.samples, dtype=np.float64) * factor * spec.sign
+        flags = assess(t, v, is_rate=spec.channel == "roll_rate", options=options)
+        warnings += describe(where, t, flags & ~np.uint8(SampleFlag.DROPOUT))
+        channels[spec.channel] = Channel(t_s=t, values=v, unit=si, source=where,
+                                         flags=flags)
+    return Part(source=str(path), channels=channels, warnings=tuple(warnings))

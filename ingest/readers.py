@@ -26,7 +26,7 @@ import numpy as np
 import yaml
 
 from ingest.bag import BAG_SUFFIXES, BagTopics, read_bag
-from ingest.can_frames import CAN_LOG_SUFFIXES, GZIP_SUFFIXES
+from ingest.can_frames import CAN_LOG_SUFFIXES, GZIP_SUFFIXES, is_blf
 from ingest.can_log import read_can_part
 from ingest.errors import IngestError, UnknownFormatError, reading
 from ingest.events import EventOptions, detect_trip, integrated_angle
@@ -65,8 +65,8 @@ class IngestOptions:
 
 
 MAGIC = {"mcap": b"\x89MCAP0\r\n", "sqlite": b"SQLite format 3\x00", "rosbag1": b"#ROSBAG V2.0",
-         "mdf": b"MDF     ", "blf": b"LOGG"}
-"""The first bytes of the binary formats recognised by content."""
+         "mdf": b"MDF     "}
+"""The first bytes of the binary formats recognised by content (a BLF's: `is_blf`)."""
 
 
 def _starts(path: Path, magic: bytes) -> bool:
@@ -125,7 +125,7 @@ FORMATS: tuple[Format, ...] = (
     Format("nmea", "an NMEA log",
            lambda p: p.is_file() and p.suffix.lower() in (".log", ".txt", ".nmea")
            and looks_like_nmea(p), (".nmea",), lambda p, c: read_nmea(p)),
-    Format("can", "a CAN log", lambda p: _starts(p, MAGIC["blf"]),
+    Format("can", "a CAN log", is_blf,
            CAN_LOG_SUFFIXES + GZIP_SUFFIXES, _can),
 )
 """The formats read, in the order they are tried: by content first (folder layout, magic
@@ -195,7 +195,7 @@ def load_maps(options: IngestOptions) -> tuple[SignalMap | None, MdfMap | None]:
         with reading(options.signal_map, "a signal map"):
             spec = yaml.safe_load(Path(options.signal_map).read_text(encoding="utf-8"))
         if is_mdf_map(spec):
-            mdf_map = load_mdf_map(options.signal_map)
+            mdf_map = load_mdf_map(options.signal_map, spec)
             return (load_signal_map(None, options.dbc) if options.dbc else None), mdf_map
     if options.dbc is not None or options.signal_map is not None:
         return load_signal_map(options.signal_map, options.dbc), None
