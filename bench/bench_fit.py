@@ -11,7 +11,7 @@ from pathlib import Path
 
 from timing import median_time
 
-from fit.units import G_PAPER_M_S2
+from fit.model.units import G_PAPER_M_S2
 from ingest.fit_setup import fit_bags, fit_record
 from ingest.mcap_record import read_record
 

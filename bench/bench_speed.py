@@ -9,10 +9,10 @@ import argparse
 import statistics
 import time
 
-from fit.paper import published_tests
-from fit.priors import Priors
-from fit.speed import Evidence, estimate
-from fit.units import ft_to_m, rolls_to_rad
+from fit.inference.speed import Evidence, estimate
+from fit.model.paper import published_tests
+from fit.model.priors import Priors
+from fit.model.units import ft_to_m, rolls_to_rad
 
 
 def main() -> None:

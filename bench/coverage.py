@@ -3,7 +3,7 @@
 Each trial draws a parameter set (Table-3-like ranges), makes a record of it (the generator's
 true motion with impacts and plateau; a 1 kHz roll-rate sensor or video roll angles; 6 video
 positions) whose given inputs and totals are measured with the errors the bootstrap assumes
-(`fit.uncertainty.InputUncertainty`), fits it, bootstraps, and checks whether the 90 %
+(`fit.inference.uncertainty.InputUncertainty`), fits it, bootstraps, and checks whether the 90 %
 intervals of f_s, h1 and h2 contain the truth.
 
 Run: ``.venv/bin/python bench/coverage.py [--trials 200] [--replicates 200]``.
@@ -17,8 +17,8 @@ import time
 import numpy as np
 
 from fit.errors import FitError
+from fit.inference.uncertainty import bootstrap, f_s, h1_m, h2_m
 from fit.model import solve
-from fit.uncertainty import bootstrap, f_s, h1_m, h2_m
 from ingest.fit_setup import fit_record
 from ingest.synth.quick import random_params, synthetic_record
 

@@ -23,9 +23,9 @@ from pathlib import Path
 
 import numpy as np
 
+from fit.model.units import rad_to_rolls
 from fit.online import Tuning
 from fit.online.score import Score, score
-from fit.units import rad_to_rolls
 from ingest.events import measured_roll_angle
 from ingest.mcap_record import read_record
 from ingest.replay import run_record

@@ -1,12 +1,15 @@
 """The pseudo-cylindrical rollover model (Funk et al., SAE 2012-01-0605): pure numpy, SI units.
 
-Modules:
-- `fit.model`: parameters, closed-form solution and time histories (vectorised).
-- `fit.vehicle`: vehicle geometry (r, k).
-- `fit.units`: unit conversions and the two values of g.
+Packages, by role:
+- `fit.model`: the model: parameters, closed-form solution, time histories, vehicle, units,
+  the paper's published numbers, priors.
+- `fit.inference`: the constrained fitter, its uncertainty, the trip speed from scene evidence.
+- `fit.online`: the streaming estimator (phase and rest predictions while a test runs).
+- `fit.table3`: the paper's Table 3 recomputed from its numbers and reproduced by fitting.
+- `fit.present`: text and JSON reports, figures, and writing output files whole.
 - `fit.errors`: the project's error classes.
-- `fit.paper`: the paper's published Table 2/3 numbers (a packaged copy).
-- `fit.table3`: reproducing Table 3's derived rows from the paper's inputs and parameters.
+
+Layers: nothing here reads instrument files or records (that is `ingest`) or touches ROS.
 """
 
 from fit.errors import (
@@ -21,7 +24,7 @@ from fit.errors import (
     StopsWhileSlidingError,
 )
 from fit.model import History, Phase, RolloverParams, Solution, history, solve
-from fit.vehicle import Vehicle
+from fit.model.vehicle import Vehicle
 
 __all__ = [
     "Condition",

@@ -18,7 +18,7 @@ import numpy as np
 import numpy.typing as npt
 from scipy.integrate import cumulative_trapezoid
 
-from fit.units import deg_to_rad
+from fit.model.units import deg_to_rad
 from ingest.cfc import cfc_filter
 from ingest.errors import IngestError
 from ingest.record import Channel, SampleFlag, TestRecord

@@ -18,11 +18,11 @@ from typing import Literal
 import numpy as np
 
 from fit.errors import FitError
-from fit.fitter import FitInputs, Observations
-from fit.paper import published_tests
-from fit.record_fit import FitSetup, TestFit, fit_setup
-from fit.table3_fit import FittedTest, fit_table3
-from fit.units import G_PAPER_M_S2, G_STANDARD_M_S2
+from fit.inference.fitter import FitInputs, Observations
+from fit.inference.setup_fit import FitSetup, TestFit, fit_setup
+from fit.model.paper import published_tests
+from fit.model.units import G_PAPER_M_S2, G_STANDARD_M_S2
+from fit.table3.refit import FittedTest, fit_table3
 from ingest.errors import IngestError
 from ingest.events import detect_events
 from ingest.mcap_record import read_record
@@ -107,7 +107,7 @@ def setup_from_record(record: TestRecord, g_m_s2: float = G_STANDARD_M_S2) -> Fi
 
 def fit_record(record: TestRecord, segments: int | Literal["auto"] = "auto",
                g_m_s2: float = G_STANDARD_M_S2) -> TestFit:
-    """Fit one record (`fit.record_fit.fit_setup` of `setup_from_record`).
+    """Fit one record (`fit.inference.setup_fit.fit_setup` of `setup_from_record`).
 
     Raises:
         FitError: the record lacks what the fit needs, or no parameter set fits.
@@ -118,7 +118,7 @@ def fit_record(record: TestRecord, segments: int | Literal["auto"] = "auto",
 def fit_bags(folder: str | Path = "bags", uncertainty: bool = False, replicates: int = 200,
              tests: Sequence[str] | None = None) -> list[FittedTest]:
     """Table 3 from ``folder/<ID>.mcap`` for each test of it (or the given IDs), fitted with
-    the paper's g (`fit.table3_fit.fit_table3`).
+    the paper's g (`fit.table3.refit.fit_table3`).
 
     Raises:
         IngestError: a record is missing or unreadable.

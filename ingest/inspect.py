@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 
-from fit.units import m_s_to_mph, m_to_ft, rad_to_deg, rad_to_rolls
+from fit.model.units import m_s_to_mph, m_to_ft, rad_to_deg, rad_to_rolls
 from ingest.events import EventOptions, detect_events
 from ingest.record import SampleFlag, TestRecord
 

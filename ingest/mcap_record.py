@@ -36,8 +36,8 @@ from mcap.writer import Writer as McapWriter
 from rosbags.interfaces import Connection
 from rosbags.rosbag2 import Reader, ReaderError
 
-from fit.atomic import atomic_output
-from fit.vehicle import Vehicle
+from fit.model.vehicle import Vehicle
+from fit.present.atomic import atomic_output
 from ingest import ros_types as rt
 from ingest.errors import IngestError
 from ingest.record import (
@@ -123,7 +123,7 @@ def _metadata(record: TestRecord, offset_ns: int) -> dict[str, Any]:
 class Ros2McapWriter:
     """ROS 2 messages into an MCAP file as ``ros2 bag record`` writes them (profile ``ros2``,
     ``ros2msg`` schemas, CDR, zstd chunks), with the rosbag2 metadata record. Use inside
-    `fit.atomic.atomic_output` so that nothing is left half-written."""
+    `fit.present.atomic.atomic_output` so that nothing is left half-written."""
 
     def __init__(self, fh: Any) -> None:
         self.store = rt.typestore()

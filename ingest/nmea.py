@@ -18,7 +18,7 @@ from pathlib import Path
 import numpy as np
 import pynmea2
 
-from fit.units import KMH_M_S, KNOT_M_S
+from fit.model.units import KMH_M_S, KNOT_M_S
 from ingest.errors import IngestError
 from ingest.part import Part
 from ingest.record import Channel, SampleFlag

@@ -6,7 +6,7 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field, fields
 from typing import Any
 
-from fit.vehicle import Vehicle
+from fit.model.vehicle import Vehicle
 from ingest.errors import IngestError
 from ingest.record import Channel, RollInitiation
 

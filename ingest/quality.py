@@ -11,7 +11,7 @@ from dataclasses import dataclass
 import numpy as np
 import numpy.typing as npt
 
-from fit.units import deg_to_rad
+from fit.model.units import deg_to_rad
 from ingest.record import FlagArray, SampleFlag
 
 BoolArray = npt.NDArray[np.bool_]

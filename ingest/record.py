@@ -14,7 +14,7 @@ from enum import IntFlag
 import numpy as np
 import numpy.typing as npt
 
-from fit.vehicle import Vehicle
+from fit.model.vehicle import Vehicle
 from ingest.errors import IngestError
 
 FloatArray = npt.NDArray[np.float64]

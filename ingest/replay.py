@@ -9,8 +9,8 @@ from typing import Any
 
 import numpy as np
 
+from fit.model.paper import first_surface
 from fit.online import Estimate, OnlineConfig, OnlineError, OnlineEstimator, Tuning
-from fit.paper import first_surface
 from ingest.record import TestRecord
 
 

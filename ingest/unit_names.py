@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import numpy.typing as npt
 
-from fit.units import DEG_RAD, FT_M, KMH_M_S, KNOT_M_S, MPH_M_S, ROLL_RAD
+from fit.model.units import DEG_RAD, FT_M, KMH_M_S, KNOT_M_S, MPH_M_S, ROLL_RAD
 from ingest.errors import DecodeError
 
 _TO_SI: dict[str, tuple[float, str]] = {

@@ -27,7 +27,7 @@ from typing import Any
 import numpy as np
 import yaml
 
-from fit.vehicle import Vehicle
+from fit.model.vehicle import Vehicle
 from ingest import quantities as q
 from ingest.errors import CorruptInputError, IngestError, MetadataError
 from ingest.part import Part

@@ -11,8 +11,8 @@ import numpy as np
 import numpy.typing as npt
 
 from fit.model import Phase
+from fit.model.units import m_to_ft, rad_to_rolls
 from fit.online import Estimate
-from fit.units import m_to_ft, rad_to_rolls
 
 
 def estimate_fields(est: Estimate) -> dict[str, float | int | npt.NDArray[np.float64]]:

@@ -29,8 +29,8 @@ from rollover_msgs.msg import RolloverEstimate
 from sensor_msgs.msg import Imu, NavSatFix
 
 from fit.errors import RolloverError
+from fit.model.units import deg_to_rad
 from fit.online import ASSUMED_V0_M_S, Estimate, OnlineConfig, OnlineEstimator
-from fit.units import deg_to_rad
 from ingest.can_decode import decode_frame
 from ingest.signal_map import SignalMap, load_signal_map
 from rollover_ros.cdr_fields import frame_fields, imu_stamp_and_roll_rate

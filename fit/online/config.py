@@ -8,7 +8,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from fit.errors import OnlineError
-from fit.units import G_STANDARD_M_S2, deg_to_rad
+from fit.model.units import G_STANDARD_M_S2, deg_to_rad
 
 ASSUMED_V0_M_S = 18.0
 """The centre of the trip-speed prior when no speed is given, no GPS speed came before trip

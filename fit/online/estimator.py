@@ -23,6 +23,8 @@ import numpy as np
 
 from fit.errors import OnlineError, SpeedError
 from fit.model import Phase
+from fit.model.paper import published_tests
+from fit.model.priors import Priors
 from fit.online.config import OnlineConfig
 from fit.online.discrepancy import ANGLE_H, DIM, DIST_H, RATE_H, Discrepancy
 from fit.online.estimate import Estimate
@@ -32,8 +34,6 @@ from fit.online.predict import predict
 from fit.online.screen import Counters, Screen
 from fit.online.trajectory import State
 from fit.online.trip import BeforeTrip
-from fit.paper import published_tests
-from fit.priors import Priors
 
 NAN = float("nan")
 QUARTER_RAD = math.pi / 2

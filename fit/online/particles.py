@@ -19,9 +19,9 @@ import numpy as np
 import numpy.typing as npt
 
 from fit.model import RolloverParams, Solution, solve
+from fit.model.priors import Priors
 from fit.online.discrepancy import ANGLE, DIST, SLOW
 from fit.online.trajectory import Trajectories
-from fit.priors import Priors
 
 FloatArray = npt.NDArray[np.float64]
 

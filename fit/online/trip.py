@@ -15,9 +15,9 @@ from collections import deque
 
 import numpy as np
 
+from fit.model.priors import Priors
 from fit.online.config import ASSUMED_V0_M_S, OnlineConfig
 from fit.online.particles import TripPrior
-from fit.priors import Priors
 
 DIRECTION_ANGLE_RAD = math.radians(10.0)
 """The roll direction is the sign of the integrated roll rate once it passes this."""

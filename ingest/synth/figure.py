@@ -7,9 +7,9 @@ from pathlib import Path
 import numpy as np
 from matplotlib.figure import Figure
 
-from fit.figures import PHASE_COLOURS, save_png
 from fit.model import Phase, Solution, history
-from fit.units import m_s_to_mph, m_to_ft, rad_to_deg, rad_to_rolls
+from fit.model.units import m_s_to_mph, m_to_ft, rad_to_deg, rad_to_rolls
+from fit.present.figures import PHASE_COLOURS, save_png
 from ingest.record import Channel, TestRecord
 from ingest.synth.motion import Motion
 

@@ -20,9 +20,9 @@ import numpy as np
 from rosbags.rosbag2.enums import StoragePlugin
 
 from fit.model import Solution
-from fit.paper import CITATION, PublishedTest, published_tests
-from fit.table3 import reproduce
-from fit.units import deg_to_rad, m_s_to_mph, m_to_ft, rad_to_deg, rad_to_rolls
+from fit.model.paper import CITATION, PublishedTest, published_tests
+from fit.model.units import deg_to_rad, m_s_to_mph, m_to_ft, rad_to_deg, rad_to_rolls
+from fit.table3.recompute import reproduce
 from ingest.bag import BagTopics
 from ingest.errors import IngestError
 from ingest.mcap_record import write_record

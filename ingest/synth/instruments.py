@@ -14,7 +14,7 @@ import numpy as np
 import numpy.typing as npt
 from scipy.signal import butter, sosfiltfilt
 
-from fit.units import deg_to_rad
+from fit.model.units import deg_to_rad
 from ingest.synth.motion import FINE_HZ, Motion
 
 FloatArray = npt.NDArray[np.float64]

@@ -36,7 +36,7 @@ import numpy as np
 import numpy.typing as npt
 import pymunk
 
-from fit.units import G_STANDARD_M_S2, deg_to_rad, ft_to_m, mph_to_m_s
+from fit.model.units import G_STANDARD_M_S2, deg_to_rad, ft_to_m, mph_to_m_s
 from ingest.synth.motion import FINE_HZ, PRE_TRIP_S, Motion
 
 FloatArray = npt.NDArray[np.float64]

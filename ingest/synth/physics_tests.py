@@ -24,8 +24,8 @@ from typing import Any
 
 import numpy as np
 
-from fit.units import deg_to_rad, m_s_to_mph, m_to_ft, rad_to_deg, rad_to_rolls
-from fit.vehicle import Vehicle
+from fit.model.units import deg_to_rad, m_s_to_mph, m_to_ft, rad_to_deg, rad_to_rolls
+from fit.model.vehicle import Vehicle
 from ingest.cfc import cfc_filter
 from ingest.errors import IngestError
 from ingest.record import Channel, RollInitiation, TestRecord

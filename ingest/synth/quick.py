@@ -8,17 +8,18 @@ from collections.abc import Iterator
 
 import numpy as np
 
+from fit.inference.uncertainty import InputUncertainty
 from fit.model import RolloverParams, Solution, solve
-from fit.uncertainty import InputUncertainty
-from fit.units import deg_to_rad
-from fit.vehicle import Vehicle
+from fit.model.units import deg_to_rad
+from fit.model.vehicle import Vehicle
 from ingest.record import Channel, RollInitiation, TestRecord
 from ingest.synth import instruments as ins
 from ingest.synth.motion import true_motion
 
 Measurement = InputUncertainty
 """The errors with which the given inputs and totals are 'measured': the same as the fitter's
-bootstrap assumes (`fit.uncertainty.InputUncertainty`), so that its intervals can be checked."""
+bootstrap assumes (`fit.inference.uncertainty.InputUncertainty`), so that its intervals can be
+checked."""
 
 
 def random_params(rng: np.random.Generator, g_m_s2: float = 9.80665) -> RolloverParams:

@@ -16,7 +16,7 @@ import yaml
 from rosbags.rosbag2 import Writer
 from rosbags.rosbag2.enums import CompressionFormat, CompressionMode, StoragePlugin
 
-from fit.units import KNOT_M_S, rad_to_deg
+from fit.model.units import KNOT_M_S, rad_to_deg
 from ingest import ros_types as rt
 
 RR3K_ID, OXTS_RATE_ID, OXTS_VEL_ID = 0x100, 0x608, 0x604

@@ -58,10 +58,10 @@ def estimate_message(est: Any, store: Any) -> Any:
 
 def run(args: argparse.Namespace) -> int:
     """Estimate and write. Raises RolloverError for bad input."""
-    from fit.atomic import atomic_output
     from fit.model import Phase
+    from fit.model.units import m_s_to_mph, m_to_ft, rad_to_rolls
     from fit.online import ASSUMED_V0_M_S
-    from fit.units import m_s_to_mph, m_to_ft, rad_to_rolls
+    from fit.present.atomic import atomic_output
     from ingest import ros_types as rt
     from ingest.errors import IngestError
     from ingest.mcap_record import Ros2McapWriter
@@ -132,8 +132,8 @@ def run(args: argparse.Namespace) -> int:
               " rolls")
     print(f"wrote {args.output}", file=sys.stderr)
     if args.plot:
-        from fit.figures import save_png
-        from fit.online_figures import estimates_figure
+        from fit.present.figures import save_png
+        from fit.present.online_figures import estimates_figure
 
         title = f"{record.test_id}: online estimates" + (" (SYNTHETIC data)" if record.synthetic
                                                           else "")

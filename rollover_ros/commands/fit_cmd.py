@@ -6,7 +6,7 @@ import argparse
 import json
 import sys
 
-from fit.units import G_PAPER_M_S2, G_STANDARD_M_S2
+from fit.model.units import G_PAPER_M_S2, G_STANDARD_M_S2
 from rollover_ros.commands.ingest_cmd import FORMATS, add_input_options, ingest_options
 
 HELP = "fit the model to one test (f_s, h1, h2), with R², intervals and figures"
@@ -51,8 +51,8 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
 
 def run(args: argparse.Namespace) -> int:
     """Fit and print. Raises RolloverError (IngestError, FitError) for bad input."""
-    from fit.fit_report import fit_dict, format_fit
-    from fit.uncertainty import bootstrap, trip_speed_effect
+    from fit.inference.uncertainty import bootstrap, trip_speed_effect
+    from fit.present.fit_report import fit_dict, format_fit
     from ingest.fit_setup import fit_record
     from ingest.readers import read_inputs
 
@@ -73,8 +73,8 @@ def run(args: argparse.Namespace) -> int:
             print(f"[test {record.test_id} holds SYNTHETIC data]")
         print(format_fit(tf, intervals, trip))
     if args.plot:
-        from fit.figures import save_png
-        from fit.fit_figures import fit_figure
+        from fit.present.figures import save_png
+        from fit.present.fit_figures import fit_figure
 
         save_png(fit_figure(tf), args.plot)
         print(f"wrote {args.plot}", file=sys.stderr)

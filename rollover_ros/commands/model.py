@@ -11,12 +11,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from fit.atomic import write_text_atomic
 from fit.errors import RolloverError
 from fit.model import Phase, RolloverParams, Solution, history, solve
-from fit.paper import published_tests
-from fit.table3 import solve_split_for_t2
-from fit.units import (
+from fit.model.paper import published_tests
+from fit.model.units import (
     G_PAPER_M_S2,
     G_STANDARD_M_S2,
     deg_to_rad,
@@ -28,6 +26,8 @@ from fit.units import (
     rad_to_rolls,
     rolls_to_rad,
 )
+from fit.present.atomic import write_text_atomic
+from fit.table3.recompute import solve_split_for_t2
 from rollover_ros.commands.arg_types import number_in
 
 HELP = "evaluate the model for one parameter set: phases, rest distance, rolls, time history"
@@ -236,7 +236,7 @@ def run(args: argparse.Namespace) -> int:
         write_text_atomic(args.history, _history_csv(sol, args.dt))
         print(f"wrote {args.history}", file=sys.stderr)
     if args.plot:
-        from fit.figures import model_figure, save_png
+        from fit.present.figures import model_figure, save_png
 
         title = f"Test {args.test.upper()} (Table 3 parameters)" if args.test else "Model"
         save_png(model_figure(sol, title), args.plot)

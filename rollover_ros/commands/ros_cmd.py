@@ -76,7 +76,7 @@ def _name_value(item: str) -> tuple[str, Any]:
 def record_parameters(path: str) -> dict[str, Any]:
     """Node parameters from a record: vehicle, surface, the trip's time, speed, roll rate and
     roll angle, first contact (what `rollover estimate` is told of the record)."""
-    from fit.paper import first_surface
+    from fit.model.paper import first_surface
     from ingest.mcap_record import read_record
 
     rec = read_record(path)

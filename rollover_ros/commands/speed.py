@@ -8,9 +8,9 @@ import math
 import sys
 from typing import Any
 
-from fit.atomic import write_text_atomic
 from fit.errors import RolloverError
-from fit.units import deg_to_rad, ft_to_m, m_s_to_mph, rolls_to_rad
+from fit.model.units import deg_to_rad, ft_to_m, m_s_to_mph, rolls_to_rad
+from fit.present.atomic import write_text_atomic
 from rollover_ros.commands.arg_types import number_in
 
 HELP = "estimate the trip speed from rest distance, number of rolls, vehicle and surface"
@@ -67,7 +67,7 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
 
 def _evidence(args: argparse.Namespace) -> Any:
     from fit.errors import SpeedError
-    from fit.speed import Evidence
+    from fit.inference.speed import Evidence
 
     if args.distance_ft is None and args.distance_m is None:
         raise SpeedError("give the rest distance: --distance-ft or --distance-m")
@@ -118,9 +118,9 @@ def _mph(x: float) -> str:
 
 def run(args: argparse.Namespace) -> int:
     """Estimate (or validate) and print. Raises SpeedError for invalid evidence."""
-    from fit.paper import published_tests
-    from fit.priors import Priors
-    from fit.speed import estimate
+    from fit.inference.speed import estimate
+    from fit.model.paper import published_tests
+    from fit.model.priors import Priors
 
     if args.validate:
         return _validate(args)
@@ -162,7 +162,7 @@ def run(args: argparse.Namespace) -> int:
 def _tornado(est: Any, path: str) -> None:
     from matplotlib.figure import Figure
 
-    from fit.figures import save_png
+    from fit.present.figures import save_png
 
     items = sorted(est.sensitivity.items(), key=_spread)
     fig = Figure(figsize=(7.0, 3.8), layout="constrained")
@@ -185,7 +185,7 @@ def _tornado(est: Any, path: str) -> None:
 def _validate(args: argparse.Namespace) -> int:
     import numpy as np
 
-    from fit.speed import validate
+    from fit.inference.speed import validate
 
     rows = validate(draws=args.draws, seed=args.seed)
     lines = ["| test | surface | Table 3 v0 (mph) | model median (mph) | model 90 % interval "

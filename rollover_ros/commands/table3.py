@@ -10,12 +10,12 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from fit.atomic import write_text_atomic
-from fit.table3 import ave_sd, reproduce_all
-from fit.table3_report import format_table, table_csv
+from fit.present.atomic import write_text_atomic
+from fit.present.table3_report import format_table, table_csv
+from fit.table3.recompute import ave_sd, reproduce_all
 
 if TYPE_CHECKING:
-    from fit.table3_fit import FittedTest
+    from fit.table3.refit import FittedTest
 
 HELP = "reproduce the paper's Table 3 (by fitting bags/ or from its numbers) and compare"
 DESCRIPTION = """\
@@ -74,7 +74,7 @@ def run(args: argparse.Namespace) -> int:
         else:
             print(format_table(reps, ave_sd(reps)))
         return 0
-    from fit.table3_fit import ROWS, fitted_notes
+    from fit.table3.refit import ROWS, fitted_notes
     from ingest.fit_setup import fit_bags
 
     fitted = fit_bags(args.bags, uncertainty=args.uncertainty)
@@ -97,7 +97,7 @@ def run(args: argparse.Namespace) -> int:
 
 
 def _interval_notes(fitted: Sequence[FittedTest]) -> list[str]:
-    from fit.fit_report import rows
+    from fit.present.fit_report import rows
 
     out = ["- 90 % intervals (bootstrap of residuals and inputs), and the fit with v0 −8 % / "
            "+8 %:"]
@@ -119,8 +119,8 @@ def _interval_notes(fitted: Sequence[FittedTest]) -> list[str]:
 
 
 def _figures(fitted: Sequence[FittedTest], folder: Path) -> None:
-    from fit.figures import save_png
-    from fit.fit_figures import accelerations_figure, fit_figure, surface_figure
+    from fit.present.figures import save_png
+    from fit.present.fit_figures import accelerations_figure, fit_figure, surface_figure
 
     folder.mkdir(parents=True, exist_ok=True)
     for f in fitted:

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 from rosbags.highlevel import AnyReader
 
-from fit.paper import CITATION
+from fit.model.paper import CITATION
 from ingest import ros_types as rt
 from ingest.mcap_record import read_record
 from ingest.record import SampleFlag

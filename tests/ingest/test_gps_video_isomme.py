@@ -9,7 +9,7 @@ import numpy as np
 import pynmea2
 import pytest
 
-from fit.units import KMH_M_S, KNOT_M_S, deg_to_rad, ft_to_m, mph_to_m_s, rolls_to_rad
+from fit.model.units import KMH_M_S, KNOT_M_S, deg_to_rad, ft_to_m, mph_to_m_s, rolls_to_rad
 from ingest.errors import IngestError
 from ingest.isomme import read_isomme
 from ingest.nmea import read_nmea

@@ -9,7 +9,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from fit.units import deg_to_rad
+from fit.model.units import deg_to_rad
 from ingest.mcap_record import read_record
 from ingest.synth.physics import STILL_RATE_RAD_S, STILL_SPEED_M_S
 from ingest.synth.physics_tests import DEV_SEEDS, EVAL_SEEDS, KINDS, physics_record, physics_test

@@ -70,7 +70,7 @@ def test_a_real_imu_bag_reads_as_rosbags_reads_it() -> None:
 def test_a_real_gps_capture_gives_the_speeds_pynmea2_reads() -> None:
     import pynmea2
 
-    from fit.units import KNOT_M_S
+    from fit.model.units import KNOT_M_S
 
     log = REALDATA / "nmea" / "garmin38.log"
     record = read_inputs([log], IngestOptions())

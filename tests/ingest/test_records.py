@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 from rosbags.highlevel import AnyReader
 
-from fit.units import deg_to_rad, ft_to_m
+from fit.model.units import deg_to_rad, ft_to_m
 from ingest import ros_types as rt
 from ingest.errors import IngestError
 from ingest.events import detect_events

@@ -11,8 +11,8 @@ import numpy as np
 import pytest
 
 from fit.model import Phase
+from fit.model.units import deg_to_rad
 from fit.online import OnlineConfig, OnlineError, OnlineEstimator
-from fit.units import deg_to_rad
 from ingest.mcap_record import read_record
 from ingest.replay import estimate_record, run_record
 from rollover_ros.cli import main
@@ -52,8 +52,8 @@ def test_estimate_command_draws_the_predictions(tmp_path: Path) -> None:
 
 
 def test_the_figure_shows_the_predictions_in_paper_units() -> None:
-    from fit.online_figures import estimates_figure
-    from fit.units import m_to_ft, rad_to_rolls
+    from fit.model.units import m_to_ft, rad_to_rolls
+    from fit.present.online_figures import estimates_figure
 
     record = read_record(BAGS / "S3.mcap")
     ests = estimate_record(record)

@@ -6,10 +6,10 @@ import numpy as np
 import pytest
 
 from fit.model import solve
+from fit.model.paper import published_tests
+from fit.model.priors import Priors
 from fit.online.discrepancy import ANGLE, DIM, DIST, FAST, SLOW
 from fit.online.particles import FS, H2, V0, Particles, TripPrior, model_params, natural
-from fit.paper import published_tests
-from fit.priors import Priors
 
 TRIP = TripPrior(v0_m_s=18.0, v0_sd=0.4, omega0_rad_s=4.0, omega0_sd=0.2, theta0_rad=1.0,
                  theta0_sd=0.03, t1_s=0.25, t1_sd=0.02, t1_range=(0.03, 0.5))

@@ -1,4 +1,5 @@
-"""Text and CSV presentation of the Table 3 reproduction (`fit.table3`); strings only, no I/O."""
+"""Text and CSV presentation of the Table 3 reproduction (`fit.table3.recompute`); strings
+only, no I/O."""
 
 from __future__ import annotations
 
@@ -6,8 +7,8 @@ import csv
 import io
 from collections.abc import Sequence
 
-from fit.paper import CITATION, columns
-from fit.table3 import (
+from fit.model.paper import CITATION, columns
+from fit.table3.recompute import (
     AVE_SD_RULE,
     D1_ALLOWANCE_FT,
     DERIVED,

@@ -8,11 +8,11 @@ from pathlib import Path
 
 import pytest
 
-from fit.paper import columns, published_ave_sd, published_tests
-from fit.table3 import DERIVED, Reproduction, ave_sd, reproduce, reproduce_all
-from fit.table3_report import format_table, outside_tolerance, table_csv
+from fit.model.paper import columns, published_ave_sd, published_tests
+from fit.present.table3_report import format_table, outside_tolerance, table_csv
+from fit.table3.recompute import DERIVED, Reproduction, ave_sd, reproduce, reproduce_all
 
-REFERENCE = Path(__file__).resolve().parents[3] / "shared" / "reference"
+REFERENCE = Path(__file__).resolve().parents[4] / "shared" / "reference"
 
 # Cells the 3 % rule rejects at the printed inputs, each reachable within the inputs' rounding
 # (see docs/table3.md): θ1 = θ0 + ω0·t1 depends on printed inputs alone, the two t2/tf ratios

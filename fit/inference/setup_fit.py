@@ -6,7 +6,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Literal
 
-from fit.fitter import (
+from fit.inference.fitter import (
     FitInputs,
     Observations,
     PointFit,
@@ -41,7 +41,7 @@ class TestFit:
 
 def fit_setup(setup: FitSetup, segments: int | Literal["auto"] = "auto") -> TestFit:
     """Fit one test. ``segments="auto"``: one sliding segment, or two where one cannot
-    describe the data (`fit.fitter.split_suggested`), said in the notes.
+    describe the data (`fit.inference.fitter.split_suggested`), said in the notes.
 
     Raises:
         FitError: no parameter set fits.

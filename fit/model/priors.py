@@ -1,5 +1,5 @@
 """Priors of the model's unknowns from the Table 3 population (`Priors.from_tests`): for the
-trip-speed reconstruction (`fit.speed`) and the streaming estimator (`fit.online`).
+trip-speed reconstruction (`fit.inference.speed`) and the streaming estimator (`fit.online`).
 
 - f_s: log-normal fitted to the tests of the same surface (the surface slid on first), because
   f_s depends on the surface (the paper's Figure 6);
@@ -17,8 +17,8 @@ import numpy as np
 import numpy.typing as npt
 
 from fit.errors import SpeedError
-from fit.paper import PublishedTest, first_surface
-from fit.units import deg_to_rad, rolls_to_rad
+from fit.model.paper import PublishedTest, first_surface
+from fit.model.units import deg_to_rad, rolls_to_rad
 
 FloatArray = npt.NDArray[np.float64]
 

@@ -1,7 +1,7 @@
 """Table 3 reproduced by fitting the tests and set beside the paper's.
 
 Each test's setup (the fitter's inputs and data; `ingest.fit_setup.fit_bags` makes them from
-the records in bags/) is fitted (`fit.record_fit.fit_setup`, sliding segments chosen
+the records in bags/) is fitted (`fit.inference.setup_fit.fit_setup`, sliding segments chosen
 automatically) with the paper's g; every parameter, R² and derived row is compared with the
 printed value: f_s within 0.05, h1 and h2 within 0.15 ft, R² no more than 0.05 below the
 published, every other row within 5 % (or the printed value's rounding, as for the
@@ -18,11 +18,8 @@ import numpy as np
 import numpy.typing as npt
 
 from fit.errors import FitError
-from fit.model import Solution
-from fit.paper import PublishedTest, published_tests
-from fit.record_fit import FitSetup, TestFit, fit_setup
-from fit.table3 import D1_ALLOWANCE_FT, DERIVED, RATIO_ALLOWANCE, Cell, Quantity, Reproduction
-from fit.uncertainty import (
+from fit.inference.setup_fit import FitSetup, TestFit, fit_setup
+from fit.inference.uncertainty import (
     Intervals,
     TripSpeedEffect,
     bootstrap,
@@ -31,7 +28,17 @@ from fit.uncertainty import (
     h2_m,
     trip_speed_effect,
 )
-from fit.units import m_s_to_mph, m_to_ft, rad_to_deg, rad_to_rolls
+from fit.model import Solution
+from fit.model.paper import PublishedTest, published_tests
+from fit.model.units import m_s_to_mph, m_to_ft, rad_to_deg, rad_to_rolls
+from fit.table3.recompute import (
+    D1_ALLOWANCE_FT,
+    DERIVED,
+    RATIO_ALLOWANCE,
+    Cell,
+    Quantity,
+    Reproduction,
+)
 
 FloatArray = npt.NDArray[np.float64]
 

@@ -10,10 +10,10 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 
+from fit.inference.setup_fit import TestFit
+from fit.inference.uncertainty import Intervals, TripSpeedEffect, f_s, h1_m, h2_m
 from fit.model import Solution
-from fit.record_fit import TestFit
-from fit.uncertainty import Intervals, TripSpeedEffect, f_s, h1_m, h2_m
-from fit.units import (
+from fit.model.units import (
     m_s_to_mph,
     m_to_ft,
     rad_to_deg,

@@ -21,8 +21,8 @@ import numpy as np
 
 from fit.errors import ModelError
 from fit.model import FloatArray, RolloverParams, Solution, solve
-from fit.paper import Printed, PublishedTest, published_ave_sd, published_tests
-from fit.units import (
+from fit.model.paper import Printed, PublishedTest, published_ave_sd, published_tests
+from fit.model.units import (
     G_PAPER_M_S2,
     deg_to_rad,
     ft_to_m,

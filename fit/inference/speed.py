@@ -28,11 +28,10 @@ import numpy as np
 import numpy.typing as npt
 
 from fit.errors import SpeedError
-from fit.fitter import take
-from fit.model import RolloverParams, history, solve
-from fit.paper import published_tests
-from fit.priors import Priors, surface_of
-from fit.units import (
+from fit.model import RolloverParams, history, solve, take
+from fit.model.paper import published_tests
+from fit.model.priors import Priors, surface_of
+from fit.model.units import (
     G_STANDARD_M_S2,
     deg_to_rad,
     ft_to_m,

@@ -6,7 +6,7 @@ import math
 from dataclasses import dataclass
 
 from fit.errors import InvalidParameterError
-from fit.units import FT_M
+from fit.model.units import FT_M
 
 
 def _require_positive(name: str, value_m: float) -> None:

@@ -13,16 +13,16 @@ import numpy as np
 import pytest
 
 from fit.errors import FitError
+from fit.inference.uncertainty import bootstrap, f_s
 from fit.model import solve
-from fit.table3_fit import FittedTest
-from fit.uncertainty import bootstrap, f_s
-from fit.units import m_to_ft
+from fit.model.units import m_to_ft
+from fit.table3.refit import FittedTest
 from ingest.fit_setup import fit_bags, fit_record
 from ingest.mcap_record import read_record
 from ingest.synth.quick import random_params, synthetic_record
 from rollover_ros.cli import main
 
-BAGS = Path(__file__).resolve().parents[2] / "bags"
+BAGS = Path(__file__).resolve().parents[3] / "bags"
 # the paper's own numbers disagree here: θ1 = θ0 + ω0·t1 from its printed inputs (docs/table3.md)
 PAPER_INCONSISTENT = {("O6", "theta1_rolls")}
 
@@ -201,7 +201,7 @@ def test_table3_command_csv_and_figures(capsys: pytest.CaptureFixture[str],
 
 def test_intervals_cover_the_truth_on_fresh_synthetic_records() -> None:
     """A small version of bench/coverage.py (200 trials there: 94 %, 93.5 %, 95 %)."""
-    from fit.uncertainty import h1_m, h2_m
+    from fit.inference.uncertainty import h1_m, h2_m
 
     rng = np.random.default_rng(99)
     names = {"f_s": f_s, "h1": h1_m(0), "h2": h2_m}
@@ -231,12 +231,11 @@ def test_intervals_cover_the_truth_on_fresh_synthetic_records() -> None:
 
 
 def test_a_subset_of_a_solution_is_the_solution_of_the_subset() -> None:
-    # fit.fitter.take_solution (the streaming estimator's position weights): the same numbers
-    # as solving the chosen parameter sets again, two-part sliding included
+    # fit.model.take_solution (the streaming estimator's position weights): the same numbers as
+    # solving the chosen parameter sets again, two-part sliding included
     from dataclasses import fields
 
-    from fit.fitter import flatten, take, take_solution
-    from fit.model import RolloverParams
+    from fit.model import RolloverParams, flatten, take, take_solution
 
     n = 7
     params = RolloverParams(r_m=1.0, k_m=0.6, v0_m_s=np.linspace(12.0, 20.0, n),

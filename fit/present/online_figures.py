@@ -9,10 +9,10 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from fit.figures import PHASE_COLOURS
 from fit.model import Phase
+from fit.model.units import m_to_ft, rad_to_deg, rad_to_rolls
 from fit.online import Estimate
-from fit.units import m_to_ft, rad_to_deg, rad_to_rolls
+from fit.present.figures import PHASE_COLOURS
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes

@@ -31,20 +31,18 @@ from scipy.stats import norm
 from scipy.stats import t as t_dist
 
 from fit.errors import FitError
-from fit.fitter import (
+from fit.inference.fitter import (
     F_S_BOUNDS,
     FitInputs,
     Observations,
     PointFit,
     constrained,
     fit,
-    flatten,
     predict,
     r_squared,
-    take,
 )
-from fit.model import RolloverParams, Solution, solve
-from fit.units import deg_to_rad
+from fit.model import RolloverParams, Solution, flatten, solve, take
+from fit.model.units import deg_to_rad
 
 FloatArray = npt.NDArray[np.float64]
 
@@ -174,7 +172,8 @@ class Intervals:
     def interval(self, quantity: Callable[[Solution], FloatArray], level: float = 0.90
                  ) -> tuple[float, float]:
         """(low, high) percentile interval at ``level`` of any quantity of a solution (a
-        function of it, e.g. ``lambda s: s.df_m``, or a `fit.table3.Quantity`'s ``get``)."""
+        function of it, e.g. ``lambda s: s.df_m``, or a `fit.table3.recompute.Quantity`'s
+        ``get``)."""
         x = np.asarray(quantity(self.solution), dtype=np.float64)
         lo, hi = np.percentile(x, [50 * (1 - level), 50 * (1 + level)])
         return float(lo), float(hi)

@@ -10,9 +10,9 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from fit.atomic import atomic_output
 from fit.model import Phase, Solution, history
-from fit.units import m_s_to_mph, rad_to_deg
+from fit.model.units import m_s_to_mph, rad_to_deg
+from fit.present.atomic import atomic_output
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes

@@ -20,16 +20,15 @@ the first N − 1 values of h1 and the N − 1 split times; the last h1 is solve
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field, fields, replace
-from typing import Any
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 import numpy.typing as npt
 from scipy.optimize import Bounds, differential_evolution, minimize_scalar
 
 from fit.errors import FitError
-from fit.model import RolloverParams, Solution, history, solve
-from fit.units import G_STANDARD_M_S2
+from fit.model import RolloverParams, Solution, flatten, history, solve, take
+from fit.model.units import G_STANDARD_M_S2
 
 FloatArray = npt.NDArray[np.float64]
 
@@ -188,48 +187,6 @@ def score(params: RolloverParams, ok: npt.NDArray[np.bool_], trans: Observations
         r2[key] = out
     parts = [v for v in r2.values() if v is not None]
     return Score(r2["trans"], r2["rot"], np.mean(parts, axis=0))
-
-
-def flatten(params: RolloverParams, shape: tuple[int, ...]) -> RolloverParams:
-    """Every field broadcast to ``shape`` (plus the segment axis) and flattened to 1-D."""
-    n = int(np.prod(shape))
-    segs = params.n_segments
-
-    def flat(x: object, trailing: int) -> FloatArray:
-        arr = np.asarray(x, dtype=np.float64)
-        full = np.broadcast_to(arr, (*shape, *arr.shape[arr.ndim - trailing:]) if trailing
-                               else shape)
-        return np.ascontiguousarray(full).reshape(n, *full.shape[len(shape):])
-
-    return RolloverParams(
-        r_m=flat(params.r_m, 0), k_m=flat(params.k_m, 0), v0_m_s=flat(params.v0_m_s, 0),
-        omega0_rad_s=flat(params.omega0_rad_s, 0), theta0_rad=flat(params.theta0_rad, 0),
-        t1_s=flat(params.t1_s, 0), f_s=flat(params.f_s, 0),
-        h1_m=flat(params.h1_m, 1 if segs > 1 else 0), h2_m=flat(params.h2_m, 0),
-        split_s=None if params.split_s is None else flat(params.split_s, 1),
-        g_m_s2=params.g_m_s2)
-
-
-def take(params: RolloverParams, idx: npt.NDArray[np.intp]) -> RolloverParams:
-    """The sets at ``idx`` of flattened parameters (see `flatten`)."""
-    def pick(x: object) -> FloatArray:
-        return np.asarray(x, dtype=np.float64)[idx]
-
-    return RolloverParams(
-        r_m=pick(params.r_m), k_m=pick(params.k_m), v0_m_s=pick(params.v0_m_s),
-        omega0_rad_s=pick(params.omega0_rad_s), theta0_rad=pick(params.theta0_rad),
-        t1_s=pick(params.t1_s), f_s=pick(params.f_s), h1_m=pick(params.h1_m),
-        h2_m=pick(params.h2_m),
-        split_s=None if params.split_s is None else pick(params.split_s),
-        g_m_s2=params.g_m_s2)
-
-
-def take_solution(sol: Solution, idx: npt.NDArray[np.intp]) -> Solution:
-    """The sets at ``idx`` of a solution of 1-D parameter shape, with their parameters: what
-    ``solve(take(flatten(params, sol.shape), idx))`` gives, without solving again."""
-    arrays: dict[str, Any] = {f.name: np.asarray(getattr(sol, f.name))[idx] for f in fields(sol)
-                              if f.name not in ("params", "g_m_s2")}
-    return replace(sol, params=take(flatten(sol.params, sol.shape), idx), **arrays)
 
 
 @dataclass(frozen=True)

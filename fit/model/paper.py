@@ -2,9 +2,9 @@
 
 Source: J. Funk, J. Wirth, E. Bonugli, R. Watson, A. Asay, "An Integrated Model of Rolling and
 Sliding in Rollover Crashes", SAE Technical Paper 2012-01-0605, 2012. The project ships its own
-copy of the two tables (``fit/data/funk2012_*.csv``, the paper's units: ft, s, mph, deg, rolls,
-g); these are facts from the paper, kept as printed, so that the number of printed digits (the
-rounding of each value) is known too.
+copy of the two tables (``fit/model/data/funk2012_*.csv``, the paper's units: ft, s, mph, deg,
+rolls, g); these are facts from the paper, kept as printed, so that the number of printed digits
+(the rounding of each value) is known too.
 """
 
 from __future__ import annotations
@@ -81,14 +81,14 @@ _TEXT_COLUMNS = ("test_id", "vehicle", "source", "test_type", "surface")
 
 
 def _read_csv(name: str) -> list[dict[str, str]]:
-    text = resources.files("fit").joinpath("data", name).read_text(encoding="utf-8")
+    text = resources.files("fit.model").joinpath("data", name).read_text(encoding="utf-8")
     return list(csv.DictReader(io.StringIO(text, newline="")))
 
 
 @cache
 def columns() -> tuple[str, ...]:
     """The column names of the packaged table, in order."""
-    with resources.files("fit").joinpath("data", TABLE_FILE).open(encoding="utf-8") as fh:
+    with resources.files("fit.model").joinpath("data", TABLE_FILE).open(encoding="utf-8") as fh:
         return tuple(next(csv.reader(fh)))
 
 

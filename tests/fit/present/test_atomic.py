@@ -12,7 +12,7 @@ from pathlib import Path
 
 import pytest
 
-from fit.atomic import atomic_output, write_text_atomic
+from fit.present.atomic import atomic_output, write_text_atomic
 
 
 def test_an_output_gets_the_mode_the_umask_gives(tmp_path: Path) -> None:
@@ -48,7 +48,7 @@ def test_a_missing_folder_is_named_not_the_temporary_file(tmp_path: Path) -> Non
 def test_a_signal_while_writing_leaves_no_temporary_file(tmp_path: Path, sig: int,
                                                          status: int) -> None:
     # `rollover ingest` of a 1 kHz CAN log: signalled once its temporary output appears
-    bags = Path(__file__).resolve().parents[2] / "bags"
+    bags = Path(__file__).resolve().parents[3] / "bags"
     proc = subprocess.Popen([sys.executable, "-m", "rollover_ros.cli", "ingest",
                              str(bags / "S1" / "can.asc"), "--dbc", "rr3k", "-o",
                              str(tmp_path / "out.mcap")], stderr=subprocess.PIPE, text=True)

@@ -8,12 +8,12 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from fit.figures import PHASE_COLOURS
-from fit.fitter import Observations
+from fit.inference.fitter import Observations
+from fit.inference.setup_fit import TestFit
 from fit.model import Phase, Solution, history
-from fit.paper import first_surface
-from fit.record_fit import TestFit
-from fit.units import m_s_to_mph, m_to_ft, rad_to_deg, rad_to_rolls
+from fit.model.paper import first_surface
+from fit.model.units import m_s_to_mph, m_to_ft, rad_to_deg, rad_to_rolls
+from fit.present.figures import PHASE_COLOURS
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes

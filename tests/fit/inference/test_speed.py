@@ -7,10 +7,10 @@ import json
 import pytest
 
 from fit.errors import SpeedError
-from fit.paper import published_tests
-from fit.priors import Priors
-from fit.speed import Evidence, estimate, validate
-from fit.units import ft_to_m, rolls_to_rad
+from fit.inference.speed import Evidence, estimate, validate
+from fit.model.paper import published_tests
+from fit.model.priors import Priors
+from fit.model.units import ft_to_m, rolls_to_rad
 from rollover_ros.cli import main
 
 DIRT = Priors.from_tests(published_tests(), "dirt")

@@ -1,4 +1,5 @@
-"""The pseudo-cylindrical rollover model (Funk et al., SAE 2012-01-0605), vectorised.
+"""The closed-form solution of the pseudo-cylindrical rollover model (Funk et al., SAE
+2012-01-0605), vectorised: `solve`.
 
 Equations as written out in ``MODEL_NOTES.md`` (not the printed paper, which has typos).
 SI units throughout: m, s, rad, m/s, rad/s, m/s², rad/s². ``t = 0`` and ``d = 0`` at roll
@@ -22,219 +23,27 @@ condition and its values, or (``invalid="mask"``) is marked in ``Solution.valid`
 ``Solution.failure`` with NaN results; a NaN never leaves unmarked.
 """
 
+
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass, field
-from enum import IntEnum
 from typing import Literal
 
 import numpy as np
 import numpy.typing as npt
 
 from fit.errors import ERROR_FOR_CONDITION, Condition, ModelError
-from fit.units import G_STANDARD_M_S2, rad_to_deg
-from fit.vehicle import Vehicle
-
-FloatArray = npt.NDArray[np.float64]
-ArrayLike = float | npt.ArrayLike
+from fit.model.params import FloatArray, RolloverParams, Solution, as_float
+from fit.model.units import rad_to_deg
 
 
-class Phase(IntEnum):
-    """Phase of a rollover at a given time."""
-
-    PRE_TRIP = 0
-    AIRBORNE = 1
-    SLIDING = 2
-    ROLLING = 3
-    REST = 4
-
-
-def _as_float(x: ArrayLike) -> FloatArray:
-    return np.asarray(x, dtype=np.float64)
-
-
-@dataclass(frozen=True)
-class RolloverParams:
-    """Inputs and parameters of the model; each field a float or an array (SI units).
-
-    Attributes:
-        r_m: effective radius r = (H + W)/π, m.
-        k_m: roll radius of gyration, m.
-        v0_m_s: CG speed at roll initiation, m/s (> 0).
-        omega0_rad_s: roll rate at roll initiation, rad/s (>= 0, in the roll direction).
-        theta0_rad: roll angle at roll initiation, rad.
-        t1_s: time of first ground contact after roll initiation, s (>= 0).
-        f_s: sliding drag coefficient (> 0), dimensionless.
-        h1_m: ground-force location forward of the CG in the sliding phase, m; with
-            ``split_s`` given, a trailing axis of one value per sliding segment.
-        h2_m: ground-force location forward of the CG in the rolling phase, m (> 0).
-        split_s: times (from roll initiation, s) at which sliding segment i hands over to
-            segment i + 1; trailing axis N − 1; None for one segment.
-        g_m_s2: gravity, m/s²; standard gravity by default (the paper's 32.2 ft/s² is
-            `fit.units.G_PAPER_M_S2`).
-    """
-
-    r_m: ArrayLike
-    k_m: ArrayLike
-    v0_m_s: ArrayLike
-    omega0_rad_s: ArrayLike
-    theta0_rad: ArrayLike
-    t1_s: ArrayLike
-    f_s: ArrayLike
-    h1_m: ArrayLike
-    h2_m: ArrayLike
-    split_s: ArrayLike | None = None
-    g_m_s2: float = G_STANDARD_M_S2
-
-    @classmethod
-    def from_vehicle(
-        cls,
-        vehicle: Vehicle,
-        *,
-        v0_m_s: ArrayLike,
-        omega0_rad_s: ArrayLike,
-        theta0_rad: ArrayLike,
-        t1_s: ArrayLike,
-        f_s: ArrayLike,
-        h1_m: ArrayLike,
-        h2_m: ArrayLike,
-        split_s: ArrayLike | None = None,
-        g_m_s2: float = G_STANDARD_M_S2,
-    ) -> RolloverParams:
-        """The parameters for one `Vehicle` (its r and k)."""
-        return cls(
-            r_m=vehicle.r_m,
-            k_m=vehicle.k_m,
-            v0_m_s=v0_m_s,
-            omega0_rad_s=omega0_rad_s,
-            theta0_rad=theta0_rad,
-            t1_s=t1_s,
-            f_s=f_s,
-            h1_m=h1_m,
-            h2_m=h2_m,
-            split_s=split_s,
-            g_m_s2=g_m_s2,
-        )
-
-    @property
-    def n_segments(self) -> int:
-        """Number of sliding segments N."""
-        if self.split_s is None:
-            return 1
-        split = _as_float(self.split_s)
-        return 1 + (split.shape[-1] if split.ndim else 1)
-
-    def h1_segments_m(self) -> FloatArray:
-        """h1 with a trailing segment axis of length N, m."""
-        h1 = _as_float(self.h1_m)
-        if self.split_s is None:
-            return h1[..., np.newaxis]
-        n = self.n_segments
-        if h1.ndim == 0 or h1.shape[-1] != n:
-            raise ModelError(
-                f"h1_m must have a trailing axis of {n} values (one per sliding segment, "
-                f"from split_s with {n - 1} split times); got shape {h1.shape}"
-            )
-        return h1
-
-    def split_times_s(self) -> FloatArray:
-        """Split times with a trailing axis of length N − 1 (empty for one segment), s."""
-        if self.split_s is None:
-            return np.zeros((0,), dtype=np.float64)
-        split = _as_float(self.split_s)
-        return split if split.ndim else split[np.newaxis]
-
-
-@dataclass(frozen=True)
-class Solution:
-    """Closed-form results of the model; every array has the parameter shape unless noted.
-
-    Times in s from roll initiation, distances in m from the trip point, speeds in m/s, angles
-    in rad (total, including θ0), accelerations in m/s² and rad/s².
-
-    ``valid`` is False (and every result NaN) for parameter sets outside the model, with the
-    reason in ``failure`` (`fit.errors.Condition` codes); only with ``solve(invalid="mask")``.
-    """
-
-    params: RolloverParams
-    t1_s: FloatArray
-    t2_s: FloatArray
-    tf_s: FloatArray
-    v0_m_s: FloatArray
-    v2_m_s: FloatArray
-    omega0_rad_s: FloatArray
-    omega2_rad_s: FloatArray
-    d1_m: FloatArray
-    d2_m: FloatArray
-    df_m: FloatArray
-    theta0_rad: FloatArray
-    theta1_rad: FloatArray
-    theta2_rad: FloatArray
-    thetaf_rad: FloatArray
-    a1_m_s2: FloatArray
-    a2_m_s2: FloatArray
-    alpha1_rad_s2: FloatArray
-    """Roll acceleration of each sliding segment: trailing axis N."""
-    alpha2_rad_s2: FloatArray
-    f2: FloatArray
-    """Friction coefficient the rolling phase needs (dimensionless)."""
-    a_overall_m_s2: FloatArray
-    """Slide-to-stop equivalent deceleration ``−v0²/(2·df)``."""
-    segment_start_s: FloatArray
-    """Start time of each sliding segment (trailing axis N)."""
-    segment_sliding_s: FloatArray
-    """Time spent sliding in each segment (trailing axis N); 0 for a segment after t2."""
-    end_segment: npt.NDArray[np.intp]
-    """Index of the sliding segment in which sliding ends."""
-    r_m: FloatArray
-    g_m_s2: float
-    valid: npt.NDArray[np.bool_] = field(repr=False)
-    failure: npt.NDArray[np.int8] = field(repr=False)
-
-    @property
-    def shape(self) -> tuple[int, ...]:
-        """The parameter shape."""
-        return self.t2_s.shape
-
-    @property
-    def t2_over_tf(self) -> FloatArray:
-        """Fraction of the rollover time spent sliding."""
-        return self.t2_s / self.tf_s
-
-    @property
-    def theta2_over_thetaf(self) -> FloatArray:
-        """Fraction of the total roll angle reached at the end of sliding."""
-        return self.theta2_rad / self.thetaf_rad
-
-    @property
-    def d2_over_df(self) -> FloatArray:
-        """Fraction of the rest distance covered at the end of sliding."""
-        return self.d2_m / self.df_m
-
-    @property
-    def a1_g(self) -> FloatArray:
-        """Sliding deceleration in g (with this solution's g)."""
-        return self.a1_m_s2 / self.g_m_s2
-
-    @property
-    def a2_g(self) -> FloatArray:
-        """Rolling deceleration in g (with this solution's g)."""
-        return self.a2_m_s2 / self.g_m_s2
-
-    @property
-    def a_overall_g(self) -> FloatArray:
-        """Overall (slide-to-stop equivalent) deceleration in g: Table 3's a_overall."""
-        return self.a_overall_m_s2 / self.g_m_s2
-
-
-def _ramp(t: FloatArray, start: FloatArray, length: FloatArray) -> FloatArray:
+def ramp(t: FloatArray, start: FloatArray, length: FloatArray) -> FloatArray:
     """Time spent in [start, start + length] up to t (0 before, length after)."""
     return np.clip(t - start, 0.0, length)
 
 
-def _ramp_integral(t: FloatArray, start: FloatArray, length: FloatArray) -> FloatArray:
-    """Integral of `_ramp` from −∞ to t."""
+def ramp_integral(t: FloatArray, start: FloatArray, length: FloatArray) -> FloatArray:
+    """Integral of `ramp` from −∞ to t."""
     x = np.maximum(t - start, 0.0)
     inside = np.minimum(x, length)
     integral: FloatArray = 0.5 * inside**2 + length * (x - inside)
@@ -360,14 +169,14 @@ def solve(params: RolloverParams, *, invalid: Literal["raise", "mask"] = "raise"
     h1_seg = params.h1_segments_m()
     split = params.split_times_s()
     scalars = {
-        "r": _as_float(params.r_m),
-        "k": _as_float(params.k_m),
-        "v0": _as_float(params.v0_m_s),
-        "omega0": _as_float(params.omega0_rad_s),
-        "theta0": _as_float(params.theta0_rad),
-        "t1": _as_float(params.t1_s),
-        "f_s": _as_float(params.f_s),
-        "h2": _as_float(params.h2_m),
+        "r": as_float(params.r_m),
+        "k": as_float(params.k_m),
+        "v0": as_float(params.v0_m_s),
+        "omega0": as_float(params.omega0_rad_s),
+        "theta0": as_float(params.theta0_rad),
+        "t1": as_float(params.t1_s),
+        "f_s": as_float(params.f_s),
+        "h2": as_float(params.h2_m),
     }
     try:
         shape = np.broadcast_shapes(
@@ -439,7 +248,7 @@ def solve(params: RolloverParams, *, invalid: Literal["raise", "mask"] = "raise"
         d2 = d1 + v0 * tau2 + 0.5 * a1 * tau2**2
         w2 = w0 + (alpha1 * seg_len).sum(axis=-1)
         th2 = th0 + w0 * t2 + (
-            alpha1 * _ramp_integral(t2[..., np.newaxis], seg_start, seg_len)).sum(axis=-1)
+            alpha1 * ramp_integral(t2[..., np.newaxis], seg_start, seg_len)).sum(axis=-1)
         # ω may dip below zero inside a split sliding phase (S0's printed parameters do, by
         # 8 deg/s, as its roll "nearly stopped"); it must be positive when rolling starts.
         mark(Condition.STOPS_WHILE_SLIDING, ~(w2 > 0))
@@ -489,98 +298,3 @@ def _check_finite(sol: Solution) -> None:
         x = getattr(sol, name)
         if not np.isfinite(x[sol.valid]).all():
             raise ModelError(f"internal error: non-finite {name} for a valid parameter set")
-
-
-@dataclass(frozen=True)
-class History:
-    """Time histories of the model; arrays have the broadcast shape of parameters and times.
-
-    Attributes:
-        t_s: the times, s from roll initiation.
-        v_m_s: CG speed over ground, m/s.
-        d_m: CG distance from the trip point, m.
-        omega_rad_s: roll rate, rad/s.
-        theta_rad: roll angle, rad (total, including θ0).
-        sliding_velocity_m_s: v − ω·r, the perimeter's sliding velocity over the ground, m/s
-            (the paper's Figure 3; zero from t2 on).
-        phase: `Phase` code at each time.
-    """
-
-    t_s: FloatArray
-    v_m_s: FloatArray
-    d_m: FloatArray
-    omega_rad_s: FloatArray
-    theta_rad: FloatArray
-    sliding_velocity_m_s: FloatArray
-    phase: npt.NDArray[np.int8]
-
-
-def history(solution: Solution, t_s: ArrayLike) -> History:
-    """Evaluate v(t), d(t), ω(t), θ(t), v − ω·r and the phase at the given times.
-
-    Times ``t_s`` are in s from roll initiation. For one parameter set (a solution of shape
-    ``()``) any array of times works and the results have its shape. For a solution of shape
-    S, the times broadcast against ``S + (1,)``: pass ``(T,)`` for the same times for every
-    set, or ``S + (T,)`` for times of each set's own; the results have shape ``S + (T,)``.
-
-    Before t = 0 the roll-initiation state is extrapolated (v = v0, ω = ω0); after tf the state
-    at rest holds (v = ω = 0, d = df, θ = θf).
-
-    Raises:
-        ModelError: a time is NaN or infinite, the times do not broadcast, or the solution
-            holds parameter sets outside the model.
-    """
-    t = _as_float(t_s)
-    if not np.isfinite(t).all():
-        raise ModelError("history: times must be finite (got NaN or inf)")
-    if not solution.valid.all():
-        raise ModelError(
-            f"history: {int(np.count_nonzero(~solution.valid))} parameter set(s) are outside "
-            "the model (see Solution.failure); evaluate only the valid ones"
-        )
-    sol = solution
-    many = sol.shape != ()
-
-    def p(x: FloatArray) -> FloatArray:
-        """A per-set array, aligned with the time axis."""
-        return x[..., np.newaxis] if many else x
-
-    def seg(x: FloatArray, i: int) -> FloatArray:
-        """Segment i of a per-segment array, aligned with the time axis."""
-        return p(x[..., i])
-
-    try:
-        shape = np.broadcast_shapes((*sol.shape, 1) if many else (), t.shape)
-    except ValueError:
-        raise ModelError(f"history: times of shape {t.shape} do not broadcast against the "
-                         f"parameter shape {sol.shape} + (1,)") from None
-    t = np.broadcast_to(t, shape)
-    t1, t2, tf = p(sol.t1_s), p(sol.t2_s), p(sol.tf_s)
-    v0, w0, r = p(sol.v0_m_s), p(sol.omega0_rad_s), p(sol.r_m)
-    a1, a2, alpha2 = p(sol.a1_m_s2), p(sol.a2_m_s2), p(sol.alpha2_rad_s2)
-    tc = np.minimum(t, tf)  # the clock stops at rest
-
-    # Translation: v0 until t1, a1 until t2, a2 until tf.
-    slide, roll = t2 - t1, tf - t2
-    v = v0 + a1 * _ramp(tc, t1, slide) + a2 * _ramp(tc, t2, roll)
-    d = v0 * tc + a1 * _ramp_integral(tc, t1, slide) + a2 * _ramp_integral(tc, t2, roll)
-
-    # Rotation: ω0 until t1, α1 of each sliding segment until t2, α2 until tf.
-    omega = w0 + alpha2 * _ramp(tc, t2, roll)
-    theta = p(sol.theta0_rad) + w0 * tc + alpha2 * _ramp_integral(tc, t2, roll)
-    for i in range(sol.segment_start_s.shape[-1]):
-        alpha = seg(sol.alpha1_rad_s2, i)
-        start, length = seg(sol.segment_start_s, i), seg(sol.segment_sliding_s, i)
-        omega = omega + alpha * _ramp(tc, start, length)
-        theta = theta + alpha * _ramp_integral(tc, start, length)
-
-    at_rest = t >= tf
-    v = np.where(at_rest, 0.0, v)
-    omega = np.where(at_rest, 0.0, omega)
-    phase = np.select(
-        [t < 0, t < t1, t < t2, t < tf],
-        [Phase.PRE_TRIP, Phase.AIRBORNE, Phase.SLIDING, Phase.ROLLING],
-        default=Phase.REST,
-    ).astype(np.int8)
-    return History(t_s=np.array(t), v_m_s=v, d_m=d, omega_rad_s=omega, theta_rad=theta,
-                   sliding_velocity_m_s=v - omega * r, phase=phase)

@@ -9,7 +9,7 @@ import numpy as np
 import numpy.typing as npt
 import pytest
 
-from fit import units as u
+from fit.model import units as u
 
 Convert = Callable[[npt.NDArray[np.float64]], npt.NDArray[np.float64]]
 
