@@ -1,9 +1,14 @@
-"""Layering: `fit` and `ingest` never import rclpy (nor anything of ROS)."""
+"""Layering: rollover_ros -> ingest -> fit, and inside fit model <- computation <- presentation;
+`fit` and `ingest` never import rclpy (nor anything of ROS)."""
 
 from __future__ import annotations
 
+import ast
 import subprocess
 import sys
+from pathlib import Path
+
+REPO = Path(__file__).resolve().parents[1]
 
 CHECK = """
 import importlib, pkgutil, sys
@@ -32,20 +37,18 @@ def test_the_cli_for_table3_does_not_import_rclpy() -> None:
     assert subprocess.run([sys.executable, "-c", code], check=False).returncode == 0
 
 
-def _upward_imports(package: str, above: tuple[str, ...]) -> list[str]:
-    """The imports of ``package``'s modules (lazy ones included) of the packages ``above``."""
-    import ast
-    from pathlib import Path
-
-    root = Path(__file__).resolve().parents[1] / package
+def _upward_imports(package: str, above: tuple[str, ...], top: Path = REPO) -> list[str]:
+    """The imports of ``package``'s modules (lazy ones included) of the packages ``above``
+    (dotted names: ``"ingest"``, ``"fit.present"``), in the source tree at ``top``."""
+    root = top.joinpath(*package.split("."))
     found = []
     for path in sorted(root.rglob("*.py")):
         for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
             names = ([a.name for a in node.names] if isinstance(node, ast.Import)
                      else [node.module or ""] if isinstance(node, ast.ImportFrom)
                      and node.level == 0 else [])
-            found += [f"{path.relative_to(root.parent)}: {n}" for n in names
-                      if n.split(".")[0] in above]
+            found += [f"{path.relative_to(top)}: {n}" for n in names
+                      if any(n == a or n.startswith(a + ".") for a in above)]
     return found
 
 
@@ -55,3 +58,23 @@ def test_layers_point_one_way() -> None:
     # estimator) lives in ingest, and fit takes plain arrays
     assert _upward_imports("fit", ("ingest", "rollover_ros")) == []
     assert _upward_imports("ingest", ("rollover_ros",)) == []
+
+
+def test_fit_is_layered_by_role() -> None:
+    # the model needs nothing of what uses it; computation (inference, the estimator, Table 3)
+    # nothing of presentation (reports, figures, output files)
+    users = ("fit.inference", "fit.online", "fit.table3", "fit.present")
+    assert _upward_imports("fit.model", users) == []
+    for computation in ("fit.inference", "fit.online", "fit.table3"):
+        assert _upward_imports(computation, ("fit.present",)) == []
+    assert _upward_imports("fit.inference", ("fit.online", "fit.table3")) == []
+
+
+def test_an_upward_import_is_found(tmp_path: Path) -> None:
+    # the check can fail: a lazy import of the fitter in a module of the model is reported
+    bad = tmp_path / "fit" / "model" / "bad.py"
+    bad.parent.mkdir(parents=True)
+    bad.write_text("def f() -> None:\n    from fit.inference.fitter import fit\n")
+    (tmp_path / "fit" / "model" / "good.py").write_text("from fit.model.units import FT_M\n")
+    assert _upward_imports("fit.model", ("fit.inference",), top=tmp_path) == [
+        "fit/model/bad.py: fit.inference.fitter"]

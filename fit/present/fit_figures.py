@@ -19,6 +19,8 @@ if TYPE_CHECKING:
     from matplotlib.axes import Axes
     from matplotlib.figure import Figure
 
+    from fit.table3.refit import FittedTest
+
 
 def _shade(ax: Axes, sol: Solution) -> None:
     for phase, a, b in ((Phase.AIRBORNE, 0.0, float(sol.t1_s)),
@@ -143,3 +145,14 @@ def surface_figure(fits: Sequence[TestFit], surfaces: Sequence[str]) -> Figure:
     ax.legend(fontsize="small")
     ax.set_title("fitted quantities by the surface slid on first")
     return fig
+
+
+def table3_figures(fitted: Sequence[FittedTest]) -> dict[str, Figure]:
+    """The figures of a Table 3 refit by file name: each test's fit (``fit_<ID>.png``), and
+    across tests the accelerations (``accelerations.png``) and surfaces (``surfaces.png``)."""
+    figures = {f"fit_{f.test.test_id}.png": fit_figure(f.fit) for f in fitted}
+    fits = [f.fit for f in fitted]
+    surfaces = [f.test.surface for f in fitted]
+    figures["accelerations.png"] = accelerations_figure(fits, surfaces)
+    figures["surfaces.png"] = surface_figure(fits, surfaces)
+    return figures

@@ -1,11 +1,14 @@
-"""Text and CSV presentation of the Table 3 reproduction (`fit.table3.recompute`); strings
-only, no I/O."""
+"""Text and CSV presentation of the Table 3 reproduction (`fit.table3.recompute`) and of a
+refit's intervals (`interval_notes`); strings only, no I/O."""
 
 from __future__ import annotations
 
 import csv
 import io
 from collections.abc import Sequence
+from typing import TYPE_CHECKING
+
+import numpy as np
 
 from fit.model.paper import CITATION, columns
 from fit.table3.recompute import (
@@ -23,6 +26,9 @@ from fit.table3.recompute import (
 
 _LABEL_W = 18
 _COL_W = 8
+
+if TYPE_CHECKING:
+    from fit.table3.refit import FittedTest
 
 
 def _fmt(x: float, printed: str) -> str:
@@ -170,3 +176,27 @@ def table_csv(reps: Sequence[Reproduction]) -> str:
         computed = {c.quantity.column: f"{c.computed:.6g}" for c in rep.cells}
         writer.writerow([computed.get(col, rep.test.texts[col]) for col in cols])
     return buf.getvalue()
+
+
+def interval_notes(fitted: Sequence[FittedTest]) -> list[str]:
+    """Notes of the 90 % intervals and the ±8 % trip-speed effect of each fitted test that has
+    them, in the paper's units."""
+    from fit.present.fit_report import rows
+
+    out = ["- 90 % intervals (bootstrap of residuals and inputs), and the fit with v0 −8 % / "
+           "+8 %:"]
+    for f in fitted:
+        if f.intervals is None or f.trip is None:
+            continue
+        sol = f.fit.point.solution
+        parts = []
+        for row in rows(sol):
+            if row.key in ("f_s", "h1[0]", "h1[1]", "h2", "t2", "d2", "omega2"):
+                lo, hi = sorted(float(row.to_paper(np.array(v)))
+                                for v in f.intervals.interval(row.get))
+                low = float(row.to_paper(row.get(f.trip.low)))
+                high = float(row.to_paper(row.get(f.trip.high)))
+                parts.append(f"{row.key} {lo:.3g}–{hi:.3g} {row.paper_unit} "
+                             f"({low:.3g}/{high:.3g})".replace("  ", " "))
+        out.append(f"  {f.test.test_id}: " + "; ".join(parts))
+    return out

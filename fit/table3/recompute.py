@@ -211,6 +211,34 @@ def solve_split_for_t2(values: Mapping[str, FloatArray], t2_s: FloatArray,
     return 0.5 * (lo + hi)
 
 
+def published_inputs(test_id: str) -> dict[str, list[float]]:
+    """The model's inputs and parameters of one test of Table 3, in SI units, as lists by key
+    (r, k, v0, omega0, theta0, t1, f_s, h1 (one per sliding segment), h2, and split for S0's
+    two-part sliding phase, solved so that its t2 is the printed one).
+
+    Raises:
+        ModelError: no test of that ID in Table 3.
+    """
+    tests = {t.test_id.upper(): t for t in published_tests()}
+    test = tests.get(test_id.upper())
+    if test is None:
+        raise ModelError(f"no test {test_id!r} in Table 3; known: {', '.join(tests)}")
+    v = test.value
+    values = {
+        "r": [ft_to_m(v("r_ft"))], "k": [ft_to_m(v("k_ft"))], "v0": [mph_to_m_s(v("v0_mph"))],
+        "omega0": [deg_to_rad(v("omega0_deg_s"))], "theta0": [rolls_to_rad(v("theta0_rolls"))],
+        "t1": [v("t1_s")], "f_s": [v("f_s")], "h1": [ft_to_m(v("h1_ft"))],
+        "h2": [ft_to_m(v("h2_ft"))],
+    }
+    if test.two_part_sliding:
+        values["h1"].append(ft_to_m(v("h1b_ft")))
+        printed = {c: np.array([v(c)]) for c in
+                   ("r_ft", "k_ft", "v0_mph", "omega0_deg_s", "theta0_rolls", "t1_s", "f_s",
+                    "h1_ft", "h1b_ft", "h2_ft")}
+        values["split"] = [float(solve_split_for_t2(printed, np.array([v("t2_s")]))[0])]
+    return values
+
+
 def reproduce(test: PublishedTest) -> Reproduction:
     """Recompute every derived row of one test from its printed inputs and parameters.
 

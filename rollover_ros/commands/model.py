@@ -3,31 +3,23 @@
 from __future__ import annotations
 
 import argparse
-import io
-import json
 import sys
 from collections.abc import Callable
 from dataclasses import dataclass
 
-import numpy as np
-
 from fit.errors import RolloverError
-from fit.model import Phase, RolloverParams, Solution, history, solve
-from fit.model.paper import published_tests
+from fit.model import RolloverParams, solve
 from fit.model.units import (
     G_PAPER_M_S2,
     G_STANDARD_M_S2,
     deg_to_rad,
     ft_to_m,
-    m_s_to_mph,
-    m_to_ft,
     mph_to_m_s,
-    rad_to_deg,
-    rad_to_rolls,
     rolls_to_rad,
 )
 from fit.present.atomic import write_text_atomic
-from fit.table3.recompute import solve_split_for_t2
+from fit.present.model_report import history_csv, model_json, model_rows, model_text
+from fit.table3.recompute import published_inputs
 from rollover_ros.commands.arg_types import number_in
 
 HELP = "evaluate the model for one parameter set: phases, rest distance, rolls, time history"
@@ -111,29 +103,8 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
     p.set_defaults(run=run)
 
 
-def _from_test(test_id: str) -> dict[str, list[float]]:
-    tests = {t.test_id.upper(): t for t in published_tests()}
-    test = tests.get(test_id.upper())
-    if test is None:
-        raise RolloverError(f"no test {test_id!r} in Table 3; known: {', '.join(tests)}")
-    v = test.value
-    values = {
-        "r": [ft_to_m(v("r_ft"))], "k": [ft_to_m(v("k_ft"))], "v0": [mph_to_m_s(v("v0_mph"))],
-        "omega0": [deg_to_rad(v("omega0_deg_s"))], "theta0": [rolls_to_rad(v("theta0_rolls"))],
-        "t1": [v("t1_s")], "f_s": [v("f_s")], "h1": [ft_to_m(v("h1_ft"))],
-        "h2": [ft_to_m(v("h2_ft"))],
-    }
-    if test.two_part_sliding:
-        values["h1"].append(ft_to_m(v("h1b_ft")))
-        printed = {c: np.array([v(c)]) for c in
-                   ("r_ft", "k_ft", "v0_mph", "omega0_deg_s", "theta0_rolls", "t1_s", "f_s",
-                    "h1_ft", "h1b_ft", "h2_ft")}
-        values["split"] = [float(solve_split_for_t2(printed, np.array([v("t2_s")]))[0])]
-    return values
-
-
 def _params(args: argparse.Namespace) -> RolloverParams:
-    values = _from_test(args.test) if args.test else {}
+    values = published_inputs(args.test) if args.test else {}
     for inp in INPUTS:
         for flag, to_si, _ in inp.flags:
             given = getattr(args, flag.lstrip("-").replace("-", "_"))
@@ -157,83 +128,18 @@ def _params(args: argparse.Namespace) -> RolloverParams:
     )
 
 
-def results(sol: Solution) -> list[tuple[str, str, float, str, float, str]]:
-    """(key, description, value in paper units, unit, value in SI, SI unit) for one set."""
-    f = float
-    rows = [
-        ("t1", "first ground contact", f(sol.t1_s), "s", f(sol.t1_s), "s"),
-        ("t2", "end of sliding (peak roll rate)", f(sol.t2_s), "s", f(sol.t2_s), "s"),
-        ("tf", "rest", f(sol.tf_s), "s", f(sol.tf_s), "s"),
-        ("v0", "speed at roll initiation", m_s_to_mph(f(sol.v0_m_s)), "mph", f(sol.v0_m_s), "m/s"),
-        ("v2", "speed at end of sliding", m_s_to_mph(f(sol.v2_m_s)), "mph", f(sol.v2_m_s), "m/s"),
-        ("omega2", "peak roll rate ω2", rad_to_deg(f(sol.omega2_rad_s)), "deg/s",
-         f(sol.omega2_rad_s), "rad/s"),
-        ("d1", "distance at first contact", m_to_ft(f(sol.d1_m)), "ft", f(sol.d1_m), "m"),
-        ("d2", "distance at end of sliding", m_to_ft(f(sol.d2_m)), "ft", f(sol.d2_m), "m"),
-        ("df", "rest distance from trip", m_to_ft(f(sol.df_m)), "ft", f(sol.df_m), "m"),
-        ("theta1", "roll angle at first contact", rad_to_rolls(f(sol.theta1_rad)), "rolls",
-         f(sol.theta1_rad), "rad"),
-        ("theta2", "roll angle at end of sliding", rad_to_rolls(f(sol.theta2_rad)), "rolls",
-         f(sol.theta2_rad), "rad"),
-        ("thetaf", "total roll angle", rad_to_rolls(f(sol.thetaf_rad)), "rolls",
-         f(sol.thetaf_rad), "rad"),
-        ("a1", "sliding deceleration", f(sol.a1_g), "g", f(sol.a1_m_s2), "m/s²"),
-        ("a2", "rolling deceleration", f(sol.a2_g), "g", f(sol.a2_m_s2), "m/s²"),
-        ("a_overall", "slide-to-stop equivalent", f(sol.a_overall_g), "g",
-         f(sol.a_overall_m_s2), "m/s²"),
-    ]
-    for i, alpha in enumerate(np.ravel(sol.alpha1_rad_s2)):
-        rows.append((f"alpha1[{i}]", f"roll acceleration, sliding part {i + 1}",
-                     rad_to_deg(f(alpha)), "deg/s²", f(alpha), "rad/s²"))
-    rows += [
-        ("alpha2", "roll acceleration, rolling", rad_to_deg(f(sol.alpha2_rad_s2)), "deg/s²",
-         f(sol.alpha2_rad_s2), "rad/s²"),
-        ("f2", "friction needed to roll", f(sol.f2), "-", f(sol.f2), "-"),
-        ("t2_over_tf", "t2/tf", f(sol.t2_over_tf), "-", f(sol.t2_over_tf), "-"),
-        ("theta2_over_thetaf", "θ2/θf", f(sol.theta2_over_thetaf), "-",
-         f(sol.theta2_over_thetaf), "-"),
-        ("d2_over_df", "d2/df", f(sol.d2_over_df), "-", f(sol.d2_over_df), "-"),
-    ]
-    return rows
-
-
-def _history_csv(sol: Solution, dt_s: float) -> str:
-    if not (np.isfinite(dt_s) and dt_s > 0):
-        raise RolloverError(f"--dt must be > 0 s, got {dt_s}")
-    t = np.arange(0.0, float(sol.tf_s) + dt_s, dt_s)
-    h = history(sol, t)
-    buf = io.StringIO()
-    buf.write("t_s,phase,v_m_s,d_m,omega_rad_s,theta_rad\n")
-    for row in zip(h.t_s, h.phase, h.v_m_s, h.d_m, h.omega_rad_s, h.theta_rad, strict=True):
-        buf.write(f"{row[0]:.6f},{Phase(int(row[1])).name.lower()},"
-                  + ",".join(f"{x:.6g}" for x in row[2:]) + "\n")
-    return buf.getvalue()
-
-
 def run(args: argparse.Namespace) -> int:
     """Solve and print. Raises RolloverError (ModelError) for inputs outside the model."""
     params = _params(args)
     sol = solve(params)
-    rows = results(sol)
+    rows = model_rows(sol)
     if args.json:
-        out = {"g_m_s2": params.g_m_s2,
-               "split_s": [float(s) for s in params.split_times_s()],
-               "results": {key: {"si": si, "si_unit": si_unit, "paper": paper,
-                                 "paper_unit": unit}
-                           for key, _, paper, unit, si, si_unit in rows}}
-        print(json.dumps(out, indent=2, ensure_ascii=False))
+        print(model_json(params, rows))
     else:
-        source = f"test {args.test.upper()} of Table 3, " if args.test else ""
-        print(f"Rollover model ({source}g = {params.g_m_s2:.5f} m/s²)")
-        splits = params.split_times_s()
-        if splits.size:
-            print("sliding in parts split at " + ", ".join(f"{s:.3f} s" for s in splits))
-        for key, text, paper, unit, si, si_unit in rows:
-            paper_text = f"{paper:10.4g} {unit if unit != '-' else '':<7}"
-            si_text = f"{si:10.4g} {si_unit}" if si_unit != unit else ""
-            print(f"  {key:<19}{text:<38}{paper_text}{si_text}")
+        print(model_text(params, rows, f"test {args.test.upper()} of Table 3, " if args.test
+                         else ""))
     if args.history:
-        write_text_atomic(args.history, _history_csv(sol, args.dt))
+        write_text_atomic(args.history, history_csv(sol, args.dt))
         print(f"wrote {args.history}", file=sys.stderr)
     if args.plot:
         from fit.present.figures import model_figure, save_png

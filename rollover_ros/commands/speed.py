@@ -3,13 +3,12 @@
 from __future__ import annotations
 
 import argparse
-import json
 import math
 import sys
 from typing import Any
 
 from fit.errors import RolloverError
-from fit.model.units import deg_to_rad, ft_to_m, m_s_to_mph, rolls_to_rad
+from fit.model.units import deg_to_rad, ft_to_m, rolls_to_rad
 from fit.present.atomic import write_text_atomic
 from rollover_ros.commands.arg_types import number_in
 
@@ -102,25 +101,12 @@ def _evidence(args: argparse.Namespace) -> Any:
                     t1_s=args.first_contact_s)
 
 
-def _spread(item: tuple[str, tuple[float, float]]) -> float:
-    a, b = item[1]
-    return abs(b - a) if math.isfinite(a) and math.isfinite(b) else 0.0
-
-
-def _opt_mph(x: float) -> str:
-    """A speed in mph, or '—' where too few draws fall in that tenth to say."""
-    return f"{m_s_to_mph(x):6.1f}" if math.isfinite(x) else "     —"
-
-
-def _mph(x: float) -> str:
-    return f"{m_s_to_mph(x):.1f} mph ({x:.2f} m/s)"
-
-
 def run(args: argparse.Namespace) -> int:
     """Estimate (or validate) and print. Raises SpeedError for invalid evidence."""
     from fit.inference.speed import estimate
     from fit.model.paper import published_tests
     from fit.model.priors import Priors
+    from fit.present.speed_report import estimate_json, estimate_text
 
     if args.validate:
         return _validate(args)
@@ -130,93 +116,27 @@ def run(args: argparse.Namespace) -> int:
     priors = Priors.from_tests(published_tests(), args.surface.lower())
     est = estimate(evidence, priors, draws=args.draws, seed=args.seed)
     if args.json:
-        print(json.dumps({
-            "v0_median_m_s": est.median_m_s, "v0_interval90_m_s": list(est.interval_m_s),
-            "v0_median_mph": m_s_to_mph(est.median_m_s),
-            "v0_interval90_mph": [m_s_to_mph(x) for x in est.interval_m_s],
-            "slide_to_stop_median_m_s": est.slide_to_stop_median_m_s,
-            "slide_to_stop_interval90_m_s": list(est.slide_to_stop_interval_m_s),
-            "draws": est.draws, "effective_draws": est.effective_draws,
-            "sensitivity_median_m_s": {k: list(v) for k, v in est.sensitivity.items()},
-            "priors_from": list(priors.tests), "surface": priors.surface,
-        }, indent=2, ensure_ascii=False))
+        print(estimate_json(est, priors))
     else:
-        lo, hi = est.interval_m_s
-        s_lo, s_hi = est.slide_to_stop_interval_m_s
-        print(f"Trip speed (pseudo-cylindrical model, priors from Table 3, {priors.surface}):")
-        print(f"  median {_mph(est.median_m_s)}; 90 % interval {m_s_to_mph(lo):.1f} to "
-              f"{m_s_to_mph(hi):.1f} mph ({est.effective_draws:.0f} effective of {est.draws} "
-              "draws)")
-        print(f"Slide to stop, f = {priors.drag_mean:.2f} ± {priors.drag_sd:.2f} g (Table 3 "
-              f"overall drag factor): median {_mph(est.slide_to_stop_median_m_s)}; 90 % "
-              f"interval {m_s_to_mph(s_lo):.1f} to {m_s_to_mph(s_hi):.1f} mph")
-        print("What drives the interval: median v0 with each unknown in its lowest / highest "
-              "tenth of the prior:")
-        for name, (a, b) in sorted(est.sensitivity.items(), key=_spread, reverse=True):
-            print(f"  {name:<5} {_opt_mph(a)} / {_opt_mph(b)} mph")
+        print(estimate_text(est, priors))
     if args.plot:
-        _tornado(est, args.plot)
+        from fit.present.figures import save_png
+        from fit.present.speed_figures import tornado_figure
+
+        save_png(tornado_figure(est), args.plot)
+        print(f"wrote {args.plot}", file=sys.stderr)
     return 0
 
 
-def _tornado(est: Any, path: str) -> None:
-    from matplotlib.figure import Figure
-
-    from fit.present.figures import save_png
-
-    items = sorted(est.sensitivity.items(), key=_spread)
-    fig = Figure(figsize=(7.0, 3.8), layout="constrained")
-    ax = fig.subplots()
-    med = m_s_to_mph(est.median_m_s)
-    for i, (_name, (a, b)) in enumerate(items):
-        lo = m_s_to_mph(a) - med if math.isfinite(a) else 0.0
-        hi = m_s_to_mph(b) - med if math.isfinite(b) else 0.0
-        ax.barh(i, lo, color="C0", label="lowest tenth" if i == 0 else None)
-        ax.barh(i, hi, color="C3", label="highest tenth" if i == 0 else None)
-    ax.set_yticks(range(len(items)), [n for n, _ in items])
-    ax.axvline(0, color="k", lw=0.8)
-    ax.set_xlabel(f"change of the median trip speed from {med:.1f} mph (mph)")
-    ax.legend(fontsize="small")
-    ax.set_title("what drives the trip-speed estimate")
-    save_png(fig, path)
-    print(f"wrote {path}", file=sys.stderr)
-
-
 def _validate(args: argparse.Namespace) -> int:
-    import numpy as np
-
     from fit.inference.speed import validate
+    from fit.present.speed_report import validation_markdown
 
-    rows = validate(draws=args.draws, seed=args.seed)
-    lines = ["| test | surface | Table 3 v0 (mph) | model median (mph) | model 90 % interval "
-             "(mph) | covered | slide-to-stop median (mph) | slide-to-stop 90 % (mph) |",
-             "|---|---|---|---|---|---|---|---|"]
-    err_model, err_sts = [], []
-    for v in rows:
-        e = v.estimate
-        lo, hi = e.interval_m_s
-        s_lo, s_hi = e.slide_to_stop_interval_m_s
-        truth = m_s_to_mph(v.v0_true_m_s)
-        err_model.append(abs(m_s_to_mph(e.median_m_s) - truth))
-        err_sts.append(abs(m_s_to_mph(e.slide_to_stop_median_m_s) - truth))
-        lines.append(f"| {v.test_id} | {v.surface} | {truth:.0f} | {m_s_to_mph(e.median_m_s):.1f}"
-                     f" | {m_s_to_mph(lo):.1f} – {m_s_to_mph(hi):.1f} | "
-                     f"{'yes' if v.covered else 'no'} | "
-                     f"{m_s_to_mph(e.slide_to_stop_median_m_s):.1f} | {m_s_to_mph(s_lo):.1f} – "
-                     f"{m_s_to_mph(s_hi):.1f} |")
-    covered = sum(v.covered for v in rows)
-    s_cov = sum(v.estimate.slide_to_stop_interval_m_s[0] <= v.v0_true_m_s
-                <= v.estimate.slide_to_stop_interval_m_s[1] for v in rows)
-    summary = [
-        "",
-        f"Model: the 90 % interval covers the table's v0 in {covered} of {len(rows)} tests; "
-        f"median absolute error {np.median(err_model):.1f} mph.",
-        f"Slide to stop (f from the other 11 tests): covers {s_cov} of {len(rows)}; median "
-        f"absolute error {np.median(err_sts):.1f} mph.",
-    ]
-    text = "\n".join(lines + summary) + "\n"
+    text = validation_markdown(validate(draws=args.draws, seed=args.seed))
     if args.markdown:
         write_text_atomic(args.markdown, text)
         print(f"wrote {args.markdown}", file=sys.stderr)
     print(text, end="")
     return 0
+
+

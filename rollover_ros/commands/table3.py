@@ -8,10 +8,8 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-import numpy as np
-
 from fit.present.atomic import write_text_atomic
-from fit.present.table3_report import format_table, table_csv
+from fit.present.table3_report import format_table, interval_notes, table_csv
 from fit.table3.recompute import ave_sd, reproduce_all
 
 if TYPE_CHECKING:
@@ -84,7 +82,7 @@ def run(args: argparse.Namespace) -> int:
     else:
         notes = fitted_notes(fitted)
         if args.uncertainty:
-            notes += _interval_notes(fitted)
+            notes += interval_notes(fitted)
         print(format_table(fitted_reps, ave_sd(fitted_reps),
                            title=(f"reproduced by fitting the test records in {args.bags}/ "
                                   "(SYNTHETIC data), g = 32.2 ft/s².",
@@ -96,37 +94,12 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
-def _interval_notes(fitted: Sequence[FittedTest]) -> list[str]:
-    from fit.present.fit_report import rows
-
-    out = ["- 90 % intervals (bootstrap of residuals and inputs), and the fit with v0 −8 % / "
-           "+8 %:"]
-    for f in fitted:
-        if f.intervals is None or f.trip is None:
-            continue
-        sol = f.fit.point.solution
-        parts = []
-        for row in rows(sol):
-            if row.key in ("f_s", "h1[0]", "h1[1]", "h2", "t2", "d2", "omega2"):
-                lo, hi = sorted(float(row.to_paper(np.array(v)))
-                                for v in f.intervals.interval(row.get))
-                low = float(row.to_paper(row.get(f.trip.low)))
-                high = float(row.to_paper(row.get(f.trip.high)))
-                parts.append(f"{row.key} {lo:.3g}–{hi:.3g} {row.paper_unit} "
-                             f"({low:.3g}/{high:.3g})".replace("  ", " "))
-        out.append(f"  {f.test.test_id}: " + "; ".join(parts))
-    return out
-
-
 def _figures(fitted: Sequence[FittedTest], folder: Path) -> None:
     from fit.present.figures import save_png
-    from fit.present.fit_figures import accelerations_figure, fit_figure, surface_figure
+    from fit.present.fit_figures import table3_figures
 
+    figures = table3_figures(fitted)
     folder.mkdir(parents=True, exist_ok=True)
-    for f in fitted:
-        save_png(fit_figure(f.fit), folder / f"fit_{f.test.test_id}.png")
-    fits = [f.fit for f in fitted]
-    surfaces = [f.test.surface for f in fitted]
-    save_png(accelerations_figure(fits, surfaces), folder / "accelerations.png")
-    save_png(surface_figure(fits, surfaces), folder / "surfaces.png")
-    print(f"wrote {len(fitted) + 2} figures to {folder}", file=sys.stderr)
+    for name, figure in figures.items():
+        save_png(figure, folder / name)
+    print(f"wrote {len(figures)} figures to {folder}", file=sys.stderr)
