@@ -16,6 +16,10 @@ Times: the file's start time plus each channel's time stamps (absolute POSIX tim
 
 from __future__ import annotations
 
+import gc
+import logging
+import sys
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -24,7 +28,7 @@ import numpy as np
 
 from ingest.can_decode import decode
 from ingest.can_frames import Frames
-from ingest.errors import IngestError, MetadataError
+from ingest.errors import CorruptInputError, IngestError, MetadataError, reading
 from ingest.part import Part
 from ingest.quality import QualityOptions, assess, describe
 from ingest.record import CHANNEL_UNITS, Channel, SampleFlag
@@ -83,17 +87,52 @@ def load_mdf_map(path: str | Path, spec: Any) -> MdfMap:
     return MdfMap(where, tuple(out))
 
 
+def _quiet_half_open(previous: Callable[[Any], object]) -> Callable[[Any], object]:
+    """An unraisable-exception hook that drops the error asammdf's ``MDF4.__del__`` raises for
+    an object whose constructor failed (it closes a file it never opened) and passes any other
+    to ``previous``."""
+    def hook(unraisable: Any) -> None:
+        if getattr(unraisable.object, "__qualname__", "") != "MDF4.__del__":
+            previous(unraisable)
+    return hook
+
+
+def open_mdf(path: Path) -> Any:
+    """An open asammdf ``MDF`` of ``path`` (a context manager: close it).
+
+    Raises:
+        CorruptInputError: asammdf cannot read the file; the half-built object it leaves is
+            disposed of here, quietly (its finaliser would print a traceback).
+    """
+    from asammdf import MDF
+
+    # what asammdf logs of a corrupt file is said in the error raised here, on one line
+    logging.getLogger("asammdf").setLevel(logging.CRITICAL)
+    failure: CorruptInputError | None = None
+    previous = sys.unraisablehook
+    sys.unraisablehook = _quiet_half_open(previous)
+    try:
+        try:
+            with reading(path, "an MDF4 file"):
+                return MDF(path)
+        except CorruptInputError as exc:
+            exc.__context__ = exc.__cause__ = None
+            failure = exc.with_traceback(None)
+        gc.collect()  # the failed constructor's frames hold the half-built object
+    finally:
+        sys.unraisablehook = previous
+    raise failure
+
+
 def bus_frames(path: str | Path) -> Frames:
     """The CAN data frames (classic and CAN FD) of an MDF4 bus log, in time order.
 
     Raises:
         IngestError: not a bus log, or no data frame.
     """
-    from asammdf import MDF
-
     path = Path(path)
     parts: list[tuple[Any, ...]] = []
-    with MDF(path) as mdf:
+    with open_mdf(path) as mdf:
         if BUS_CHANNEL not in mdf.channels_db:
             raise IngestError(f"{path}: no CAN_DataFrame channels: not an MDF4 CAN bus log")
         start = mdf.start_time.timestamp()
@@ -137,10 +176,8 @@ def read_mdf(path: str | Path, signal_map: SignalMap | None, mdf_map: MdfMap | N
         IngestError: a bus log without a DBC or map, decoded signals without a channel map, a
             mapped channel the file lacks, a unit that is not the channel's.
     """
-    from asammdf import MDF
-
     path = Path(path)
-    with MDF(path) as mdf:
+    with open_mdf(path) as mdf:
         if BUS_CHANNEL not in mdf.channels_db:
             return _decoded_signals(mdf, path, mdf_map, options)
     if signal_map is None:

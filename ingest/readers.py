@@ -197,6 +197,7 @@ def load_maps(options: IngestOptions) -> tuple[SignalMap | None, MdfMap | None]:
         if is_mdf_map(spec):
             mdf_map = load_mdf_map(options.signal_map, spec)
             return (load_signal_map(None, options.dbc) if options.dbc else None), mdf_map
+        return load_signal_map(options.signal_map, options.dbc, spec), None
     if options.dbc is not None or options.signal_map is not None:
         return load_signal_map(options.signal_map, options.dbc), None
     return None, None

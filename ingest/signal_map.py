@@ -162,11 +162,13 @@ def _signal(msg: Message, name: Any, where: str) -> Signal:
     return sig
 
 
-def load_signal_map(map_path: str | Path | None, dbc: str | Path | None) -> SignalMap:
+def load_signal_map(map_path: str | Path | None, dbc: str | Path | None,
+                    spec: object = None) -> SignalMap:
     """Load a signal map and its DBC.
 
     ``dbc`` None takes the map's ``dbc`` entry (resolved beside the map, or a shipped one);
-    ``map_path`` None takes the shipped map of a shipped DBC.
+    ``map_path`` None takes the shipped map of a shipped DBC. ``spec``: the map file's YAML
+    already parsed (it is then not read again).
 
     Raises:
         IngestError: missing files, YAML errors, unknown channels, messages or signals.
@@ -183,7 +185,8 @@ def load_signal_map(map_path: str | Path | None, dbc: str | Path | None) -> Sign
         map_path = builtin_path(db_stem, ".yaml")
     where = str(map_path)
     try:
-        spec = yaml.safe_load(Path(map_path).read_text(encoding="utf-8"))
+        if spec is None:
+            spec = yaml.safe_load(Path(map_path).read_text(encoding="utf-8"))
     except FileNotFoundError:
         raise IngestError(f"{map_path}: no such signal map") from None
     except (UnicodeDecodeError, OSError) as exc:

@@ -183,3 +183,26 @@ def test_mutants_through_the_cli_leave_nothing_half_written(
         assert left == (["r.mcap"] if status == 0 else []), (case, k, err)
         if status == 1:
             assert err.startswith("rollover ingest: error: ") and "Traceback" not in err
+
+
+def test_a_corrupt_mdf4_is_one_line_in_a_real_process(tmp_path: Path) -> None:
+    # asammdf logs what it found corrupt and its finaliser raises for a half-opened file: in a
+    # process of its own (not under pytest's hooks) stderr must still be our one line
+    import subprocess
+    import sys
+
+    rng = random.Random("mdf4-process")
+    data = _mf4_log().read_bytes()
+    code = "import sys; from rollover_ros.cli import main; sys.exit(main(sys.argv[1:]))"
+    refused = 0
+    for k in range(4):
+        target = tmp_path / f"m{k}.mf4"
+        target.write_bytes(mutate(data, rng, False))
+        done = subprocess.run([sys.executable, "-c", code, "inspect", str(target), "--dbc",
+                               "rr3k"], capture_output=True, text=True, check=False)
+        assert done.returncode in (0, 1), done.stderr
+        if done.returncode == 1:
+            refused += 1
+            assert done.stderr.startswith("rollover inspect: error: "), done.stderr
+            assert done.stderr.count("\n") == 1, done.stderr
+    assert refused >= 2  # the mutants were really corrupt
