@@ -20,26 +20,27 @@ inside a `TestRecord` they are positive in the direction of the roll (``roll_dir
 
 from __future__ import annotations
 
-import itertools
+import io
 import json
 import os
 from dataclasses import asdict
+from functools import cache
 from pathlib import Path
 from typing import Any
 
 import numpy as np
+import numpy.typing as npt
 import yaml
+import zstandard
 from mcap.exceptions import McapError
 from mcap.reader import make_reader
-from mcap.writer import CompressionType
-from mcap.writer import Writer as McapWriter
-from rosbags.interfaces import Connection
-from rosbags.rosbag2 import Reader, ReaderError
 
 from fit.model.vehicle import Vehicle
 from fit.present.atomic import atomic_output
 from ingest import ros_types as rt
-from ingest.errors import IngestError
+from ingest.cdr_bulk import Template
+from ingest.errors import IngestError, reading
+from ingest.mcap_bulk import BulkMcapWriter
 from ingest.record import (
     CHANNEL_UNITS,
     Channel,
@@ -48,10 +49,13 @@ from ingest.record import (
     TestRecord,
     with_roll_sign,
 )
+from ingest.ros2_mcap import rosbag2_metadata
 
 RECORD_KEY = "rollover.record"
 CHANNELS_KEY = "rollover.channels"
-FORMAT_VERSION = 1
+FORMAT_VERSION = 2
+COLUMNS_ATTACHMENT = "rollover/columns.npz.zst"
+"""The attachment with the channels as arrays (`read_record` reads it; other tools ignore it)."""
 
 CHANNEL_TOPICS = {
     "roll_rate": ("/roll_rate", rt.IMU),
@@ -62,18 +66,27 @@ CHANNEL_TOPICS = {
 }
 
 
-def _runs(flags: FlagArray) -> list[list[int]]:
-    """Flags as runs [first index, count, bits] of equal non-zero bits."""
+def _runs(flags: FlagArray) -> npt.NDArray[np.int64]:
+    """Flags as runs, shape (K, 3): [first index, count, bits] of equal non-zero bits."""
     if flags.size == 0:
-        return []
+        return np.zeros((0, 3), dtype=np.int64)
     edges = np.flatnonzero(np.diff(flags.astype(np.int16), prepend=-1, append=-1))
-    return [[int(a), int(b - a), int(flags[a])] for a, b in itertools.pairwise(edges) if flags[a]]
+    starts, ends = edges[:-1], edges[1:]
+    keep = flags[starts] != 0
+    return np.column_stack([starts[keep], (ends - starts)[keep],
+                            flags[starts[keep]]]).astype(np.int64)
 
 
-def _unruns(runs: list[list[int]], n: int) -> FlagArray:
+def _unruns(runs: npt.ArrayLike, n: int) -> FlagArray:
+    """Flags of ``n`` samples from runs [first index, count, bits] (see `_runs`)."""
     flags = np.zeros(n, dtype=np.uint8)
-    for start, count, bits in runs:
-        flags[start:start + count] = bits
+    rows = np.asarray(runs, dtype=np.int64).reshape(-1, 3)
+    if rows.size:
+        if rows[:, 0].min() < 0 or (rows[:, 0] + rows[:, 1]).max() > n:
+            raise IngestError(f"flag runs reach beyond the {n} samples")
+        idx = np.repeat(np.arange(len(rows)), rows[:, 1])
+        starts = np.repeat(rows[:, 0] - np.cumsum(rows[:, 1]) + rows[:, 1], rows[:, 1])
+        flags[starts + np.arange(idx.size)] = rows[idx, 2]
     return flags
 
 
@@ -120,57 +133,25 @@ def _metadata(record: TestRecord, offset_ns: int) -> dict[str, Any]:
     }
 
 
-class Ros2McapWriter:
-    """ROS 2 messages into an MCAP file as ``ros2 bag record`` writes them (profile ``ros2``,
-    ``ros2msg`` schemas, CDR, zstd chunks), with the rosbag2 metadata record. Use inside
-    `fit.present.atomic.atomic_output` so that nothing is left half-written."""
+@cache
+def template(name: str) -> Template:
+    """The CDR template of a channel's messages (see `CHANNEL_TOPICS`)."""
+    store = rt.typestore()
+    return Template.of(CHANNEL_TOPICS[name][1], lambda t_ns, v: _message(name, t_ns, v),
+                       store.serialize_cdr)
 
-    def __init__(self, fh: Any) -> None:
-        self.store = rt.typestore()
-        self.writer = McapWriter(fh, compression=CompressionType.ZSTD)
-        self.writer.start(profile="ros2", library="rollover")
-        self.schemas: dict[str, int] = {}
-        self.channels: dict[str, tuple[int, str]] = {}
-        self.counts: dict[str, int] = {}
-        self.first, self.last = 2**63 - 1, 0
 
-    def topic(self, topic: str, msgtype: str) -> None:
-        """Register a topic of a message type the typestore knows."""
-        if msgtype not in self.schemas:
-            msgdef, _ = self.store.generate_msgdef(msgtype, ros_version=2)
-            self.schemas[msgtype] = self.writer.register_schema(msgtype, "ros2msg",
-                                                                msgdef.encode())
-        chan = self.writer.register_channel(topic, "cdr", self.schemas[msgtype],
-                                            {"offered_qos_profiles": ""})
-        self.channels[topic] = (chan, msgtype)
-        self.counts[topic] = 0
-
-    def write(self, topic: str, t_ns: int, msg: Any) -> None:
-        """One message, logged at ``t_ns``."""
-        chan, msgtype = self.channels[topic]
-        self.writer.add_message(chan, t_ns, bytes(self.store.serialize_cdr(msg, msgtype)), t_ns,
-                                sequence=self.counts[topic])
-        self.counts[topic] += 1
-        self.first, self.last = min(self.first, t_ns), max(self.last, t_ns)
-
-    def finish(self, custom: dict[str, str]) -> None:
-        """Write the rosbag2 metadata (with ``custom`` data) and close the file."""
-        info = {
-            "version": 9, "storage_identifier": "mcap",
-            "duration": {"nanoseconds": max(self.last - self.first, 0)},
-            "starting_time": {"nanoseconds_since_epoch": min(self.first, self.last)},
-            "message_count": sum(self.counts.values()),
-            "topics_with_message_count": [
-                {"topic_metadata": {"name": topic, "type": msgtype,
-                                    "serialization_format": "cdr", "offered_qos_profiles": []},
-                 "message_count": self.counts[topic]}
-                for topic, (_, msgtype) in self.channels.items()],
-            "compression_format": "", "compression_mode": "", "custom_data": custom,
-            "ros_distro": "kilted",
-        }
-        self.writer.add_metadata("rosbag2", {"serialized_metadata": yaml.safe_dump(
-            info, sort_keys=False)})
-        self.writer.finish()  # type: ignore[no-untyped-call]
+def _columns(channels: dict[str, Channel], t_ns: dict[str, npt.NDArray[np.int64]]) -> bytes:
+    """The columnar copy of the channels: an .npz (zstd-compressed) of each channel's stamps
+    (int ns, as in the messages), values (REP 103, as in the messages) and flag runs."""
+    arrays: dict[str, npt.NDArray[Any]] = {}
+    for name, ch in channels.items():
+        arrays[f"{name}.t_ns"] = t_ns[name]
+        arrays[f"{name}.values"] = ch.values
+        arrays[f"{name}.flag_runs"] = _runs(ch.flags)
+    buf = io.BytesIO()
+    np.savez(buf, allow_pickle=False, **arrays)
+    return zstandard.compress(buf.getvalue())
 
 
 def write_record(record: TestRecord, path: str | os.PathLike[str]) -> None:
@@ -178,7 +159,9 @@ def write_record(record: TestRecord, path: str | os.PathLike[str]) -> None:
     is left half-written.
 
     The file holds what ``ros2 bag record`` would write for these topics (profile ``ros2``,
-    ``ros2msg`` schemas, CDR messages, the ``rosbag2`` metadata record with the custom data).
+    ``ros2msg`` schemas, CDR messages, the ``rosbag2`` metadata record with the custom data),
+    the messages built in bulk (`ingest.cdr_bulk`, `ingest.mcap_bulk`), and an attachment
+    `COLUMNS_ATTACHMENT` with the same channels as arrays, which `read_record` reads.
 
     Raises:
         IngestError: the record has no channel, or the file cannot be written.
@@ -189,20 +172,35 @@ def write_record(record: TestRecord, path: str | os.PathLike[str]) -> None:
         raise IngestError(f"{record.test_id}: the record has no channel to write")
     t_min = min(float(ch.t_s[0]) for ch in channels.values())
     offset_ns = 0 if t_min >= 0 else int(np.ceil(-t_min)) * 1_000_000_000
+    signed = with_roll_sign(channels, record.roll_direction)
+    stamps = {name: np.round(ch.t_s * 1e9).astype(np.int64) + offset_ns
+              for name, ch in signed.items()}
+    store = rt.typestore()
     channel_meta = {}
+    topics: list[tuple[str, str, int]] = []
     try:
         with atomic_output(target) as tmp, tmp.open("wb") as fh:
-            out = Ros2McapWriter(fh)
-            for name, ch in with_roll_sign(channels, record.roll_direction).items():
+            out = BulkMcapWriter(fh, profile="ros2", library="rollover")
+            schemas: dict[str, int] = {}
+            for name, ch in signed.items():
                 topic, msgtype = CHANNEL_TOPICS[name]
-                out.topic(topic, msgtype)
-                t_ns = np.round(ch.t_s * 1e9).astype(np.int64) + offset_ns
-                for t, v in zip(t_ns.tolist(), ch.values.tolist(), strict=True):
-                    out.write(topic, t, _message(name, t, v))
+                if msgtype not in schemas:
+                    msgdef, _ = store.generate_msgdef(msgtype, ros_version=2)
+                    schemas[msgtype] = out.register_schema(msgtype, "ros2msg", msgdef.encode())
+                chan = out.register_channel(topic, "cdr", schemas[msgtype],
+                                            {"offered_qos_profiles": ""})
+                out.add_messages(chan, stamps[name], template(name).payloads(stamps[name],
+                                                                             ch.values))
+                topics.append((topic, msgtype, int(ch.t_s.size)))
                 channel_meta[name] = {"topic": topic, "unit": ch.unit, "source": ch.source,
-                                      "samples": int(ch.t_s.size), "flags": _runs(ch.flags)}
-            out.finish({RECORD_KEY: json.dumps(_metadata(record, offset_ns)),
-                        CHANNELS_KEY: json.dumps(channel_meta)})
+                                      "samples": int(ch.t_s.size)}
+            first = min(int(s[0]) for s in stamps.values())
+            last = max(int(s[-1]) for s in stamps.values())
+            out.add_metadata("rosbag2", rosbag2_metadata(first, last, topics, {
+                RECORD_KEY: json.dumps(_metadata(record, offset_ns)),
+                CHANNELS_KEY: json.dumps(channel_meta)}))
+            out.add_attachment(COLUMNS_ATTACHMENT, "application/zstd", _columns(signed, stamps))
+            out.finish()
     except (OSError, McapError) as exc:
         raise IngestError(f"{target}: cannot write the record: {exc}") from None
 
@@ -234,6 +232,58 @@ def is_record(path: str | os.PathLike[str]) -> bool:
         return False
 
 
+Columns = dict[str, tuple[npt.NDArray[np.int64], npt.NDArray[np.float64], FlagArray]]
+"""Each channel's stamps (int ns, as in the messages), values (REP 103) and flags."""
+
+
+def _read_columns(path: Path, chan_meta: dict[str, Any]) -> Columns | None:
+    """The channels from the record's columnar attachment, or None if it has none. The
+    attachment's lengths are checked against the file's own message counts (its summary), so a
+    file whose messages were edited without it is read from its messages instead."""
+    with path.open("rb") as fh:
+        reader = make_reader(fh)
+        summary = reader.get_summary()
+        blob = next((a.data for a in reader.iter_attachments()
+                     if a.name == COLUMNS_ATTACHMENT), None)
+    if blob is None or summary is None or summary.statistics is None:
+        return None
+    counts = {summary.channels[cid].topic: n
+              for cid, n in summary.statistics.channel_message_counts.items()}
+    with np.load(io.BytesIO(zstandard.decompress(blob)), allow_pickle=False) as npz:
+        arrays = {key: npz[key] for key in npz.files}
+    out: Columns = {}
+    for name, m in chan_meta.items():
+        t_ns = arrays[f"{name}.t_ns"].astype(np.int64)
+        if counts.get(m["topic"]) != t_ns.size:
+            return None
+        out[name] = (t_ns, arrays[f"{name}.values"].astype(np.float64),
+                     _unruns(arrays[f"{name}.flag_runs"].tolist(), t_ns.size))
+    return out
+
+
+def _read_messages(path: Path, chan_meta: dict[str, Any]) -> Columns:
+    """The channels from the record's messages: payloads of the channel's template size read
+    in bulk, any other deserialised by rosbags. Flags from the channels' metadata."""
+    store = rt.typestore()
+    payloads: dict[str, list[bytes]] = {name: [] for name in chan_meta}
+    topic_to_name = {m["topic"]: name for name, m in chan_meta.items()}
+    with path.open("rb") as fh:
+        for _, channel, message in make_reader(fh).iter_messages(topics=list(topic_to_name)):
+            payloads[topic_to_name[channel.topic]].append(message.data)
+    out: Columns = {}
+    for name, raws in payloads.items():
+        tmpl = template(name)
+        if all(len(raw) == tmpl.size for raw in raws):
+            block = np.frombuffer(b"".join(raws), dtype=np.uint8).reshape(-1, tmpl.size)
+            t_ns, values = tmpl.fields(block)
+        else:
+            msgs = [store.deserialize_cdr(raw, CHANNEL_TOPICS[name][1]) for raw in raws]
+            t_ns = np.array([rt.stamp_ns(msg) for msg in msgs], dtype=np.int64)
+            values = np.array([_value(name, msg) for msg in msgs], dtype=np.float64)
+        out[name] = (t_ns, values, _unruns(chan_meta[name].get("flags", []), t_ns.size))
+    return out
+
+
 def read_record(path: str | os.PathLike[str]) -> TestRecord:
     """Read a test record written by `write_record`.
 
@@ -251,30 +301,19 @@ def read_record(path: str | os.PathLike[str]) -> TestRecord:
         raise IngestError(f"{path}: damaged record metadata: {exc}") from None
     offset_ns = int(meta.get("clock_offset_ns", 0))
     direction = int(meta.get("roll_direction", 1))
-    store = rt.typestore()
-    samples: dict[str, tuple[list[float], list[float]]] = {name: ([], []) for name in chan_meta}
-    topic_to_name = {m["topic"]: name for name, m in chan_meta.items()}
-    try:
-        with Reader(Path(path)) as reader:
-            conns: list[Connection] = [c for c in reader.connections
-                                       if c.topic in topic_to_name]
-            for conn, _, raw in reader.messages(connections=conns):
-                name = topic_to_name[conn.topic]
-                msg = store.deserialize_cdr(raw, conn.msgtype)
-                samples[name][0].append((rt.stamp_ns(msg) - offset_ns) / 1e9)
-                samples[name][1].append(_value(name, msg))
-    except (ReaderError, OSError, ValueError, IndexError, AssertionError) as exc:
-        raise IngestError(f"{path}: cannot read the record's messages: "
-                          f"{type(exc).__name__}: {exc}") from None
+    with reading(Path(path), "a test record"):
+        columns = _read_columns(Path(path), chan_meta)
+        if columns is None:
+            columns = _read_messages(Path(path), chan_meta)
     channels: dict[str, Channel] = {}
     for name, m in chan_meta.items():
-        t, v = samples[name]
-        if len(t) != m["samples"]:
-            raise IngestError(f"{path}: topic {m['topic']} has {len(t)} messages, the record "
+        t_ns, values, flags = columns[name]
+        if t_ns.size != m["samples"]:
+            raise IngestError(f"{path}: topic {m['topic']} has {t_ns.size} messages, the record "
                               f"says {m['samples']} (truncated?)")
-        channels[name] = Channel(t_s=np.array(t), values=np.array(v),
+        channels[name] = Channel(t_s=(t_ns - offset_ns) / 1e9, values=values,
                                  unit=m.get("unit", CHANNEL_UNITS[name]), source=m["source"],
-                                 flags=_unruns(m["flags"], len(t)))
+                                 flags=flags)
     veh = meta.get("vehicle")
     ri = meta.get("roll_initiation")
     record = TestRecord(

@@ -64,9 +64,9 @@ def run(args: argparse.Namespace) -> int:
     from fit.present.atomic import atomic_output
     from ingest import ros_types as rt
     from ingest.errors import IngestError
-    from ingest.mcap_record import Ros2McapWriter
     from ingest.readers import read_inputs
     from ingest.replay import run_record
+    from ingest.ros2_mcap import Ros2McapWriter
     from rollover_ros.estimate_msg import phase_line
 
     record = read_inputs(args.inputs, ingest_options(args))
