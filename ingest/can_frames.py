@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import gzip
 import struct
+from collections.abc import Iterable
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -78,6 +79,8 @@ class FrameCollector:
         self.error_frames = 0
         self.remote_frames = 0
         self._fd: list[tuple[int, bytes]] = []
+        self.seen = 0
+        """Messages seen by `extend` (for error messages: where reading stopped)."""
 
     @property
     def fd_frames(self) -> int:
@@ -108,6 +111,31 @@ class FrameCollector:
         self._data += data
         if len(data) < 8:
             self._data += bytes(8 - len(data))
+
+    def extend(self, messages: Iterable[can.Message]) -> int:
+        """Add python-can messages (as `add` does, one loop with the classic frames' fast
+        path); returns how many were seen. A reader's exception passes through, with
+        `seen` saying how many messages came before it."""
+        t_add, id_add, ext_add, dlc_add = (self._t.append, self._id.append, self._ext.append,
+                                           self._dlc.append)
+        rows = self._data
+        pad = [bytes(8 - n) for n in range(9)]
+        self.seen = 0
+        for msg in messages:
+            self.seen += 1
+            data = msg.data
+            n = len(data)
+            if n > 8 or msg.is_error_frame or msg.is_remote_frame:
+                self.add(msg.timestamp, msg.arbitration_id, msg.is_extended_id, data,
+                         is_error=msg.is_error_frame, is_remote=msg.is_remote_frame)
+                continue
+            t_add(msg.timestamp)
+            id_add(msg.arbitration_id)
+            ext_add(msg.is_extended_id)
+            dlc_add(n)
+            rows += data
+            rows += pad[n]
+        return self.seen
 
     def _rows(self) -> npt.NDArray[np.uint8]:
         rows = np.frombuffer(bytes(self._data), dtype=np.uint8).reshape(-1, 8).copy()
@@ -222,18 +250,17 @@ def read_can_log(path: str | Path) -> Frames:
     if path.suffix.lower() == ".blf" or is_blf(path):
         _check_blf_complete(path)
     collector = FrameCollector(str(path))
-    count = 0
     try:
         with open_reader(path) as reader:
-            for count, msg in enumerate(reader, start=1):  # noqa: B007 (count used after)
-                collector.add(msg.timestamp, msg.arbitration_id, msg.is_extended_id, msg.data,
-                              is_error=msg.is_error_frame, is_remote=msg.is_remote_frame)
+            collector.extend(reader)
     except IngestError:
         raise
     except MemoryError:
+        count = collector.seen
         raise CorruptInputError(f"{path}: cannot read CAN log after frame {count}: a length "
                                 "in it is corrupt") from None
     except Exception as exc:  # the reader boundary: zlib, BLF, struct, unicode, ...
+        count = collector.seen
         raise CorruptInputError(f"{path}: cannot read CAN log after frame {count}"
                                 f"{_candump_line(path, count)}: {type(exc).__name__}: "
                                 f"{' '.join(str(exc).split())[:200]}") from None

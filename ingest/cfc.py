@@ -22,7 +22,6 @@ import math
 
 import numpy as np
 import numpy.typing as npt
-from scipy.signal import lfilter, lfilter_zi
 
 from ingest.errors import IngestError
 
@@ -71,6 +70,8 @@ def cfc_filter(values: npt.ArrayLike, dt_s: float, cfc: float) -> npt.NDArray[np
     b, a = [a0, a1, a2], [1.0, -b1, -b2]
     n = min(pad_samples(cfc, dt_s), x.size - 1)
     padded = np.concatenate([2 * x[0] - x[n:0:-1], x, 2 * x[-1] - x[-2:-n - 2:-1]])
+    from scipy.signal import lfilter, lfilter_zi  # here: importing it takes 0.3 s
+
     zi = lfilter_zi(b, a)
     y, _ = lfilter(b, a, padded, zi=zi * padded[0])
     y = y[::-1]

@@ -16,7 +16,6 @@ from dataclasses import dataclass
 
 import numpy as np
 import numpy.typing as npt
-from scipy.integrate import cumulative_trapezoid
 
 from fit.model.units import deg_to_rad
 from ingest.cfc import cfc_filter
@@ -58,6 +57,8 @@ def integrated_angle(rate: Channel, until_s: float | None = None) -> FloatArray 
     span = rate.t_s <= (rate.t_s[-1] if until_s is None else until_s)
     if span.sum() < 2 or not rate.usable[span].all():
         return None
+    from scipy.integrate import cumulative_trapezoid
+
     out: FloatArray = cumulative_trapezoid(rate.values[span], rate.t_s[span], initial=0)
     return out
 
@@ -124,8 +125,9 @@ def detect_events(record: TestRecord, options: EventOptions = EventOptions()) ->
         hold = max(1, round(options.rest_hold_s / dt))
         if quiet.size >= hold:
             # quiet_from[j]: the `hold` samples from j on are all quiet
-            quiet_from = np.convolve(quiet.astype(np.int32), np.ones(hold, np.int32),
-                                     "valid") == hold
+            # (a rolling count by cumulative sums: linear in the samples, any hold)
+            count = np.concatenate([[0], np.cumsum(quiet, dtype=np.int64)])
+            quiet_from = (count[hold:] - count[:-hold]) == hold
             start = np.flatnonzero(quiet_from[i + 1:])
             if start.size:
                 rest_t = float(rate.t_s[i + 1 + start[0]])
@@ -159,6 +161,8 @@ def measured_roll_angle(rec: TestRecord) -> Callable[[FloatArray], FloatArray]:
         rate = rec.roll_rate
         after = (rate.t_s >= rec.roll_initiation.t_s) & rate.usable
         t = rate.t_s[after] - rec.roll_initiation.t_s
+        from scipy.integrate import cumulative_trapezoid
+
         angle = start + cumulative_trapezoid(rate.values[after] * rec.roll_direction, t,
                                              initial=0)
         return lambda x: np.asarray(np.interp(x, t, angle))

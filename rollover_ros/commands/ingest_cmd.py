@@ -6,15 +6,13 @@ import argparse
 import math
 import sys
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-from ingest.bag import BagTopics
-from ingest.errors import IngestError
-from ingest.inspect import describe_record
-from ingest.mcap_record import write_record
-from ingest.readers import IngestOptions, read_inputs
-from ingest.record import SampleFlag, TestRecord
 from rollover_ros.commands.arg_types import finite_float
+
+if TYPE_CHECKING:  # imported where used: `rollover --help` stays fast
+    from ingest.readers import IngestOptions
+    from ingest.record import TestRecord
 
 FORMATS = """\
 Inputs (any number; each channel from one of them):
@@ -58,6 +56,9 @@ def add_input_options(p: argparse.ArgumentParser) -> None:
 
 def ingest_options(args: argparse.Namespace) -> IngestOptions:
     """The reading options given on the command line."""
+    from ingest.bag import BagTopics
+    from ingest.readers import IngestOptions
+
     return IngestOptions(
         dbc=args.dbc, signal_map=args.signal_map,
         topics=BagTopics(imu=args.imu_topic, can=args.can_topic, navsatfix=args.fix_topic,
@@ -94,6 +95,11 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
 
 def run_ingest(args: argparse.Namespace) -> int:
     """Read the inputs, write the record, print its summary. Raises IngestError."""
+    from ingest.errors import IngestError
+    from ingest.inspect import describe_record
+    from ingest.mcap_record import write_record
+    from ingest.readers import read_inputs
+
     if not args.output.lower().endswith(".mcap"):
         raise IngestError(f"{args.output}: the record is an MCAP file; name it *.mcap")
     record = read_inputs(args.inputs, ingest_options(args))
@@ -109,7 +115,8 @@ def run_inspect(args: argparse.Namespace) -> int:
     import json
 
     from ingest.can_stats import describe_frames, frame_stats
-    from ingest.readers import kind_of
+    from ingest.inspect import describe_record
+    from ingest.readers import kind_of, read_inputs
 
     options = ingest_options(args)
     frames_only = options.dbc is None and options.signal_map is None
@@ -133,6 +140,8 @@ def run_inspect(args: argparse.Namespace) -> int:
 def record_summary(record: TestRecord) -> dict[str, Any]:
     """A record's metadata, channels and totals as JSON-ready values (SI; null where not
     known)."""
+    from ingest.record import SampleFlag
+
     def num(x: float | None) -> float | None:
         return None if x is None or not math.isfinite(x) else float(x)
 
