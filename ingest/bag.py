@@ -13,6 +13,7 @@ stamps (the log time where a stamp is zero).
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cache
 from pathlib import Path
 from typing import Any
 
@@ -25,6 +26,7 @@ from rosbags.typesys.store import Typestore
 from ingest import ros_types as rt
 from ingest.can_decode import decode
 from ingest.can_frames import FrameCollector
+from ingest.cdr_bulk import Template
 from ingest.errors import CorruptInputError, IngestError
 from ingest.part import Part
 from ingest.quality import QualityOptions, assess, describe
@@ -169,11 +171,17 @@ def read_samples(reader: _Bag, picked: dict[str, Connection | None], path: Path
         _check_format(path, chosen)
     by_id = {(c.id, c.topic): k for k, c in picked.items() if c is not None}
     read, where = 0, ""
+    imu_raw: list[bytes] = []
+    imu_log: list[int] = []
     try:
         for conn, log_ns, raw in reader.messages(chosen):
             read += 1
-            where = f"message {read} ({conn.topic})"
             kind = by_id[(conn.id, conn.topic)]
+            if kind == "imu" and not reader.ros1:  # fixed-size: read in bulk below
+                imu_raw.append(raw)
+                imu_log.append(log_ns)
+                continue
+            where = f"message {read} ({conn.topic})"
             msg: Any = reader.deserialize(raw, conn)
             t = _time(msg, log_ns)
             if kind == "imu":
@@ -190,6 +198,9 @@ def read_samples(reader: _Bag, picked: dict[str, Connection | None], path: Path
             else:
                 out.twist[0].append(t)
                 out.twist[1].append(float(np.hypot(msg.twist.linear.x, msg.twist.linear.y)))
+        if imu_raw:
+            where = f"an Imu message ({picked['imu'].topic if picked['imu'] else ''})"
+            out.imu = _imu_in_bulk(imu_raw, imu_log, reader, picked["imu"])
     except IngestError:
         raise
     except MemoryError:
@@ -201,6 +212,36 @@ def read_samples(reader: _Bag, picked: dict[str, Connection | None], path: Path
         raise CorruptInputError(f"{path}: cannot read the bag{at}: {type(exc).__name__}: "
                                 f"{' '.join(str(exc).split())[:200]}") from None
     return out
+
+
+def _imu_in_bulk(raws: list[bytes], log_ns: list[int], reader: _Bag, conn: Connection | None
+                 ) -> tuple[list[float], list[float]]:
+    """Stamps (s; the log time where a stamp is 0) and roll rates of Imu payloads: read with
+    strided views (`ingest.cdr_bulk`) where every payload has the first one's size, byte
+    order and frame id, else deserialised one by one."""
+    assert conn is not None
+    first: Any = reader.deserialize(raws[0], conn)
+    frame = str(first.header.frame_id)
+    tmpl = _imu_template(frame)
+    head = 16 + len(frame.encode()) + 1  # encapsulation, stamp, frame id length, frame id
+    if all(len(raw) == tmpl.size for raw in raws):
+        block = np.frombuffer(b"".join(raws), dtype=np.uint8).reshape(-1, tmpl.size)
+        expected = np.frombuffer(tmpl.payload[:head], dtype=np.uint8)
+        same = ((block[:, :4] == expected[:4]).all()
+                and (block[:, 12:head] == expected[12:head]).all())
+        if same:
+            stamp, rate = tmpl.fields(block)
+            t_ns = np.where(stamp != 0, stamp, np.asarray(log_ns, dtype=np.int64))
+            return (t_ns / 1e9).tolist(), rate.tolist()
+    msgs: list[Any] = [reader.deserialize(raw, conn) for raw in raws]
+    return ([_time(m, t) for m, t in zip(msgs, log_ns, strict=True)],
+            [float(m.angular_velocity.x) for m in msgs])
+
+
+@cache
+def _imu_template(frame_id: str) -> Template:
+    store = rt.typestore()
+    return Template.of(rt.IMU, lambda t_ns, v: rt.imu(t_ns, v, frame_id), store.serialize_cdr)
 
 
 def imu_channel(samples: BagSamples, conn: Connection | None, path: Path,

@@ -196,3 +196,24 @@ def test_the_steps_of_reading_a_bag(tmp_path: Path) -> None:
     assert gps is not None
     assert gps.t_s.tolist() == [-1.0, 0.5, 1.5, 2.5]  # put in stamp order
     assert [bool(f & SampleFlag.NO_FIX) for f in gps.flags] == [True, False, True, False]
+
+
+def test_imu_read_in_bulk_equals_deserialising_each(tmp_path: Path) -> None:
+    # payloads of one size, byte order and frame id are read with strided views; a topic
+    # whose frame ids differ in length is deserialised message by message: same values
+    store = rt.typestore()
+    rng = np.random.default_rng(5)
+    rates = rng.normal(0, 3, 200)
+    for frames, name in ((["imu_link"] * 200, "bulk"), (["a", "imu_link"] * 100, "mixed")):
+        path = tmp_path / name
+        with Writer(path, version=9, storage_plugin=StoragePlugin.MCAP) as w:
+            conn = w.add_connection("/imu", rt.IMU, typestore=store)
+            for i, (frame, rate) in enumerate(zip(frames, rates, strict=True)):
+                t_ns = _ns(T0 + i / 1000) if i != 50 else 0  # one unstamped: its log time
+                log_ns = _ns(T0 + i / 1000)
+                w.write(conn, log_ns, store.serialize_cdr(rt.imu(t_ns, float(rate), frame),
+                                                          rt.IMU))
+        rr = read_bag(path).channels["roll_rate"]
+        assert rr.values.tolist() == rates.tolist(), name
+        assert np.array_equal(np.round(rr.t_s * 1e9).astype(np.int64),
+                              [_ns(T0 + i / 1000) for i in range(200)]), name
