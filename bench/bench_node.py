@@ -136,8 +136,9 @@ def main() -> None:
 
     from ingest.synth.writers import rr3k_payloads
 
+    given_domain = os.environ.get("ROS_DOMAIN_ID")  # the caller's domain, else one per rate
     for rate in args.rates:
-        os.environ["ROS_DOMAIN_ID"] = str(random.randint(10, 200))
+        os.environ["ROS_DOMAIN_ID"] = given_domain or str(random.randint(10, 200))
         env = dict(os.environ)
         node = subprocess.Popen([sys.executable, "-m", "rollover_ros.cli", "node", "-p",
                                  "r_m=1.1", "-p", "k_m=0.68",

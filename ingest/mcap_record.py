@@ -12,9 +12,11 @@ speed          /speed          geometry_msgs/msg/TwistStamped       twist.linear
 gps_speed      /gps/speed      geometry_msgs/msg/TwistStamped       twist.linear.x, m/s
 =============  ==============  ===================================  ==========================
 
-Everything else (test metadata, events, the sources, each channel's unit and per-sample flags
-as runs) is JSON in the bag's custom data (rosbag2 metadata, keys `RECORD_KEY` and
-`CHANNELS_KEY`). Roll rate and angle are written in REP 103 (roll positive right side down);
+Test metadata, events, the sources and each channel's unit are JSON in the bag's custom data
+(rosbag2 metadata, keys `RECORD_KEY` and `CHANNELS_KEY`). An attachment (`COLUMNS_ATTACHMENT`,
+a zstd-compressed .npz that other tools ignore) holds the same channels as arrays (stamps in
+ns, values) with each channel's per-sample flags as runs; `read_record` reads it, and reads
+the messages (in bulk) where a file has none. Roll rate and angle are written in REP 103 (roll positive right side down);
 inside a `TestRecord` they are positive in the direction of the roll (``roll_direction``).
 """
 
