@@ -266,11 +266,16 @@ def solve(params: RolloverParams, *, invalid: Literal["raise", "mask"] = "raise"
                   "rate_last": rate[..., -1]}
         _raise_first(failure, values, _domain_messages(domain, finite, sv, seg_start))
 
+    all_valid = bool(valid.all())
+    inputs = {id(x) for x in (*sv.values(), h1, splits)}
+
     def out(x: FloatArray) -> FloatArray:
-        x = np.array(x, dtype=np.float64)
+        """A result array of its own (no view of the inputs), NaN for invalid sets."""
+        if all_valid:
+            return np.array(x, dtype=np.float64) if id(x) in inputs or not x.flags.owndata \
+                else x
         mask = ~valid if x.ndim == valid.ndim else ~valid[..., np.newaxis]
-        x[np.broadcast_to(mask, x.shape)] = np.nan
-        return x
+        return np.where(mask, np.nan, x)
 
     sol = Solution(
         params=params,
@@ -293,8 +298,10 @@ def solve(params: RolloverParams, *, invalid: Literal["raise", "mask"] = "raise"
 
 def _check_finite(sol: Solution) -> None:
     """Guard: a valid parameter set must never produce a non-finite result."""
+    all_valid = bool(sol.valid.all())
     for name in ("t2_s", "tf_s", "v2_m_s", "omega2_rad_s", "d2_m", "df_m", "theta2_rad",
                  "thetaf_rad", "alpha2_rad_s2", "a_overall_m_s2"):
         x = getattr(sol, name)
-        if not np.isfinite(x[sol.valid]).all():
+        ok = np.isfinite(x) if all_valid else np.isfinite(x) | ~sol.valid
+        if not ok.all():
             raise ModelError(f"internal error: non-finite {name} for a valid parameter set")

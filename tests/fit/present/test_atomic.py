@@ -49,7 +49,10 @@ def test_a_signal_while_writing_leaves_no_temporary_file(tmp_path: Path, sig: in
                                                          status: int) -> None:
     # `rollover ingest` of a 1 kHz CAN log: signalled once its temporary output appears
     bags = Path(__file__).resolve().parents[3] / "bags"
-    proc = subprocess.Popen([sys.executable, "-m", "rollover_ros.cli", "ingest",
+    # run as the installed `rollover` script runs (``python -m`` may end by re-raising the
+    # signal after the handler ran: the shell then reports the same 128 + signal)
+    entry = "import sys; from rollover_ros.cli import main; sys.exit(main())"
+    proc = subprocess.Popen([sys.executable, "-c", entry, "ingest",
                              str(bags / "S1" / "can.asc"), "--dbc", "rr3k", "-o",
                              str(tmp_path / "out.mcap")], stderr=subprocess.PIPE, text=True)
     deadline = time.monotonic() + 60
