@@ -1,4 +1,5 @@
-"""The `rollover` command line and (in a later issue) the thin ROS 2 node.
+"""The `rollover` command line (`cli`, one module per subcommand in `commands`) and the thin
+ROS 2 node (`node`, `replay`).
 
-Importing this package does not import rclpy; only the node subcommands will.
+Importing this package does not import rclpy; only the node and replay subcommands do.
 """
