@@ -10,10 +10,10 @@ against cantools' own per-frame decode.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 import numpy.typing as npt
-from cantools.database.can import Message, Signal
 
 from ingest.can_frames import Frames
 from ingest.errors import DecodeError, IngestError
@@ -21,6 +21,9 @@ from ingest.quality import QualityOptions, assess, describe
 from ingest.record import CHANNEL_UNITS, Channel, SampleFlag
 from ingest.signal_map import SignalMap, SignalSpec
 from ingest.unit_names import si_factor
+
+if TYPE_CHECKING:
+    from cantools.database.can import Message, Signal
 
 IntArray = npt.NDArray[np.int64]
 

@@ -12,13 +12,15 @@ import struct
 from collections.abc import Iterable
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-import can
 import numpy as np
 import numpy.typing as npt
 
 from ingest.errors import CorruptInputError, IngestError, UnknownFormatError
+
+if TYPE_CHECKING:  # python-can is imported where a log is opened (0.5 s: it loads asammdf)
+    import can
 
 CAN_LOG_SUFFIXES = (".log", ".asc", ".blf", ".trc")
 GZIP_SUFFIXES = (".log.gz", ".asc.gz", ".trc.gz")
@@ -179,6 +181,8 @@ def open_reader(path: Path) -> can.io.generic.MessageReader:
     Raises:
         UnknownFormatError: not a CAN log format this reads.
     """
+    import can
+
     suffix = log_suffix(path)
     source: Any = path
     if path.suffix.lower() == ".gz":

@@ -20,14 +20,14 @@ from __future__ import annotations
 from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-import cantools
 import yaml
-from cantools.database.can import Database, Message, Signal
-from cantools.database.errors import UnsupportedDatabaseFormatError
 
 from ingest.errors import CorruptInputError, IngestError, MetadataError
+
+if TYPE_CHECKING:  # cantools is imported where a DBC is loaded (0.5 s with python-can)
+    from cantools.database.can import Database, Message, Signal
 
 MAPPABLE = ("roll_rate", "roll_angle", "speed", "gps_speed")
 """Record channels a CAN signal can feed."""
@@ -94,6 +94,10 @@ def load_dbc(path_or_name: str | Path) -> tuple[Database, str]:
     path = Path(text) if Path(text).suffix else builtin_path(text, ".dbc")
     if not path.is_file():
         raise IngestError(f"{path}: no such DBC file")
+    import cantools
+    from cantools.database.can import Database
+    from cantools.database.errors import UnsupportedDatabaseFormatError
+
     try:
         db = cantools.database.load_file(str(path))
     except (UnsupportedDatabaseFormatError, ValueError, OSError) as exc:
