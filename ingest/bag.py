@@ -18,6 +18,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+import numpy.typing as npt
 from rosbags.highlevel import AnyReader
 from rosbags.interfaces import Connection
 from rosbags.rosbag2 import Reader as Rosbag2Reader
@@ -28,6 +29,7 @@ from ingest.can_decode import decode
 from ingest.can_frames import FrameCollector
 from ingest.cdr_bulk import Template
 from ingest.errors import CorruptInputError, IngestError
+from ingest.mcap_chunks import topic_block
 from ingest.part import Part
 from ingest.quality import QualityOptions, assess, describe
 from ingest.record import Channel, SampleFlag
@@ -174,7 +176,16 @@ def read_samples(reader: _Bag, picked: dict[str, Connection | None], path: Path
     imu_raw: list[bytes] = []
     imu_log: list[int] = []
     try:
-        for conn, log_ns, raw in reader.messages(chosen):
+        imu = picked["imu"]
+        if imu is not None and not reader.ros1:  # an MCAP bag's Imu topic, chunk by chunk
+            where = f"the Imu topic {imu.topic}"
+            block = _imu_block(path, imu)
+            got = None if block is None else _imu_fields(
+                block[1], block[0], reader.deserialize(block[2], imu))
+            if got is not None:
+                out.imu = got
+                chosen = [c for c in chosen if c is not imu]
+        for conn, log_ns, raw in (reader.messages(chosen) if chosen else ()):
             read += 1
             kind = by_id[(conn.id, conn.topic)]
             if kind == "imu" and not reader.ros1:  # fixed-size: read in bulk below
@@ -214,25 +225,61 @@ def read_samples(reader: _Bag, picked: dict[str, Connection | None], path: Path
     return out
 
 
-def _imu_in_bulk(raws: list[bytes], log_ns: list[int], reader: _Bag, conn: Connection | None
-                 ) -> tuple[list[float], list[float]]:
-    """Stamps (s; the log time where a stamp is 0) and roll rates of Imu payloads: read with
-    strided views (`ingest.cdr_bulk`) where every payload has the first one's size, byte
-    order and frame id, else deserialised one by one."""
-    assert conn is not None
-    first: Any = reader.deserialize(raws[0], conn)
+def _mcap_files(path: Path) -> list[Path]:
+    """The MCAP storage files of a rosbag2 bag (a folder or a bare .mcap), else []."""
+    if path.is_file():
+        return [path] if path.suffix.lower() == ".mcap" else []
+    return sorted(path.glob("*.mcap"))
+
+
+def _imu_block(path: Path, conn: Connection
+               ) -> tuple[npt.NDArray[np.int64], npt.NDArray[np.uint8], bytes] | None:
+    """The Imu topic's log times, payloads and first payload, read chunk by chunk from the
+    bag's MCAP files (`ingest.mcap_chunks`); None where that cannot be done."""
+    files = _mcap_files(path)
+    parts = [topic_block(f, conn.topic) for f in files]
+    if not parts or any(part is None for part in parts):
+        return None
+    blocks = [part for part in parts if part is not None]
+    if len({b[1].shape[1] for b in blocks}) != 1:
+        return None
+    log_ns = np.concatenate([b[0] for b in blocks])
+    payloads = np.concatenate([b[1] for b in blocks])
+    if log_ns.size != conn.msgcount or log_ns.size == 0:
+        return None
+    return log_ns, payloads, payloads[0].tobytes()
+
+
+def _imu_fields(payloads: npt.NDArray[np.uint8], log_ns: npt.NDArray[np.int64], first: Any
+                ) -> tuple[list[float], list[float]] | None:
+    """Stamps (s; the log time where a stamp is 0) and roll rates of Imu payloads of one size,
+    read with strided views (`ingest.cdr_bulk`) if they share the first message's byte order
+    and frame id; else None."""
     frame = str(first.header.frame_id)
     tmpl = _imu_template(frame)
     head = 16 + len(frame.encode()) + 1  # encapsulation, stamp, frame id length, frame id
-    if all(len(raw) == tmpl.size for raw in raws):
-        block = np.frombuffer(b"".join(raws), dtype=np.uint8).reshape(-1, tmpl.size)
-        expected = np.frombuffer(tmpl.payload[:head], dtype=np.uint8)
-        same = ((block[:, :4] == expected[:4]).all()
-                and (block[:, 12:head] == expected[12:head]).all())
-        if same:
-            stamp, rate = tmpl.fields(block)
-            t_ns = np.where(stamp != 0, stamp, np.asarray(log_ns, dtype=np.int64))
-            return (t_ns / 1e9).tolist(), rate.tolist()
+    if payloads.shape[1] != tmpl.size:
+        return None
+    expected = np.frombuffer(tmpl.payload[:head], dtype=np.uint8)
+    if not ((payloads[:, :4] == expected[:4]).all()
+            and (payloads[:, 12:head] == expected[12:head]).all()):
+        return None
+    stamp, rate = tmpl.fields(payloads)
+    t_ns = np.where(stamp != 0, stamp, log_ns)
+    return (t_ns / 1e9).tolist(), rate.tolist()
+
+
+def _imu_in_bulk(raws: list[bytes], log_ns: list[int], reader: _Bag, conn: Connection | None
+                 ) -> tuple[list[float], list[float]]:
+    """Stamps and roll rates of Imu payloads: in bulk where `_imu_fields` can, else each
+    deserialised."""
+    assert conn is not None
+    first: Any = reader.deserialize(raws[0], conn)
+    if all(len(raw) == len(raws[0]) for raw in raws):
+        block = np.frombuffer(b"".join(raws), dtype=np.uint8).reshape(len(raws), -1)
+        got = _imu_fields(block, np.asarray(log_ns, dtype=np.int64), first)
+        if got is not None:
+            return got
     msgs: list[Any] = [reader.deserialize(raw, conn) for raw in raws]
     return ([_time(m, t) for m, t in zip(msgs, log_ns, strict=True)],
             [float(m.angular_velocity.x) for m in msgs])
