@@ -11,6 +11,7 @@ from collections.abc import Sequence
 from types import FrameType
 
 from fit.errors import RolloverError
+from fit.present.json_out import rollover_version
 from rollover_ros.commands import (
     estimate,
     fit_cmd,
@@ -41,6 +42,7 @@ def build_parser() -> argparse.ArgumentParser:
         formatter_class=argparse.RawDescriptionHelpFormatter,
         epilog="Run 'rollover COMMAND --help' for a command's options and units.",
     )
+    parser.add_argument("--version", action="version", version=f"rollover {rollover_version()}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
     for module in SUBCOMMANDS:
         module.add_parser(sub)

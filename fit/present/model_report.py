@@ -4,13 +4,13 @@ boundary and derived quantity, in the paper's units and SI; strings only, no I/O
 from __future__ import annotations
 
 import io
-import json
 
 import numpy as np
 
 from fit.errors import ModelError
 from fit.model import Phase, RolloverParams, Solution, history
 from fit.model.units import m_s_to_mph, m_to_ft, rad_to_deg, rad_to_rolls
+from fit.present.json_out import dumps, rollover_version
 
 Row = tuple[str, str, float, str, float, str]
 """(key, description, value in paper units, unit, value in SI, SI unit)."""
@@ -76,11 +76,11 @@ def history_csv(sol: Solution, dt_s: float) -> str:
 
 def model_json(params: RolloverParams, rows: list[Row]) -> str:
     """The rows of `model_rows` as a JSON document (both units), with g and the split times."""
-    out = {"g_m_s2": params.g_m_s2,
+    out = {"rollover_version": rollover_version(), "g_m_s2": params.g_m_s2,
            "split_s": [float(s) for s in params.split_times_s()],
            "results": {key: {"si": si, "si_unit": si_unit, "paper": paper, "paper_unit": unit}
                        for key, _, paper, unit, si, si_unit in rows}}
-    return json.dumps(out, indent=2, ensure_ascii=False)
+    return dumps(out)
 
 
 def model_text(params: RolloverParams, rows: list[Row], source: str = "") -> str:

@@ -3,7 +3,6 @@ validation on Table 3 as a Markdown table; mph with m/s beside it; strings only,
 
 from __future__ import annotations
 
-import json
 import math
 from collections.abc import Sequence
 
@@ -12,6 +11,7 @@ import numpy as np
 from fit.inference.speed import SpeedEstimate, Validation
 from fit.model.priors import Priors
 from fit.model.units import m_s_to_mph
+from fit.present.json_out import dumps, rollover_version
 
 
 def spread(item: tuple[str, tuple[float, float]]) -> float:
@@ -31,7 +31,7 @@ def _mph(x: float) -> str:
 
 def estimate_json(est: SpeedEstimate, priors: Priors) -> str:
     """The estimate as a JSON document: SI values, and mph for the headline numbers."""
-    return json.dumps({
+    return dumps({
         "v0_median_m_s": est.median_m_s, "v0_interval90_m_s": list(est.interval_m_s),
         "v0_median_mph": m_s_to_mph(est.median_m_s),
         "v0_interval90_mph": [m_s_to_mph(x) for x in est.interval_m_s],
@@ -40,7 +40,8 @@ def estimate_json(est: SpeedEstimate, priors: Priors) -> str:
         "draws": est.draws, "effective_draws": est.effective_draws,
         "sensitivity_median_m_s": {k: list(v) for k, v in est.sensitivity.items()},
         "priors_from": list(priors.tests), "surface": priors.surface,
-    }, indent=2, ensure_ascii=False)
+        "rollover_version": rollover_version(),
+    })
 
 
 def estimate_text(est: SpeedEstimate, priors: Priors) -> str:

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 
 from fit.model.units import G_PAPER_M_S2, G_STANDARD_M_S2
@@ -67,7 +66,10 @@ def run(args: argparse.Namespace) -> int:
                               seed=args.seed)
         trip = trip_speed_effect(s.inputs, s.trans, s.rot, tf.point.segments)
     if args.json:
-        print(json.dumps(fit_dict(tf, intervals, trip), indent=2, ensure_ascii=False))
+        from fit.present.json_out import dumps, rollover_version
+
+        print(dumps({"rollover_version": rollover_version(), "synthetic": record.synthetic,
+                     **fit_dict(tf, intervals, trip)}))
     else:
         if record.synthetic:
             print(f"[test {record.test_id} holds SYNTHETIC data]")

@@ -112,7 +112,6 @@ def run_ingest(args: argparse.Namespace) -> int:
 def run_inspect(args: argparse.Namespace) -> int:
     """Print what the inputs hold (``--json``: as JSON). CAN logs given without a DBC or map
     are described by their frames. Raises IngestError."""
-    import json
 
     from ingest.can_stats import describe_frames, frame_stats
     from ingest.inspect import describe_record
@@ -125,10 +124,13 @@ def run_inspect(args: argparse.Namespace) -> int:
     stats = [frame_stats(p) for p in logs]
     record = read_inputs(rest, options) if rest else None
     if args.json:
-        out: dict[str, Any] = {"can_logs": [s.as_json() for s in stats]}
+        from fit.present.json_out import dumps, rollover_version
+
+        out: dict[str, Any] = {"rollover_version": rollover_version(),
+                               "can_logs": [s.as_json() for s in stats]}
         if record is not None:
             out["record"] = record_summary(record)
-        print(json.dumps(out, indent=1, allow_nan=False))
+        print(dumps(out, indent=1))
         return 0
     for s in stats:
         print(describe_frames(s))
