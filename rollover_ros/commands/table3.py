@@ -78,7 +78,8 @@ def run(args: argparse.Namespace) -> int:
     fitted = fit_bags(args.bags, uncertainty=args.uncertainty)
     fitted_reps = [f.reproduction for f in fitted]
     if args.csv is not None:
-        _emit_csv(table_csv(fitted_reps), args.csv, len(fitted_reps))
+        _emit_csv(table_csv(fitted_reps, intervals=args.uncertainty), args.csv,
+                  len(fitted_reps))
     else:
         notes = fitted_notes(fitted)
         if args.uncertainty:

@@ -128,3 +128,24 @@ def test_every_derived_quantity_is_a_reference_column() -> None:
 def test_reproduce_is_deterministic() -> None:
     a, b = reproduce(published_tests()[3]), reproduce(published_tests()[3])
     assert [c.computed for c in a.cells] == [c.computed for c in b.cells]
+
+
+def test_the_csv_with_intervals_has_lo90_and_hi90_columns() -> None:
+    from ingest.fit_setup import fit_bags
+
+    bags = Path(__file__).resolve().parents[3] / "bags"
+    fitted = fit_bags(bags, uncertainty=True, replicates=40, tests=["S1", "S0"])
+    reps = [f.reproduction for f in fitted]
+    plain = list(csv.DictReader(io.StringIO(table_csv(reps))))
+    banded = list(csv.DictReader(io.StringIO(table_csv(reps, intervals=True))))
+    assert "f_s_lo90" not in plain[0]
+    for row in banded:
+        for col in ("f_s", "h2_ft", "df_ft", "t2_s"):
+            lo, value, hi = (float(row[f"{col}_lo90"]), float(row[col]),
+                             float(row[f"{col}_hi90"]))
+            assert lo <= value <= hi and lo < hi, (row["test_id"], col)
+        assert "R2_rot_lo90" not in row
+    s0, s1 = sorted(banded, key=lambda r: r["test_id"])
+    assert s0["h1b_ft_lo90"] != "" and s1["h1b_ft_lo90"] == ""  # only S0 slides in two parts
+    # the columns before the intervals are the plain table's
+    assert [{k: r[k] for k in plain[0]} for r in banded] == plain
