@@ -10,6 +10,7 @@ from typing import Any
 
 import rclpy
 from rclpy.node import Node
+from rclpy.qos import QoSProfile, ReliabilityPolicy
 from rosbags.highlevel import AnyReader, AnyReaderError
 
 from ingest import ros_types as rt
@@ -25,10 +26,34 @@ def message_class(msgtype: str) -> Any:
         raise IngestError(f"message type {msgtype} is not installed for rclpy") from None
 
 
+def wait_for_subscribers(node: Node, pubs: list[Any], wanted: int, timeout_s: float,
+                         settle_s: float = 0.3) -> int:
+    """Spin until one of ``pubs`` has ``wanted`` matched subscriptions (or ``timeout_s``
+    passes), then ``settle_s`` more so that the subscribers' side of discovery completes too;
+    returns the most subscriptions matched on one topic."""
+    end = time.monotonic() + timeout_s
+    matched = 0
+    while time.monotonic() < end:
+        matched = max((p.get_subscription_count() for p in pubs), default=0)
+        if matched >= wanted:
+            break
+        rclpy.spin_once(node, timeout_sec=0.02)
+    if matched:
+        settle = time.monotonic() + settle_s
+        while time.monotonic() < settle:
+            rclpy.spin_once(node, timeout_sec=0.02)
+    return matched
+
+
 def replay(path: str | Path, rate: float = 1.0, loop: bool = False,
-           topics: list[str] | None = None, node: Node | None = None) -> int:
+           topics: list[str] | None = None, node: Node | None = None, wait_for: int = 1,
+           wait_timeout_s: float = 10.0, say: Any = None) -> int:
     """Publish every message of the bag at its recorded log time (× 1/rate); returns the
     number published. Serialised CDR bytes are published as they are.
+
+    Before the first message it waits (`wait_for_subscribers`) until ``wait_for``
+    subscriptions are matched on one of the topics, at most ``wait_timeout_s``; ``say``
+    (a function of one string) is told when they are not and the replay goes ahead.
 
     Raises:
         IngestError: a missing, truncated or unreadable bag, a topic it does not have, or a
@@ -55,9 +80,15 @@ def replay(path: str | Path, rate: float = 1.0, loop: bool = False,
             conns = [c for c in reader.connections if topics is None or c.topic in topics]
             if not conns:
                 raise IngestError(f"{path}: no messages to replay")
-            pubs = {c.id: node.create_publisher(message_class(c.msgtype), c.topic, 100)
+            reliable = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE)
+            pubs = {c.id: node.create_publisher(message_class(c.msgtype), c.topic, reliable)
                     for c in conns}
-            time.sleep(1.0)  # discovery
+            if wait_for > 0:
+                matched = wait_for_subscribers(node, list(pubs.values()), wait_for,
+                                               wait_timeout_s)
+                if matched < wait_for and say is not None:
+                    say(f"{matched} of {wait_for} subscriber(s) after {wait_timeout_s:g} s on "
+                        f"{', '.join(sorted({c.topic for c in conns}))}; replaying anyway")
             while True:
                 first: int | None = None
                 start = time.perf_counter()

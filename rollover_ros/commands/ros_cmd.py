@@ -9,6 +9,8 @@ import sys
 from pathlib import Path
 from typing import Any
 
+from fit.errors import RolloverError
+
 NODE_HELP = "run the ROS 2 node: live phase and rest predictions of a rollover"
 NODE_DESCRIPTION = """\
 Run the rollover estimator as a ROS 2 node. It subscribes to the roll rate (sensor_msgs/Imu on
@@ -56,6 +58,12 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
     q.add_argument("--loop", action="store_true", help="start over at the end")
     q.add_argument("--topic", action="append", dest="topics", metavar="TOPIC",
                    help="replay only these topics (repeatable)")
+    q.add_argument("--wait-for", type=int, default=1, metavar="N",
+                   help="before the first message, wait until N subscribers are matched on "
+                        "one of the topics (default 1; 0: do not wait)")
+    q.add_argument("--wait-timeout", type=float, default=10.0, metavar="S",
+                   help="how long to wait for them, s (default 10); then it says so and "
+                        "replays anyway")
     q.set_defaults(run=run_replay)
 
 
@@ -160,6 +168,10 @@ def run_replay(args: argparse.Namespace) -> int:
     _profile()
     from rollover_ros.replay import replay
 
-    n = replay(args.bag, rate=args.rate, loop=args.loop, topics=args.topics)
+    if args.wait_for < 0 or not args.wait_timeout >= 0:
+        raise RolloverError("--wait-for must be >= 0 and --wait-timeout >= 0 s")
+    n = replay(args.bag, rate=args.rate, loop=args.loop, topics=args.topics,
+               wait_for=args.wait_for, wait_timeout_s=args.wait_timeout,
+               say=lambda text: print(f"rollover replay: warning: {text}", file=sys.stderr))
     print(f"replayed {n} messages from {args.bag}", file=sys.stderr)
     return 0
