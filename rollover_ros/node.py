@@ -115,6 +115,26 @@ class RolloverNode(Node):
         self._notifier: Any = None
         if gp("can_interface").value:
             self._open_bus()
+        self._say_setup(set(overrides))
+
+    def _say_setup(self, given: set[str]) -> None:
+        """Log which vehicle, surface and inputs the node uses; warn where any is a default."""
+        gp = self.get_parameter
+        log = self.get_logger()
+        vehicle = f"r = {gp('r_m').value:.3f} m, k = {gp('k_m').value:.3f} m"
+        defaults = [name for name in ("r_m", "k_m", "surface") if name not in given]
+        dbc = gp("dbc").value or gp("signal_map").value
+        can = (f"CAN frames {gp('can_topic').value} (DBC {dbc})" if self._signal_map is not None
+               else f"CAN frames {gp('can_topic').value} ignored (no dbc parameter)")
+        bus = (f", CAN bus {gp('can_interface').value} {gp('can_channel').value}"
+               if gp("can_interface").value else "")
+        log.info(f"vehicle {vehicle}, surface {gp('surface').value}; roll rate "
+                 f"{gp('roll_rate_topic').value} (Imu), {can}{bus}; GPS {gp('fix_topic').value}"
+                 f", {gp('twist_topic').value}")
+        if defaults:
+            log.warning(f"default {', '.join(defaults)} (not given): the predictions are for "
+                        "that vehicle and surface; set them with -p NAME=VALUE or "
+                        "--from-record")
 
     # ----- parameters ------------------------------------------------------------------
     def _check(self, params: list[Parameter[Any]]) -> SetParametersResult:

@@ -356,3 +356,13 @@ def test_replay_says_when_nobody_subscribes(ros_env: dict[str, str]) -> None:
                           capture_output=True, text=True, timeout=60)
     assert done.returncode == 0, done.stderr
     assert "0 of 1 subscriber(s) after 0.5 s on /distance; replaying anyway" in done.stderr
+
+
+def test_the_node_says_what_it_uses_and_warns_of_defaults(ros_env: dict[str, str]) -> None:
+    node = subprocess.Popen([*ROLLOVER, "node", "-p", "r_m=1.2", "-p", "k_m=0.7"],
+                            env=ros_env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
+    time.sleep(4.0)
+    node.terminate()
+    out = node.communicate(timeout=10)[0].decode()
+    assert "vehicle r = 1.200 m, k = 0.700 m, surface pavement; roll rate /roll_rate" in out
+    assert "default surface (not given)" in out and "default r_m" not in out
