@@ -14,10 +14,11 @@ from fit.errors import RolloverError
 NODE_HELP = "run the ROS 2 node: live phase and rest predictions of a rollover"
 NODE_DESCRIPTION = """\
 Run the rollover estimator as a ROS 2 node. It subscribes to the roll rate (sensor_msgs/Imu on
-/roll_rate, REP 103), CAN frames (can_msgs/Frame on /from_can_bus, decoded with --dbc), GPS
-(sensor_msgs/NavSatFix on /gps/fix, geometry_msgs/TwistStamped on /gps/speed), or reads a CAN
-bus through python-can (--can-interface); it publishes rollover_msgs/RolloverEstimate on
-/rollover/estimate at every update (100 Hz) and diagnostic_msgs/DiagnosticArray on
+/roll_rate, REP 103), CAN frames (can_msgs/Frame on /from_can_bus, decoded with the DBC given
+by -p dbc=FILE), GPS (sensor_msgs/NavSatFix on /gps/fix, geometry_msgs/TwistStamped on
+/gps/speed), or reads a CAN bus through python-can (-p can_interface=NAME -p can_channel=CH);
+it publishes rollover_msgs/RolloverEstimate on /rollover/estimate at every update (100 Hz) and
+diagnostic_msgs/DiagnosticArray on
 /diagnostics (clipped, stale, dead sensor, no GPS fix).
 
 Vehicle, surface and the known events come from --from-record RECORD (a test record's metadata)
