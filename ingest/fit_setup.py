@@ -11,7 +11,7 @@ roll angles, else what usable roll rate there is. Flagged samples are left out.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Literal
 
@@ -116,7 +116,8 @@ def fit_record(record: TestRecord, segments: int | Literal["auto"] = "auto",
 
 
 def fit_bags(folder: str | Path = "bags", uncertainty: bool = False, replicates: int = 200,
-             tests: Sequence[str] | None = None) -> list[FittedTest]:
+             tests: Sequence[str] | None = None, done: Callable[[str], object] | None = None
+             ) -> list[FittedTest]:
     """Table 3 from ``folder/<ID>.mcap`` for each test of it (or the given IDs), fitted with
     the paper's g (`fit.table3.refit.fit_table3`).
 
@@ -134,4 +135,4 @@ def fit_bags(folder: str | Path = "bags", uncertainty: bool = False, replicates:
             raise IngestError(f"{path}: no record for test {test.test_id} (make them with "
                               "'rollover synth --out bags')")
         setups[test.test_id] = setup_from_record(read_record(path), G_PAPER_M_S2)
-    return fit_table3(setups, uncertainty, replicates)
+    return fit_table3(setups, uncertainty, replicates, done)

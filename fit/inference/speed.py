@@ -21,7 +21,7 @@ Priors (documented in docs/speed.md), from the tests given (all 12, or 11 for le
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -211,9 +211,10 @@ class Validation:
         return lo <= self.v0_true_m_s <= hi
 
 
-def validate(draws: int = 400_000, seed: int = 0) -> list[Validation]:
+def validate(draws: int = 400_000, seed: int = 0,
+             done: Callable[[str], object] | None = None) -> list[Validation]:
     """Leave-one-out over the 12 tests: priors from the other 11; evidence its printed df, θf,
-    vehicle (r, k) and surface."""
+    vehicle (r, k) and surface. ``done(test_id)`` is called as each test is estimated."""
     tests = published_tests()
     out = []
     for i, test in enumerate(tests):
@@ -225,4 +226,6 @@ def validate(draws: int = 400_000, seed: int = 0) -> list[Validation]:
         est = estimate(evidence, priors, draws=draws, seed=seed + i)
         out.append(Validation(test.test_id, surface_of(test),
                               mph_to_m_s(test.value("v0_mph")), est))
+        if done is not None:
+            done(test.test_id)
     return out

@@ -11,7 +11,7 @@ only here, to compare.
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -114,10 +114,12 @@ def _cells(test: PublishedTest, tf: TestFit, intervals: Intervals | None) -> tup
 
 
 def fit_table3(setups: Mapping[str, FitSetup], uncertainty: bool = False,
-               replicates: int = 200) -> list[FittedTest]:
+               replicates: int = 200, done: Callable[[str], object] | None = None
+               ) -> list[FittedTest]:
     """Fit each test of Table 3 from its setup (by test id, in the table's order; made with
     the paper's g), compare with the printed table, with 90 % intervals and the trip-speed
-    effect where ``uncertainty``.
+    effect where ``uncertainty``; ``done(test_id)`` is called as each test is fitted (for
+    progress).
 
     Raises:
         FitError: a setup cannot be fitted, or a test id not in Table 3.
@@ -142,6 +144,8 @@ def fit_table3(setups: Mapping[str, FitSetup], uncertainty: bool = False,
         rep = Reproduction(test=test, solution=tf.point.solution, split_s=split,
                            cells=_cells(test, tf, intervals))
         out.append(FittedTest(test, tf, rep, intervals, trip))
+        if done is not None:
+            done(test.test_id)
     return out
 
 

@@ -131,8 +131,10 @@ def run(args: argparse.Namespace) -> int:
 def _validate(args: argparse.Namespace) -> int:
     from fit.inference.speed import validate
     from fit.present.speed_report import validation_markdown
+    from rollover_ros.commands.progress import progress
 
-    text = validation_markdown(validate(draws=args.draws, seed=args.seed))
+    with progress(12, "leave-one-out over Table 3") as step:
+        text = validation_markdown(validate(draws=args.draws, seed=args.seed, done=step))
     if args.markdown:
         write_text_atomic(args.markdown, text)
         print(f"wrote {args.markdown}", file=sys.stderr)

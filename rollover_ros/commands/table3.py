@@ -74,8 +74,10 @@ def run(args: argparse.Namespace) -> int:
         return 0
     from fit.table3.refit import ROWS, fitted_notes
     from ingest.fit_setup import fit_bags
+    from rollover_ros.commands.progress import progress
 
-    fitted = fit_bags(args.bags, uncertainty=args.uncertainty)
+    with progress(12, "fitting Table 3" + (" with intervals" if args.uncertainty else "")) as step:
+        fitted = fit_bags(args.bags, uncertainty=args.uncertainty, done=step)
     fitted_reps = [f.reproduction for f in fitted]
     if args.csv is not None:
         _emit_csv(table_csv(fitted_reps, intervals=args.uncertainty), args.csv,

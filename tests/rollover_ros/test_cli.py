@@ -145,3 +145,40 @@ def test_the_phase_line_of_estimate_and_node() -> None:
     # 30.48 m = 100 ft, 4π rad = 2 rolls
     assert phase_line(1.25, 3, 30.48, 3.048, 4 * 3.141592653589793, 3.141592653589793) == (
         "  +1.250 s  rolling   predicted df   100.0 ±  10.0 ft, θf  2.00 ± 0.50 rolls")
+
+
+def _stderr_on_a_terminal(args: list[str]) -> str:
+    """What a command writes to stderr when stderr is a terminal (a pty of 120 columns)."""
+    import fcntl
+    import os
+    import pty
+    import struct
+    import subprocess
+    import sys
+    import termios
+
+    master, slave = pty.openpty()
+    fcntl.ioctl(slave, termios.TIOCSWINSZ, struct.pack("HHHH", 40, 120, 0, 0))
+    code = "import sys; from rollover_ros.cli import main; sys.exit(main())"
+    proc = subprocess.Popen([sys.executable, "-c", code, *args], stdout=subprocess.DEVNULL,
+                            stderr=slave)
+    os.close(slave)
+    out = b""
+    while True:
+        try:
+            chunk = os.read(master, 4096)
+        except OSError:  # the child closed the terminal
+            break
+        if not chunk:
+            break
+        out += chunk
+    assert proc.wait(timeout=120) == 0
+    return out.decode(errors="replace")
+
+
+def test_progress_is_shown_on_a_terminal_only(capsys: pytest.CaptureFixture[str]) -> None:
+    bags = str(Path(__file__).resolve().parents[2] / "bags")
+    text = _stderr_on_a_terminal(["table3", "--bags", bags])
+    assert "fitting Table 3" in text and "/12 [" in text
+    assert main(["table3", "--bags", bags]) == 0
+    assert "fitting Table 3" not in capsys.readouterr().err  # not a terminal: no bar
