@@ -24,12 +24,12 @@ import statistics
 import subprocess
 import sys
 import time
-from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
 from bench_ingest import write_logs
 from bench_model import random_params
+from timing import median_time
 
 ROOT = Path(__file__).resolve().parents[1]
 PYTHON = str(ROOT / ".venv" / "bin" / "python")
@@ -44,16 +44,6 @@ def wall(cmd: list[str], repeats: int) -> float:
     for _ in range(repeats):
         start = time.perf_counter()
         subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
-        times.append(time.perf_counter() - start)
-    return statistics.median(times)
-
-
-def inproc(fn: Callable[[], object], repeats: int) -> float:
-    """Median wall time of ``fn()`` in this process, s."""
-    times = []
-    for _ in range(repeats):
-        start = time.perf_counter()
-        fn()
         times.append(time.perf_counter() - start)
     return statistics.median(times)
 
@@ -164,16 +154,16 @@ def main() -> None:
             for _ in reader.messages():
                 pass
 
-    row(f"read_bag {ns.imu:.0e} Imu (in process)", inproc(lambda: read_bag(bag), rep),
-        inproc(raw_iteration, rep), "AnyReader, no deserialize")
+    row(f"read_bag {ns.imu:.0e} Imu (in process)", median_time(lambda: read_bag(bag), rep),
+        median_time(raw_iteration, rep), "AnyReader, no deserialize")
     from ingest.fit_setup import fit_record
     from ingest.mcap_record import read_record
 
     n = read_record(record).roll_rate.t_s.size  # type: ignore[union-attr]
-    cols = inproc(lambda: read_record(record), rep)
+    cols = median_time(lambda: read_record(record), rep)
     real = mcap_record._read_columns
     mcap_record._read_columns = lambda *_: None
-    msgs = inproc(lambda: read_record(record), rep)
+    msgs = median_time(lambda: read_record(record), rep)
     mcap_record._read_columns = real
     rows.append(("read_record (columns)", f"{n / cols / 1e6:.1f} M samples/s", "", ""))
     rows.append(("read_record (messages, in bulk)", f"{n / msgs / 1e6:.1f} M samples/s", "",
@@ -190,8 +180,8 @@ def main() -> None:
     fast = s1.with_channels({**s1.channels(), "roll_rate": Channel(
         t_s=t10, values=np.interp(t10, rate.t_s, rate.values), unit=rate.unit,
         source=rate.source + " (interpolated to 10 kHz)")})
-    f1 = inproc(lambda: fit_record(s1), rep)
-    f10 = inproc(lambda: fit_record(fast), rep)
+    f1 = median_time(lambda: fit_record(s1), rep)
+    f10 = median_time(lambda: fit_record(fast), rep)
     row("fit S1 at 10 kHz", f10, f1, "at 1 kHz")
 
     from fit.model import solve
@@ -202,8 +192,8 @@ def main() -> None:
     ok = ours_sol.valid
     for key, value in ref.items():
         assert np.allclose(getattr(ours_sol, key)[ok], value[ok], rtol=1e-9), key
-    ts = inproc(lambda: solve(params, invalid="mask"), rep)
-    tb = inproc(lambda: bare_solve(params), rep)
+    ts = median_time(lambda: solve(params, invalid="mask"), rep)
+    tb = median_time(lambda: bare_solve(params), rep)
     row("solve 1e6 sets", ts, tb, "bare numpy formulas")
     rows.append(("  solve rate", f"{1e6 / ts / 1e6:.1f} M sets/s", f"{1e6 / tb / 1e6:.1f} M",
                  ""))

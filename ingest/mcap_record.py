@@ -198,8 +198,8 @@ def write_record(record: TestRecord, path: str | os.PathLike[str]) -> None:
                 topics.append((topic, msgtype, int(ch.t_s.size)))
                 channel_meta[name] = {"topic": topic, "unit": ch.unit, "source": ch.source,
                                       "samples": int(ch.t_s.size)}
-            first = min(int(s[0]) for s in stamps.values())
-            last = max(int(s[-1]) for s in stamps.values())
+            first = min(int(s.min()) for s in stamps.values())
+            last = max(int(s.max()) for s in stamps.values())
             out.add_metadata("rosbag2", rosbag2_metadata(first, last, topics, {
                 RECORD_KEY: json.dumps(_metadata(record, offset_ns)),
                 CHANNELS_KEY: json.dumps(channel_meta)}))
