@@ -26,7 +26,8 @@ from __future__ import annotations
 import io
 import json
 import os
-from dataclasses import asdict
+from collections.abc import Sequence
+from dataclasses import asdict, dataclass
 from functools import cache
 from pathlib import Path
 from typing import Any
@@ -158,9 +159,31 @@ def _columns(channels: dict[str, Channel], t_ns: dict[str, npt.NDArray[np.int64]
     return zstandard.compress(buf.getvalue())
 
 
-def write_record(record: TestRecord, path: str | os.PathLike[str]) -> None:
+@dataclass(frozen=True)
+class ExtraTopic:
+    """Messages of one more topic to write with a record: log times (int ns, on the file's
+    clock: see `clock_offset_ns`) and fixed-size CDR payloads, shape (N, size)."""
+
+    topic: str
+    msgtype: str
+    log_ns: npt.NDArray[np.int64]
+    payloads: npt.NDArray[np.uint8]
+
+
+def clock_offset_ns(record: TestRecord) -> int:
+    """What is added to the record's times (s) to stamp its messages (ns ≥ 0): 0, or whole
+    seconds where a channel starts before t = 0."""
+    channels = record.channels()
+    t_min = min((float(ch.t_s[0]) for ch in channels.values()), default=0.0)
+    return 0 if t_min >= 0 else int(np.ceil(-t_min)) * 1_000_000_000
+
+
+def write_record(record: TestRecord, path: str | os.PathLike[str],
+                 extra: Sequence[ExtraTopic] = (), custom: dict[str, str] | None = None
+                 ) -> None:
     """Write a test record as a rosbag2-profile MCAP file (zstd chunks), atomically: nothing
-    is left half-written.
+    is left half-written. ``extra``: more topics written with it (estimates); ``custom``: more
+    rosbag2 custom data.
 
     The file holds what ``ros2 bag record`` would write for these topics (profile ``ros2``,
     ``ros2msg`` schemas, CDR messages, the ``rosbag2`` metadata record with the custom data),
@@ -174,8 +197,7 @@ def write_record(record: TestRecord, path: str | os.PathLike[str]) -> None:
     channels = record.channels()
     if not channels:
         raise IngestError(f"{record.test_id}: the record has no channel to write")
-    t_min = min(float(ch.t_s[0]) for ch in channels.values())
-    offset_ns = 0 if t_min >= 0 else int(np.ceil(-t_min)) * 1_000_000_000
+    offset_ns = clock_offset_ns(record)
     signed = with_roll_sign(channels, record.roll_direction)
     stamps = {name: np.round(ch.t_s * 1e9).astype(np.int64) + offset_ns
               for name, ch in signed.items()}
@@ -198,11 +220,21 @@ def write_record(record: TestRecord, path: str | os.PathLike[str]) -> None:
                 topics.append((topic, msgtype, int(ch.t_s.size)))
                 channel_meta[name] = {"topic": topic, "unit": ch.unit, "source": ch.source,
                                       "samples": int(ch.t_s.size)}
-            first = min(int(s.min()) for s in stamps.values())
-            last = max(int(s.max()) for s in stamps.values())
+            for more in extra:
+                if more.msgtype not in schemas:
+                    msgdef, _ = store.generate_msgdef(more.msgtype, ros_version=2)
+                    schemas[more.msgtype] = out.register_schema(more.msgtype, "ros2msg",
+                                                                msgdef.encode())
+                chan = out.register_channel(more.topic, "cdr", schemas[more.msgtype],
+                                            {"offered_qos_profiles": ""})
+                out.add_messages(chan, more.log_ns, more.payloads)
+                topics.append((more.topic, more.msgtype, int(more.log_ns.size)))
+            every = [*stamps.values(), *(more.log_ns for more in extra if more.log_ns.size)]
+            first = min(int(s.min()) for s in every)
+            last = max(int(s.max()) for s in every)
             out.add_metadata("rosbag2", rosbag2_metadata(first, last, topics, {
                 RECORD_KEY: json.dumps(_metadata(record, offset_ns)),
-                CHANNELS_KEY: json.dumps(channel_meta)}))
+                CHANNELS_KEY: json.dumps(channel_meta), **(custom or {})}))
             out.add_attachment(COLUMNS_ATTACHMENT, "application/zstd", _columns(signed, stamps))
             out.finish()
     except (OSError, McapError) as exc:

@@ -14,8 +14,9 @@ HELP = "run the online phase/rest estimator over a test and write its estimates 
 DESCRIPTION = """\
 Run the streaming estimator (the one the ROS node runs) over a test's data in time order, as
 if it were arriving live, and write every estimate as a rollover_msgs/msg/RolloverEstimate on
-/rollover/estimate into an MCAP file (Foxglove opens it), with the roll rate it was fed on
-/roll_rate. Prints the phase changes and how the predicted rest distance and number of rolls
+/rollover/estimate into an MCAP file (Foxglove opens it). The file is also the test record it
+ran on (every channel it was fed, the metadata): inspect, fit and estimate read it as one.
+Prints the phase changes and how the predicted rest distance and number of rolls
 converge, against the measured values where the record has them. With --plot, also a figure
 of that: the predicted rest distance (ft) and number of rolls with their 1-sigma bands over
 time, the measured values, the roll rate tracked and the phases declared.
@@ -47,26 +48,29 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
     p.set_defaults(run=run)
 
 
-def estimate_message(est: Any, store: Any) -> Any:
-    """A rollover_msgs/msg/RolloverEstimate from an `fit.online.Estimate`."""
+def estimate_message(est: Any, store: Any, stamp_ns: int | None = None) -> Any:
+    """A rollover_msgs/msg/RolloverEstimate from an `fit.online.Estimate`, stamped with
+    ``stamp_ns`` (default: its time in ns)."""
     from ingest import ros_types as rt
     from rollover_ros.estimate_msg import estimate_fields
 
-    return store.types[rt.ESTIMATE](header=rt.header(round(est.t_s * 1e9), "base_link"),
+    t_ns = round(est.t_s * 1e9) if stamp_ns is None else stamp_ns
+    return store.types[rt.ESTIMATE](header=rt.header(t_ns, "base_link"),
                                     **estimate_fields(est))
 
 
 def run(args: argparse.Namespace) -> int:
     """Estimate and write. Raises RolloverError for bad input."""
+    import numpy as np
+
     from fit.model import Phase
     from fit.model.units import m_s_to_mph, m_to_ft, rad_to_rolls
     from fit.online import ASSUMED_V0_M_S
-    from fit.present.atomic import atomic_output
     from ingest import ros_types as rt
     from ingest.errors import IngestError
+    from ingest.mcap_record import ExtraTopic, clock_offset_ns, write_record
     from ingest.readers import read_inputs
     from ingest.replay import run_record
-    from ingest.ros2_mcap import Ros2McapWriter
     from rollover_ros.estimate_msg import phase_line
 
     record = read_inputs(args.inputs, ingest_options(args))
@@ -86,24 +90,18 @@ def run(args: argparse.Namespace) -> int:
               "initiation (none given, no GPS speed before trip)", file=sys.stderr)
     if not estimates:
         raise IngestError(f"{record.test_id}: the estimator produced no estimate")
+    # the estimates file is the record (every channel, its metadata) plus /rollover/estimate
     store = rt.typestore()
-    try:
-        with atomic_output(args.output) as tmp, tmp.open("wb") as fh:
-            out = Ros2McapWriter(fh)
-            out.topic("/rollover/estimate", rt.ESTIMATE)
-            for est in estimates:
-                out.write("/rollover/estimate", max(round(est.t_s * 1e9), 0),
-                          estimate_message(est, store))
-            if record.roll_rate is not None:
-                out.topic("/roll_rate", rt.IMU)
-                rate = record.roll_rate
-                for t, v in zip(rate.t_s, rate.values * record.roll_direction, strict=True):
-                    t_ns = max(round(float(t) * 1e9), 0)
-                    out.write("/roll_rate", t_ns, rt.imu(t_ns, float(v)))
-            out.finish({"rollover.estimate": f"test {record.test_id}; synthetic "
-                        f"{record.synthetic}"})
-    except OSError as exc:
-        raise IngestError(f"{args.output}: cannot write: {exc}") from None
+    offset_ns = clock_offset_ns(record)
+    t_ns = np.array([max(round(est.t_s * 1e9) + offset_ns, 0) for est in estimates],
+                    dtype=np.int64)
+    payloads = [bytes(store.serialize_cdr(estimate_message(est, store, int(t)), rt.ESTIMATE))
+                for est, t in zip(estimates, t_ns.tolist(), strict=True)]
+    block = np.frombuffer(b"".join(payloads), dtype=np.uint8).reshape(len(payloads), -1)
+    write_record(record, args.output,
+                 extra=[ExtraTopic("/rollover/estimate", rt.ESTIMATE, t_ns, block)],
+                 custom={"rollover.estimate": f"test {record.test_id}; synthetic "
+                                              f"{record.synthetic}"})
     span = estimates[-1].t_s - estimates[0].t_s
     t0 = estimates[0].trip_s if estimates[0].trip_s is not None else estimates[0].t_s
     print(f"{record.test_id}: {len(estimates)} estimates over {span:.2f} s of data in "

@@ -41,6 +41,14 @@ def test_estimate_command_writes_an_mcap(tmp_path: Path,
     assert last.phase_probability[Phase.REST] == pytest.approx(1.0, abs=0.01)
     assert last.rest_distance_m == pytest.approx(read_record(BAGS / "S3.mcap").rest_distance_m,
                                                  rel=0.05)
+    # the estimates file is also the record it ran on: its channels and metadata
+    source, back = read_record(BAGS / "S3.mcap"), read_record(out)
+    assert (back.test_id, back.surface, back.vehicle, back.synthetic) == (
+        source.test_id, source.surface, source.vehicle, source.synthetic)
+    assert back.channels().keys() == source.channels().keys()
+    for name, ch in source.channels().items():
+        np.testing.assert_array_equal(back.channels()[name].values, ch.values)
+        np.testing.assert_array_equal(back.channels()[name].flags, ch.flags)
 
 
 def test_estimate_command_draws_the_predictions(tmp_path: Path) -> None:
