@@ -54,7 +54,7 @@ from ingest.record import (
     TestRecord,
     with_roll_sign,
 )
-from ingest.ros2_mcap import rosbag2_metadata
+from ingest.rosbag2_metadata import rosbag2_metadata
 
 RECORD_KEY = "rollover.record"
 CHANNELS_KEY = "rollover.channels"
