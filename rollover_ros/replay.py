@@ -27,22 +27,22 @@ def message_class(msgtype: str) -> Any:
 
 
 def wait_for_subscribers(node: Node, pubs: list[Any], wanted: int, timeout_s: float,
-                         settle_s: float = 0.3) -> int:
-    """Spin until one of ``pubs`` has ``wanted`` matched subscriptions (or ``timeout_s``
-    passes), then ``settle_s`` more so that the subscribers' side of discovery completes too;
-    returns the most subscriptions matched on one topic."""
+                         settle_s: float = 0.5) -> int:
+    """Spin until one of ``pubs`` has ``wanted`` matched subscriptions and then until no
+    topic's count has changed for ``settle_s`` (a subscriber's other topics, and its own side
+    of discovery, complete too), at most ``timeout_s`` in all; returns the most subscriptions
+    matched on one topic."""
     end = time.monotonic() + timeout_s
-    matched = 0
+    counts = [p.get_subscription_count() for p in pubs]
+    stable_since = time.monotonic()
     while time.monotonic() < end:
-        matched = max((p.get_subscription_count() for p in pubs), default=0)
-        if matched >= wanted:
-            break
         rclpy.spin_once(node, timeout_sec=0.02)
-    if matched:
-        settle = time.monotonic() + settle_s
-        while time.monotonic() < settle:
-            rclpy.spin_once(node, timeout_sec=0.02)
-    return matched
+        now = [p.get_subscription_count() for p in pubs]
+        if now != counts:
+            counts, stable_since = now, time.monotonic()
+        if max(counts, default=0) >= wanted and time.monotonic() - stable_since >= settle_s:
+            break
+    return max(counts, default=0)
 
 
 def replay(path: str | Path, rate: float = 1.0, loop: bool = False,
