@@ -9,6 +9,7 @@ from pathlib import Path
 from typing import Any
 
 import rclpy
+from rclpy.duration import Duration
 from rclpy.node import Node
 from rclpy.qos import QoSProfile, ReliabilityPolicy
 from rosbags.highlevel import AnyReader, AnyReaderError
@@ -101,6 +102,9 @@ def replay(path: str | Path, rate: float = 1.0, loop: bool = False,
                     count += 1
                 if not loop:
                     break
+            # the last messages reach their subscribers before the publishers go away
+            for pub in pubs.values():
+                pub.wait_for_all_acked(Duration(seconds=5.0))
     except (AnyReaderError, OSError, ValueError, KeyError, IndexError, AssertionError) as exc:
         raise IngestError(f"{path}: cannot replay: {type(exc).__name__}: {exc}") from None
     finally:
