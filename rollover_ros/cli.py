@@ -13,6 +13,7 @@ from types import FrameType
 from fit.errors import RolloverError
 from fit.present.json_out import rollover_version
 from rollover_ros.commands import (
+    batch,
     estimate,
     fit_cmd,
     ingest_cmd,
@@ -32,7 +33,7 @@ the paper, or SI). Times are from roll initiation (end of tire marks), distances
 point. g is standard gravity (9.80665 m/s²) unless a command says it uses the paper's 32.2 ft/s².
 """
 
-SUBCOMMANDS = (table3, fit_cmd, speed, estimate, ros_cmd, model, ingest_cmd, synth)
+SUBCOMMANDS = (table3, fit_cmd, speed, estimate, ros_cmd, model, ingest_cmd, synth, batch)
 
 
 def build_parser() -> argparse.ArgumentParser:

@@ -1,0 +1,153 @@
+"""One test of a batch, as a worker runs it: ingest → fit → the streaming estimator → the
+trip-speed check, every output written whole into the test's folder, and its summary row.
+
+A test that fails gets its error in its row (status ``error``); the batch goes on.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import math
+import time
+from dataclasses import asdict, dataclass, field, replace
+from pathlib import Path
+from typing import Any
+
+from fit.errors import RolloverError
+from fit.present.atomic import write_text_atomic
+from fit.present.json_out import dumps, rollover_version
+from rollover_ros.batch.discover import TestSpec
+
+ROW_FILE = "row.json"
+"""Each test folder's row: what `--resume` reads back."""
+
+
+@dataclass(frozen=True)
+class Row:
+    """One test's line of the summary (SI units; None where not known or not computed)."""
+
+    test_id: str
+    status: str
+    """ok, error, or atypical (fitted, but the model describes it poorly: R² < 0.8)."""
+    message: str = ""
+    synthetic: bool | None = None
+    inputs: str = ""
+    input_hash: str = ""
+    rollover_version: str = ""
+    quantities: dict[str, float | None] = field(default_factory=dict)
+    r2_trans: float | None = None
+    r2_rot: float | None = None
+    data_trans: str | None = None
+    data_rot: str | None = None
+    estimate_half_df_error: float | None = None
+    estimate_half_thetaf_error: float | None = None
+    estimate_rest_df_error: float | None = None
+    estimate_rest_thetaf_error: float | None = None
+    trip_speed_measured_m_s: float | None = None
+    trip_speed_estimate_m_s: float | None = None
+    trip_speed_interval90_m_s: tuple[float, float] | None = None
+    seconds: float = 0.0
+
+
+def _num(x: float | None) -> float | None:
+    return None if x is None or not math.isfinite(float(x)) else float(x)
+
+
+def _options(spec: TestSpec) -> Any:
+    from ingest.readers import IngestOptions
+
+    o = spec.options
+    return IngestOptions(dbc=o.get("dbc"), signal_map=o.get("map"),
+                         trip_time_s=o.get("trip_time"))
+
+
+def _estimator_errors(record: Any) -> dict[str, float | None]:
+    """The streaming estimator's relative errors of df and θf at half the measured rest time
+    and at the last update, against the record's measured values."""
+    from ingest.events import detect_events
+    from ingest.replay import run_record
+
+    out: dict[str, float | None] = {}
+    df, thetaf = record.rest_distance_m, record.total_roll_rad
+    estimates = run_record(record).estimates
+    events = detect_events(record)
+    if not estimates or df is None or thetaf is None:
+        return out
+    trip, rest = events.roll_initiation_s, events.rest_s
+    if trip is not None and rest is not None:
+        half = trip + 0.5 * (rest - trip)
+        at = next((e for e in estimates if e.t_s >= half), estimates[-1])
+        out["estimate_half_df_error"] = _num(at.df_m / df - 1)
+        out["estimate_half_thetaf_error"] = _num(at.thetaf_rad / thetaf - 1)
+    last = estimates[-1]
+    out["estimate_rest_df_error"] = _num(last.df_m / df - 1)
+    out["estimate_rest_thetaf_error"] = _num(last.thetaf_rad / thetaf - 1)
+    return out
+
+
+def _trip_speed(record: Any, draws: int) -> dict[str, Any]:
+    """The trip speed from the record's df, θf, vehicle and surface, beside the measured."""
+    from fit.inference.speed import Evidence, estimate
+    from fit.model.paper import first_surface, published_tests
+    from fit.model.priors import Priors
+
+    ri = record.roll_initiation
+    out: dict[str, Any] = {"trip_speed_measured_m_s": _num(ri.speed_m_s) if ri else None}
+    surface = first_surface(record.surface or "")
+    if (record.vehicle is None or record.rest_distance_m is None
+            or record.total_roll_rad is None or surface not in ("pavement", "dirt")):
+        return out
+    priors = Priors.from_tests(published_tests(), surface)
+    est = estimate(Evidence(distance_m=record.rest_distance_m, thetaf_rad=record.total_roll_rad,
+                            r_m=record.vehicle.r_m, k_m=record.vehicle.k_m), priors,
+                   draws=draws)
+    out["trip_speed_estimate_m_s"] = _num(est.median_m_s)
+    out["trip_speed_interval90_m_s"] = tuple(float(x) for x in est.interval_m_s)
+    return out
+
+
+def process(spec: TestSpec, out_dir: str, uncertainty: bool = False,
+            estimate: bool = True, draws: int = 100_000) -> Row:
+    """Run one test into ``out_dir/<test_id>/`` (record.mcap, fit.json, row.json) and return
+    its row; a failure is its row's message, never an exception (but for Ctrl-C)."""
+    from ingest.fit_setup import fit_record
+    from ingest.mcap_record import write_record
+    from ingest.readers import read_inputs
+
+    start = time.perf_counter()
+    folder = Path(out_dir) / spec.test_id
+    base = Row(test_id=spec.test_id, status="error", inputs=" ".join(spec.inputs),
+               input_hash=spec.input_hash(), rollover_version=rollover_version())
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+        record = read_inputs(list(spec.inputs), _options(spec))
+        write_record(record, folder / "record.mcap")
+        tf = fit_record(record)
+        intervals = trip = None
+        if uncertainty:
+            from fit.inference.uncertainty import bootstrap, trip_speed_effect
+
+            s = tf.setup
+            intervals = bootstrap(s.inputs, s.trans, s.rot, tf.point)
+            trip = trip_speed_effect(s.inputs, s.trans, s.rot, tf.point.segments)
+        from fit.present.fit_report import fit_dict
+
+        fitted = fit_dict(tf, intervals, trip)
+        write_text_atomic(folder / "fit.json", dumps({
+            "rollover_version": rollover_version(), "synthetic": record.synthetic,
+            **fitted}) + "\n")
+        quantities = {name: _num(q.get("si")) for name, q in fitted["quantities"].items()}
+        extra: dict[str, Any] = {**(_estimator_errors(record) if estimate else {}),
+                                 **_trip_speed(record, draws)}
+        r2 = [x for x in (tf.point.r2_trans, tf.point.r2_rot) if x is not None]
+        row = replace(base, status="atypical" if r2 and min(r2) < 0.8 else "ok",
+                      synthetic=record.synthetic, quantities=quantities,
+                      r2_trans=_num(tf.point.r2_trans), r2_rot=_num(tf.point.r2_rot),
+                      data_trans=fitted.get("data_trans"), data_rot=fitted.get("data_rot"),
+                      seconds=time.perf_counter() - start, **extra)
+    except (RolloverError, OSError) as exc:
+        row = replace(base, message=" ".join(str(exc).split())[:400],
+                      seconds=time.perf_counter() - start)
+    with contextlib.suppress(OSError):  # the row still reaches the summary
+        write_text_atomic(folder / ROW_FILE, dumps(asdict(row)) + "\n")
+    return row

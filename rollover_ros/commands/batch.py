@@ -1,0 +1,83 @@
+"""``rollover batch``: every test of a programme reprocessed on Dask distributed."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+HELP = "reprocess a whole test programme on Dask: ingest, fit, estimator, a row per test"
+DESCRIPTION = """\
+Reprocess every test of a programme, each a task on Dask distributed: read its inputs into a
+test record, fit the model, run the streaming estimator over it, and estimate the trip speed
+from its rest distance, rolls and surface beside the measured one.
+
+INPUT: folders to search for tests (records and bags: *.mcap, *.db3, *.bag; folders with a
+test.yaml), a record or bag, or a manifest (YAML):
+    tests:
+      T101: {inputs: [t101/can.blf, t101/video], dbc: rr3k}
+      T102: [t102.mcap]
+Paths in a manifest are relative to it.
+
+Writes, atomically, into OUT:
+  summary.csv        one row per test: status (ok / atypical: R² < 0.8 / error) and the
+                     error; every fitted quantity (SI, q_<name>); R² with the data each used;
+                     the estimator's relative errors of df and θf at half the measured rest
+                     time and at the end; the trip-speed estimate and 90 % interval beside the
+                     measured speed; the inputs, their sha256 and the rollover version
+  <ID>/record.mcap   the test record;  <ID>/fit.json  the fit (as 'rollover fit --json')
+  <ID>/row.json      the test's row (what --resume reads)
+
+A test that fails is an error row and the batch goes on; a task whose worker dies is run again
+(twice at most). --resume skips tests whose row exists for the same input hash and version.
+
+Engine: a LocalCluster of --workers processes on this machine (default: the core count), or
+--scheduler tcp://HOST:8786 for a running cluster (on each machine: 'dask scheduler', then
+'dask worker tcp://HOST:8786'; every worker needs rollover installed and the input and output
+paths reachable at the same names).
+"""
+
+
+def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
+    """Register the subcommand."""
+    p = sub.add_parser("batch", help=HELP, description=DESCRIPTION,
+                       formatter_class=argparse.RawDescriptionHelpFormatter)
+    p.add_argument("inputs", nargs="+", metavar="INPUT", help="folders, records, a manifest")
+    p.add_argument("-o", "--output", required=True, metavar="OUT", help="output folder")
+    engine = p.add_mutually_exclusive_group()
+    engine.add_argument("--workers", type=int, metavar="N",
+                        help="worker processes of the local cluster (default: the cores)")
+    engine.add_argument("--scheduler", metavar="ADDRESS",
+                        help="a running Dask scheduler, e.g. tcp://10.0.0.5:8786")
+    p.add_argument("--resume", action="store_true",
+                   help="skip tests done before with the same inputs and version")
+    p.add_argument("--uncertainty", action="store_true",
+                   help="90 %% intervals and the ±8 %% trip-speed effect in each fit.json")
+    p.add_argument("--no-estimate", action="store_true",
+                   help="do not run the streaming estimator")
+    p.set_defaults(run=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run the batch; 0 when every test is ok or atypical, 1 when any is an error."""
+    from fit.errors import RolloverError
+    from rollover_ros.batch.discover import discover
+    from rollover_ros.batch.run import SUMMARY, run_batch
+    from rollover_ros.commands.progress import progress
+
+    if args.workers is not None and args.workers < 1:
+        raise RolloverError(f"--workers must be >= 1, got {args.workers}")
+    specs = discover(args.inputs)
+    out = Path(args.output)
+    with progress(len(specs), "batch") as step:
+        rows = run_batch(specs, out, workers=args.workers, scheduler=args.scheduler,
+                         resume=args.resume, uncertainty=args.uncertainty,
+                         estimate=not args.no_estimate,
+                         say=lambda text: print(text, file=sys.stderr), step=step)
+    failed = [r for r in rows if r.status == "error"]
+    atypical = [r for r in rows if r.status == "atypical"]
+    print(f"{len(rows)} tests: {len(rows) - len(failed) - len(atypical)} ok, "
+          f"{len(atypical)} atypical, {len(failed)} failed; wrote {out / SUMMARY}")
+    for row in failed:
+        print(f"  {row.test_id}: {row.message}")
+    return 1 if failed else 0
