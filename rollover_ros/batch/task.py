@@ -64,12 +64,16 @@ def _options(spec: TestSpec) -> Any:
 def _estimator_errors(record: Any) -> dict[str, float | None]:
     """The streaming estimator's relative errors of df and θf at half the measured rest time
     and at the last update, against the record's measured values."""
+    from fit.errors import OnlineError
     from ingest.events import detect_events
     from ingest.replay import run_record
 
     out: dict[str, float | None] = {}
     df, thetaf = record.rest_distance_m, record.total_roll_rad
-    estimates = run_record(record).estimates
+    try:
+        estimates = run_record(record).estimates
+    except OnlineError:  # no vehicle or no rotation data: the fit's row stands without it
+        return out
     events = detect_events(record)
     if not estimates or df is None or thetaf is None:
         return out
@@ -87,6 +91,7 @@ def _estimator_errors(record: Any) -> dict[str, float | None]:
 
 def _trip_speed(record: Any, draws: int) -> dict[str, Any]:
     """The trip speed from the record's df, θf, vehicle and surface, beside the measured."""
+    from fit.errors import SpeedError
     from fit.inference.speed import Evidence, estimate
     from fit.model.paper import first_surface, published_tests
     from fit.model.priors import Priors
@@ -98,9 +103,12 @@ def _trip_speed(record: Any, draws: int) -> dict[str, Any]:
             or record.total_roll_rad is None or surface not in ("pavement", "dirt")):
         return out
     priors = Priors.from_tests(published_tests(), surface)
-    est = estimate(Evidence(distance_m=record.rest_distance_m, thetaf_rad=record.total_roll_rad,
-                            r_m=record.vehicle.r_m, k_m=record.vehicle.k_m), priors,
-                   draws=draws)
+    try:
+        est = estimate(Evidence(distance_m=record.rest_distance_m,
+                                thetaf_rad=record.total_roll_rad, r_m=record.vehicle.r_m,
+                                k_m=record.vehicle.k_m), priors, draws=draws)
+    except SpeedError:  # evidence the Table 3 population cannot reproduce: no estimate
+        return out
     out["trip_speed_estimate_m_s"] = _num(est.median_m_s)
     out["trip_speed_interval90_m_s"] = tuple(float(x) for x in est.interval_m_s)
     return out
