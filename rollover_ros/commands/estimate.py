@@ -39,6 +39,9 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
     add_input_options(p)
     p.add_argument("-o", "--output", required=True, metavar="OUT.mcap",
                    help="the MCAP file to write (whole or not at all)")
+    p.add_argument("--json", action="store_true",
+                   help="print the run as JSON (phase changes, last prediction, measured, "
+                        "skipped samples) instead of the table")
     p.add_argument("--plot", metavar="OUT.png",
                    help="also draw the predictions over time with their 1-σ bands (PNG)")
     p.add_argument("--detect-events", action="store_true",
@@ -63,15 +66,13 @@ def run(args: argparse.Namespace) -> int:
     """Estimate and write. Raises RolloverError for bad input."""
     import numpy as np
 
-    from fit.model import Phase
-    from fit.model.units import m_s_to_mph, m_to_ft, rad_to_rolls
+    from fit.model.units import m_s_to_mph
     from fit.online import ASSUMED_V0_M_S
     from ingest import ros_types as rt
     from ingest.errors import IngestError
     from ingest.mcap_record import ExtraTopic, clock_offset_ns, write_record
     from ingest.readers import read_inputs
     from ingest.replay import run_record
-    from rollover_ros.estimate_msg import phase_line
 
     record = read_inputs(args.inputs, ingest_options(args))
     start = time.perf_counter()
@@ -102,6 +103,33 @@ def run(args: argparse.Namespace) -> int:
                  extra=[ExtraTopic("/rollover/estimate", rt.ESTIMATE, t_ns, block)],
                  custom={"rollover.estimate": f"test {record.test_id}; synthetic "
                                               f"{record.synthetic}"})
+    if args.json:
+        print(_json(record, estimates, estimator, elapsed))
+    else:
+        _print_summary(record, estimates, estimator, elapsed)
+    print(f"wrote {args.output}", file=sys.stderr)
+    if args.plot:
+        from fit.present.figures import save_png
+        from fit.present.online_figures import estimates_figure
+
+        title = f"{record.test_id}: online estimates" + (" (SYNTHETIC data)" if record.synthetic
+                                                          else "")
+        fig = estimates_figure(estimates, measured_df_m=record.rest_distance_m,
+                               measured_thetaf_rad=record.total_roll_rad, title=title)
+        try:
+            save_png(fig, args.plot)
+        except OSError as exc:
+            raise IngestError(f"{args.plot}: cannot write: {exc}") from None
+        print(f"wrote {args.plot}", file=sys.stderr)
+    return 0
+
+
+def _print_summary(record: Any, estimates: Any, estimator: Any, elapsed: float) -> None:
+    """The phase changes, the samples skipped and the last prediction against the measured."""
+    from fit.model import Phase
+    from fit.model.units import m_to_ft, rad_to_rolls
+    from rollover_ros.estimate_msg import phase_line
+
     span = estimates[-1].t_s - estimates[0].t_s
     t0 = estimates[0].trip_s if estimates[0].trip_s is not None else estimates[0].t_s
     print(f"{record.test_id}: {len(estimates)} estimates over {span:.2f} s of data in "
@@ -128,18 +156,29 @@ def run(args: argparse.Namespace) -> int:
               f"{m_to_ft(final.df_m):.1f} ± {m_to_ft(final.df_sd_m):.1f} ft, "
               f"{rad_to_rolls(final.thetaf_rad):.2f} ± {rad_to_rolls(final.thetaf_sd_rad):.2f}"
               " rolls")
-    print(f"wrote {args.output}", file=sys.stderr)
-    if args.plot:
-        from fit.present.figures import save_png
-        from fit.present.online_figures import estimates_figure
 
-        title = f"{record.test_id}: online estimates" + (" (SYNTHETIC data)" if record.synthetic
-                                                          else "")
-        fig = estimates_figure(estimates, measured_df_m=record.rest_distance_m,
-                               measured_thetaf_rad=record.total_roll_rad, title=title)
-        try:
-            save_png(fig, args.plot)
-        except OSError as exc:
-            raise IngestError(f"{args.plot}: cannot write: {exc}") from None
-        print(f"wrote {args.plot}", file=sys.stderr)
-    return 0
+
+def _json(record: Any, estimates: Any, estimator: Any, elapsed: float) -> str:
+    """The run as strict JSON (SI): every phase change with its prediction and probability,
+    the last prediction, the measured values, the samples skipped."""
+    from fit.model import Phase
+    from fit.present.json_out import dumps, rollover_version
+
+    changes, last_phase = [], None
+    for est in estimates:
+        if est.phase != last_phase:
+            changes.append({"t_s": est.t_s, "phase": Phase(est.phase).name.lower(),
+                            "probability": float(est.phase_probability[est.phase]),
+                            "df_m": est.df_m, "df_sd_m": est.df_sd_m,
+                            "thetaf_rad": est.thetaf_rad, "thetaf_sd_rad": est.thetaf_sd_rad})
+            last_phase = est.phase
+    final = estimates[-1]
+    return dumps({
+        "rollover_version": rollover_version(), "test_id": record.test_id,
+        "synthetic": record.synthetic, "estimates": len(estimates),
+        "data_span_s": estimates[-1].t_s - estimates[0].t_s, "compute_s": elapsed,
+        "phase_changes": changes,
+        "last": {"t_s": final.t_s, "df_m": final.df_m, "df_sd_m": final.df_sd_m,
+                 "thetaf_rad": final.thetaf_rad, "thetaf_sd_rad": final.thetaf_sd_rad},
+        "measured": {"df_m": record.rest_distance_m, "thetaf_rad": record.total_roll_rad},
+        "skipped": {k: v for k, v in vars(estimator.counters).items() if k != "resync"}})

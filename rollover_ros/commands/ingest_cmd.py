@@ -78,6 +78,8 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
     add_input_options(p)
     p.add_argument("-o", "--output", required=True, metavar="RECORD.mcap",
                    help="the record to write (written whole or not at all)")
+    p.add_argument("--json", action="store_true",
+                   help="print the record's summary as JSON (as 'inspect --json' does)")
     p.set_defaults(run=run_ingest)
     q = sub.add_parser("inspect", help="show what a record or raw input holds",
                        description="Print what a test record or raw inputs hold: channels, "
@@ -104,7 +106,13 @@ def run_ingest(args: argparse.Namespace) -> int:
         raise IngestError(f"{args.output}: the record is an MCAP file; name it *.mcap")
     record = read_inputs(args.inputs, ingest_options(args))
     write_record(record, args.output)
-    print(describe_record(record))
+    if args.json:
+        from fit.present.json_out import dumps, rollover_version
+
+        print(dumps({"rollover_version": rollover_version(), "output": args.output,
+                     "record": record_summary(record)}, indent=1))
+    else:
+        print(describe_record(record))
     print(f"wrote {args.output}", file=sys.stderr)
     return 0
 

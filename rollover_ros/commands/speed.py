@@ -56,7 +56,8 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
     p.add_argument("--draws", type=number_in(1000, 5_000_000, "", whole=True), default=400_000,
                    help="prior draws (1000–5000000; default 400000)")
     p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
-    p.add_argument("--json", action="store_true", help="print the result as JSON")
+    p.add_argument("--json", action="store_true",
+                   help="print the result (or with --validate, every test's) as JSON")
     p.add_argument("--plot", metavar="OUT.png", help="tornado chart of what drives the answer")
     p.add_argument("--validate", action="store_true",
                    help="leave-one-out check on the 12 Table 3 tests instead of an estimate")
@@ -134,7 +135,19 @@ def _validate(args: argparse.Namespace) -> int:
     from rollover_ros.commands.progress import progress
 
     with progress(12, "leave-one-out over Table 3") as step:
-        text = validation_markdown(validate(draws=args.draws, seed=args.seed, done=step))
+        rows = validate(draws=args.draws, seed=args.seed, done=step)
+    if args.json:
+        from fit.present.json_out import dumps, rollover_version
+
+        print(dumps({"rollover_version": rollover_version(), "tests": [
+            {"test_id": v.test_id, "surface": v.surface, "v0_table3_m_s": v.v0_true_m_s,
+             "v0_median_m_s": v.estimate.median_m_s,
+             "v0_interval90_m_s": list(v.estimate.interval_m_s), "covered": v.covered,
+             "slide_to_stop_median_m_s": v.estimate.slide_to_stop_median_m_s,
+             "slide_to_stop_interval90_m_s": list(v.estimate.slide_to_stop_interval_m_s)}
+            for v in rows]}))
+        return 0
+    text = validation_markdown(rows)
     if args.markdown:
         write_text_atomic(args.markdown, text)
         print(f"wrote {args.markdown}", file=sys.stderr)

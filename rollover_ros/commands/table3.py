@@ -13,6 +13,7 @@ from fit.present.table3_report import format_table, interval_notes, table_csv
 from fit.table3.recompute import ave_sd, reproduce_all
 
 if TYPE_CHECKING:
+    from fit.table3.recompute import Reproduction
     from fit.table3.refit import FittedTest
 
 HELP = "reproduce the paper's Table 3 (by fitting bags/ or from its numbers) and compare"
@@ -42,6 +43,9 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
                         "parameters (no test data needed)")
     p.add_argument("--bags", default="bags", metavar="DIR",
                    help="folder of the test records to fit (default: bags)")
+    p.add_argument("--json", action="store_true",
+                   help="print every cell as JSON: printed, computed, 90 %% interval, "
+                        "tolerance, within it or not")
     p.add_argument("--csv", metavar="OUT",
                    help="write the computed table as CSV instead: one row per test, the "
                         "column names of the paper's table2_table3.csv ('-' for standard "
@@ -67,6 +71,9 @@ def run(args: argparse.Namespace) -> int:
     """Print or write the reproduced table. Raises RolloverError for unusable inputs."""
     if args.from_paper:
         reps = reproduce_all()
+        if args.json:
+            print(_json(reps, "paper", synthetic=False, intervals=False))
+            return 0
         if args.csv is not None:
             _emit_csv(table_csv(reps), args.csv, len(reps))
         else:
@@ -79,7 +86,10 @@ def run(args: argparse.Namespace) -> int:
     with progress(12, "fitting Table 3" + (" with intervals" if args.uncertainty else "")) as step:
         fitted = fit_bags(args.bags, uncertainty=args.uncertainty, done=step)
     fitted_reps = [f.reproduction for f in fitted]
-    if args.csv is not None:
+    if args.json:
+        print(_json(fitted_reps, f"fitted: {args.bags}", synthetic=_synthetic(args.bags),
+                    intervals=args.uncertainty))
+    elif args.csv is not None:
         _emit_csv(table_csv(fitted_reps, intervals=args.uncertainty), args.csv,
                   len(fitted_reps))
     else:
@@ -106,3 +116,35 @@ def _figures(fitted: Sequence[FittedTest], folder: Path) -> None:
     for name, figure in figures.items():
         save_png(figure, folder / name)
     print(f"wrote {len(figures)} figures to {folder}", file=sys.stderr)
+
+
+def _synthetic(folder: str) -> bool | None:
+    """Whether every record in ``folder`` says it holds synthetic data (None: cannot tell)."""
+    import json
+
+    from ingest.errors import IngestError
+    from ingest.mcap_record import RECORD_KEY, custom_data
+
+    flags = []
+    for path in sorted(Path(folder).glob("*.mcap")):
+        try:
+            flags.append(bool(json.loads(custom_data(path)[RECORD_KEY]).get("synthetic")))
+        except (IngestError, KeyError, ValueError):
+            return None
+    return all(flags) if flags else None
+
+
+def _json(reps: Sequence[Reproduction], source: str, synthetic: bool | None,
+          intervals: bool) -> str:
+    """The reproduced cells as a strict JSON document, in the paper's units; the 90 %
+    interval where ``intervals`` (else null)."""
+    from fit.present.json_out import dumps, rollover_version
+
+    return dumps({
+        "rollover_version": rollover_version(), "source": source,
+        "synthetic": synthetic,
+        "tests": {rep.test.test_id: {c.quantity.column: {
+            "unit": c.quantity.unit, "printed": c.printed, "published": c.published,
+            "computed": c.computed, "lo90": c.lo if intervals else None,
+            "hi90": c.hi if intervals else None, "tolerance": c.tolerance,
+            "within_tolerance": c.within_tolerance} for c in rep.cells} for rep in reps}})

@@ -25,13 +25,22 @@ def _refuse(constant: str) -> Any:
     ["fit", str(BAGS / "A1.mcap"), "--json"],
     ["inspect", str(BAGS / "A1.mcap"), "--json"],
     ["inspect", str(BAGS / "S1" / "can.asc"), "--json"],
+    ["ingest", str(BAGS / "AN"), "-o", "{tmp}/an.mcap", "--json"],
+    ["estimate", str(BAGS / "O5.mcap"), "-o", "{tmp}/o5.mcap", "--json"],
+    ["table3", "--bags", str(BAGS), "--json"],
+    ["table3", "--from-paper", "--json"],
+    ["speed", "--validate", "--draws", "100000", "--json"],
 ])
-def test_json_outputs_are_strict(args: list[str], capsys: pytest.CaptureFixture[str]) -> None:
-    assert main(args) == 0
+def test_json_outputs_are_strict(args: list[str], capsys: pytest.CaptureFixture[str],
+                                 tmp_path: Path) -> None:
+    assert main([a.replace("{tmp}", str(tmp_path)) for a in args]) == 0
     doc = json.loads(capsys.readouterr().out, parse_constant=_refuse)
     assert doc["rollover_version"] not in ("", None)
-    if args[0] == "fit":
+    if args[0] in ("fit", "estimate") or args[:2] == ["table3", "--bags"]:
         assert doc["synthetic"] is True
+    if args[0] == "table3":
+        cells = doc["tests"]["S1"]
+        assert cells and all(c["lo90"] is None for c in cells.values())  # none asked for
 
 
 def test_the_speed_json_has_null_where_a_tenth_has_too_few_draws(
