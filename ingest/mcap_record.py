@@ -160,8 +160,8 @@ def _columns(channels: dict[str, Channel], t_ns: dict[str, npt.NDArray[np.int64]
 
 
 @dataclass(frozen=True)
-class ExtraTopic:
-    """Messages of one more topic to write with a record: log times (int ns, on the file's
+class TopicMessages:
+    """One topic's messages as `write_record` writes them: log times (int ns, on the file's
     clock: see `clock_offset_ns`) and fixed-size CDR payloads, shape (N, size)."""
 
     topic: str
@@ -179,7 +179,7 @@ def clock_offset_ns(record: TestRecord) -> int:
 
 
 def write_record(record: TestRecord, path: str | os.PathLike[str],
-                 extra: Sequence[ExtraTopic] = (), custom: dict[str, str] | None = None
+                 extra: Sequence[TopicMessages] = (), custom: dict[str, str] | None = None
                  ) -> None:
     """Write a test record as a rosbag2-profile MCAP file (zstd chunks), atomically: nothing
     is left half-written. ``extra``: more topics written with it (estimates); ``custom``: more
@@ -202,34 +202,27 @@ def write_record(record: TestRecord, path: str | os.PathLike[str],
     stamps = {name: np.round(ch.t_s * 1e9).astype(np.int64) + offset_ns
               for name, ch in signed.items()}
     store = rt.typestore()
-    channel_meta = {}
     topics: list[tuple[str, str, int]] = []
     try:
         with atomic_output(target) as tmp, tmp.open("wb") as fh:
             out = BulkMcapWriter(fh, profile="ros2", library="rollover")
+            own = [TopicMessages(*CHANNEL_TOPICS[name], stamps[name],
+                                 template(name).payloads(stamps[name], ch.values))
+                   for name, ch in signed.items()]
             schemas: dict[str, int] = {}
-            for name, ch in signed.items():
-                topic, msgtype = CHANNEL_TOPICS[name]
-                if msgtype not in schemas:
-                    msgdef, _ = store.generate_msgdef(msgtype, ros_version=2)
-                    schemas[msgtype] = out.register_schema(msgtype, "ros2msg", msgdef.encode())
-                chan = out.register_channel(topic, "cdr", schemas[msgtype],
-                                            {"offered_qos_profiles": ""})
-                out.add_messages(chan, stamps[name], template(name).payloads(stamps[name],
-                                                                             ch.values))
-                topics.append((topic, msgtype, int(ch.t_s.size)))
-                channel_meta[name] = {"topic": topic, "unit": ch.unit, "source": ch.source,
-                                      "samples": int(ch.t_s.size)}
-            for more in extra:
-                if more.msgtype not in schemas:
-                    msgdef, _ = store.generate_msgdef(more.msgtype, ros_version=2)
-                    schemas[more.msgtype] = out.register_schema(more.msgtype, "ros2msg",
+            for part in [*own, *extra]:
+                if part.msgtype not in schemas:
+                    msgdef, _ = store.generate_msgdef(part.msgtype, ros_version=2)
+                    schemas[part.msgtype] = out.register_schema(part.msgtype, "ros2msg",
                                                                 msgdef.encode())
-                chan = out.register_channel(more.topic, "cdr", schemas[more.msgtype],
+                chan = out.register_channel(part.topic, "cdr", schemas[part.msgtype],
                                             {"offered_qos_profiles": ""})
-                out.add_messages(chan, more.log_ns, more.payloads)
-                topics.append((more.topic, more.msgtype, int(more.log_ns.size)))
-            every = [*stamps.values(), *(more.log_ns for more in extra if more.log_ns.size)]
+                out.add_messages(chan, part.log_ns, part.payloads)
+                topics.append((part.topic, part.msgtype, int(part.log_ns.size)))
+            channel_meta = {name: {"topic": CHANNEL_TOPICS[name][0], "unit": ch.unit,
+                                   "source": ch.source, "samples": int(ch.t_s.size)}
+                            for name, ch in signed.items()}
+            every = [part.log_ns for part in [*own, *extra] if part.log_ns.size]
             first = min(int(s.min()) for s in every)
             last = max(int(s.max()) for s in every)
             out.add_metadata("rosbag2", rosbag2_metadata(first, last, topics, {

@@ -70,7 +70,7 @@ def run(args: argparse.Namespace) -> int:
     from fit.online import ASSUMED_V0_M_S
     from ingest import ros_types as rt
     from ingest.errors import IngestError
-    from ingest.mcap_record import ExtraTopic, clock_offset_ns, write_record
+    from ingest.mcap_record import TopicMessages, clock_offset_ns, write_record
     from ingest.readers import read_inputs
     from ingest.replay import run_record
 
@@ -100,7 +100,7 @@ def run(args: argparse.Namespace) -> int:
                 for est, t in zip(estimates, t_ns.tolist(), strict=True)]
     block = np.frombuffer(b"".join(payloads), dtype=np.uint8).reshape(len(payloads), -1)
     write_record(record, args.output,
-                 extra=[ExtraTopic("/rollover/estimate", rt.ESTIMATE, t_ns, block)],
+                 extra=[TopicMessages("/rollover/estimate", rt.ESTIMATE, t_ns, block)],
                  custom={"rollover.estimate": f"test {record.test_id}; synthetic "
                                               f"{record.synthetic}"})
     if args.json:
