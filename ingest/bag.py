@@ -27,7 +27,7 @@ from rosbags.typesys.store import Typestore
 from ingest import ros_types as rt
 from ingest.can_decode import decode
 from ingest.can_frames import FrameCollector
-from ingest.cdr_bulk import Template
+from ingest.cdr_bulk import Template, stacked
 from ingest.errors import CorruptInputError, IngestError
 from ingest.mcap_chunks import topic_block
 from ingest.part import Part
@@ -275,8 +275,7 @@ def _imu_in_bulk(raws: list[bytes], log_ns: list[int], reader: _Bag, conn: Conne
     deserialised."""
     assert conn is not None
     first: Any = reader.deserialize(raws[0], conn)
-    if all(len(raw) == len(raws[0]) for raw in raws):
-        block = np.frombuffer(b"".join(raws), dtype=np.uint8).reshape(len(raws), -1)
+    if (block := stacked(raws)) is not None:
         got = _imu_fields(block, np.asarray(log_ns, dtype=np.int64), first)
         if got is not None:
             return got

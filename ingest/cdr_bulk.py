@@ -33,6 +33,14 @@ def _find_one(payload: bytes, needle: bytes, what: str) -> int:
     return at
 
 
+def stacked(raws: list[bytes]) -> npt.NDArray[np.uint8] | None:
+    """Serialised messages of one size as one block, shape (N, size); None when their sizes
+    differ (they cannot be read with one template) or there are none."""
+    if not raws or any(len(raw) != len(raws[0]) for raw in raws):
+        return None
+    return np.frombuffer(b"".join(raws), dtype=np.uint8).reshape(len(raws), -1)
+
+
 @dataclass(frozen=True)
 class Template:
     """One fixed-size message type with one stamped float64 value.

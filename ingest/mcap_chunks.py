@@ -81,7 +81,13 @@ def topic_block(path: Path, topic: str
             size = n
             if offsets.max() + _HEAD + size > raw.size:
                 return None
-            blocks.append(raw[offsets[:, None] + _HEAD + np.arange(size)])
+            stride = _HEAD + size
+            if (np.diff(offsets) == stride).all():  # back to back: a strided view, no gather
+                start = int(offsets[0])
+                rows = raw[start:start + offsets.size * stride].reshape(-1, stride)
+                blocks.append(rows[:, _HEAD:])
+            else:
+                blocks.append(raw[offsets[:, None] + _HEAD + np.arange(size)])
             times.append(entries[:, 0])
     if not blocks:
         return None

@@ -43,9 +43,10 @@ from rosbags.rosbag2 import Reader
 from fit.model.vehicle import Vehicle
 from fit.present.atomic import atomic_output
 from ingest import ros_types as rt
-from ingest.cdr_bulk import Template
+from ingest.cdr_bulk import Template, stacked
 from ingest.errors import IngestError, reading
 from ingest.mcap_bulk import BulkMcapWriter
+from ingest.mcap_chunks import topic_block
 from ingest.record import (
     CHANNEL_UNITS,
     Channel,
@@ -291,23 +292,29 @@ def _read_columns(path: Path, chan_meta: dict[str, Any]) -> Columns | None:
 
 
 def _read_messages(path: Path, chan_meta: dict[str, Any]) -> Columns:
-    """The channels from the record's messages: payloads of the channel's template size read
-    in bulk, any other deserialised by rosbags. Flags from the channels' metadata."""
+    """The channels from the record's messages. A topic whose payloads all have its template's
+    size is decoded in bulk: read chunk by chunk (`ingest.mcap_chunks`) where the file allows,
+    else through rosbags' raw iteration; any other is deserialised message by message. Flags
+    from the channels' metadata."""
+    blocks = {name: topic_block(path, m["topic"]) for name, m in chan_meta.items()}
+    left = {m["topic"]: name for name, m in chan_meta.items()
+            if (got := blocks[name]) is None or got[1].shape[1] != template(name).size}
+    raws: dict[str, list[bytes]] = {name: [] for name in left.values()}
+    if left:
+        with Reader(path) as reader:  # rosbags' raw iteration: 2.5x mcap's iter_messages here
+            conns = [c for c in reader.connections if c.topic in left]
+            for conn, _, raw in reader.messages(connections=conns):
+                raws[left[conn.topic]].append(raw)
     store = rt.typestore()
-    payloads: dict[str, list[bytes]] = {name: [] for name in chan_meta}
-    topic_to_name = {m["topic"]: name for name, m in chan_meta.items()}
-    with Reader(path) as reader:  # rosbags' raw iteration: 2.5x mcap's iter_messages here
-        conns = [c for c in reader.connections if c.topic in topic_to_name]
-        for conn, _, raw in reader.messages(connections=conns):
-            payloads[topic_to_name[conn.topic]].append(raw)
     out: Columns = {}
-    for name, raws in payloads.items():
+    for name in chan_meta:
         tmpl = template(name)
-        if all(len(raw) == tmpl.size for raw in raws):
-            block = np.frombuffer(b"".join(raws), dtype=np.uint8).reshape(-1, tmpl.size)
+        got = blocks[name]
+        block = got[1] if name not in raws and got is not None else stacked(raws[name])
+        if block is not None and block.shape[1] == tmpl.size:
             t_ns, values = tmpl.fields(block)
         else:
-            msgs = [store.deserialize_cdr(raw, CHANNEL_TOPICS[name][1]) for raw in raws]
+            msgs = [store.deserialize_cdr(raw, CHANNEL_TOPICS[name][1]) for raw in raws[name]]
             t_ns = np.array([rt.stamp_ns(msg) for msg in msgs], dtype=np.int64)
             values = np.array([_value(name, msg) for msg in msgs], dtype=np.float64)
         out[name] = (t_ns, values, _unruns(chan_meta[name].get("flags", []), t_ns.size))

@@ -124,11 +124,14 @@ def test_read_back_from_the_columns_and_from_the_messages(
     _same(rec, read_record(path))
     # without the columnar copy (a file another tool rewrote): the messages, flags lost
     monkeypatch.setattr(mcap_record, "_read_columns", lambda *_: None)
-    from_messages = read_record(path)
-    for name, ch in rec.channels().items():
-        got = from_messages.channels()[name]
-        np.testing.assert_array_equal(got.values, ch.values)
-        assert np.max(np.abs(got.t_s - ch.t_s)) < 1e-8
+    from_chunks = read_record(path)
+    # and without a usable chunk index either: rosbags' raw iteration
+    monkeypatch.setattr(mcap_record, "topic_block", lambda *_: None)
+    for from_messages in (from_chunks, read_record(path)):
+        for name, ch in rec.channels().items():
+            got = from_messages.channels()[name]
+            np.testing.assert_array_equal(got.values, ch.values)
+            assert np.max(np.abs(got.t_s - ch.t_s)) < 1e-8
 
 
 def test_flag_runs_round_trip() -> None:
