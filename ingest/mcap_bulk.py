@@ -31,8 +31,8 @@ from mcap.records import (
     Statistics,
     SummaryOffset,
 )
+from mcap.writer import MCAP0_MAGIC
 
-MAGIC = b"\x89MCAP0\r\n"
 CHUNK_BYTES = 1 << 20
 """Uncompressed bytes of messages per chunk (mcap's Writer default)."""
 
@@ -52,7 +52,7 @@ class BulkMcapWriter:
         self.counts: dict[int, int] = {}
         self.start_ns, self.end_ns = 2**64 - 1, 0
         self.metadata_count = 0
-        self.fh.write(MAGIC)
+        self.fh.write(MCAP0_MAGIC)
         self._record(Header(profile=profile, library=library))
 
     def _record(self, record: McapRecord) -> tuple[int, int]:
@@ -176,4 +176,4 @@ class BulkMcapWriter:
         head = footer.end()[:-4]  # type: ignore[no-untyped-call]
         crc = zlib.crc32(head, zlib.crc32(summary))
         self.fh.write(head + crc.to_bytes(4, "little"))
-        self.fh.write(MAGIC)
+        self.fh.write(MCAP0_MAGIC)
