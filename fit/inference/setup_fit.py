@@ -14,6 +14,7 @@ from fit.inference.fitter import (
     fit,
     split_suggested,
 )
+from fit.inference.uncertainty import Intervals, TripSpeedEffect, bootstrap, trip_speed_effect
 
 
 @dataclass(frozen=True)
@@ -59,3 +60,16 @@ def fit_setup(setup: FitSetup, segments: int | Literal["auto"] = "auto") -> Test
             notes.append(f"one sliding segment does not describe the data: {why}")
     b_trans, b_rot = constant_deceleration(setup.inputs, setup.trans, setup.rot)
     return TestFit(setup, point, b_trans, b_rot, tuple(notes))
+
+
+def fit_uncertainty(tf: TestFit, replicates: int = 200, seed: int = 0
+                    ) -> tuple[Intervals, TripSpeedEffect]:
+    """How sure one test's fit is: the bootstrap's 90 % intervals (``replicates`` refits from
+    ``seed``) and the fit with the trip speed v0 × (1 ∓ 8 %).
+
+    Raises:
+        FitError: as `fit.inference.uncertainty.bootstrap` and `trip_speed_effect`.
+    """
+    s = tf.setup
+    intervals = bootstrap(s.inputs, s.trans, s.rot, tf.point, replicates=replicates, seed=seed)
+    return intervals, trip_speed_effect(s.inputs, s.trans, s.rot, tf.point.segments)

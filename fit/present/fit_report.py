@@ -119,6 +119,16 @@ def _val(row: Row, sol: Solution) -> float:
     return float(np.ravel(row.get(sol))[0])
 
 
+def fit_document(tf: TestFit, synthetic: bool, intervals: Intervals | None = None,
+                 trip: TripSpeedEffect | None = None) -> dict[str, Any]:
+    """`fit_dict` as the document ``rollover fit --json`` prints and a batch writes: with the
+    rollover version and whether the data are synthetic."""
+    from fit.present.json_out import rollover_version
+
+    return {"rollover_version": rollover_version(), "synthetic": synthetic,
+            **fit_dict(tf, intervals, trip)}
+
+
 def fit_dict(tf: TestFit, intervals: Intervals | None = None,
              trip: TripSpeedEffect | None = None) -> dict[str, Any]:
     """The fit as a JSON-ready dict: every quantity in SI and paper units, with its 90 %

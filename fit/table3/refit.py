@@ -18,15 +18,13 @@ import numpy as np
 import numpy.typing as npt
 
 from fit.errors import FitError
-from fit.inference.setup_fit import FitSetup, TestFit, fit_setup
+from fit.inference.setup_fit import FitSetup, TestFit, fit_setup, fit_uncertainty
 from fit.inference.uncertainty import (
     Intervals,
     TripSpeedEffect,
-    bootstrap,
     f_s,
     h1_m,
     h2_m,
-    trip_speed_effect,
 )
 from fit.model import Solution
 from fit.model.paper import PublishedTest, published_tests
@@ -135,10 +133,8 @@ def fit_table3(setups: Mapping[str, FitSetup], uncertainty: bool = False,
         tf = fit_setup(setups[test.test_id])
         intervals = trip = None
         if uncertainty:
-            s = tf.setup
             n = replicates if tf.point.segments == 1 else max(20, replicates // 5)
-            intervals = bootstrap(s.inputs, s.trans, s.rot, tf.point, replicates=n)
-            trip = trip_speed_effect(s.inputs, s.trans, s.rot, tf.point.segments)
+            intervals, trip = fit_uncertainty(tf, n)
         split = (float(np.ravel(tf.point.solution.segment_start_s)[1])
                  if tf.point.segments > 1 else None)
         rep = Reproduction(test=test, solution=tf.point.solution, split_s=split,

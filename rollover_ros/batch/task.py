@@ -133,17 +133,13 @@ def process(spec: TestSpec, out_dir: str, uncertainty: bool = False,
         tf = fit_record(record)
         intervals = trip = None
         if uncertainty:
-            from fit.inference.uncertainty import bootstrap, trip_speed_effect
+            from fit.inference.setup_fit import fit_uncertainty
 
-            s = tf.setup
-            intervals = bootstrap(s.inputs, s.trans, s.rot, tf.point)
-            trip = trip_speed_effect(s.inputs, s.trans, s.rot, tf.point.segments)
-        from fit.present.fit_report import fit_dict
+            intervals, trip = fit_uncertainty(tf)
+        from fit.present.fit_report import fit_document
 
-        fitted = fit_dict(tf, intervals, trip)
-        write_text_atomic(folder / "fit.json", dumps({
-            "rollover_version": rollover_version(), "synthetic": record.synthetic,
-            **fitted}) + "\n")
+        fitted = fit_document(tf, record.synthetic, intervals, trip)
+        write_text_atomic(folder / "fit.json", dumps(fitted) + "\n")
         quantities = {name: _num(q.get("si")) for name, q in fitted["quantities"].items()}
         extra: dict[str, Any] = {**(_estimator_errors(record) if estimate else {}),
                                  **_trip_speed(record, draws)}

@@ -50,8 +50,8 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
 
 def run(args: argparse.Namespace) -> int:
     """Fit and print. Raises RolloverError (IngestError, FitError) for bad input."""
-    from fit.inference.uncertainty import bootstrap, trip_speed_effect
-    from fit.present.fit_report import fit_dict, format_fit
+    from fit.inference.setup_fit import fit_uncertainty
+    from fit.present.fit_report import fit_document, format_fit
     from ingest.fit_setup import fit_record
     from ingest.readers import read_inputs
 
@@ -61,15 +61,11 @@ def run(args: argparse.Namespace) -> int:
     tf = fit_record(record, segments, g)  # type: ignore[arg-type]
     intervals = trip = None
     if args.uncertainty:
-        s = tf.setup
-        intervals = bootstrap(s.inputs, s.trans, s.rot, tf.point, replicates=args.replicates,
-                              seed=args.seed)
-        trip = trip_speed_effect(s.inputs, s.trans, s.rot, tf.point.segments)
+        intervals, trip = fit_uncertainty(tf, args.replicates, args.seed)
     if args.json:
-        from fit.present.json_out import dumps, rollover_version
+        from fit.present.json_out import dumps
 
-        print(dumps({"rollover_version": rollover_version(), "synthetic": record.synthetic,
-                     **fit_dict(tf, intervals, trip)}))
+        print(dumps(fit_document(tf, record.synthetic, intervals, trip)))
     else:
         if record.synthetic:
             print(f"[test {record.test_id} holds SYNTHETIC data]")
