@@ -27,6 +27,7 @@ condition and its values, or (``invalid="mask"``) is marked in ``Solution.valid`
 from __future__ import annotations
 
 from collections.abc import Callable
+from dataclasses import dataclass
 from typing import Literal
 
 import numpy as np
@@ -143,6 +144,17 @@ def _sliding_lengths(segment_start_s: FloatArray, t2_s: FloatArray) -> FloatArra
     return lengths
 
 
+CHUNK_SETS = 16384
+"""``invalid="mask"`` solves at most this many parameter sets at a time (along the first
+axis): each step's temporaries then stay in the processor's cache, which makes a solve of 10⁶
+sets about twice as fast as one pass over whole arrays."""
+
+_RESULTS = ("t1_s", "t2_s", "tf_s", "v0_m_s", "v2_m_s", "omega0_rad_s", "omega2_rad_s",
+            "d1_m", "d2_m", "df_m", "theta0_rad", "theta1_rad", "theta2_rad", "thetaf_rad",
+            "a1_m_s2", "a2_m_s2", "alpha1_rad_s2", "alpha2_rad_s2", "f2", "a_overall_m_s2",
+            "segment_start_s", "segment_sliding_s")
+
+
 def solve(params: RolloverParams, *, invalid: Literal["raise", "mask"] = "raise") -> Solution:
     """Solve the model in closed form for one or many parameter sets.
 
@@ -186,30 +198,102 @@ def solve(params: RolloverParams, *, invalid: Literal["raise", "mask"] = "raise"
         raise ModelError(f"model parameter shapes do not broadcast: {exc}") from None
     n_seg = h1_seg.shape[-1]
     sv = {name: np.broadcast_to(x, shape) for name, x in scalars.items()}
-    r, k, v0, w0, th0, t1, fs, h2 = (sv[n] for n in
-                                     ("r", "k", "v0", "omega0", "theta0", "t1", "f_s", "h2"))
     h1 = np.broadcast_to(h1_seg, (*shape, n_seg))
     splits = np.broadcast_to(split, (*shape, n_seg - 1))
+    rows = max(1, CHUNK_SETS // max(1, int(np.prod(shape[1:], dtype=np.int64))))
+    if invalid == "mask" and shape and shape[0] > rows:
+        results, end_seg, failure = _solve_chunked(sv, h1, splits, g, rows)
+    else:
+        step = _solve_core(sv, h1, splits, g)
+        if invalid == "raise" and not step.valid.all():
+            values = {**sv, "omega2": step.raw["omega2_rad_s"], "t2": step.raw["t2_s"],
+                      "f2": step.raw["f2"], "alpha_last": step.raw["alpha1_rad_s2"][..., -1],
+                      "rate_last": step.rate[..., -1]}
+            seg_start = step.raw["segment_start_s"]
+            domain, finite = _domain(sv, h1, splits, seg_start)
+            _raise_first(step.failure, values, _domain_messages(domain, finite, sv, seg_start))
+        results, end_seg, failure = step.masked(), step.end_segment, step.failure
+    sol = Solution(
+        params=params, **results, end_segment=end_seg, r_m=np.array(sv["r"], dtype=np.float64),
+        g_m_s2=g, valid=failure == Condition.OK, failure=failure)
+    _check_finite(sol)
+    return sol
 
-    failure = np.zeros(shape, dtype=np.int8)
 
-    def mark(cond: Condition, where: npt.NDArray[np.bool_]) -> None:
-        failure[(failure == Condition.OK) & where] = cond
+@dataclass(frozen=True)
+class _Step:
+    """One pass of the closed form over an array of parameter sets: the raw results (not yet
+    NaN where invalid) and what the checks found."""
 
-    # Domain checks: every input finite, lengths and speeds positive, times ordered.
+    raw: dict[str, FloatArray]
+    end_segment: npt.NDArray[np.intp]
+    failure: npt.NDArray[np.int8]
+    rate: FloatArray
+    inputs: frozenset[int]
+
+    @property
+    def valid(self) -> npt.NDArray[np.bool_]:
+        """Sets inside the model."""
+        ok: npt.NDArray[np.bool_] = self.failure == Condition.OK
+        return ok
+
+    def masked(self) -> dict[str, FloatArray]:
+        """Each result as an array of its own (no view of the inputs), NaN for invalid sets."""
+        valid = self.valid
+        all_valid = bool(valid.all())
+        out: dict[str, FloatArray] = {}
+        for name, x in self.raw.items():
+            if all_valid:
+                own = id(x) not in self.inputs and x.flags.owndata
+                out[name] = x if own else np.array(x, dtype=np.float64)
+            else:
+                mask = ~valid if x.ndim == valid.ndim else ~valid[..., np.newaxis]
+                out[name] = np.where(mask, np.nan, x)
+        return out
+
+
+def _solve_chunked(sv: dict[str, FloatArray], h1: FloatArray, splits: FloatArray, g: float,
+                   rows: int) -> tuple[dict[str, FloatArray], npt.NDArray[np.intp],
+                                       npt.NDArray[np.int8]]:
+    """`_solve_core` over ``rows`` rows of the first axis at a time, into whole arrays."""
+    n = sv["r"].shape[0]
+    results: dict[str, FloatArray] = {}
+    end_seg = np.empty(sv["r"].shape, dtype=np.intp)
+    failure = np.empty(sv["r"].shape, dtype=np.int8)
+    for lo in range(0, n, rows):
+        part = slice(lo, min(lo + rows, n))
+        step = _solve_core({k: x[part] for k, x in sv.items()}, h1[part], splits[part], g)
+        bad = ~step.valid
+        any_bad = bool(bad.any())
+        for name, x in step.raw.items():
+            if name not in results:
+                results[name] = np.empty((n, *x.shape[1:]), dtype=np.float64)
+            dst = results[name][part]
+            dst[...] = x
+            if any_bad:
+                dst[bad] = np.nan
+        end_seg[part], failure[part] = step.end_segment, step.failure
+    return results, end_seg, failure
+
+
+def _solve_core(sv: dict[str, FloatArray], h1: FloatArray, splits: FloatArray,
+                g: float) -> _Step:
+    """The closed form and its checks over parameter sets of one shape (the inputs broadcast
+    to it; ``h1`` and ``splits`` with their trailing segment axes)."""
+    r, k, v0, w0, th0, t1, fs, h2 = (sv[n] for n in
+                                     ("r", "k", "v0", "omega0", "theta0", "t1", "f_s", "h2"))
+    shape = r.shape
+    n_seg = h1.shape[-1]
     seg_start = np.concatenate([t1[..., np.newaxis], splits], axis=-1)
-    finite: dict[str, npt.NDArray[np.bool_]] = {name: np.isfinite(x) for name, x in sv.items()}
-    finite["h1"] = np.asarray(np.isfinite(h1).all(axis=-1))
-    finite["split"] = np.asarray(np.isfinite(splits).all(axis=-1))
-    domain = {"nonfinite": ~np.logical_and.reduce(list(finite.values()))}
+    in_domain = np.isfinite(h1).all(axis=-1) & np.isfinite(splits).all(axis=-1)
     with np.errstate(invalid="ignore"):
-        domain |= {
-            "r": ~(r > 0), "k": ~(k > 0), "v0": ~(v0 > 0), "omega0": ~(w0 >= 0),
-            "t1": ~(t1 >= 0), "f_s": ~(fs > 0),
-            "split": ~(np.diff(seg_start, axis=-1) > 0).all(axis=-1),
-        }
-    for bad in domain.values():
-        mark(Condition.INVALID_PARAMETER, bad)
+        for x in sv.values():
+            in_domain &= np.isfinite(x)
+        for x in (r, k, v0, fs):
+            in_domain &= x > 0
+        in_domain &= (w0 >= 0) & (t1 >= 0)
+        if n_seg > 1:
+            in_domain &= (np.diff(seg_start, axis=-1) > 0).all(axis=-1)
 
     with np.errstate(all="ignore"):
         # Airborne.
@@ -220,27 +304,29 @@ def solve(params: RolloverParams, *, invalid: Literal["raise", "mask"] = "raise"
         alpha1 = g / k[..., np.newaxis] ** 2 * (fs[..., np.newaxis] * r[..., np.newaxis] - h1)
         rate = -a1[..., np.newaxis] + alpha1 * r[..., np.newaxis]
         u0 = v0 - w0 * r
-        mark(Condition.NO_SLIDING, ~(u0 > 0))
-        # Rolling constants (needed for two more checks before the sliding end is searched).
         f2 = r * h2 / (r**2 + k**2)
-        mark(Condition.NEVER_STOPS_ROLLING, ~(h2 > 0))
-        mark(Condition.INSUFFICIENT_FRICTION, f2 > fs)
-
-        t2 = np.full(shape, np.inf)
-        end_seg = np.full(shape, n_seg - 1, dtype=np.intp)
-        ended = np.zeros(shape, dtype=bool)
-        u = u0.copy()
-        for i in range(n_seg):
-            start = seg_start[..., i]
-            length = seg_start[..., i + 1] - start if i + 1 < n_seg else np.full(shape, np.inf)
-            c = rate[..., i]
-            tau = np.where(c > 0, u / c, np.inf)
-            here = ~ended & np.isfinite(tau) & (tau <= length)
-            t2 = np.where(here, start + tau, t2)
-            end_seg = np.where(here, i, end_seg)
-            ended |= here
-            u = u - c * length
-        mark(Condition.SLIDING_NEVER_ENDS, ~ended)
+        if n_seg == 1:
+            c = rate[..., 0]
+            tau = np.where(c > 0, u0 / c, np.inf)
+            ended = np.isfinite(tau)
+            t2 = t1 + tau
+            end_seg = np.zeros(shape, dtype=np.intp)
+        else:
+            t2 = np.full(shape, np.inf)
+            end_seg = np.full(shape, n_seg - 1, dtype=np.intp)
+            ended = np.zeros(shape, dtype=bool)
+            u = u0.copy()
+            for i in range(n_seg):
+                start = seg_start[..., i]
+                length = (seg_start[..., i + 1] - start if i + 1 < n_seg
+                          else np.full(shape, np.inf))
+                c = rate[..., i]
+                tau = np.where(c > 0, u / c, np.inf)
+                here = ~ended & np.isfinite(tau) & (tau <= length)
+                t2 = np.where(here, start + tau, t2)
+                end_seg = np.where(here, i, end_seg)
+                ended |= here
+                u = u - c * length
 
         seg_len = _sliding_lengths(seg_start, t2)
         tau2 = t2 - t1
@@ -249,9 +335,6 @@ def solve(params: RolloverParams, *, invalid: Literal["raise", "mask"] = "raise"
         w2 = w0 + (alpha1 * seg_len).sum(axis=-1)
         th2 = th0 + w0 * t2 + (
             alpha1 * ramp_integral(t2[..., np.newaxis], seg_start, seg_len)).sum(axis=-1)
-        # ω may dip below zero inside a split sliding phase (S0's printed parameters do, by
-        # 8 deg/s, as its roll "nearly stopped"); it must be positive when rolling starts.
-        mark(Condition.STOPS_WHILE_SLIDING, ~(w2 > 0))
 
         a2 = -f2 * g
         alpha2 = -g * h2 / (r**2 + k**2)
@@ -260,40 +343,42 @@ def solve(params: RolloverParams, *, invalid: Literal["raise", "mask"] = "raise"
         df = d2 + v2**2 / (2.0 * np.abs(a2))
         a_overall = -(v0**2) / (2.0 * df)
 
-    valid = failure == Condition.OK
-    if not valid.all() and invalid == "raise":
-        values = {**sv, "omega2": w2, "t2": t2, "f2": f2, "alpha_last": alpha1[..., -1],
-                  "rate_last": rate[..., -1]}
-        _raise_first(failure, values, _domain_messages(domain, finite, sv, seg_start))
+    raw = dict(zip(_RESULTS, (t1, t2, tf, v0, v2, w0, w2, d1, d2, df, th0, th1, th2, thf, a1,
+                              a2, alpha1, alpha2, f2, a_overall, seg_start, seg_len),
+                   strict=True))
+    # The first condition a set fails, in the order of the checks: assigned last to first.
+    # ω may dip below zero inside a split sliding phase (S0's printed parameters do, by
+    # 8 deg/s, as its roll "nearly stopped"); it must be positive when rolling starts.
+    failure = np.zeros(shape, dtype=np.int8)
+    with np.errstate(invalid="ignore"):
+        for cond, bad in ((Condition.STOPS_WHILE_SLIDING, ~(w2 > 0)),
+                          (Condition.SLIDING_NEVER_ENDS, ~ended),
+                          (Condition.INSUFFICIENT_FRICTION, f2 > fs),
+                          (Condition.NEVER_STOPS_ROLLING, ~(h2 > 0)),
+                          (Condition.NO_SLIDING, ~(u0 > 0)),
+                          (Condition.INVALID_PARAMETER, ~in_domain)):
+            failure[bad] = cond
+    ok = failure == Condition.OK
+    return _Step(raw=raw, end_segment=np.where(ok, end_seg, -1), failure=failure, rate=rate,
+                 inputs=frozenset(id(x) for x in (*sv.values(), h1, splits)))
 
-    all_valid = bool(valid.all())
-    inputs = {id(x) for x in (*sv.values(), h1, splits)}
 
-    def out(x: FloatArray) -> FloatArray:
-        """A result array of its own (no view of the inputs), NaN for invalid sets."""
-        if all_valid:
-            return np.array(x, dtype=np.float64) if id(x) in inputs or not x.flags.owndata \
-                else x
-        mask = ~valid if x.ndim == valid.ndim else ~valid[..., np.newaxis]
-        return np.where(mask, np.nan, x)
-
-    sol = Solution(
-        params=params,
-        t1_s=out(t1), t2_s=out(t2), tf_s=out(tf),
-        v0_m_s=out(v0), v2_m_s=out(v2),
-        omega0_rad_s=out(w0), omega2_rad_s=out(w2),
-        d1_m=out(d1), d2_m=out(d2), df_m=out(df),
-        theta0_rad=out(th0), theta1_rad=out(th1), theta2_rad=out(th2), thetaf_rad=out(thf),
-        a1_m_s2=out(a1), a2_m_s2=out(a2),
-        alpha1_rad_s2=out(alpha1), alpha2_rad_s2=out(alpha2),
-        f2=out(f2), a_overall_m_s2=out(a_overall),
-        segment_start_s=out(seg_start), segment_sliding_s=out(seg_len),
-        end_segment=np.where(valid, end_seg, -1),
-        r_m=np.array(r, dtype=np.float64), g_m_s2=g,
-        valid=valid, failure=failure,
-    )
-    _check_finite(sol)
-    return sol
+def _domain(sv: dict[str, FloatArray], h1: FloatArray, splits: FloatArray,
+            seg_start: FloatArray) -> tuple[dict[str, npt.NDArray[np.bool_]],
+                                            dict[str, npt.NDArray[np.bool_]]]:
+    """Each domain check's failure mask, and which inputs are finite (for the messages)."""
+    finite: dict[str, npt.NDArray[np.bool_]] = {name: np.isfinite(x) for name, x in sv.items()}
+    finite["h1"] = np.asarray(np.isfinite(h1).all(axis=-1))
+    finite["split"] = np.asarray(np.isfinite(splits).all(axis=-1))
+    domain = {"nonfinite": ~np.logical_and.reduce(list(finite.values()))}
+    r, k, v0, w0, t1, fs = (sv[n] for n in ("r", "k", "v0", "omega0", "t1", "f_s"))
+    with np.errstate(invalid="ignore"):
+        domain |= {
+            "r": ~(r > 0), "k": ~(k > 0), "v0": ~(v0 > 0), "omega0": ~(w0 >= 0),
+            "t1": ~(t1 >= 0), "f_s": ~(fs > 0),
+            "split": ~(np.diff(seg_start, axis=-1) > 0).all(axis=-1),
+        }
+    return domain, finite
 
 
 def _check_finite(sol: Solution) -> None:

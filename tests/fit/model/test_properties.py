@@ -3,9 +3,11 @@
 from __future__ import annotations
 
 import dataclasses
+import importlib
 
 import numpy as np
 import numpy.typing as npt
+import pytest
 from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 from scipy.integrate import cumulative_trapezoid
@@ -119,3 +121,33 @@ def test_split_sliding_with_equal_h1_equals_one_segment(params: RolloverParams) 
     sol_two = solved(two)
     for name in ("t2_s", "tf_s", "v2_m_s", "omega2_rad_s", "d2_m", "df_m", "thetaf_rad"):
         np.testing.assert_allclose(getattr(sol_two, name), getattr(sol_one, name), rtol=1e-12)
+
+
+def _population(shape: tuple[int, ...], n_seg: int, seed: int) -> RolloverParams:
+    """Parameter sets around Table 3's, about a tenth of them outside the model."""
+    rng = np.random.default_rng(seed)
+    t1 = rng.uniform(-0.02, 0.3, shape)
+    splits = None if n_seg == 1 else np.sort(
+        t1[..., np.newaxis] + rng.uniform(0.0, 1.5, (*shape, n_seg - 1)), axis=-1)
+    h1 = rng.uniform(-0.2, 1.0, (*shape, n_seg)) if n_seg > 1 else rng.uniform(-0.2, 1.0, shape)
+    return RolloverParams(
+        r_m=1.05, k_m=rng.uniform(0.6, 0.7, shape), v0_m_s=rng.uniform(3.0, 26.0, shape),
+        omega0_rad_s=rng.uniform(-0.1, 7.0, shape), theta0_rad=rng.uniform(0.8, 1.6, shape),
+        t1_s=t1, f_s=rng.uniform(0.2, 1.4, shape), h1_m=h1, h2_m=rng.uniform(-0.05, 0.9, shape),
+        split_s=splits)
+
+
+def test_solving_in_chunks_equals_one_pass(monkeypatch: pytest.MonkeyPatch) -> None:
+    solve_module = importlib.import_module("fit.model.solve")  # the module, not the function
+    for shape, n_seg in (((1000,), 1), ((1000,), 3), ((70, 9), 1), ((70, 9), 2)):
+        params = _population(shape, n_seg, seed=n_seg)
+        whole = solve(params, invalid="mask")
+        assert 0.02 < 1 - whole.valid.mean() < 0.6, "the population must mix valid and invalid"
+        monkeypatch.setattr(solve_module, "CHUNK_SETS", 64)
+        parts = solve(params, invalid="mask")
+        monkeypatch.undo()
+        for field in dataclasses.fields(whole):
+            a = getattr(whole, field.name)
+            if isinstance(a, np.ndarray):
+                np.testing.assert_array_equal(getattr(parts, field.name), a,
+                                              err_msg=f"{shape} {field.name}")
