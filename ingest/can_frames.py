@@ -2,7 +2,9 @@
 
 One reader per log format, as python-can has them: candump ``.log`` (CanutilsLogReader),
 Vector ``.asc`` (ASCReader, absolute timestamps) and ``.blf`` (BLFReader), PEAK ``.trc``
-(TRCReader). The readers yield frames; decoding the signals is `ingest.can_decode`'s job.
+(TRCReader). The readers yield frames; decoding the signals is `ingest.can_decode`'s job. A
+BLF of classic frames is read in bulk by `ingest.blf_bulk` (the same frames, as arrays),
+python-can's reader taking over for what that does not read.
 """
 
 from __future__ import annotations
@@ -253,6 +255,11 @@ def read_can_log(path: str | Path) -> Frames:
         return bus_frames(path)
     if path.suffix.lower() == ".blf" or is_blf(path):
         _check_blf_complete(path)
+        from ingest.blf_bulk import read_blf_frames
+
+        bulk = read_blf_frames(path)
+        if bulk is not None and len(bulk):
+            return bulk
     collector = FrameCollector(str(path))
     try:
         with open_reader(path) as reader:
