@@ -4,6 +4,7 @@ here, above `fit`, because it reads records; the estimator itself takes plain nu
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 from typing import Any
 
@@ -13,16 +14,22 @@ from fit.model.paper import first_surface
 from fit.online import Estimate, OnlineConfig, OnlineError, OnlineEstimator, Tuning
 from ingest.record import TestRecord
 
+STREAMS = ("gps_speed", "roll_angle", "roll_rate", "distance")
+"""The streams `run_record` feeds, by the number it passes to an observer."""
+Observer = Callable[[OnlineEstimator, float, int, float], object]
+
 
 def run_record(record: TestRecord, *, use_given_events: bool = True, update_s: float = 0.01,
                prior_leave_out: tuple[str, ...] = (), tuning: Tuning | None = None,
-               seed: int = 0) -> OnlineEstimator:
+               seed: int = 0, observe: Observer | None = None) -> OnlineEstimator:
     """Run the estimator over a test record's usable samples in time order and return it (its
     ``estimates``, ``counters``, ``trip_speed_assumed``). ``use_given_events``: tell it the
     record's roll initiation (its time, and the trip speed, roll rate and roll angle there)
     and first contact where the record has them (else it finds them itself). Every channel
     goes in (roll rate, roll angle, positions, GPS speed); between samples more than
-    ``update_s`` apart the estimator is ticked every ``update_s``.
+    ``update_s`` apart the estimator is ticked every ``update_s``. ``observe``, if given, is
+    called after every sample and tick with the estimator, the time (s), the stream (`STREAMS`;
+    -1 for a tick) and the value (SI, roll direction +).
 
     Raises:
         OnlineError: the record has no vehicle or no rotation data.
@@ -65,8 +72,12 @@ def run_record(record: TestRecord, *, use_given_events: bool = True, update_s: f
         if t - last > update_s:  # between sparse samples the clock moves on
             for tick in np.arange(last + update_s, t, update_s):
                 est.tick(float(tick))
+                if observe is not None:
+                    observe(est, float(tick), -1, math.nan)
         last = t
         push[kind](t, value)
+        if observe is not None:
+            observe(est, t, kind, value)
     return est
 
 

@@ -32,13 +32,17 @@ skipped and why. SI units in the messages.
 """ + FORMATS
 
 
+LINGER_S = 1.0
+"""How long the live view serves after the last sample, s."""
+
+
 def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     """Register the subcommand."""
     p = sub.add_parser("estimate", help=HELP, description=DESCRIPTION,
                        formatter_class=argparse.RawDescriptionHelpFormatter)
     add_input_options(p)
-    p.add_argument("-o", "--output", required=True, metavar="OUT.mcap",
-                   help="the MCAP file to write (whole or not at all)")
+    p.add_argument("-o", "--output", metavar="OUT.mcap",
+                   help="the MCAP file to write (whole or not at all); needed unless --live")
     p.add_argument("--json", action="store_true",
                    help="print the run as JSON (phase changes, last prediction, measured, "
                         "skipped samples) instead of the table")
@@ -48,6 +52,20 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
                    help="do not give the estimator the record's trip, contact and speed")
     p.add_argument("--update-s", type=number_in(0.001, 1.0, " s"), default=0.01,
                    help="time between estimates, s (0.001–1; default 0.01: 100 Hz)")
+    live = p.add_argument_group(
+        "live view", "Play the test at its own pace and serve it to Foxglove (Open connection "
+        "> Foxglove WebSocket > ws://127.0.0.1:PORT; layout: docs/foxglove_layout.json): roll "
+        "rate, roll angle, phase, df and θf ± σ, events, skipped samples. No ROS needed.")
+    live.add_argument("--live", action="store_true",
+                      help="run at the record's pace (with --foxglove)")
+    live.add_argument("--foxglove", type=number_in(0, 65535, "", whole=True), nargs="?", const=8765,
+                      metavar="PORT", help="serve a Foxglove WebSocket on 127.0.0.1:PORT "
+                      "(default 8765; 0: any free port, printed)")
+    live.add_argument("--rate", type=number_in(0.01, 1000.0, "×"), default=1.0,
+                      help="play at this multiple of real time (default 1)")
+    live.add_argument("--wait-timeout", type=number_in(0.0, 3600.0, " s"), default=60.0,
+                      help="wait this long for a Foxglove client to subscribe before "
+                           "playing (default 60 s; it plays anyway after)")
     p.set_defaults(run=run)
 
 
@@ -74,10 +92,22 @@ def run(args: argparse.Namespace) -> int:
     from ingest.readers import read_inputs
     from ingest.replay import run_record
 
+    if args.live != (args.foxglove is not None):
+        raise IngestError("--live and --foxglove go together: --live --foxglove [PORT]")
+    if args.output is None and not args.live:
+        raise IngestError("say where to write the estimates: -o OUT.mcap (or play them live: "
+                          "--live --foxglove [PORT])")
     record = read_inputs(args.inputs, ingest_options(args))
+    view = _live_view(record, args) if args.live else None
     start = time.perf_counter()
-    estimator = run_record(record, use_given_events=not args.detect_events,
-                           update_s=args.update_s)
+    try:
+        estimator = run_record(record, use_given_events=not args.detect_events,
+                               update_s=args.update_s,
+                               observe=None if view is None else view[1])
+    finally:
+        if view is not None:
+            time.sleep(LINGER_S)  # the clients' last messages are still being sent
+            view[0].stop()
     estimates = estimator.estimates
     elapsed = time.perf_counter() - start
     from_positions = estimator.trip_speed_from_positions
@@ -91,6 +121,12 @@ def run(args: argparse.Namespace) -> int:
               "initiation (none given, no GPS speed before trip)", file=sys.stderr)
     if not estimates:
         raise IngestError(f"{record.test_id}: the estimator produced no estimate")
+    if args.output is None:
+        if args.json:
+            print(_json(record, estimates, estimator, elapsed))
+        else:
+            _print_summary(record, estimates, estimator, elapsed)
+        return 0
     # the estimates file is the record (every channel, its metadata) plus /rollover/estimate
     store = rt.typestore()
     offset_ns = clock_offset_ns(record)
@@ -122,6 +158,29 @@ def run(args: argparse.Namespace) -> int:
             raise IngestError(f"{args.plot}: cannot write: {exc}") from None
         print(f"wrote {args.plot}", file=sys.stderr)
     return 0
+
+
+def _live_view(record: Any, args: argparse.Namespace) -> tuple[Any, Any]:
+    """Start the Foxglove server, wait for a client, and return it with its paced observer.
+
+    Raises:
+        IngestError: the port cannot be served.
+    """
+    from ingest.errors import IngestError
+    from ingest.mcap_record import clock_offset_ns
+    from rollover_ros.live_view import LiveView, paced
+
+    try:
+        view = LiveView(args.foxglove, clock_offset_ns(record), name=f"rollover {record.test_id}")
+    except Exception as exc:  # foxglove-sdk: the port is taken or cannot be bound
+        raise IngestError(f"cannot serve Foxglove on 127.0.0.1:{args.foxglove}: {exc}") from None
+    print(f"serving {record.test_id} to Foxglove at {view.url} (loopback only); waiting up "
+          f"to {args.wait_timeout:g} s for a client to subscribe", file=sys.stderr, flush=True)
+    if not view.wait_for_client(args.wait_timeout):
+        print("note: no client subscribed; playing anyway", file=sys.stderr, flush=True)
+    starts = [ch.t_s[0] for ch in (record.roll_rate, record.roll_angle, record.distance,
+                                   record.gps_speed) if ch is not None and ch.t_s.size]
+    return view, paced(view.observe, min(starts), args.rate)
 
 
 def _print_summary(record: Any, estimates: Any, estimator: Any, elapsed: float) -> None:

@@ -1,0 +1,158 @@
+"""A live view in Foxglove without ROS: the estimator's run served on a Foxglove WebSocket.
+
+`LiveView` starts a foxglove-sdk WebSocket server on 127.0.0.1 (loopback only) and logs JSON
+messages on these channels, stamped with the record's clock (ns):
+
+- ``/roll_rate``: ``t_s``, ``roll_rate_deg_s`` (each sample fed, roll direction +);
+- ``/roll_angle``: ``t_s``, ``roll_angle_deg`` (each measured angle fed);
+- ``/rollover/estimate``: every estimate — ``phase`` (name), ``phase_index`` (0 pre-trip …
+  4 rest), ``phase_probability`` (by name), ``df_ft``, ``df_sd_ft``, ``thetaf_rolls``,
+  ``thetaf_sd_rolls``, ``tf_s``, their ``±`` bounds (``df_lo_ft``/``df_hi_ft``,
+  ``thetaf_lo_rolls``/``thetaf_hi_rolls``), the filtered roll rate and angle; null where
+  there is no prediction yet;
+- ``/rollover/events``: roll initiation, first contact, peak roll rate as each is found
+  (``event``, ``t_s``);
+- ``/diagnostics``: once a second, the samples skipped by reason.
+
+`paced` turns `ingest.replay.run_record`'s observer into a player: it sleeps so that the
+record's time runs at ``rate`` × the wall clock. The layout in ``docs/foxglove_layout.json``
+plots these channels.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import threading
+import time
+from collections.abc import Callable
+from typing import Any
+
+from fit.model import Phase
+from fit.model.units import m_to_ft, rad_to_deg, rad_to_rolls
+from fit.online import Estimate, OnlineEstimator
+
+HOST = "127.0.0.1"
+PHASES = [p.name.lower() for p in Phase]
+SETTLE_S = 0.3
+"""After a client's first subscription, how long its others have to arrive, s."""
+
+
+def _num(x: float | None) -> float | None:
+    """A finite number, or None (JSON null) for NaN and infinities."""
+    return None if x is None or not math.isfinite(x) else float(x)
+
+
+def _schema(**props: str) -> dict[str, Any]:
+    return {"type": "object", "properties": {k: {"type": v} for k, v in props.items()}}
+
+
+def estimate_json(est: Estimate) -> dict[str, Any]:
+    """One estimate as the /rollover/estimate JSON message (paper units and SI)."""
+    df, dsd = m_to_ft(est.df_m), m_to_ft(est.df_sd_m)
+    th, tsd = rad_to_rolls(est.thetaf_rad), rad_to_rolls(est.thetaf_sd_rad)
+    return {
+        "t_s": est.t_s, "phase": PHASES[int(est.phase)], "phase_index": int(est.phase),
+        "phase_probability": dict(zip(PHASES, map(float, est.phase_probability),
+                                      strict=True)),
+        "df_ft": _num(df), "df_sd_ft": _num(dsd), "df_lo_ft": _num(df - dsd),
+        "df_hi_ft": _num(df + dsd), "thetaf_rolls": _num(th), "thetaf_sd_rolls": _num(tsd),
+        "thetaf_lo_rolls": _num(th - tsd), "thetaf_hi_rolls": _num(th + tsd),
+        "tf_s": _num(est.tf_s), "tf_sd_s": _num(est.tf_sd_s),
+        "roll_rate_deg_s": _num(rad_to_deg(est.roll_rate_rad_s)),
+        "roll_angle_rolls": _num(rad_to_rolls(est.roll_angle_rad)),
+        "df_m": _num(est.df_m), "thetaf_rad": _num(est.thetaf_rad),
+    }
+
+
+class LiveView:
+    """The Foxglove WebSocket server and its channels.
+
+    Raises:
+        RuntimeError (from foxglove-sdk): the port cannot be bound.
+    """
+
+    def __init__(self, port: int, offset_ns: int, name: str = "rollover") -> None:
+        import foxglove
+        from foxglove.websocket import ServerListener
+
+        subscribed = self.subscribed = threading.Event()
+
+        class _Listener(ServerListener):
+            def on_subscribe(self, client: Any, channel: Any) -> None:
+                subscribed.set()
+
+        self._server = foxglove.start_server(name=name, host=HOST, port=port,
+                                             server_listener=_Listener())
+        self.port: int = int(self._server.port)
+        self._offset_ns = offset_ns
+
+        def channel(topic: str, schema: dict[str, Any]) -> Any:
+            return foxglove.Channel(topic, schema=schema, message_encoding="json")
+
+        self._rate = channel("/roll_rate", _schema(t_s="number", roll_rate_deg_s="number"))
+        self._angle = channel("/roll_angle", _schema(t_s="number", roll_angle_deg="number"))
+        self._estimate = channel("/rollover/estimate", _schema(
+            t_s="number", phase="string", phase_index="integer", df_ft="number",
+            df_sd_ft="number", thetaf_rolls="number", thetaf_sd_rolls="number",
+            tf_s="number"))
+        self._events = channel("/rollover/events", _schema(event="string", t_s="number"))
+        self._diag = channel("/diagnostics", _schema(t_s="number", skipped="object"))
+        self._sent = 0
+        self._events_seen: set[str] = set()
+        self._next_diag_s = -math.inf
+
+    @property
+    def url(self) -> str:
+        """The server's address, for Foxglove's "Open connection"."""
+        return f"ws://{HOST}:{self.port}"
+
+    def wait_for_client(self, timeout_s: float) -> bool:
+        """Wait until a client subscribes to a channel (or ``timeout_s``); True if one did.
+        A client subscribes to its channels one after another: the others get a moment."""
+        if not self.subscribed.wait(timeout_s):
+            return False
+        time.sleep(SETTLE_S)
+        return True
+
+    def _log(self, channel: Any, msg: dict[str, Any], t_s: float) -> None:
+        channel.log(msg, log_time=max(round(t_s * 1e9) + self._offset_ns, 0))
+
+    def observe(self, est: OnlineEstimator, t_s: float, stream: int, value: float) -> None:
+        """An observer for `ingest.replay.run_record`: log the sample and what is new."""
+        if stream == 2:
+            self._log(self._rate, {"t_s": t_s, "roll_rate_deg_s": rad_to_deg(value)}, t_s)
+        elif stream == 1:
+            self._log(self._angle, {"t_s": t_s, "roll_angle_deg": rad_to_deg(value)}, t_s)
+        estimates = est.estimates
+        for e in estimates[self._sent:]:
+            self._log(self._estimate, estimate_json(e), e.t_s)
+            for name, at in (("roll initiation", e.trip_s), ("first contact",
+                             e.first_contact_s), ("peak roll rate", e.peak_s)):
+                if at is not None and name not in self._events_seen:
+                    self._events_seen.add(name)
+                    self._log(self._events, {"event": name, "t_s": at}, e.t_s)
+        self._sent = len(estimates)
+        if t_s >= self._next_diag_s:
+            self._next_diag_s = t_s + 1.0
+            self._log(self._diag, {"t_s": t_s,
+                                   "skipped": dataclasses.asdict(est.counters)}, t_s)
+
+    def stop(self) -> None:
+        """Stop the server."""
+        self._server.stop()
+
+
+def paced(observe: Callable[[OnlineEstimator, float, int, float], None], start_s: float,
+          rate: float) -> Callable[[OnlineEstimator, float, int, float], None]:
+    """``observe`` called at the record's pace: record time ``start_s`` is now, and the
+    record's time runs at ``rate`` × the wall clock."""
+    wall0 = time.monotonic()
+
+    def call(est: OnlineEstimator, t_s: float, stream: int, value: float) -> None:
+        ahead = (t_s - start_s) / rate - (time.monotonic() - wall0)
+        if ahead > 0.005:
+            time.sleep(ahead)
+        observe(est, t_s, stream, value)
+
+    return call
