@@ -1,6 +1,6 @@
 """Vector BLF logs read in bulk: classic CAN frames as numpy arrays, no object per frame.
 
-python-can's `BLFReader` builds a `can.Message` for every frame (about 2.4 µs each here); a
+python-can's `BLFReader` builds a `can.Message` for every frame (a few µs each); a
 10⁶-frame log then spends most of its ingest in the reader. This module reads the same
 objects the same way into arrays: the log containers are decompressed (zlib) and joined into
 one stream, as the reader does; the stream is walked in runs of objects with identical headers
