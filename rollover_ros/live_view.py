@@ -31,9 +31,11 @@ from typing import Any
 from fit.model import Phase
 from fit.model.units import m_to_ft, rad_to_deg, rad_to_rolls
 from fit.online import Estimate, OnlineEstimator
+from ingest.replay import STREAMS
 
 HOST = "127.0.0.1"
 PHASES = [p.name.lower() for p in Phase]
+ROLL_RATE, ROLL_ANGLE = STREAMS.index("roll_rate"), STREAMS.index("roll_angle")
 SETTLE_S = 0.3
 """After a client's first subscription, how long its others have to arrive, s."""
 
@@ -120,9 +122,9 @@ class LiveView:
 
     def observe(self, est: OnlineEstimator, t_s: float, stream: int, value: float) -> None:
         """An observer for `ingest.replay.run_record`: log the sample and what is new."""
-        if stream == 2:
+        if stream == ROLL_RATE:
             self._log(self._rate, {"t_s": t_s, "roll_rate_deg_s": rad_to_deg(value)}, t_s)
-        elif stream == 1:
+        elif stream == ROLL_ANGLE:
             self._log(self._angle, {"t_s": t_s, "roll_angle_deg": rad_to_deg(value)}, t_s)
         estimates = est.estimates
         for e in estimates[self._sent:]:
@@ -143,14 +145,16 @@ class LiveView:
         self._server.stop()
 
 
-def paced(observe: Callable[[OnlineEstimator, float, int, float], None], start_s: float,
+def paced(observe: Callable[[OnlineEstimator, float, int, float], None],
           rate: float) -> Callable[[OnlineEstimator, float, int, float], None]:
-    """``observe`` called at the record's pace: record time ``start_s`` is now, and the
+    """``observe`` called at the record's pace: the first call's record time is then, and the
     record's time runs at ``rate`` × the wall clock."""
-    wall0 = time.monotonic()
+    start: list[float] = []  # record time and wall time of the first call
 
     def call(est: OnlineEstimator, t_s: float, stream: int, value: float) -> None:
-        ahead = (t_s - start_s) / rate - (time.monotonic() - wall0)
+        if not start:
+            start.extend((t_s, time.monotonic()))
+        ahead = (t_s - start[0]) / rate - (time.monotonic() - start[1])
         if ahead > 0.005:
             time.sleep(ahead)
         observe(est, t_s, stream, value)

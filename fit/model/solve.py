@@ -285,15 +285,7 @@ def _solve_core(sv: dict[str, FloatArray], h1: FloatArray, splits: FloatArray,
     shape = r.shape
     n_seg = h1.shape[-1]
     seg_start = np.concatenate([t1[..., np.newaxis], splits], axis=-1)
-    in_domain = np.isfinite(h1).all(axis=-1) & np.isfinite(splits).all(axis=-1)
-    with np.errstate(invalid="ignore"):
-        for x in sv.values():
-            in_domain &= np.isfinite(x)
-        for x in (r, k, v0, fs):
-            in_domain &= x > 0
-        in_domain &= (w0 >= 0) & (t1 >= 0)
-        if n_seg > 1:
-            in_domain &= (np.diff(seg_start, axis=-1) > 0).all(axis=-1)
+    in_domain = ~np.logical_or.reduce(list(_domain(sv, h1, splits, seg_start)[0].values()))
 
     with np.errstate(all="ignore"):
         # Airborne.

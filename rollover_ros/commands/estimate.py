@@ -82,13 +82,9 @@ def estimate_message(est: Any, store: Any, stamp_ns: int | None = None) -> Any:
 
 def run(args: argparse.Namespace) -> int:
     """Estimate and write. Raises RolloverError for bad input."""
-    import numpy as np
-
     from fit.model.units import m_s_to_mph
     from fit.online import ASSUMED_V0_M_S
-    from ingest import ros_types as rt
     from ingest.errors import IngestError
-    from ingest.mcap_record import TopicMessages, clock_offset_ns, write_record
     from ingest.readers import read_inputs
     from ingest.replay import run_record
 
@@ -121,29 +117,14 @@ def run(args: argparse.Namespace) -> int:
               "initiation (none given, no GPS speed before trip)", file=sys.stderr)
     if not estimates:
         raise IngestError(f"{record.test_id}: the estimator produced no estimate")
-    if args.output is None:
-        if args.json:
-            print(_json(record, estimates, estimator, elapsed))
-        else:
-            _print_summary(record, estimates, estimator, elapsed)
-        return 0
-    # the estimates file is the record (every channel, its metadata) plus /rollover/estimate
-    store = rt.typestore()
-    offset_ns = clock_offset_ns(record)
-    t_ns = np.array([max(round(est.t_s * 1e9) + offset_ns, 0) for est in estimates],
-                    dtype=np.int64)
-    payloads = [bytes(store.serialize_cdr(estimate_message(est, store, int(t)), rt.ESTIMATE))
-                for est, t in zip(estimates, t_ns.tolist(), strict=True)]
-    block = np.frombuffer(b"".join(payloads), dtype=np.uint8).reshape(len(payloads), -1)
-    write_record(record, args.output,
-                 extra=[TopicMessages("/rollover/estimate", rt.ESTIMATE, t_ns, block)],
-                 custom={"rollover.estimate": f"test {record.test_id}; synthetic "
-                                              f"{record.synthetic}"})
+    if args.output is not None:
+        _write_estimates(record, estimates, args.output)
     if args.json:
         print(_json(record, estimates, estimator, elapsed))
     else:
         _print_summary(record, estimates, estimator, elapsed)
-    print(f"wrote {args.output}", file=sys.stderr)
+    if args.output is not None:
+        print(f"wrote {args.output}", file=sys.stderr)
     if args.plot:
         from fit.present.figures import save_png
         from fit.present.online_figures import estimates_figure
@@ -158,6 +139,27 @@ def run(args: argparse.Namespace) -> int:
             raise IngestError(f"{args.plot}: cannot write: {exc}") from None
         print(f"wrote {args.plot}", file=sys.stderr)
     return 0
+
+
+def _write_estimates(record: Any, estimates: Any, output: str) -> None:
+    """Write the estimates file: the record (every channel, its metadata) plus
+    /rollover/estimate. Raises IngestError where it cannot be written."""
+    import numpy as np
+
+    from ingest import ros_types as rt
+    from ingest.mcap_record import TopicMessages, clock_offset_ns, write_record
+
+    store = rt.typestore()
+    offset_ns = clock_offset_ns(record)
+    t_ns = np.array([max(round(est.t_s * 1e9) + offset_ns, 0) for est in estimates],
+                    dtype=np.int64)
+    payloads = [bytes(store.serialize_cdr(estimate_message(est, store, int(t)), rt.ESTIMATE))
+                for est, t in zip(estimates, t_ns.tolist(), strict=True)]
+    block = np.frombuffer(b"".join(payloads), dtype=np.uint8).reshape(len(payloads), -1)
+    write_record(record, output,
+                 extra=[TopicMessages("/rollover/estimate", rt.ESTIMATE, t_ns, block)],
+                 custom={"rollover.estimate": f"test {record.test_id}; synthetic "
+                                              f"{record.synthetic}"})
 
 
 def _live_view(record: Any, args: argparse.Namespace) -> tuple[Any, Any]:
@@ -178,9 +180,7 @@ def _live_view(record: Any, args: argparse.Namespace) -> tuple[Any, Any]:
           f"to {args.wait_timeout:g} s for a client to subscribe", file=sys.stderr, flush=True)
     if not view.wait_for_client(args.wait_timeout):
         print("note: no client subscribed; playing anyway", file=sys.stderr, flush=True)
-    starts = [ch.t_s[0] for ch in (record.roll_rate, record.roll_angle, record.distance,
-                                   record.gps_speed) if ch is not None and ch.t_s.size]
-    return view, paced(view.observe, min(starts), args.rate)
+    return view, paced(view.observe, args.rate)
 
 
 def _print_summary(record: Any, estimates: Any, estimator: Any, elapsed: float) -> None:
