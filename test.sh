@@ -5,6 +5,7 @@ set -euo pipefail
 cd "$(dirname "$0")"
 scripts/venv.sh dev
 scripts/ros.sh
+scripts/browser.sh
 export FASTDDS_DEFAULT_PROFILES_FILE="$PWD/rollover_ros/config/fastdds_loopback.xml"
 status=0
 .venv/bin/python -m pytest "$@" || status=$?

@@ -3,7 +3,8 @@ Figure 3; across tests its Figures 4, 5 and 6."""
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -12,7 +13,7 @@ from fit.inference.fitter import Observations
 from fit.inference.setup_fit import TestFit
 from fit.model import Phase, Solution, history
 from fit.model.paper import first_surface
-from fit.model.units import m_s_to_mph, m_to_ft, rad_to_deg, rad_to_rolls
+from fit.model.units import G_STANDARD_M_S2, m_s_to_mph, m_to_ft, rad_to_deg, rad_to_rolls
 from fit.present.figures import PHASE_COLOURS
 
 if TYPE_CHECKING:
@@ -77,69 +78,102 @@ def fit_figure(tf: TestFit) -> Figure:
     return fig
 
 
-def _alpha1(sol: Solution) -> float:
-    return float(rad_to_deg(np.ravel(sol.alpha1_rad_s2)[0]))
+@dataclass(frozen=True)
+class FittedPoint:
+    """One test on the across-test figures: its id, the surface it slid on (as the record
+    names it), its fitted quantities in SI by `fit.present.fit_report` key (``a1``,
+    ``alpha1[0]``, ``h1_over_r[0]``, ``h1[1]`` where the sliding phase is split, ...) and the
+    g of the fit, m/s² (accelerations are drawn in g)."""
+
+    test_id: str
+    surface: str
+    quantities: Mapping[str, float | None]
+    g_m_s2: float = G_STANDARD_M_S2
+
+    @classmethod
+    def of(cls, tf: TestFit, surface: str) -> FittedPoint:
+        """The point of a fit."""
+        from fit.present.fit_report import fit_dict
+
+        doc = fit_dict(tf)
+        return cls(tf.setup.test_id, surface,
+                   {k: v["si"] for k, v in doc["quantities"].items()}, doc["g_m_s2"])
+
+    def get(self, key: str) -> float:
+        """A quantity, NaN where not fitted."""
+        v = self.quantities.get(key)
+        return float("nan") if v is None else float(v)
+
+    @property
+    def split(self) -> bool:
+        """Whether the sliding phase was fitted in more than one segment."""
+        return "h1[1]" in self.quantities
+
+    @property
+    def dirt(self) -> bool:
+        return first_surface(self.surface) == "dirt"
 
 
-def accelerations_figure(fits: Sequence[TestFit], surfaces: Sequence[str]) -> Figure:
+def accelerations_figure(points: Sequence[FittedPoint]) -> Figure:
     """Translational vs roll acceleration per phase (the paper's Figures 4 and 5); tests with a
     split sliding phase are left out of the sliding panel, as the paper's Figure 4 does."""
     from matplotlib.figure import Figure
+    from matplotlib.lines import Line2D
 
     fig = Figure(figsize=(10.0, 4.5), layout="constrained")
     ax = fig.subplots(1, 2)
-    for tf, surface in zip(fits, surfaces, strict=True):
-        sol = tf.point.solution
-        colour = "C1" if first_surface(surface) == "dirt" else "C0"
-        if tf.point.segments == 1:
-            ax[0].plot(float(sol.a1_g), _alpha1(sol), "o", color=colour)
-            ax[0].annotate(tf.setup.test_id, (float(sol.a1_g), _alpha1(sol)), fontsize=8,
-                           xytext=(3, 3), textcoords="offset points")
-        a2, al2 = float(sol.a2_g), float(rad_to_deg(float(sol.alpha2_rad_s2)))
-        ax[1].plot(a2, al2, "o", color=colour)
-        ax[1].annotate(tf.setup.test_id, (a2, al2), fontsize=8, xytext=(3, 3),
-                       textcoords="offset points")
+    for p in points:
+        colour = "C1" if p.dirt else "C0"
+        g = p.g_m_s2
+        for panel, a_key, alpha_key in ((0, "a1", "alpha1[0]"), (1, "a2", "alpha2")):
+            if panel == 0 and p.split:
+                continue
+            x, y = p.get(a_key) / g, float(rad_to_deg(p.get(alpha_key)))
+            if not (np.isfinite(x) and np.isfinite(y)):
+                continue
+            ax[panel].plot(x, y, "o", color=colour)
+            ax[panel].annotate(p.test_id, (x, y), fontsize=8, xytext=(3, 3),
+                               textcoords="offset points")
     ax[0].set(xlabel="a1 (g)", ylabel="α1 (deg/s²)", title="sliding (one segment)")
     ax[1].set(xlabel="a2 (g)", ylabel="α2 (deg/s²)", title="rolling")
     for a in ax:
         a.grid(alpha=0.3)
-    from matplotlib.lines import Line2D
-
     handles = [Line2D([], [], marker="o", ls="", color="C0", label="pavement first"),
                Line2D([], [], marker="o", ls="", color="C1", label="dirt first")]
     ax[1].legend(handles=handles, fontsize="small")
     return fig
 
 
-def surface_figure(fits: Sequence[TestFit], surfaces: Sequence[str]) -> Figure:
+_BY_SURFACE = ("f_s", "h1/r", "h2/r", "f2", "t2/tf", "θ2/θf", "d2/df")
+
+
+def _surface_values(p: FittedPoint) -> list[float]:
+    """The quantities of `surface_figure` (f2 = −a2/g: the rolling drag coefficient)."""
+    return [p.get("f_s"), p.get("h1_over_r[0]"), p.get("h2_over_r"),
+            -p.get("a2") / p.g_m_s2, p.get("t2_over_tf"),
+            p.get("theta2_over_thetaf"), p.get("d2_over_df")]
+
+
+def surface_figure(points: Sequence[FittedPoint]) -> Figure:
     """Fitted quantities by the surface the vehicle slid on (the paper's Figure 6): means and
     the tests, pavement vs dirt (the first surface named)."""
     from matplotlib.figure import Figure
 
-    def q(tf: TestFit) -> dict[str, float]:
-        sol = tf.point.solution
-        return {"f_s": float(np.asarray(sol.params.f_s)),
-                "h1/r": float(np.ravel(sol.params.h1_segments_m())[0] / float(sol.r_m)),
-                "h2/r": float(np.asarray(sol.params.h2_m) / float(sol.r_m)),
-                "f2": float(sol.f2), "t2/tf": float(sol.t2_over_tf),
-                "θ2/θf": float(sol.theta2_over_thetaf), "d2/df": float(sol.d2_over_df)}
-
-    values = [q(tf) for tf in fits]
-    dirt = np.array([first_surface(s) == "dirt" for s in surfaces])
-    names = list(values[0])
+    dirt = np.array([p.dirt for p in points], dtype=bool)
+    values = np.array([_surface_values(p) for p in points]).reshape(len(points), -1)
     fig = Figure(figsize=(10.0, 4.2), layout="constrained")
     ax = fig.subplots(1, 1)
-    x = np.arange(len(names))
+    x = np.arange(len(_BY_SURFACE))
     for group, offset, colour, label in ((~dirt, -0.18, "C0", "pavement"),
                                          (dirt, 0.18, "C1", "dirt")):
         if not group.any():
             continue
-        arr = np.array([[v[n] for n in names] for v, g in zip(values, group, strict=True) if g])
-        ax.bar(x + offset, arr.mean(axis=0), 0.34, color=colour, alpha=0.5,
+        arr = values[group]
+        ax.bar(x + offset, np.nanmean(arr, axis=0), 0.34, color=colour, alpha=0.5,
                label=f"{label} (n = {arr.shape[0]})")
         for row in arr:
             ax.plot(x + offset, row, ".", color=colour)
-    ax.set_xticks(x, names)
+    ax.set_xticks(x, _BY_SURFACE)
     ax.set_ylabel("value")
     ax.grid(alpha=0.3, axis="y")
     ax.legend(fontsize="small")
@@ -151,8 +185,7 @@ def table3_figures(fitted: Sequence[FittedTest]) -> dict[str, Figure]:
     """The figures of a Table 3 refit by file name: each test's fit (``fit_<ID>.png``), and
     across tests the accelerations (``accelerations.png``) and surfaces (``surfaces.png``)."""
     figures = {f"fit_{f.test.test_id}.png": fit_figure(f.fit) for f in fitted}
-    fits = [f.fit for f in fitted]
-    surfaces = [f.test.surface for f in fitted]
-    figures["accelerations.png"] = accelerations_figure(fits, surfaces)
-    figures["surfaces.png"] = surface_figure(fits, surfaces)
+    points = [FittedPoint.of(f.fit, f.test.surface) for f in fitted]
+    figures["accelerations.png"] = accelerations_figure(points)
+    figures["surfaces.png"] = surface_figure(points)
     return figures

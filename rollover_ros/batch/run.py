@@ -1,16 +1,14 @@
 """A batch on Dask distributed: every test a task on a cluster's workers (a LocalCluster of
-worker processes here, or a running scheduler), retried where a worker dies, the rows
-gathered into ``summary.csv`` as they finish; ``--resume`` skips tests whose outputs exist
-for the same inputs and version."""
+worker processes here, or a running scheduler), retried where a worker dies; the rows, once
+all have finished, into ``summary.csv``, ``summary.parquet`` and ``index.html``. ``--resume``
+skips tests whose outputs exist for the same inputs and version."""
 
 from __future__ import annotations
 
-import csv
-import io
 import json
 import sys
 from collections.abc import Callable, Sequence
-from dataclasses import asdict, fields
+from dataclasses import fields
 from pathlib import Path
 from typing import Any
 
@@ -20,6 +18,8 @@ from rollover_ros.batch.discover import TestSpec
 from rollover_ros.batch.task import ROW_FILE, Row, process
 
 SUMMARY = "summary.csv"
+SUMMARY_PARQUET = "summary.parquet"
+INDEX = "index.html"
 
 
 def done_before(spec: TestSpec, out_dir: Path) -> Row | None:
@@ -34,39 +34,16 @@ def done_before(spec: TestSpec, out_dir: Path) -> Row | None:
     return row if same else None
 
 
-def summary_csv(rows: Sequence[Row]) -> str:
-    """One line per test: the row's fields, then every fitted quantity (SI) as ``q_<name>``."""
-    plain = [f.name for f in fields(Row) if f.name != "quantities"]
-    names = sorted({name for row in rows for name in row.quantities})
-    buf = io.StringIO()
-    writer = csv.writer(buf, lineterminator="\n")
-    writer.writerow(plain + [f"q_{n}" for n in names])
-    for row in sorted(rows, key=lambda r: r.test_id):
-        values = asdict(row)
-        cells = []
-        for name in plain:
-            v = values[name]
-            if v is None:
-                cells.append("")
-            elif isinstance(v, list | tuple):
-                cells.append(" ".join(f"{x:.6g}" for x in v))
-            else:
-                cells.append(f"{v:.6g}" if isinstance(v, float) else str(v))
-        cells += ["" if row.quantities.get(n) is None else f"{row.quantities[n]:.6g}"
-                  for n in names]
-        writer.writerow(cells)
-    return buf.getvalue()
-
-
 def run_batch(specs: Sequence[TestSpec], out_dir: Path, *, workers: int | None = None,
               scheduler: str | None = None, resume: bool = False, uncertainty: bool = False,
               estimate: bool = True, say: Callable[[str], object] | None = None,
-              step: Callable[[str], object] | None = None) -> list[Row]:
+              step: Callable[[str, bool], object] | None = None) -> list[Row]:
     """Run every test on Dask (``scheduler``: a running one's address; else a LocalCluster of
-    ``workers`` processes, default the core count) and write ``out_dir/summary.csv``.
+    ``workers`` processes, default the core count) and write the programme's files
+    (`write_outputs`).
 
-    Each task is retried twice if its worker dies. ``step(test_id)`` is called as each test
-    finishes (for progress); ``say`` (default: stderr) is told the dashboard address.
+    Each task is retried twice if its worker dies. ``step(test_id, failed)`` is called as each
+    test finishes (for progress); ``say`` (default: stderr) is told the dashboard address.
     """
     from dask.distributed import Client, LocalCluster, as_completed
 
@@ -78,7 +55,7 @@ def run_batch(specs: Sequence[TestSpec], out_dir: Path, *, workers: int | None =
         if earlier is not None:
             rows.append(earlier)
             if step is not None:
-                step(spec.test_id)
+                step(spec.test_id, earlier.status == "error")
         else:
             todo.append(spec)
     if todo:
@@ -97,13 +74,23 @@ def run_batch(specs: Sequence[TestSpec], out_dir: Path, *, workers: int | None =
                 row: Row = future.result()
                 rows.append(row)
                 if step is not None:
-                    step(row.test_id)
+                    step(row.test_id, row.status == "error")
         finally:
             client.close()
             if cluster is not None:
                 cluster.close()
-    write_text_atomic(out_dir / SUMMARY, summary_csv(rows))
+    write_outputs(rows, out_dir)
     return sorted(rows, key=lambda r: r.test_id)
+
+
+def write_outputs(rows: Sequence[Row], out_dir: Path) -> None:
+    """The programme's files: summary.csv, summary.parquet, index.html (each whole)."""
+    from rollover_ros.batch.index import programme_index
+    from rollover_ros.batch.summary import summary_csv, write_summary_parquet
+
+    write_text_atomic(out_dir / SUMMARY, summary_csv(rows))
+    write_summary_parquet(rows, out_dir / SUMMARY_PARQUET)
+    write_text_atomic(out_dir / INDEX, programme_index(rows))
 
 
 def _stderr(text: str) -> None:

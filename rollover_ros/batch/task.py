@@ -1,5 +1,6 @@
 """One test of a batch, as a worker runs it: ingest → fit → the streaming estimator → the
-trip-speed check, every output written whole into the test's folder, and its summary row.
+trip-speed check, every output written whole into the test's folder (the record, ``fit.json``,
+the estimates MCAP, figures, ``report.html``, ``row.json``), and its summary row.
 
 A test that fails gets its error in its row (status ``error``); the batch goes on.
 """
@@ -20,6 +21,9 @@ from rollover_ros.batch.discover import TestSpec
 
 ROW_FILE = "row.json"
 """Each test folder's row: what `--resume` reads back."""
+REPORT_FILE = "report.html"
+FIT_FIGURE = "fit.png"
+ESTIMATES_FIGURE = "estimates.png"
 
 
 @dataclass(frozen=True)
@@ -30,6 +34,7 @@ class Row:
     status: str
     """ok, error, or atypical (fitted, but the model describes it poorly: R² < 0.8)."""
     message: str = ""
+    surface: str = ""
     synthetic: bool | None = None
     inputs: str = ""
     input_hash: str = ""
@@ -61,22 +66,28 @@ def _options(spec: TestSpec) -> Any:
                          trip_time_s=o.get("trip_time"))
 
 
-def _estimator_errors(record: Any) -> dict[str, float | None]:
+def _estimates(record: Any) -> list[Any]:
+    """The streaming estimator's estimates over the record; none where it cannot run (no
+    vehicle or no rotation data: the fit's row stands without them)."""
+    from fit.errors import OnlineError
+    from ingest.replay import run_record
+
+    try:
+        return list(run_record(record).estimates)
+    except OnlineError:
+        return []
+
+
+def _estimator_errors(record: Any, estimates: list[Any]) -> dict[str, float | None]:
     """The streaming estimator's relative errors of df and θf at half the measured rest time
     and at the last update, against the record's measured values."""
-    from fit.errors import OnlineError
     from ingest.events import detect_events
-    from ingest.replay import run_record
 
     out: dict[str, float | None] = {}
     df, thetaf = record.rest_distance_m, record.total_roll_rad
-    try:
-        estimates = run_record(record).estimates
-    except OnlineError:  # no vehicle or no rotation data: the fit's row stands without it
-        return out
-    events = detect_events(record)
     if not estimates or df is None or thetaf is None:
         return out
+    events = detect_events(record)
     trip, rest = events.roll_initiation_s, events.rest_s
     if trip is not None and rest is not None:
         half = trip + 0.5 * (rest - trip)
@@ -86,6 +97,30 @@ def _estimator_errors(record: Any) -> dict[str, float | None]:
     last = estimates[-1]
     out["estimate_rest_df_error"] = _num(last.df_m / df - 1)
     out["estimate_rest_thetaf_error"] = _num(last.thetaf_rad / thetaf - 1)
+    return out
+
+
+def _png(fig: Any, path: Path) -> bytes:
+    """Save a figure (atomically) and return its bytes for the report."""
+    from fit.present.figures import save_png
+
+    save_png(fig, path)
+    return path.read_bytes()
+
+
+def _figures(folder: Path, record: Any, tf: Any, estimates: list[Any]) -> dict[str, bytes]:
+    """The test's figures, written into its folder: caption → PNG bytes."""
+    from fit.present.fit_figures import fit_figure
+    from fit.present.online_figures import estimates_figure
+
+    mark = " (SYNTHETIC data)" if record.synthetic else ""
+    out = {f"The fit against the data{mark}": _png(fit_figure(tf), folder / FIT_FIGURE)}
+    if estimates:
+        fig = estimates_figure(estimates, measured_df_m=record.rest_distance_m,
+                               measured_thetaf_rad=record.total_roll_rad,
+                               title=f"{record.test_id}: streaming estimates{mark}")
+        out[f"The streaming estimator over the record{mark}"] = _png(
+            fig, folder / ESTIMATES_FIGURE)
     return out
 
 
@@ -116,19 +151,32 @@ def _trip_speed(record: Any, draws: int) -> dict[str, Any]:
 
 def process(spec: TestSpec, out_dir: str, uncertainty: bool = False,
             estimate: bool = True, draws: int = 100_000) -> Row:
-    """Run one test into ``out_dir/<test_id>/`` (record.mcap, fit.json, row.json) and return
-    its row; a failure is its row's message, never an exception (but for Ctrl-C)."""
+    """Run one test into ``out_dir/<test_id>/`` and return its row; a failure is its row's
+    message, never an exception (but for Ctrl-C). The folder gets ``record.mcap``,
+    ``fit.json``, ``estimates.mcap`` (the record plus /rollover/estimate), ``fit.png``,
+    ``estimates.png``, ``report.html`` (also for a failed test: what was read, and the
+    error) and last ``row.json``, each written whole."""
     from ingest.fit_setup import fit_record
+    from ingest.inspect import describe_record
     from ingest.mcap_record import write_record
     from ingest.readers import read_inputs
+    from rollover_ros.estimate_msg import write_estimates
 
     start = time.perf_counter()
     folder = Path(out_dir) / spec.test_id
     base = Row(test_id=spec.test_id, status="error", inputs=" ".join(spec.inputs),
                input_hash=spec.input_hash(), rollover_version=rollover_version())
+    fitted: dict[str, Any] | None = None
+    record_text = ""
+    paper_test_id = None
+    figures: dict[str, bytes] = {}
     try:
         folder.mkdir(parents=True, exist_ok=True)
         record = read_inputs(list(spec.inputs), _options(spec))
+        base = replace(base, surface=record.surface or "", synthetic=record.synthetic)
+        record_text = describe_record(record)
+        if "table3_source" in record.provenance:  # made from that test of the paper
+            paper_test_id = record.test_id
         write_record(record, folder / "record.mcap")
         tf = fit_record(record)
         intervals = trip = None
@@ -141,17 +189,26 @@ def process(spec: TestSpec, out_dir: str, uncertainty: bool = False,
         fitted = fit_document(tf, record.synthetic, intervals, trip)
         write_text_atomic(folder / "fit.json", dumps(fitted) + "\n")
         quantities = {name: _num(q.get("si")) for name, q in fitted["quantities"].items()}
-        extra: dict[str, Any] = {**(_estimator_errors(record) if estimate else {}),
+        estimates = _estimates(record) if estimate else []
+        if estimates:
+            write_estimates(record, estimates, folder / "estimates.mcap")
+        figures = _figures(folder, record, tf, estimates)
+        extra: dict[str, Any] = {**_estimator_errors(record, estimates),
                                  **_trip_speed(record, draws)}
         r2 = [x for x in (tf.point.r2_trans, tf.point.r2_rot) if x is not None]
         row = replace(base, status="atypical" if r2 and min(r2) < 0.8 else "ok",
-                      synthetic=record.synthetic, quantities=quantities,
+                      quantities=quantities,
                       r2_trans=_num(tf.point.r2_trans), r2_rot=_num(tf.point.r2_rot),
                       data_trans=fitted.get("data_trans"), data_rot=fitted.get("data_rot"),
                       seconds=time.perf_counter() - start, **extra)
     except (RolloverError, OSError) as exc:
         row = replace(base, message=" ".join(str(exc).split())[:400],
                       seconds=time.perf_counter() - start)
+    from rollover_ros.batch.report import test_report
+
     with contextlib.suppress(OSError):  # the row still reaches the summary
+        write_text_atomic(folder / REPORT_FILE,
+                          test_report(row, fitted if row.status != "error" else None,
+                                      record_text, figures, paper_test_id))
         write_text_atomic(folder / ROW_FILE, dumps(asdict(row)) + "\n")
     return row

@@ -62,7 +62,7 @@ def run(args: argparse.Namespace) -> int:
     """Run the batch; 0 when every test is ok or atypical, 1 when any is an error."""
     from fit.errors import RolloverError
     from rollover_ros.batch.discover import discover
-    from rollover_ros.batch.run import SUMMARY, run_batch
+    from rollover_ros.batch.run import INDEX, SUMMARY, SUMMARY_PARQUET, run_batch
     from rollover_ros.commands.progress import progress
 
     if args.workers is not None and args.workers < 1:
@@ -77,7 +77,8 @@ def run(args: argparse.Namespace) -> int:
     failed = [r for r in rows if r.status == "error"]
     atypical = [r for r in rows if r.status == "atypical"]
     print(f"{len(rows)} tests: {len(rows) - len(failed) - len(atypical)} ok, "
-          f"{len(atypical)} atypical, {len(failed)} failed; wrote {out / SUMMARY}")
+          f"{len(atypical)} atypical, {len(failed)} failed; wrote {out / SUMMARY}, "
+          f"{out / SUMMARY_PARQUET}, {out / INDEX}")
     for row in failed:
         print(f"  {row.test_id}: {row.message}")
     return 1 if failed else 0

@@ -69,17 +69,6 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
     p.set_defaults(run=run)
 
 
-def estimate_message(est: Any, store: Any, stamp_ns: int | None = None) -> Any:
-    """A rollover_msgs/msg/RolloverEstimate from an `fit.online.Estimate`, stamped with
-    ``stamp_ns`` (default: its time in ns)."""
-    from ingest import ros_types as rt
-    from rollover_ros.estimate_msg import estimate_fields
-
-    t_ns = round(est.t_s * 1e9) if stamp_ns is None else stamp_ns
-    return store.types[rt.ESTIMATE](header=rt.header(t_ns, "base_link"),
-                                    **estimate_fields(est))
-
-
 def run(args: argparse.Namespace) -> int:
     """Estimate and write. Raises RolloverError for bad input."""
     from fit.model.units import m_s_to_mph
@@ -118,7 +107,9 @@ def run(args: argparse.Namespace) -> int:
     if not estimates:
         raise IngestError(f"{record.test_id}: the estimator produced no estimate")
     if args.output is not None:
-        _write_estimates(record, estimates, args.output)
+        from rollover_ros.estimate_msg import write_estimates
+
+        write_estimates(record, estimates, args.output)
     if args.json:
         print(_json(record, estimates, estimator, elapsed))
     else:
@@ -139,27 +130,6 @@ def run(args: argparse.Namespace) -> int:
             raise IngestError(f"{args.plot}: cannot write: {exc}") from None
         print(f"wrote {args.plot}", file=sys.stderr)
     return 0
-
-
-def _write_estimates(record: Any, estimates: Any, output: str) -> None:
-    """Write the estimates file: the record (every channel, its metadata) plus
-    /rollover/estimate. Raises IngestError where it cannot be written."""
-    import numpy as np
-
-    from ingest import ros_types as rt
-    from ingest.mcap_record import TopicMessages, clock_offset_ns, write_record
-
-    store = rt.typestore()
-    offset_ns = clock_offset_ns(record)
-    t_ns = np.array([max(round(est.t_s * 1e9) + offset_ns, 0) for est in estimates],
-                    dtype=np.int64)
-    payloads = [bytes(store.serialize_cdr(estimate_message(est, store, int(t)), rt.ESTIMATE))
-                for est, t in zip(estimates, t_ns.tolist(), strict=True)]
-    block = np.frombuffer(b"".join(payloads), dtype=np.uint8).reshape(len(payloads), -1)
-    write_record(record, output,
-                 extra=[TopicMessages("/rollover/estimate", rt.ESTIMATE, t_ns, block)],
-                 custom={"rollover.estimate": f"test {record.test_id}; synthetic "
-                                              f"{record.synthetic}"})
 
 
 def _live_view(record: Any, args: argparse.Namespace) -> tuple[Any, Any]:

@@ -3,19 +3,30 @@
 from __future__ import annotations
 
 import sys
-from collections.abc import Callable, Iterator
+from collections.abc import Iterator
 from contextlib import contextmanager
+from typing import Protocol
+
+
+class Step(Protocol):
+    """Called as each step is done: its name, and whether it failed."""
+
+    def __call__(self, name: str, failed: bool = False) -> None: ...
 
 
 @contextmanager
-def progress(total: int, what: str) -> Iterator[Callable[[str], None]]:
-    """A bar of ``total`` steps named ``what``; yields ``step(name)``, called as each is done
-    (the name shown beside the bar). Nothing is drawn when stderr is not a terminal."""
+def progress(total: int, what: str) -> Iterator[Step]:
+    """A bar of ``total`` steps named ``what`` with the time left; yields ``step(name,
+    failed=False)``, called as each is done (the last name and the failures so far shown
+    beside the bar). Nothing is drawn when stderr is not a terminal."""
     from tqdm import tqdm
 
+    failures = [0]
     with tqdm(total=total, desc=what, unit=" tests", file=sys.stderr, leave=False,
               disable=not sys.stderr.isatty()) as bar:
-        def step(name: str) -> None:
-            bar.set_postfix_str(name, refresh=False)
+        def step(name: str, failed: bool = False) -> None:
+            failures[0] += failed
+            bar.set_postfix_str(f"{name}; {failures[0]} failed" if failures[0] else name,
+                                refresh=False)
             bar.update(1)
         yield step

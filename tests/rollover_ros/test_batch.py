@@ -1,22 +1,28 @@
 """``rollover batch`` on a real Dask LocalCluster: every test a row, failures as rows, results
-as ``rollover fit`` gives them, an interrupted batch resumed with every test exactly once."""
+as ``rollover fit`` gives them, the Parquet summary, the reports and the index (rendered in a
+headless Chromium), an interrupted batch resumed with every test exactly once, a killed
+worker's tasks run again."""
 
 from __future__ import annotations
 
 import csv
 import json
+import os
 import shutil
 import signal
 import subprocess
 import sys
 import time
+from dataclasses import dataclass
 from pathlib import Path
 
 import pytest
 
 from ingest.errors import IngestError
 from rollover_ros.batch.discover import discover
-from rollover_ros.batch.run import SUMMARY, run_batch
+from rollover_ros.batch.run import INDEX, SUMMARY, SUMMARY_PARQUET, run_batch
+from rollover_ros.batch.report import paper_column
+from rollover_ros.batch.task import REPORT_FILE, Row
 from rollover_ros.cli import main
 
 BAGS = Path(__file__).resolve().parents[2] / "bags"
@@ -50,19 +56,35 @@ def test_discover_finds_records_and_test_folders_once(tmp_path: Path) -> None:
     assert [(s.test_id, s.options) for s in specs] == [("T1", {}), ("T2", {"dbc": "rr3k"})]
 
 
+@dataclass(frozen=True)
+class Batch:
+    programme: Path
+    out: Path
+    rows: list[Row]
+    said: list[str]
+
+
+@pytest.fixture(scope="module")
+def batch(tmp_path_factory: pytest.TempPathFactory) -> Batch:
+    """One 2-worker batch over bags/ plus two broken inputs, shared by the tests below."""
+    root = tmp_path_factory.mktemp("batch")
+    programme = _programme(root / "programme")
+    said: list[str] = []
+    rows = run_batch(discover([programme]), root / "out", workers=2, say=said.append)
+    return Batch(programme, root / "out", rows, said)
+
+
 def test_a_two_worker_batch_gives_every_row_and_fit_json_as_rollover_fit(
-        tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
-    programme = _programme(tmp_path / "programme")
-    out = tmp_path / "out"
-    rows = run_batch(discover([programme]), out, workers=2)
-    assert "Dask dashboard: http://127.0.0.1:" in capsys.readouterr().err
+        batch: Batch, capsys: pytest.CaptureFixture[str]) -> None:
+    out, programme = batch.out, batch.programme
+    assert any("Dask dashboard: http://127.0.0.1:" in s for s in batch.said)
     summary = _summary(out)
     assert [r["test_id"] for r in summary] == sorted(
         [p.stem for p in BAGS.glob("*.mcap")] + ["X1", "X2"])
     status = {r["test_id"]: r["status"] for r in summary}
     assert sorted(k for k, v in status.items() if v == "error") == ["X1", "X2"]
     assert sum(v == "ok" for v in status.values()) == 12
-    errors = {r.test_id: r.message for r in rows if r.status == "error"}
+    errors = {r.test_id: r.message for r in batch.rows if r.status == "error"}
     assert "X1.mcap" in errors["X1"] and "no data file" in errors["X2"]
     # each fit.json is what `rollover fit --json` prints for the same record
     for test_id in ("S1", "O6", "S0"):
@@ -73,6 +95,90 @@ def test_a_two_worker_batch_gives_every_row_and_fit_json_as_rollover_fit(
     s1 = next(r for r in summary if r["test_id"] == "S1")
     assert abs(float(s1["estimate_rest_df_error"])) < 0.05
     assert float(s1["trip_speed_measured_m_s"]) > 0 and s1["synthetic"] == "True"
+    assert s1["surface"] == "pavement/dirt"
+
+
+def test_the_parquet_summary_holds_the_csv_rows_at_full_precision(batch: Batch) -> None:
+    import pyarrow.parquet as pq
+
+    table = pq.read_table(batch.out / SUMMARY_PARQUET).to_pylist()
+    summary = _summary(batch.out)
+    assert [r["test_id"] for r in table] == [r["test_id"] for r in summary]
+    assert list(table[0]) == list(summary[0])  # the same columns, in the same order
+    by_id = {r.test_id: r for r in batch.rows}
+    for got, text in zip(table, summary, strict=True):
+        row = by_id[got["test_id"]]
+        assert got["status"] == text["status"] and got["synthetic"] is row.synthetic
+        assert got["q_df"] == row.quantities.get("df")  # not rounded
+        if text["q_df"]:
+            assert float(text["q_df"]) == pytest.approx(got["q_df"], rel=1e-5)
+        interval = row.trip_speed_interval90_m_s
+        assert (got["trip_speed_interval90_m_s_low"], got["trip_speed_interval90_m_s_high"]) \
+            == (tuple(interval) if interval else (None, None))
+
+
+def test_every_test_has_its_report_and_the_index_links_them(batch: Batch) -> None:
+    index = (batch.out / INDEX).read_text(encoding="utf-8")
+    for row in batch.rows:
+        assert f'<a href="{row.test_id}/{REPORT_FILE}">{row.test_id}</a>' in index
+        page = (batch.out / row.test_id / REPORT_FILE).read_text(encoding="utf-8")
+        assert f"Rollover test {row.test_id}" in page
+    assert index.count("data:image/png;base64,") == 2  # the two across-test figures
+    s1 = (batch.out / "S1" / REPORT_FILE).read_text(encoding="utf-8")
+    assert s1.count("data:image/png;base64,") == 2 and "SYNTHETIC data" in s1
+    fitted = json.loads((batch.out / "S1" / "fit.json").read_text(encoding="utf-8"))
+    df_ft = fitted["quantities"]["df"]["paper"]
+    assert f"<td class=\"num\">{df_ft:.4g}</td>" in s1  # the fit table, in ft
+    assert "<th>Table 3, S1</th>" in s1 and "156 ± 79" in s1  # the paper's columns
+    assert "0x100 RollRate.RollRate" in s1 and "rest distance" in s1  # the record's facts
+    x1 = (batch.out / "X1" / REPORT_FILE).read_text(encoding="utf-8")
+    assert "error" in x1 and "X1.mcap" in x1 and "Nothing was fitted" in x1
+    for name in ("estimates.mcap", "fit.png", "estimates.png", "record.mcap"):
+        assert (batch.out / "S1" / name).stat().st_size > 1000, name
+
+
+def test_fitted_quantities_name_their_table3_columns() -> None:
+    from fit.model.paper import columns
+
+    got = {key: paper_column(key, unit) for key, unit in (
+        ("f_s", ""), ("h1[0]", "ft"), ("h1[1]", "ft"), ("h1_over_r[1]", ""),
+        ("alpha1[1]", "deg/s²"), ("alpha2", "deg/s²"), ("thetaf", "rolls"), ("v0", "mph"),
+        ("a_overall", "g"), ("d2_over_df", ""))}
+    assert got == {"f_s": "f_s", "h1[0]": "h1_ft", "h1[1]": "h1b_ft",
+                   "h1_over_r[1]": "h1b_over_r", "alpha1[1]": "alpha1b_deg_s2",
+                   "alpha2": "alpha2_deg_s2", "thetaf": "thetaf_rolls", "v0": "v0_mph",
+                   "a_overall": "a_overall_g", "d2_over_df": "d2_over_df"}
+    assert set(got.values()) <= set(columns())
+
+
+def _chromium() -> str:
+    found = shutil.which("chromium") or shutil.which("chromium-browser")
+    if found is None:
+        if os.environ.get("CI"):
+            pytest.fail("no chromium in CI: scripts/browser.sh installs it")
+        pytest.skip("no chromium: sudo apt-get install chromium (scripts/browser.sh)")
+    return found
+
+
+def test_the_index_and_a_report_render_in_a_headless_browser(batch: Batch,
+                                                               tmp_path: Path) -> None:
+    from matplotlib.image import imread
+
+    chromium = _chromium()
+    for page, links in ((batch.out / INDEX, 14), (batch.out / "S1" / REPORT_FILE, 0)):
+        common = [chromium, "--headless", "--no-sandbox", "--disable-gpu",
+                  f"--user-data-dir={tmp_path / 'profile'}", "--hide-scrollbars"]
+        dom = subprocess.run([*common, "--dump-dom", page.as_uri()], capture_output=True,
+                             text=True, timeout=120, check=True).stdout
+        # the page's own check ran in the browser: every embedded figure decoded
+        assert 'data-figures-shown="2 of 2"' in dom, page
+        assert dom.count("<tr") >= (15 if links else 20) and dom.count("report.html") >= links
+        shot = tmp_path / f"{page.parent.name}_{page.stem}.png"
+        subprocess.run([*common, "--window-size=1400,2000", f"--screenshot={shot}",
+                        page.as_uri()], capture_output=True, timeout=120, check=True)
+        pixels = imread(shot)
+        assert pixels.shape[:2] == (2000, 1400)
+        assert pixels[..., :3].std() > 0.05, "a blank page"  # tables and figures drawn
 
 
 def test_an_interrupted_batch_resumed_has_every_test_once(tmp_path: Path) -> None:
