@@ -20,8 +20,8 @@ import pytest
 
 from ingest.errors import IngestError
 from rollover_ros.batch.discover import discover
-from rollover_ros.batch.run import INDEX, SUMMARY, SUMMARY_PARQUET, run_batch
 from rollover_ros.batch.report import paper_column
+from rollover_ros.batch.run import INDEX, SUMMARY, SUMMARY_PARQUET, run_batch
 from rollover_ros.batch.task import REPORT_FILE, Row
 from rollover_ros.cli import main
 
