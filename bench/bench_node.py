@@ -4,9 +4,8 @@ sustains without loss, and the latency from publishing a sample to receiving the
 Three processes: the node; a listener (``--listen``) that records, for every estimate, its
 arrival time minus its sample's stamp; this process, publishing sensor_msgs/Imu at a given
 rate stamped with the wall clock. The node's sample count comes from its /diagnostics.
-Run: ``.venv/bin/python bench/bench_node.py [--rates 1000 5000 10000] [--seconds 4] [--can]
-[--pacing sleep|spin]`` (``--can``: can_msgs/Frame RR3K frames on /from_can_bus, decoded with
-the DBC, instead of Imu).
+Run: ``.venv/bin/python bench/bench_node.py [--rates 1000 5000 10000] [--seconds 4] [--can]``
+(``--can``: can_msgs/Frame RR3K frames on /from_can_bus, decoded with the DBC, instead of Imu).
 First, in this process, what one Imu costs the node to read: rclpy's deserialize_message
 against the node's own read of the two fields from the CDR bytes (`rollover_ros.cdr_fields`).
 """
@@ -120,10 +119,6 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__)
     ap.add_argument("--rates", type=float, nargs="+", default=[1000.0, 5000.0, 10000.0])
     ap.add_argument("--seconds", type=float, default=4.0)
-    ap.add_argument("--pacing", choices=("sleep", "spin"), default="sleep",
-                    help="how the publisher keeps time: sleep until each message is due "
-                         "(default: as a bridge process would), or spin on the clock (a "
-                         "whole core taken from the node on this 2-core machine)")
     ap.add_argument("--can", action="store_true",
                     help="publish RR3K CAN frames (can_msgs/Frame) instead of Imu")
     ap.add_argument("--listen", type=float, help=argparse.SUPPRESS)
@@ -166,10 +161,7 @@ def main() -> None:
             msg: Any = Frame(id=256, dlc=8) if args.can else Imu()
             start = time.perf_counter()
             for i in range(n):
-                wait = start + i / rate - time.perf_counter()
-                if wait > 0 and args.pacing == "sleep":
-                    time.sleep(wait)  # the messages due after a sleep go out together
-                while args.pacing == "spin" and time.perf_counter() - start < i / rate:
+                while time.perf_counter() - start < i / rate:
                     pass
                 now = time.time()
                 msg.header.stamp.sec = int(now)
