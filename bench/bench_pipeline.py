@@ -4,8 +4,9 @@ In one run, medians of ``--repeats`` (default 3), wall time:
 - ``rollover ingest`` (a process, start-up included) of a BLF and an ASC log of ``--frames``
   RR3K roll-rate frames at 1 kHz (``--dbc rr3k``), against python-can's reader alone iterating
   the same file (a process too);
-- ``rollover ingest`` of a rosbag2 MCAP of ``--imu`` sensor_msgs/Imu messages, against rosbags'
-  AnyReader with and without deserialising each message;
+- ``rollover ingest`` of a rosbag2 MCAP of ``--imu`` sensor_msgs/Imu messages, and of one of
+  as many can_msgs/Frame RR3K frames (``--dbc rr3k``), against rosbags' AnyReader with and
+  without deserialising each message;
 - `read_record` of the BLF's record: samples/s from its columnar copy and from its messages;
 - fitting test S1 (``ingest.fit_setup.fit_record``) at 1 kHz and at 10 kHz (its roll rate
   interpolated to 10 kHz), in process;
@@ -57,9 +58,10 @@ BARE_BLF = "import sys, can\nfor m in can.BLFReader(sys.argv[1]): pass"
 BARE_ASC = ("import sys, can\nfor m in can.ASCReader(sys.argv[1], relative_timestamp=False): "
             "pass")
 BARE_BAG = ("import sys\nfrom pathlib import Path\nfrom rosbags.highlevel import AnyReader\n"
-            "from rosbags.typesys import Stores, get_typestore\n"
-            "with AnyReader([Path(sys.argv[1])], default_typestore=get_typestore("
-            "Stores.ROS2_KILTED)) as r:\n"
+            "from rosbags.typesys import Stores, get_types_from_msg, get_typestore\n"
+            "store = get_typestore(Stores.ROS2_KILTED)\n"
+            "store.register(get_types_from_msg({frame!r}, 'can_msgs/msg/Frame'))\n"
+            "with AnyReader([Path(sys.argv[1])], default_typestore=store) as r:\n"
             "    for c, t, raw in r.messages():\n"
             "        {body}\n")
 
@@ -80,6 +82,32 @@ def imu_bag(path: Path, n: int) -> Path:
         for i in range(n):
             t = 1_700_000_000_000_000_000 + i * 1_000_000
             w.write(conn, t, store.serialize_cdr(rt.imu(t, float(rates[i])), rt.IMU))
+    return path
+
+
+def frame_bag(path: Path, n: int) -> Path:
+    """A rosbag2 MCAP bag of n can_msgs/Frame RR3K roll-rate frames at 1 kHz."""
+    from rosbags.rosbag2 import Writer
+    from rosbags.rosbag2.enums import StoragePlugin
+
+    from ingest import ros_types as rt
+    from ingest.synth.writers import RR3K_ID, rr3k_payloads
+
+    if path.exists():
+        return path
+    store = rt.typestore()
+    rates = np.sin(np.arange(n) / 300.0) * 4.0
+    payloads = rr3k_payloads(rates, np.zeros(n, np.uint8), np.zeros(n, bool),
+                             np.random.default_rng(0))
+    frame = store.types[rt.CAN_FRAME]
+    with Writer(path, version=9, storage_plugin=StoragePlugin.MCAP) as w:
+        conn = w.add_connection("/from_can_bus", rt.CAN_FRAME, typestore=store)
+        for i in range(n):
+            t = 1_700_000_000_000_000_000 + i * 1_000_000
+            msg = frame(header=rt.header(t, "can0"), id=RR3K_ID, is_rtr=False,
+                        is_extended=False, is_error=False, dlc=8,
+                        data=np.frombuffer(bytes(payloads[i]), dtype=np.uint8).copy())
+            w.write(conn, t, store.serialize_cdr(msg, rt.CAN_FRAME))
     return path
 
 
@@ -136,12 +164,16 @@ def main() -> None:
             wall(bare(code, logs[suffix]), rep), name)
         if suffix == ".blf":
             out.replace(record)
-    t = wall([CLI, "ingest", str(bag), "-o", str(ns.work / "bag.mcap")], rep)
-    row(f"rollover ingest {ns.imu:.0e} Imu bag", t,
-        wall(bare(BARE_BAG.format(body="r.deserialize(raw, c.msgtype)"), bag), rep),
-        "AnyReader + deserialize")
-    row("  (the same)", t, wall(bare(BARE_BAG.format(body="pass"), bag), rep),
-        "AnyReader, no deserialize")
+    from ingest.ros_types import CAN_FRAME_MSG
+
+    frames = frame_bag(ns.work / f"frames_{ns.imu}", ns.imu)
+    for path, what, extra in ((bag, "Imu", []), (frames, "CAN-frame", ["--dbc", "rr3k"])):
+        t = wall([CLI, "ingest", str(path), *extra, "-o", str(ns.work / "bag.mcap")], rep)
+        row(f"rollover ingest {ns.imu:.0e} {what} bag", t, wall(bare(BARE_BAG.format(
+            frame=CAN_FRAME_MSG, body="r.deserialize(raw, c.msgtype)"), path), rep),
+            "AnyReader + deserialize")
+        row("  (the same)", t, wall(bare(BARE_BAG.format(frame=CAN_FRAME_MSG, body="pass"),
+                                         path), rep), "AnyReader, no deserialize")
 
     from rosbags.highlevel import AnyReader
 
@@ -149,13 +181,19 @@ def main() -> None:
     from ingest import ros_types as rt
     from ingest.bag import read_bag
 
-    def raw_iteration() -> None:
-        with AnyReader([bag], default_typestore=rt.typestore()) as reader:
+    def raw_iteration(path: Path) -> None:
+        with AnyReader([path], default_typestore=rt.typestore()) as reader:
             for _ in reader.messages():
                 pass
 
     row(f"read_bag {ns.imu:.0e} Imu (in process)", median_time(lambda: read_bag(bag), rep),
-        median_time(raw_iteration, rep), "AnyReader, no deserialize")
+        median_time(lambda: raw_iteration(bag), rep), "AnyReader, no deserialize")
+    from ingest.signal_map import load_signal_map
+
+    rr3k = load_signal_map(None, "rr3k")
+    row(f"read_bag {ns.imu:.0e} CAN frames (in process)",
+        median_time(lambda: read_bag(frames, signal_map=rr3k), rep),
+        median_time(lambda: raw_iteration(frames), rep), "AnyReader, no deserialize")
     from ingest.fit_setup import fit_record
     from ingest.mcap_record import read_record
 

@@ -13,7 +13,6 @@ stamps (the log time where a stamp is zero).
 from __future__ import annotations
 
 from dataclasses import dataclass
-from functools import cache
 from pathlib import Path
 from typing import Any
 
@@ -25,9 +24,10 @@ from rosbags.rosbag2 import Reader as Rosbag2Reader
 from rosbags.typesys.store import Typestore
 
 from ingest import ros_types as rt
+from ingest.bag_bulk import bulk_fields
 from ingest.can_decode import decode
 from ingest.can_frames import FrameCollector
-from ingest.cdr_bulk import Template, stacked
+from ingest.cdr_bulk import stacked
 from ingest.errors import CorruptInputError, IngestError
 from ingest.mcap_chunks import topic_block
 from ingest.part import Part
@@ -162,7 +162,9 @@ class BagSamples:
 
 def read_samples(reader: _Bag, picked: dict[str, Connection | None], path: Path
                  ) -> BagSamples:
-    """Deserialize the chosen topics' messages (only theirs: no other definition is parsed).
+    """Read the chosen topics' messages (only theirs: no other definition is parsed): in bulk
+    where their layout allows (`ingest.bag_bulk`: an MCAP bag's topic chunk by chunk, or a
+    sqlite bag's messages gathered), else each deserialised.
 
     Raises:
         CorruptInputError: a message or the bag that cannot be read, named with where.
@@ -173,56 +175,87 @@ def read_samples(reader: _Bag, picked: dict[str, Connection | None], path: Path
         _check_format(path, chosen)
     by_id = {(c.id, c.topic): k for k, c in picked.items() if c is not None}
     read, where = 0, ""
-    imu_raw: list[bytes] = []
-    imu_log: list[int] = []
+    gathered: dict[str, tuple[list[bytes], list[int]]] = {}
     try:
-        imu = picked["imu"]
-        if imu is not None and not reader.ros1:  # an MCAP bag's Imu topic, chunk by chunk
-            where = f"the Imu topic {imu.topic}"
-            block = _imu_block(path, imu)
-            got = None if block is None else _imu_fields(
-                block[1], block[0], reader.deserialize(block[2], imu))
-            if got is not None:
-                out.imu = got
-                chosen = [c for c in chosen if c is not imu]
+        for kind, conn in picked.items():  # an MCAP bag's topics, chunk by chunk
+            if conn is None or reader.ros1:
+                continue
+            where = f"the topic {conn.topic}"
+            block = _topic_block(path, conn)
+            if block is not None and _bulk(out, kind, conn, block[1], block[0], reader):
+                chosen = [c for c in chosen if c is not conn]
         for conn, log_ns, raw in (reader.messages(chosen) if chosen else ()):
             read += 1
             kind = by_id[(conn.id, conn.topic)]
-            if kind == "imu" and not reader.ros1:  # fixed-size: read in bulk below
-                imu_raw.append(raw)
-                imu_log.append(log_ns)
+            if not reader.ros1:  # gathered, to be read in bulk below
+                raws, logs = gathered.setdefault(kind, ([], []))
+                raws.append(raw)
+                logs.append(log_ns)
                 continue
             where = f"message {read} ({conn.topic})"
-            msg: Any = reader.deserialize(raw, conn)
-            t = _time(msg, log_ns)
-            if kind == "imu":
-                out.imu[0].append(t)
-                out.imu[1].append(float(msg.angular_velocity.x))
-            elif kind == "can":
-                n = min(int(msg.dlc), 8)
-                out.frames.add(t, int(msg.id), bool(msg.is_extended),
-                               bytes(np.asarray(msg.data, dtype=np.uint8)[:n]),
-                               is_error=bool(msg.is_error), is_remote=bool(msg.is_rtr))
-            elif kind == "fix":
-                out.fixes[0].append(t)
-                out.fixes[1].append(int(msg.status.status) >= 0)
-            else:
-                out.twist[0].append(t)
-                out.twist[1].append(float(np.hypot(msg.twist.linear.x, msg.twist.linear.y)))
-        if imu_raw:
-            where = f"an Imu message ({picked['imu'].topic if picked['imu'] else ''})"
-            out.imu = _imu_in_bulk(imu_raw, imu_log, reader, picked["imu"])
+            _add(out, kind, reader.deserialize(raw, conn), log_ns)
+        for kind, (raws, logs) in gathered.items():
+            conn = picked[kind]
+            assert conn is not None
+            where = f"a message of {conn.topic}"
+            rows = stacked(raws)
+            if rows is None or not _bulk(out, kind, conn, rows,
+                                         np.asarray(logs, dtype=np.int64), reader):
+                for raw, log_ns in zip(raws, logs, strict=True):
+                    _add(out, kind, reader.deserialize(raw, conn), log_ns)
     except IngestError:
         raise
     except MemoryError:
-        raise CorruptInputError(f"{path}: cannot read the bag{f' at {where}' if read else ''}: "
-                                "a length in it is corrupt (it asks for more memory than "
+        raise CorruptInputError(f"{path}: cannot read the bag{f' at {where}' if where else ''}"
+                                ": a length in it is corrupt (it asks for more memory than "
                                 "there is)") from None
     except Exception as exc:  # rosbags, zstd, apsw, CDR: the bag is corrupt there
-        at = f" at {where}" if read else ""
+        at = f" at {where}" if where else ""
         raise CorruptInputError(f"{path}: cannot read the bag{at}: {type(exc).__name__}: "
                                 f"{' '.join(str(exc).split())[:200]}") from None
     return out
+
+
+def _add(out: BagSamples, kind: str, msg: Any, log_ns: int) -> None:
+    """One deserialised message into the samples."""
+    t = _time(msg, log_ns)
+    if kind == "imu":
+        out.imu[0].append(t)
+        out.imu[1].append(float(msg.angular_velocity.x))
+    elif kind == "can":
+        n = min(int(msg.dlc), 8)
+        out.frames.add(t, int(msg.id), bool(msg.is_extended),
+                       bytes(np.asarray(msg.data, dtype=np.uint8)[:n]),
+                       is_error=bool(msg.is_error), is_remote=bool(msg.is_rtr))
+    elif kind == "fix":
+        out.fixes[0].append(t)
+        out.fixes[1].append(int(msg.status.status) >= 0)
+    else:
+        out.twist[0].append(t)
+        out.twist[1].append(float(np.hypot(msg.twist.linear.x, msg.twist.linear.y)))
+
+
+def _bulk(out: BagSamples, kind: str, conn: Connection, payloads: npt.NDArray[np.uint8],
+          log_ns: npt.NDArray[np.int64], reader: _Bag) -> bool:
+    """A topic's payloads into the samples in bulk, as `_add` would put each; False (nothing
+    added) where their layout does not allow it."""
+    got = bulk_fields(conn.msgtype, payloads, log_ns, lambda raw: reader.deserialize(raw, conn))
+    if got is None:
+        return False
+    t, f = got
+    if kind == "imu":
+        out.imu = (t.tolist(), f["angular_velocity.x"].astype(np.float64).tolist())
+    elif kind == "can":
+        dlc = np.minimum(f["dlc"], 8)
+        data = np.where(np.arange(8) < dlc[:, None], f["data"], 0).astype(np.uint8)
+        out.frames.add_block(t, f["id"], f["is_extended"] != 0, dlc, data,
+                             is_error=f["is_error"] != 0, is_remote=f["is_rtr"] != 0)
+    elif kind == "fix":
+        out.fixes = (t.tolist(), (f["status.status"] >= 0).tolist())
+    else:
+        speed = np.hypot(f["twist.linear.x"], f["twist.linear.y"])
+        out.twist = (t.tolist(), speed.astype(np.float64).tolist())
+    return True
 
 
 def _mcap_files(path: Path) -> list[Path]:
@@ -232,10 +265,10 @@ def _mcap_files(path: Path) -> list[Path]:
     return sorted(path.glob("*.mcap"))
 
 
-def _imu_block(path: Path, conn: Connection
-               ) -> tuple[npt.NDArray[np.int64], npt.NDArray[np.uint8], bytes] | None:
-    """The Imu topic's log times, payloads and first payload, read chunk by chunk from the
-    bag's MCAP files (`ingest.mcap_chunks`); None where that cannot be done."""
+def _topic_block(path: Path, conn: Connection
+                 ) -> tuple[npt.NDArray[np.int64], npt.NDArray[np.uint8]] | None:
+    """A topic's log times and payloads, read chunk by chunk from the bag's MCAP files
+    (`ingest.mcap_chunks`); None where that cannot be done."""
     files = _mcap_files(path)
     parts = [topic_block(f, conn.topic) for f in files]
     if not parts or any(part is None for part in parts):
@@ -247,47 +280,7 @@ def _imu_block(path: Path, conn: Connection
     payloads = np.concatenate([b[1] for b in blocks])
     if log_ns.size != conn.msgcount or log_ns.size == 0:
         return None
-    return log_ns, payloads, payloads[0].tobytes()
-
-
-def _imu_fields(payloads: npt.NDArray[np.uint8], log_ns: npt.NDArray[np.int64], first: Any
-                ) -> tuple[list[float], list[float]] | None:
-    """Stamps (s; the log time where a stamp is 0) and roll rates of Imu payloads of one size,
-    read with strided views (`ingest.cdr_bulk`) if they share the first message's byte order
-    and frame id; else None."""
-    frame = str(first.header.frame_id)
-    tmpl = _imu_template(frame)
-    head = 16 + len(frame.encode()) + 1  # encapsulation, stamp, frame id length, frame id
-    if payloads.shape[1] != tmpl.size:
-        return None
-    expected = np.frombuffer(tmpl.payload[:head], dtype=np.uint8)
-    if not ((payloads[:, :4] == expected[:4]).all()
-            and (payloads[:, 12:head] == expected[12:head]).all()):
-        return None
-    stamp, rate = tmpl.fields(payloads)
-    t_ns = np.where(stamp != 0, stamp, log_ns)
-    return (t_ns / 1e9).tolist(), rate.tolist()
-
-
-def _imu_in_bulk(raws: list[bytes], log_ns: list[int], reader: _Bag, conn: Connection | None
-                 ) -> tuple[list[float], list[float]]:
-    """Stamps and roll rates of Imu payloads: in bulk where `_imu_fields` can, else each
-    deserialised."""
-    assert conn is not None
-    first: Any = reader.deserialize(raws[0], conn)
-    if (block := stacked(raws)) is not None:
-        got = _imu_fields(block, np.asarray(log_ns, dtype=np.int64), first)
-        if got is not None:
-            return got
-    msgs: list[Any] = [reader.deserialize(raw, conn) for raw in raws]
-    return ([_time(m, t) for m, t in zip(msgs, log_ns, strict=True)],
-            [float(m.angular_velocity.x) for m in msgs])
-
-
-@cache
-def _imu_template(frame_id: str) -> Template:
-    store = rt.typestore()
-    return Template.of(rt.IMU, lambda t_ns, v: rt.imu(t_ns, v, frame_id), store.serialize_cdr)
+    return log_ns, payloads
 
 
 def imu_channel(samples: BagSamples, conn: Connection | None, path: Path,

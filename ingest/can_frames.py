@@ -116,6 +116,21 @@ class FrameCollector:
         if len(data) < 8:
             self._data += bytes(8 - len(data))
 
+    def add_block(self, t_s: npt.NDArray[np.float64], arbitration_id: npt.NDArray[Any],
+                  is_extended: npt.NDArray[np.bool_], dlc: npt.NDArray[Any],
+                  data: npt.NDArray[np.uint8], *, is_error: npt.NDArray[np.bool_],
+                  is_remote: npt.NDArray[np.bool_]) -> None:
+        """Add classic frames as arrays (as `add` adds each): data rows of 8 bytes, zero past
+        each frame's length (``dlc`` ≤ 8); error and remote frames counted, not kept."""
+        keep = ~(is_error | is_remote)
+        self.error_frames += int(np.count_nonzero(is_error))
+        self.remote_frames += int(np.count_nonzero(is_remote & ~is_error))
+        self._t += t_s[keep].tolist()
+        self._id += arbitration_id[keep].astype(np.int64).tolist()
+        self._ext += is_extended[keep].tolist()
+        self._dlc += dlc[keep].astype(np.int64).tolist()
+        self._data += np.ascontiguousarray(data[keep], dtype=np.uint8).tobytes()
+
     def extend(self, messages: Iterable[can.Message]) -> int:
         """Add python-can messages (as `add` does, one loop with the classic frames' fast
         path); returns how many were seen. A reader's exception passes through, with
