@@ -1,5 +1,6 @@
 """An MCAP writer for many fixed-size messages at once: each chunk's Message records and its
-MessageIndex are laid out with numpy, every other record (header, schemas, channels, chunks,
+MessageIndex are laid out with numpy (a few messages of other sizes are laid out one by one:
+`BulkMcapWriter.add_message_list`), every other record (header, schemas, channels, chunks,
 metadata, attachments, the summary and footer) is serialised by the mcap library's own record
 classes. The file is what `mcap.writer.Writer` writes for the same messages: zstd chunks, a
 message index per chunk and channel, a chunk index, statistics and summary offsets.
@@ -7,7 +8,10 @@ message index per chunk and channel, a chunk index, statistics and summary offse
 
 from __future__ import annotations
 
+import struct
 import zlib
+from collections.abc import Sequence
+from dataclasses import dataclass
 from typing import Any, BinaryIO
 
 import numpy as np
@@ -37,6 +41,17 @@ CHUNK_BYTES = 1 << 20
 """Uncompressed bytes of messages per chunk (mcap's Writer default)."""
 
 _MESSAGE_HEAD = 1 + 8 + 2 + 4 + 8 + 8  # opcode, length, channel, sequence, log, publish time
+
+
+@dataclass(frozen=True)
+class TopicMessages:
+    """One topic's messages to write: log times (int ns ≥ 0) and CDR payloads, either of one
+    size, shape (N, size), or a few of any size, a sequence of bytes."""
+
+    topic: str
+    msgtype: str
+    log_ns: npt.NDArray[np.int64]
+    payloads: npt.NDArray[np.uint8] | Sequence[bytes]
 
 
 class BulkMcapWriter:
@@ -99,12 +114,31 @@ class BulkMcapWriter:
             recs["sequence"] = np.arange(lo, hi) + self.counts[channel_id]
             recs["log"] = recs["publish"] = log_time_ns[lo:hi]
             recs["data"] = payloads[lo:hi]
-            self._chunk(channel_id, recs)
+            self._chunk(channel_id, recs.tobytes(), recs["log"],
+                        np.arange(hi - lo, dtype=np.uint64) * recs.dtype.itemsize)
         self.counts[channel_id] += n
 
-    def _chunk(self, channel_id: int, recs: npt.NDArray[Any]) -> None:
-        data = recs.tobytes()
-        times = recs["log"]
+    def add_message_list(self, channel_id: int, log_time_ns: Sequence[int],
+                         payloads: Sequence[bytes]) -> None:
+        """A few messages of one channel, of any sizes, in one chunk (one record at a time:
+        for flags and events, not for sample streams)."""
+        if not payloads:
+            return
+        parts, offsets, at = [], [], 0
+        for i, (t, data) in enumerate(zip(log_time_ns, payloads, strict=True)):
+            head = struct.pack("<BQHIQQ", Opcode.MESSAGE, _MESSAGE_HEAD - 9 + len(data),
+                               channel_id, self.counts[channel_id] + i, int(t), int(t))
+            parts.append(head + data)
+            offsets.append(at)
+            at += len(head) + len(data)
+        self._chunk(channel_id, b"".join(parts), np.asarray(log_time_ns, dtype=np.uint64),
+                    np.asarray(offsets, dtype=np.uint64))
+        self.counts[channel_id] += len(payloads)
+
+    def _chunk(self, channel_id: int, data: bytes, times: npt.NDArray[Any],
+               offsets: npt.NDArray[np.uint64]) -> None:
+        """One chunk of a channel's Message records (``data``), with their log times and
+        offsets in it, and its message index."""
         start, end = int(times.min()), int(times.max())
         self.start_ns, self.end_ns = min(self.start_ns, start), max(self.end_ns, end)
         compressed = zstandard.compress(data)
@@ -113,7 +147,7 @@ class BulkMcapWriter:
             message_end_time=end, uncompressed_crc=zlib.crc32(data), uncompressed_size=len(data)))
         entries = np.empty((times.size, 2), dtype="<u8")
         entries[:, 0] = times
-        entries[:, 1] = np.arange(times.size, dtype=np.uint64) * recs.dtype.itemsize
+        entries[:, 1] = offsets
         head = (np.array([Opcode.MESSAGE_INDEX], "u1").tobytes()
                 + np.array([2 + 4 + entries.nbytes], "<u8").tobytes()
                 + np.array([channel_id], "<u2").tobytes()

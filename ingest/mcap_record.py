@@ -12,8 +12,10 @@ speed          /speed          geometry_msgs/msg/TwistStamped       twist.linear
 gps_speed      /gps/speed      geometry_msgs/msg/TwistStamped       twist.linear.x, m/s
 =============  ==============  ===================================  ==========================
 
-Test metadata, events, the sources and each channel's unit are JSON in the bag's custom data
-(rosbag2 metadata, keys `RECORD_KEY` and `CHANNELS_KEY`). An attachment (`COLUMNS_ATTACHMENT`,
+The flagged runs of each channel and the test's events are messages too, ``/rollover/flags``
+and ``/rollover/events`` (`ingest.record_marks`), for other tools; `read_record` does not read
+them. Test metadata, events, the sources and each channel's unit are JSON in the bag's custom
+data (rosbag2 metadata, keys `RECORD_KEY` and `CHANNELS_KEY`). An attachment (`COLUMNS_ATTACHMENT`,
 a zstd-compressed .npz that other tools ignore) holds the same channels as arrays (stamps in
 ns, values) with each channel's per-sample flags as runs; `read_record` reads it, and reads
 the messages (in bulk) where a file has none. Roll rate and angle are written in REP 103 (roll
@@ -27,7 +29,7 @@ import io
 import json
 import os
 from collections.abc import Sequence
-from dataclasses import asdict, dataclass
+from dataclasses import asdict
 from functools import cache
 from pathlib import Path
 from typing import Any
@@ -45,7 +47,7 @@ from fit.present.atomic import atomic_output
 from ingest import ros_types as rt
 from ingest.cdr_bulk import Template, stacked
 from ingest.errors import IngestError, reading
-from ingest.mcap_bulk import BulkMcapWriter
+from ingest.mcap_bulk import BulkMcapWriter, TopicMessages
 from ingest.mcap_chunks import topic_block
 from ingest.record import (
     CHANNEL_UNITS,
@@ -55,6 +57,7 @@ from ingest.record import (
     TestRecord,
     with_roll_sign,
 )
+from ingest.record_marks import marks
 from ingest.rosbag2_metadata import rosbag2_metadata
 
 RECORD_KEY = "rollover.record"
@@ -160,17 +163,6 @@ def _columns(channels: dict[str, Channel], t_ns: dict[str, npt.NDArray[np.int64]
     return zstandard.compress(buf.getvalue())
 
 
-@dataclass(frozen=True)
-class TopicMessages:
-    """One topic's messages as `write_record` writes them: log times (int ns, on the file's
-    clock: see `clock_offset_ns`) and fixed-size CDR payloads, shape (N, size)."""
-
-    topic: str
-    msgtype: str
-    log_ns: npt.NDArray[np.int64]
-    payloads: npt.NDArray[np.uint8]
-
-
 def clock_offset_ns(record: TestRecord) -> int:
     """What is added to the record's times (s) to stamp its messages (ns ≥ 0): 0, or whole
     seconds where a channel starts before t = 0."""
@@ -210,6 +202,7 @@ def write_record(record: TestRecord, path: str | os.PathLike[str],
             own = [TopicMessages(*CHANNEL_TOPICS[name], stamps[name],
                                  template(name).payloads(stamps[name], ch.values))
                    for name, ch in signed.items()]
+            own += marks(record, signed, stamps, offset_ns, store)
             schemas: dict[str, int] = {}
             for part in [*own, *extra]:
                 if part.msgtype not in schemas:
@@ -218,7 +211,10 @@ def write_record(record: TestRecord, path: str | os.PathLike[str],
                                                                 msgdef.encode())
                 chan = out.register_channel(part.topic, "cdr", schemas[part.msgtype],
                                             {"offered_qos_profiles": ""})
-                out.add_messages(chan, part.log_ns, part.payloads)
+                if isinstance(part.payloads, np.ndarray):
+                    out.add_messages(chan, part.log_ns, part.payloads)
+                else:
+                    out.add_message_list(chan, part.log_ns.tolist(), part.payloads)
                 topics.append((part.topic, part.msgtype, int(part.log_ns.size)))
             channel_meta = {name: {"topic": CHANNEL_TOPICS[name][0], "unit": ch.unit,
                                    "source": ch.source, "samples": int(ch.t_s.size)}

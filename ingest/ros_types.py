@@ -33,23 +33,28 @@ POINT_STAMPED = "geometry_msgs/msg/PointStamped"
 
 
 ESTIMATE = "rollover_msgs/msg/RolloverEstimate"
+FLAGGED_RUN = "rollover_msgs/msg/FlaggedRun"
+ROLLOVER_EVENT = "rollover_msgs/msg/RolloverEvent"
+ROLLOVER_MSGS = (ESTIMATE, FLAGGED_RUN, ROLLOVER_EVENT)
 
 
-def estimate_msg_text() -> str:
-    """The definition of rollover_msgs/msg/RolloverEstimate (a copy of the interface package's
-    ``rollover_msgs/msg/RolloverEstimate.msg``, shipped with the Python package)."""
+def msg_text(msgtype: str) -> str:
+    """The definition of one of `ROLLOVER_MSGS` (a copy of the interface package's
+    ``rollover_msgs/msg/<Name>.msg``, shipped with the Python package)."""
     from importlib import resources
 
-    return resources.files("rollover_ros").joinpath("msg", "RolloverEstimate.msg").read_text(
+    name = msgtype.rsplit("/", 1)[-1]
+    return resources.files("rollover_ros").joinpath("msg", f"{name}.msg").read_text(
         encoding="utf-8")
 
 
 @cache
 def typestore() -> Typestore:
-    """The Kilted typestore with can_msgs/msg/Frame and rollover_msgs/msg/RolloverEstimate."""
+    """The Kilted typestore with can_msgs/msg/Frame and the rollover_msgs types."""
     store = get_typestore(Stores.ROS2_KILTED)
     store.register(get_types_from_msg(CAN_FRAME_MSG, CAN_FRAME))
-    store.register(get_types_from_msg(estimate_msg_text(), ESTIMATE))
+    for msgtype in ROLLOVER_MSGS:
+        store.register(get_types_from_msg(msg_text(msgtype), msgtype))
     return store
 
 

@@ -69,7 +69,8 @@ def write_estimates(record: TestRecord, estimates: Sequence[Estimate], output: s
     import numpy as np
 
     from ingest import ros_types as rt
-    from ingest.mcap_record import TopicMessages, clock_offset_ns, write_record
+    from ingest.mcap_bulk import TopicMessages
+    from ingest.mcap_record import clock_offset_ns, write_record
 
     store = rt.typestore()
     offset_ns = clock_offset_ns(record)

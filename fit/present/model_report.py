@@ -57,7 +57,8 @@ def model_rows(sol: Solution) -> list[Row]:
 
 
 def history_csv(sol: Solution, dt_s: float) -> str:
-    """The time history of one parameter set as CSV, every `dt_s` s from 0 to rest (SI units).
+    """The time history of one parameter set as CSV, every `dt_s` s from 0 to rest (SI units),
+    each row saying it is synthetic (the model's output, not data) and the rollover version.
 
     Raises:
         ModelError: `dt_s` is not a positive number of seconds.
@@ -67,10 +68,11 @@ def history_csv(sol: Solution, dt_s: float) -> str:
     t = np.arange(0.0, float(sol.tf_s) + dt_s, dt_s)
     h = history(sol, t)
     buf = io.StringIO()
-    buf.write("t_s,phase,v_m_s,d_m,omega_rad_s,theta_rad\n")
+    buf.write("t_s,phase,v_m_s,d_m,omega_rad_s,theta_rad,synthetic,rollover_version\n")
+    tail = f",true,{rollover_version()}\n"
     for row in zip(h.t_s, h.phase, h.v_m_s, h.d_m, h.omega_rad_s, h.theta_rad, strict=True):
         buf.write(f"{row[0]:.6f},{Phase(int(row[1])).name.lower()},"
-                  + ",".join(f"{x:.6g}" for x in row[2:]) + "\n")
+                  + ",".join(f"{x:.6g}" for x in row[2:]) + tail)
     return buf.getvalue()
 
 

@@ -165,27 +165,34 @@ def format_notes(reps: Sequence[Reproduction]) -> list[str]:
     return notes
 
 
-def table_csv(reps: Sequence[Reproduction], intervals: bool = False) -> str:
+def table_csv(reps: Sequence[Reproduction], intervals: bool = False,
+              synthetic: bool | None = False) -> str:
     """One row per test with the column names of the paper's table: inputs copied as printed,
     derived columns holding the computed values (6 significant digits).
 
     ``intervals``: after them, ``<column>_lo90`` and ``<column>_hi90`` for every fitted
     quantity (the 90 % bootstrap interval, in the column's unit; empty for R², which has
-    none, and for a test without the quantity)."""
+    none, and for a test without the quantity). Last, ``synthetic`` (whether the values come
+    from synthetic data: true, false, or empty where that is not known) and
+    ``rollover_version``."""
+    from fit.present.json_out import rollover_version
+
+    version = rollover_version()
     buf = io.StringIO()
     writer = csv.writer(buf, lineterminator="\n")
     cols = list(columns())
     banded = [] if not intervals else list(dict.fromkeys(
         c.quantity.column for rep in reps for c in rep.cells
         if not c.quantity.column.startswith("R2_")))
-    writer.writerow(cols + [f"{col}_{end}90" for col in banded for end in ("lo", "hi")])
+    writer.writerow(cols + [f"{col}_{end}90" for col in banded for end in ("lo", "hi")]
+                    + ["synthetic", "rollover_version"])
     for rep in reps:
         computed = {c.quantity.column: f"{c.computed:.6g}" for c in rep.cells}
         bands = {c.quantity.column: (f"{c.lo:.6g}", f"{c.hi:.6g}") for c in rep.cells}
         row = [computed.get(col, rep.test.texts[col]) for col in cols]
         for col in banded:
             row += list(bands.get(col, ("", "")))
-        writer.writerow(row)
+        writer.writerow([*row, "" if synthetic is None else str(synthetic).lower(), version])
     return buf.getvalue()
 
 

@@ -90,8 +90,8 @@ def run(args: argparse.Namespace) -> int:
         print(_json(fitted_reps, f"fitted: {args.bags}", synthetic=_synthetic(args.bags),
                     intervals=args.uncertainty))
     elif args.csv is not None:
-        _emit_csv(table_csv(fitted_reps, intervals=args.uncertainty), args.csv,
-                  len(fitted_reps))
+        _emit_csv(table_csv(fitted_reps, intervals=args.uncertainty,
+                            synthetic=_synthetic(args.bags)), args.csv, len(fitted_reps))
     else:
         notes = fitted_notes(fitted)
         if args.uncertainty:

@@ -3,9 +3,12 @@ project(rollover_msgs)
 find_package(ament_cmake REQUIRED)
 find_package(rosidl_default_generators REQUIRED)
 find_package(std_msgs REQUIRED)
+find_package(builtin_interfaces REQUIRED)
 rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/RolloverEstimate.msg"
-  DEPENDENCIES std_msgs
+  "msg/FlaggedRun.msg"
+  "msg/RolloverEvent.msg"
+  DEPENDENCIES std_msgs builtin_interfaces
 )
 ament_export_dependencies(rosidl_default_runtime)
 ament_package()

@@ -2,12 +2,13 @@
 <package format="3">
   <name>rollover_msgs</name>
   <version>0.1.0</version>
-  <description>Messages of the rollover project: the online rollover estimate.</description>
+  <description>Messages of the rollover project: the online rollover estimate, a test record's flagged samples and events.</description>
   <maintainer email="rollover@example.invalid">rollover project</maintainer>
   <license>Apache-2.0</license>
   <buildtool_depend>ament_cmake</buildtool_depend>
   <buildtool_depend>rosidl_default_generators</buildtool_depend>
   <depend>std_msgs</depend>
+  <depend>builtin_interfaces</depend>
   <exec_depend>rosidl_default_runtime</exec_depend>
   <member_of_group>rosidl_interface_packages</member_of_group>
   <export>

@@ -36,8 +36,10 @@ def test_every_record_opens_and_is_labelled_synthetic(test_id: str,
     assert record.rest_distance_m is not None and record.total_roll_rad is not None
     with AnyReader([path], default_typestore=rt.typestore()) as reader:
         counts = {c.topic: c.msgcount for c in reader.connections}
+    marks = {t: counts.pop(t) for t in list(counts) if t.startswith("/rollover/")}
     assert counts == {f"/{'gps/speed' if n == 'gps_speed' else n}": ch.t_s.size
                       for n, ch in record.channels().items()}
+    assert marks.get("/rollover/events", 0) >= 3  # trip, first contact, peak (and rest)
     assert main(["inspect", str(path)]) == 0
     assert f"test {test_id}  [SYNTHETIC data]" in capsys.readouterr().out
     assert (BAGS / "figures" / f"{test_id}.png").stat().st_size > 10_000

@@ -64,17 +64,22 @@ def _expected(rec: TestRecord) -> dict[str, tuple[np.ndarray, np.ndarray]]:
 def test_every_message_decodes_with_rosbags(written: tuple[TestRecord, Path]) -> None:
     rec, path = written
     got: dict[str, tuple[list[int], list[float]]] = {}
+    marks = 0
     with AnyReader([path], default_typestore=rt.typestore()) as reader:
         for conn, t_log, raw in reader.messages():
             msg: Any = reader.deserialize(raw, conn.msgtype)
+            assert t_log == rt.stamp_ns(msg) and msg.header.frame_id == "base_link"
+            if conn.topic.startswith("/rollover/"):  # flags, events: test_record_marks.py
+                marks += 1
+                continue
             name = next(n for n, (topic, _) in CHANNEL_TOPICS.items() if topic == conn.topic)
-            assert t_log == rt.stamp_ns(msg)
             got.setdefault(conn.topic, ([], []))[0].append(rt.stamp_ns(msg))
             got[conn.topic][1].append(float(FIELD[name](msg)))
             assert msg.header.frame_id == "base_link"
     for topic, (t_ns, values) in _expected(rec).items():
         np.testing.assert_array_equal(np.array(got[topic][0]), t_ns)
         np.testing.assert_array_equal(np.array(got[topic][1]), values)
+    assert marks >= 1
 
 
 def test_every_message_decodes_with_mcap_ros2_and_crcs_hold(
@@ -84,13 +89,17 @@ def test_every_message_decodes_with_mcap_ros2_and_crcs_hold(
     with path.open("rb") as fh:
         reader = make_reader(fh, decoder_factories=[DecoderFactory()], validate_crcs=True)
         summary = reader.get_summary()
+        marks = 0
         for _, channel, message, msg in reader.iter_decoded_messages():
-            name = next(n for n, (topic, _) in CHANNEL_TOPICS.items() if topic == channel.topic)
             assert message.log_time == msg.header.stamp.sec * 10**9 + msg.header.stamp.nanosec
+            if channel.topic.startswith("/rollover/"):
+                marks += 1
+                continue
+            name = next(n for n, (topic, _) in CHANNEL_TOPICS.items() if topic == channel.topic)
             got.setdefault(channel.topic, []).append(float(FIELD[name](msg)))
     assert summary is not None and summary.statistics is not None
     expected = _expected(rec)
-    assert summary.statistics.message_count == sum(v.size for _, v in expected.values())
+    assert summary.statistics.message_count == sum(v.size for _, v in expected.values()) + marks
     for topic, (_, values) in expected.items():
         np.testing.assert_array_equal(np.array(got[topic]), values)
 

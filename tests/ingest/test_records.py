@@ -123,7 +123,8 @@ def test_record_round_trip_through_mcap(inputs: list[Path], tmp_path: Path) -> N
     with AnyReader([out], default_typestore=rt.typestore()) as reader:
         topics = {c.topic: c.msgtype for c in reader.connections}
     assert topics == {"/roll_rate": rt.IMU, "/gps/speed": rt.TWIST_STAMPED,
-                      "/distance": rt.POINT_STAMPED}
+                      "/distance": rt.POINT_STAMPED, "/rollover/flags": rt.FLAGGED_RUN,
+                      "/rollover/events": rt.ROLLOVER_EVENT}
     # a record is an input too
     again = read_inputs([out])
     assert again.channels().keys() == rec.channels().keys()

@@ -13,6 +13,7 @@ import pytest
 from fit.model import Phase
 from fit.model.units import deg_to_rad
 from fit.online import OnlineConfig, OnlineError, OnlineEstimator
+from ingest import ros_types as rt
 from ingest.mcap_record import read_record
 from ingest.replay import estimate_record, run_record
 from rollover_ros.cli import main
@@ -174,5 +175,9 @@ def test_priors_can_leave_a_test_out() -> None:
 
 
 def test_message_definition_copies_agree() -> None:
-    assert (ROOT / "ros_interfaces" / "rollover_msgs" / "msg" / "RolloverEstimate.msg"
-            ).read_text() == (ROOT / "rollover_ros" / "msg" / "RolloverEstimate.msg").read_text()
+    package = sorted(p.name for p in (ROOT / "ros_interfaces" / "rollover_msgs" / "msg").iterdir())
+    assert package == sorted(p.name for p in (ROOT / "rollover_ros" / "msg").iterdir()) == \
+        sorted(f"{t.rsplit('/', 1)[-1]}.msg" for t in rt.ROLLOVER_MSGS)
+    for name in package:
+        assert (ROOT / "ros_interfaces" / "rollover_msgs" / "msg" / name).read_text() == \
+            (ROOT / "rollover_ros" / "msg" / name).read_text(), name

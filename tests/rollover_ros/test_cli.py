@@ -11,6 +11,7 @@ from pathlib import Path
 
 import pytest
 
+from fit.present.json_out import rollover_version
 from rollover_ros.cli import main
 
 
@@ -87,6 +88,7 @@ def test_model_override_and_history(capsys: pytest.CaptureFixture[str], tmp_path
     rows = list(csv.DictReader(out_csv.open(encoding="utf-8")))
     assert rows[0]["phase"] == "airborne" and rows[-1]["phase"] == "rest"
     assert float(rows[0]["v_m_s"]) == 16.0
+    assert {(r["synthetic"], r["rollover_version"]) for r in rows} == {("true", rollover_version())}
 
 
 def test_model_errors_are_messages(capsys: pytest.CaptureFixture[str]) -> None:

@@ -9,6 +9,7 @@ from pathlib import Path
 import pytest
 
 from fit.model.paper import columns, published_ave_sd, published_tests
+from fit.present.json_out import rollover_version
 from fit.present.table3_report import format_table, outside_tolerance, table_csv
 from fit.table3.recompute import DERIVED, Reproduction, ave_sd, reproduce, reproduce_all
 
@@ -103,7 +104,9 @@ def test_ave_sd_matches_the_printed_column() -> None:
 def test_csv_has_the_reference_columns_and_computed_values() -> None:
     rows = list(csv.DictReader(io.StringIO(table_csv(REPS))))
     assert len(rows) == 12
-    assert tuple(rows[0]) == columns()
+    assert tuple(rows[0]) == (*columns(), "synthetic", "rollover_version")
+    assert {(r["synthetic"], r["rollover_version"]) for r in rows} == {
+        ("false", rollover_version())}
     o5 = rows[0]
     assert o5["test_id"] == "O5" and o5["v0_mph"] == "32" and o5["R2_rot"] == "0.82"
     assert float(o5["df_ft"]) == pytest.approx(REPS[0].computed("df_ft"), rel=1e-5)
@@ -137,7 +140,8 @@ def test_the_csv_with_intervals_has_lo90_and_hi90_columns() -> None:
     fitted = fit_bags(bags, uncertainty=True, replicates=40, tests=["S1", "S0"])
     reps = [f.reproduction for f in fitted]
     plain = list(csv.DictReader(io.StringIO(table_csv(reps))))
-    banded = list(csv.DictReader(io.StringIO(table_csv(reps, intervals=True))))
+    banded = list(csv.DictReader(io.StringIO(table_csv(reps, intervals=True,
+                                                        synthetic=True))))
     assert "f_s_lo90" not in plain[0]
     for row in banded:
         for col in ("f_s", "h2_ft", "df_ft", "t2_s"):
@@ -148,4 +152,7 @@ def test_the_csv_with_intervals_has_lo90_and_hi90_columns() -> None:
     s0, s1 = sorted(banded, key=lambda r: r["test_id"])
     assert s0["h1b_ft_lo90"] != "" and s1["h1b_ft_lo90"] == ""  # only S0 slides in two parts
     # the columns before the intervals are the plain table's
-    assert [{k: r[k] for k in plain[0]} for r in banded] == plain
+    paper = [k for k in plain[0] if k not in ("synthetic", "rollover_version")]
+    assert [{k: r[k] for k in paper} for r in banded] == [{k: r[k] for k in paper}
+                                                          for r in plain]
+    assert {r["synthetic"] for r in banded} == {"true"}
