@@ -23,6 +23,7 @@ from rollover_ros.commands import (
     synth,
     table3,
 )
+from rollover_ros.commands.log import add_options, configure, log
 
 DESCRIPTION = """\
 Rollover-crash analysis on the pseudo-cylindrical model of Funk et al. (SAE 2012-01-0605):
@@ -47,6 +48,8 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", required=True)
     for module in SUBCOMMANDS:
         module.add_parser(sub)
+    for command in sub.choices.values():
+        add_options(command)
     return parser
 
 
@@ -64,6 +67,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     of them."""
     parser = build_parser()
     args = parser.parse_args(argv)
+    configure(args.command, args.quiet, args.verbose)
     if threading.current_thread() is threading.main_thread():
         signal.signal(signal.SIGTERM, _terminate)
     try:
@@ -73,13 +77,13 @@ def main(argv: Sequence[str] | None = None) -> int:
         os.dup2(devnull, sys.stdout.fileno())
         return 141
     except (RolloverError, OSError) as exc:
-        print(f"rollover {args.command}: error: {one_line(str(exc))}", file=sys.stderr)
+        log.error(one_line(str(exc)))
         return 1
     except KeyboardInterrupt:
-        print(f"rollover {args.command}: interrupted", file=sys.stderr)
+        log.error("interrupted")
         return 130
     except Terminated:
-        print(f"rollover {args.command}: terminated", file=sys.stderr)
+        log.error("terminated")
         return 143
     return status
 

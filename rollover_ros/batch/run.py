@@ -6,7 +6,7 @@ skips tests whose outputs exist for the same inputs and version."""
 from __future__ import annotations
 
 import json
-import sys
+import logging
 from collections.abc import Callable, Sequence
 from dataclasses import fields
 from pathlib import Path
@@ -94,4 +94,4 @@ def write_outputs(rows: Sequence[Row], out_dir: Path) -> None:
 
 
 def _stderr(text: str) -> None:
-    print(text, file=sys.stderr)
+    logging.getLogger("rollover").info(text)

@@ -3,8 +3,9 @@
 from __future__ import annotations
 
 import argparse
-import sys
 from pathlib import Path
+
+from rollover_ros.commands.log import log
 
 HELP = "reprocess a whole test programme on Dask: ingest, fit, estimator, a row per test"
 DESCRIPTION = """\
@@ -25,8 +26,16 @@ Writes, atomically, into OUT:
                      the estimator's relative errors of df and θf at half the measured rest
                      time and at the end; the trip-speed estimate and 90 % interval beside the
                      measured speed; the inputs, their sha256 and the rollover version
+  summary.parquet    the same rows, typed, at full precision
+  index.html         the programme at a glance: the table, a link to each report, the
+                     across-test figures
+  <ID>/report.html   the test on one self-contained page: provenance, the fit beside
+                     Table 3's columns, what the model could not describe, the figures, the
+                     record's flagged samples and events (also for a test that failed)
   <ID>/record.mcap   the test record;  <ID>/fit.json  the fit (as 'rollover fit --json')
-  <ID>/row.json      the test's row (what --resume reads)
+  <ID>/estimates.mcap  the record plus the streaming estimates (as 'rollover estimate -o')
+  <ID>/fit.png, <ID>/estimates.png   the figures
+  <ID>/row.json      the test's row (what --resume reads; written last)
 
 A test that fails is an error row and the batch goes on; a task whose worker dies is run again
 (twice at most). --resume skips tests whose row exists for the same input hash and version.
@@ -73,7 +82,7 @@ def run(args: argparse.Namespace) -> int:
         rows = run_batch(specs, out, workers=args.workers, scheduler=args.scheduler,
                          resume=args.resume, uncertainty=args.uncertainty,
                          estimate=not args.no_estimate,
-                         say=lambda text: print(text, file=sys.stderr), step=step)
+                         say=log.info, step=step)
     failed = [r for r in rows if r.status == "error"]
     atypical = [r for r in rows if r.status == "atypical"]
     print(f"{len(rows)} tests: {len(rows) - len(failed) - len(atypical)} ok, "

@@ -3,12 +3,12 @@
 from __future__ import annotations
 
 import argparse
-import sys
 import time
 from typing import Any
 
 from rollover_ros.commands.arg_types import number_in
 from rollover_ros.commands.ingest_cmd import FORMATS, add_input_options, ingest_options
+from rollover_ros.commands.log import log
 
 HELP = "run the online phase/rest estimator over a test and write its estimates to MCAP"
 DESCRIPTION = """\
@@ -97,13 +97,13 @@ def run(args: argparse.Namespace) -> int:
     elapsed = time.perf_counter() - start
     from_positions = estimator.trip_speed_from_positions
     if estimator.trip_speed_assumed:
-        print(f"warning: {record.test_id}: no trip speed (none given, no GPS speed before "
-              f"trip, too few positions after it): the predictions assume "
-              f"{ASSUMED_V0_M_S:.1f} m/s ({m_s_to_mph(ASSUMED_V0_M_S):.0f} mph)", file=sys.stderr)
+        log.warning(f"{record.test_id}: no trip speed (none given, no GPS speed before "
+                    f"trip, too few positions after it): the predictions assume "
+                    f"{ASSUMED_V0_M_S:.1f} m/s ({m_s_to_mph(ASSUMED_V0_M_S):.0f} mph)")
     elif from_positions is not None:
-        print(f"note: {record.test_id}: trip speed {from_positions:.1f} m/s "
-              f"({m_s_to_mph(from_positions):.0f} mph) from the positions after roll "
-              "initiation (none given, no GPS speed before trip)", file=sys.stderr)
+        log.info(f"note: {record.test_id}: trip speed {from_positions:.1f} m/s "
+                 f"({m_s_to_mph(from_positions):.0f} mph) from the positions after roll "
+                 "initiation (none given, no GPS speed before trip)")
     if not estimates:
         raise IngestError(f"{record.test_id}: the estimator produced no estimate")
     if args.output is not None:
@@ -115,7 +115,7 @@ def run(args: argparse.Namespace) -> int:
     else:
         _print_summary(record, estimates, estimator, elapsed)
     if args.output is not None:
-        print(f"wrote {args.output}", file=sys.stderr)
+        log.info(f"wrote {args.output}")
     if args.plot:
         from fit.present.figures import save_png
         from fit.present.online_figures import estimates_figure
@@ -128,7 +128,7 @@ def run(args: argparse.Namespace) -> int:
             save_png(fig, args.plot)
         except OSError as exc:
             raise IngestError(f"{args.plot}: cannot write: {exc}") from None
-        print(f"wrote {args.plot}", file=sys.stderr)
+        log.info(f"wrote {args.plot}")
     return 0
 
 
@@ -146,10 +146,10 @@ def _live_view(record: Any, args: argparse.Namespace) -> tuple[Any, Any]:
         view = LiveView(args.foxglove, clock_offset_ns(record), name=f"rollover {record.test_id}")
     except Exception as exc:  # foxglove-sdk: the port is taken or cannot be bound
         raise IngestError(f"cannot serve Foxglove on 127.0.0.1:{args.foxglove}: {exc}") from None
-    print(f"serving {record.test_id} to Foxglove at {view.url} (loopback only); waiting up "
-          f"to {args.wait_timeout:g} s for a client to subscribe", file=sys.stderr, flush=True)
+    log.info(f"serving {record.test_id} to Foxglove at {view.url} (loopback only); waiting "
+             f"up to {args.wait_timeout:g} s for a client to subscribe")
     if not view.wait_for_client(args.wait_timeout):
-        print("note: no client subscribed; playing anyway", file=sys.stderr, flush=True)
+        log.info("note: no client subscribed; playing anyway")
     return view, paced(view.observe, args.rate)
 
 

@@ -3,10 +3,10 @@
 from __future__ import annotations
 
 import argparse
-import sys
 
 from fit.model.units import G_PAPER_M_S2, G_STANDARD_M_S2
 from rollover_ros.commands.ingest_cmd import FORMATS, add_input_options, ingest_options
+from rollover_ros.commands.log import log
 
 HELP = "fit the model to one test (f_s, h1, h2), with R², intervals and figures"
 DESCRIPTION = """\
@@ -75,5 +75,5 @@ def run(args: argparse.Namespace) -> int:
         from fit.present.fit_figures import fit_figure
 
         save_png(fit_figure(tf), args.plot)
-        print(f"wrote {args.plot}", file=sys.stderr)
+        log.info(f"wrote {args.plot}")
     return 0

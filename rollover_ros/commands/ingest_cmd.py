@@ -4,11 +4,11 @@ from __future__ import annotations
 
 import argparse
 import math
-import sys
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from rollover_ros.commands.arg_types import finite_float
+from rollover_ros.commands.log import log
 
 if TYPE_CHECKING:  # imported where used: `rollover --help` stays fast
     from ingest.readers import IngestOptions
@@ -113,7 +113,7 @@ def run_ingest(args: argparse.Namespace) -> int:
                      "record": record_summary(record)}, indent=1))
     else:
         print(describe_record(record))
-    print(f"wrote {args.output}", file=sys.stderr)
+    log.info(f"wrote {args.output}")
     return 0
 
 

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import argparse
-import sys
 from collections.abc import Callable
 from dataclasses import dataclass
 
@@ -21,6 +20,7 @@ from fit.present.atomic import write_text_atomic
 from fit.present.model_report import history_csv, model_json, model_rows, model_text
 from fit.table3.recompute import published_inputs
 from rollover_ros.commands.arg_types import number_in
+from rollover_ros.commands.log import log
 
 HELP = "evaluate the model for one parameter set: phases, rest distance, rolls, time history"
 DESCRIPTION = """\
@@ -140,11 +140,11 @@ def run(args: argparse.Namespace) -> int:
                          else ""))
     if args.history:
         write_text_atomic(args.history, history_csv(sol, args.dt))
-        print(f"wrote {args.history}", file=sys.stderr)
+        log.info(f"wrote {args.history}")
     if args.plot:
         from fit.present.figures import model_figure, save_png
 
         title = f"Test {args.test.upper()} (Table 3 parameters)" if args.test else "Model"
         save_png(model_figure(sol, title), args.plot)
-        print(f"wrote {args.plot}", file=sys.stderr)
+        log.info(f"wrote {args.plot}")
     return 0

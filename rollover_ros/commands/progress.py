@@ -7,6 +7,8 @@ from collections.abc import Iterator
 from contextlib import contextmanager
 from typing import Protocol
 
+from rollover_ros.commands.log import progress_shown
+
 
 class Step(Protocol):
     """Called as each step is done: its name, and whether it failed."""
@@ -23,7 +25,7 @@ def progress(total: int, what: str) -> Iterator[Step]:
 
     failures = [0]
     with tqdm(total=total, desc=what, unit=" tests", file=sys.stderr, leave=False,
-              disable=not sys.stderr.isatty()) as bar:
+              disable=not progress_shown()) as bar:
         def step(name: str, failed: bool = False) -> None:
             failures[0] += failed
             bar.set_postfix_str(f"{name}; {failures[0]} failed" if failures[0] else name,

@@ -5,11 +5,11 @@ from __future__ import annotations
 import argparse
 import math
 import os
-import sys
 from pathlib import Path
 from typing import Any
 
 from fit.errors import RolloverError
+from rollover_ros.commands.log import log
 
 NODE_HELP = "run the ROS 2 node: live phase and rest predictions of a rollover"
 NODE_DESCRIPTION = """\
@@ -173,6 +173,6 @@ def run_replay(args: argparse.Namespace) -> int:
         raise RolloverError("--wait-for must be >= 0 and --wait-timeout >= 0 s")
     n = replay(args.bag, rate=args.rate, loop=args.loop, topics=args.topics,
                wait_for=args.wait_for, wait_timeout_s=args.wait_timeout,
-               say=lambda text: print(f"rollover replay: warning: {text}", file=sys.stderr))
-    print(f"replayed {n} messages from {args.bag}", file=sys.stderr)
+               say=log.warning)
+    log.info(f"replayed {n} messages from {args.bag}")
     return 0

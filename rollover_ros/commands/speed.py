@@ -4,13 +4,13 @@ from __future__ import annotations
 
 import argparse
 import math
-import sys
 from typing import Any
 
 from fit.errors import RolloverError
 from fit.model.units import deg_to_rad, ft_to_m, rolls_to_rad
 from fit.present.atomic import write_text_atomic
 from rollover_ros.commands.arg_types import number_in
+from rollover_ros.commands.log import log
 
 HELP = "estimate the trip speed from rest distance, number of rolls, vehicle and surface"
 DESCRIPTION = """\
@@ -125,7 +125,7 @@ def run(args: argparse.Namespace) -> int:
         from fit.present.speed_figures import tornado_figure
 
         save_png(tornado_figure(est), args.plot)
-        print(f"wrote {args.plot}", file=sys.stderr)
+        log.info(f"wrote {args.plot}")
     return 0
 
 
@@ -150,7 +150,7 @@ def _validate(args: argparse.Namespace) -> int:
     text = validation_markdown(rows)
     if args.markdown:
         write_text_atomic(args.markdown, text)
-        print(f"wrote {args.markdown}", file=sys.stderr)
+        log.info(f"wrote {args.markdown}")
     print(text, end="")
     return 0
 

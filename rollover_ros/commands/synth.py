@@ -4,8 +4,9 @@
 from __future__ import annotations
 
 import argparse
-import sys
 from pathlib import Path
+
+from rollover_ros.commands.log import log
 
 HELP = "generate SYNTHETIC test data: bags/ from the paper's Table 3, or physics rollovers"
 DESCRIPTION = """\
@@ -63,7 +64,7 @@ def run(args: argparse.Namespace) -> int:
                 out, range(args.seed, args.seed + args.n))):
             print(f"{path}  [SYNTHETIC, physics engine]")
             if i % 3 == 2:
-                print(f"  ({i // 3 + 1} of {args.n} tests)", file=sys.stderr)
+                log.info(f"  ({i // 3 + 1} of {args.n} tests)")
         return 0
     from ingest.synth.generate import generate, write_readme
 

@@ -11,6 +11,7 @@ from typing import TYPE_CHECKING
 from fit.present.atomic import write_text_atomic
 from fit.present.table3_report import format_table, interval_notes, table_csv
 from fit.table3.recompute import ave_sd, reproduce_all
+from rollover_ros.commands.log import log
 
 if TYPE_CHECKING:
     from fit.table3.recompute import Reproduction
@@ -64,7 +65,7 @@ def _emit_csv(text: str, target: str, n: int) -> None:
         sys.stdout.write(text)
     else:
         write_text_atomic(target, text)
-        print(f"wrote {target}: {n} tests", file=sys.stderr)
+        log.info(f"wrote {target}: {n} tests")
 
 
 def run(args: argparse.Namespace) -> int:
@@ -115,7 +116,7 @@ def _figures(fitted: Sequence[FittedTest], folder: Path) -> None:
     folder.mkdir(parents=True, exist_ok=True)
     for name, figure in figures.items():
         save_png(figure, folder / name)
-    print(f"wrote {len(figures)} figures to {folder}", file=sys.stderr)
+    log.info(f"wrote {len(figures)} figures to {folder}")
 
 
 def _synthetic(folder: str) -> bool | None:

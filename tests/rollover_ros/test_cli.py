@@ -184,3 +184,34 @@ def test_progress_is_shown_on_a_terminal_only(capsys: pytest.CaptureFixture[str]
     assert "fitting Table 3" in text and "/12 [" in text
     assert main(["table3", "--bags", bags]) == 0
     assert "fitting Table 3" not in capsys.readouterr().err  # not a terminal: no bar
+
+
+def test_quiet_and_verbose_set_what_goes_to_stderr(capsys: pytest.CaptureFixture[str],
+                                                   tmp_path: Path) -> None:
+    out_csv = str(tmp_path / "h.csv")
+    status, out, err = run(capsys, "model", "--test", "O5", "--history", out_csv)
+    assert status == 0 and err == f"wrote {out_csv}\n" and "θf" in out
+    status, out, err = run(capsys, "model", "--test", "O5", "--history", out_csv, "-q")
+    assert status == 0 and err == "" and "θf" in out  # the result stays on stdout
+    # errors are said however quiet; a warning at -q, not at -qq
+    status, _, err = run(capsys, "model", "--test", "ZZ", "-qq")
+    assert status == 1 and err.startswith("rollover model: error: no test 'ZZ'")
+    from dataclasses import replace
+
+    from ingest.mcap_record import read_record, write_record
+
+    bags = Path(__file__).resolve().parents[2] / "bags"
+    s1 = read_record(bags / "S1.mcap")  # told no trip speed, and no GPS or positions
+    blind = tmp_path / "blind.mcap"
+    write_record(replace(s1, roll_initiation=None, gps_speed=None, distance=None), blind)
+    for flags, said in ((["-q"], True), (["-qq"], False)):
+        status, _, err = run(capsys, "estimate", str(blind), "-o", str(tmp_path / "e.mcap"),
+                             *flags)
+        assert status == 0 and ("rollover estimate: warning: S1: no trip speed" in err) == said
+        assert "wrote" not in err
+    for command in ("table3", "fit", "speed", "estimate", "node", "replay", "model", "ingest",
+                    "inspect", "synth", "batch"):
+        with pytest.raises(SystemExit):
+            main([command, "--help"])
+        text = capsys.readouterr().out
+        assert "-q, --quiet" in text and "-v, --verbose" in text, command
