@@ -38,10 +38,14 @@ def _data(ax: Axes, obs: Observations | None, kinds: tuple[str, ...], convert: o
     ax.plot(obs.t_s, convert(obs.values), style, ms=3, lw=0.6, color="C0", label="data")
 
 
-def fit_figure(tf: TestFit) -> Figure:
+def fit_figure(tf: TestFit, synthetic: bool = False) -> Figure:
     """Distance, speed, roll rate or angle, and sliding velocity v − ω·r vs time: data and fit,
-    phases shaded (the paper's appendix figures and Figure 3)."""
+    phases shaded and named in a legend, the start of each further sliding segment marked
+    (the paper's appendix figures and Figure 3); "SYNTHETIC data" in the title where the
+    record says so."""
     from matplotlib.figure import Figure
+    from matplotlib.lines import Line2D
+    from matplotlib.patches import Patch
 
     sol = tf.point.solution
     s = tf.setup
@@ -68,13 +72,24 @@ def fit_figure(tf: TestFit) -> Figure:
     ax[3].axhline(0.0, color="k", lw=0.5)
     ax[3].set_ylabel("v − ω·r (mph)")
     ax[3].set_xlabel("time from roll initiation (s)")
+    splits = [float(x) for x in np.ravel(sol.segment_start_s)[1:]]
     for a in ax:
         _shade(a, sol)
+        for x in splits:
+            a.axvline(x, color="C1", ls="--", lw=0.9, zorder=2)
         a.grid(alpha=0.3)
     ax[0].legend(loc="lower right", fontsize="small")
     ax[2].legend(loc="upper right", fontsize="small")
+    keys: list[Patch | Line2D] = [Patch(color=PHASE_COLOURS[p], label=p.name.lower())
+                                  for p in (Phase.AIRBORNE, Phase.SLIDING, Phase.ROLLING)]
+    if splits:
+        keys.append(Line2D([], [], color="C1", ls="--", lw=0.9,
+                           label="next sliding segment (f_s, h1 change)"))
+    fig.legend(handles=keys, loc="outside lower center", ncols=len(keys), fontsize="small",
+               frameon=False)
     fig.suptitle(f"Test {s.test_id}: fit, R² trans {tf.point.r2_trans or float('nan'):.3f}, "
-                 f"rot {tf.point.r2_rot or float('nan'):.3f}", fontsize=11)
+                 f"rot {tf.point.r2_rot or float('nan'):.3f}"
+                 + ("  (SYNTHETIC data)" if synthetic else ""), fontsize=11)
     return fig
 
 
@@ -114,14 +129,37 @@ class FittedPoint:
         return first_surface(self.surface) == "dirt"
 
 
+def _label_points(ax: Axes, points: Sequence[tuple[float, float, str]]) -> None:
+    """Label each point with its test id, each label placed at the first of a few offsets
+    where it does not overlap a label already placed (display coordinates, approximate)."""
+    ax.autoscale_view()
+    placed: list[tuple[float, float, float, float]] = []
+    offsets = ((3, 3), (3, -11), (-3, 3), (-3, -11), (3, 12), (3, -20))
+    for x, y, text in points:
+        px, py = ax.transData.transform((x, y))
+        width, height = 5.5 * len(text) + 2, 10.0
+        for dx, dy in offsets:
+            left = px + dx - (width if dx < 0 else 0)
+            box = (left, py + dy, left + width, py + dy + height)
+            if not any(box[0] < b[2] and b[0] < box[2] and box[1] < b[3] and b[1] < box[3]
+                       for b in placed):
+                break
+        placed.append(box)
+        ax.annotate(text, (x, y), fontsize=8, xytext=(dx, dy), textcoords="offset points",
+                    ha="right" if dx < 0 else "left")
+
+
 def accelerations_figure(points: Sequence[FittedPoint]) -> Figure:
     """Translational vs roll acceleration per phase (the paper's Figures 4 and 5); tests with a
-    split sliding phase are left out of the sliding panel, as the paper's Figure 4 does."""
+    split sliding phase are left out of the sliding panel, as the paper's Figure 4 does. Each
+    point is labelled with its test id (up to 40 tests)."""
     from matplotlib.figure import Figure
     from matplotlib.lines import Line2D
+    from matplotlib.ticker import MaxNLocator
 
     fig = Figure(figsize=(10.0, 4.5), layout="constrained")
     ax = fig.subplots(1, 2)
+    labels: list[list[tuple[float, float, str]]] = [[], []]
     for p in points:
         colour = "C1" if p.dirt else "C0"
         g = p.g_m_s2
@@ -132,12 +170,14 @@ def accelerations_figure(points: Sequence[FittedPoint]) -> Figure:
             if not (np.isfinite(x) and np.isfinite(y)):
                 continue
             ax[panel].plot(x, y, "o", color=colour)
-            ax[panel].annotate(p.test_id, (x, y), fontsize=8, xytext=(3, 3),
-                               textcoords="offset points")
+            labels[panel].append((x, y, p.test_id))
     ax[0].set(xlabel="a1 (g)", ylabel="α1 (deg/s²)", title="sliding (one segment)")
     ax[1].set(xlabel="a2 (g)", ylabel="α2 (deg/s²)", title="rolling")
-    for a in ax:
+    for a, marks in zip(ax, labels, strict=True):
         a.grid(alpha=0.3)
+        a.xaxis.set_major_locator(MaxNLocator(6))
+        if len(points) <= 40:
+            _label_points(a, marks)
     handles = [Line2D([], [], marker="o", ls="", color="C0", label="pavement first"),
                Line2D([], [], marker="o", ls="", color="C1", label="dirt first")]
     ax[1].legend(handles=handles, fontsize="small")
@@ -170,21 +210,24 @@ def surface_figure(points: Sequence[FittedPoint]) -> Figure:
             continue
         arr = values[group]
         ax.bar(x + offset, np.nanmean(arr, axis=0), 0.34, color=colour, alpha=0.5,
-               label=f"{label} (n = {arr.shape[0]})")
+               yerr=np.nanstd(arr, axis=0, ddof=1) if arr.shape[0] > 1 else None,
+               capsize=3, ecolor=colour, label=f"{label}: mean ± SD (n = {arr.shape[0]})")
         for row in arr:
             ax.plot(x + offset, row, ".", color=colour)
+    ax.plot([], [], ".", color="grey", label="one test")
     ax.set_xticks(x, _BY_SURFACE)
-    ax.set_ylabel("value")
+    ax.set_ylabel("value (dimensionless)")
     ax.grid(alpha=0.3, axis="y")
     ax.legend(fontsize="small")
-    ax.set_title("fitted quantities by the surface slid on first")
+    ax.set_title("fitted quantities by the surface slid on first: bars the mean ± SD, dots "
+                 "the tests")
     return fig
 
 
-def table3_figures(fitted: Sequence[FittedTest]) -> dict[str, Figure]:
+def table3_figures(fitted: Sequence[FittedTest], synthetic: bool = False) -> dict[str, Figure]:
     """The figures of a Table 3 refit by file name: each test's fit (``fit_<ID>.png``), and
     across tests the accelerations (``accelerations.png``) and surfaces (``surfaces.png``)."""
-    figures = {f"fit_{f.test.test_id}.png": fit_figure(f.fit) for f in fitted}
+    figures = {f"fit_{f.test.test_id}.png": fit_figure(f.fit, synthetic) for f in fitted}
     points = [FittedPoint.of(f.fit, f.test.surface) for f in fitted]
     figures["accelerations.png"] = accelerations_figure(points)
     figures["surfaces.png"] = surface_figure(points)

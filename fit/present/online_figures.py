@@ -29,11 +29,17 @@ def _phase_spans(t: np.ndarray, phases: Sequence[Phase]) -> list[tuple[Phase, fl
     return spans
 
 
-def _shade(ax: Axes, spans: list[tuple[Phase, float, float]], label: bool) -> None:
+BAND = "#6a3d9a"
+"""The predictions and their bands: a colour no phase shading has."""
+
+
+def _shade(ax: Axes, spans: list[tuple[Phase, float, float]], label: bool,
+           height: float = 1.0) -> None:
+    """The declared phases as spans, the axes' full height or a strip at its foot."""
     for phase, a, b in spans:
         colour = PHASE_COLOURS.get(phase)  # none before roll initiation
         if colour is not None and b > a:
-            ax.axvspan(a, b, color=colour, lw=0, zorder=0,
+            ax.axvspan(a, b, ymin=0.0, ymax=height, color=colour, lw=0, zorder=0,
                        label=phase.name.lower() if label else None)
 
 
@@ -42,8 +48,9 @@ def estimates_figure(estimates: Sequence[Estimate], *, measured_df_m: float | No
     """Three panels against time from roll initiation (the estimator's, else the first
     estimate's time): the roll rate it tracked (deg/s); the predicted rest distance (ft) and
     total roll angle (rolls), each with its 1-σ band and the measured value where given. The
-    phases it declared are shaded. Estimates before roll initiation have no prediction
-    (NaN) and are left out of the prediction panels.
+    phases it declared are shaded behind the roll rate, and as a strip under the predictions
+    (whose bands are in a colour of their own). Estimates before roll initiation have no
+    prediction (NaN) and are left out of the prediction panels.
 
     Raises:
         ValueError: no estimates.
@@ -69,15 +76,15 @@ def estimates_figure(estimates: Sequence[Estimate], *, measured_df_m: float | No
         mean, sd = np.array(means), np.array(sds)
         shown = np.isfinite(mean) & np.isfinite(sd)
         ax.fill_between(t[shown], convert(mean[shown] - sd[shown]),
-                        convert(mean[shown] + sd[shown]), color="C0", alpha=0.25, lw=0,
+                        convert(mean[shown] + sd[shown]), color=BAND, alpha=0.22, lw=0,
                         label="1-σ band")
-        ax.plot(t[shown], convert(mean[shown]), color="C0", lw=1.0, label="predicted")
+        ax.plot(t[shown], convert(mean[shown]), color=BAND, lw=1.0, label="predicted")
         if measured is not None:
             ax.axhline(float(convert(measured)), color="k", ls="--", lw=0.9, label="measured")
         ax.set_ylabel(ylabel)
     axes[2].set_xlabel("time from roll initiation (s)")
     for i, ax in enumerate(axes):
-        _shade(ax, spans, label=i == 0)
+        _shade(ax, spans, label=i == 0, height=1.0 if i == 0 else 0.04)
         ax.grid(alpha=0.3)
     axes[0].legend(loc="upper right", fontsize="small", ncol=5)
     axes[1].legend(loc="upper right", fontsize="small")

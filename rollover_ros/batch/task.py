@@ -114,7 +114,8 @@ def _figures(folder: Path, record: Any, tf: Any, estimates: list[Any]) -> dict[s
     from fit.present.online_figures import estimates_figure
 
     mark = " (SYNTHETIC data)" if record.synthetic else ""
-    out = {f"The fit against the data{mark}": _png(fit_figure(tf), folder / FIT_FIGURE)}
+    out = {f"The fit against the data{mark}": _png(fit_figure(tf, record.synthetic),
+                                                   folder / FIT_FIGURE)}
     if estimates:
         fig = estimates_figure(estimates, measured_df_m=record.rest_distance_m,
                                measured_thetaf_rad=record.total_roll_rad,

@@ -74,6 +74,6 @@ def run(args: argparse.Namespace) -> int:
         from fit.present.figures import save_png
         from fit.present.fit_figures import fit_figure
 
-        save_png(fit_figure(tf), args.plot)
+        save_png(fit_figure(tf, record.synthetic), args.plot)
         log.info(f"wrote {args.plot}")
     return 0

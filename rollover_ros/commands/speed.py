@@ -124,7 +124,7 @@ def run(args: argparse.Namespace) -> int:
         from fit.present.figures import save_png
         from fit.present.speed_figures import tornado_figure
 
-        save_png(tornado_figure(est), args.plot)
+        save_png(tornado_figure(est, evidence, args.surface.lower()), args.plot)
         log.info(f"wrote {args.plot}")
     return 0
 

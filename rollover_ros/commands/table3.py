@@ -104,15 +104,15 @@ def run(args: argparse.Namespace) -> int:
                                   "(model − pub)/|pub|; ! = outside tolerance (see notes)."),
                            quantities=ROWS, notes=notes, inputs_section=False))
     if args.figures:
-        _figures(fitted, Path(args.figures))
+        _figures(fitted, Path(args.figures), bool(_synthetic(args.bags)))
     return 0
 
 
-def _figures(fitted: Sequence[FittedTest], folder: Path) -> None:
+def _figures(fitted: Sequence[FittedTest], folder: Path, synthetic: bool) -> None:
     from fit.present.figures import save_png
     from fit.present.fit_figures import table3_figures
 
-    figures = table3_figures(fitted)
+    figures = table3_figures(fitted, synthetic)
     folder.mkdir(parents=True, exist_ok=True)
     for name, figure in figures.items():
         save_png(figure, folder / name)
