@@ -12,7 +12,7 @@ import pytest
 from matplotlib.colors import to_hex
 from matplotlib.patches import Rectangle
 
-from fit.inference.setup_fit import TestFit
+from fit.inference import setup_fit
 from fit.inference.speed import Evidence, SpeedEstimate
 from fit.present.figures import PHASE_COLOURS
 from fit.present.fit_figures import FittedPoint, accelerations_figure, fit_figure, surface_figure
@@ -25,13 +25,13 @@ BAGS = Path(__file__).resolve().parents[3] / "bags"
 
 
 @pytest.fixture(scope="module")
-def s0() -> tuple[TestFit, bool]:
+def s0() -> tuple[setup_fit.TestFit, bool]:
     record = read_record(BAGS / "S0.mcap")
     return fit_record(record), record.synthetic
 
 
 def test_the_fit_figure_names_its_phases_marks_the_split_and_says_synthetic(
-        s0: tuple[TestFit, bool]) -> None:
+        s0: tuple[setup_fit.TestFit, bool]) -> None:
     tf, synthetic = s0
     fig = fit_figure(tf, synthetic)
     assert "SYNTHETIC data" in fig.get_suptitle()
