@@ -32,11 +32,13 @@ from fit.errors import RolloverError
 from fit.model.units import deg_to_rad
 from fit.online import ASSUMED_V0_M_S, Estimate, OnlineConfig, OnlineEstimator
 from ingest.can_decode import decode_frame
+from ingest.replay import STREAMS, Observer
 from ingest.signal_map import SignalMap, load_signal_map
 from rollover_ros.cdr_fields import frame_fields, imu_stamp_and_roll_rate
 from rollover_ros.estimate_msg import estimate_fields
 
 SURFACES = ("pavement", "dirt")
+ROLL_RATE, GPS_SPEED = STREAMS.index("roll_rate"), STREAMS.index("gps_speed")
 
 
 def _stamp_s(msg: Any) -> float:
@@ -92,6 +94,8 @@ class RolloverNode(Node):
         self._gps_fix = True
         self._bad_frames = 0
         self._bad_imu = 0
+        self.observe: Observer | None = None
+        """Called with the estimator after each sample it is given (the live view)."""
         self.pub = self.create_publisher(RolloverEstimate, "/rollover/estimate",
                                          QoSProfile(depth=100))
         self.diag = self.create_publisher(DiagnosticArray, "/diagnostics", 10)
@@ -206,6 +210,8 @@ class RolloverNode(Node):
     def _rate(self, t_s: float, rate: float) -> None:
         with self._lock:
             estimates = self._estimator.push_roll_rate(t_s, rate)
+            if self.observe is not None:
+                self.observe(self._estimator, t_s, ROLL_RATE, rate)
         self._last_rate_wall = time.monotonic()
         for est in estimates:
             self.pub.publish(to_message(est))
@@ -236,16 +242,20 @@ class RolloverNode(Node):
             elif spec.channel == "roll_rate":
                 self._rate(t_s, value)
             elif spec.channel == "gps_speed":
-                with self._lock:
-                    self._estimator.push_gps_speed(t_s, value)
+                self._speed(t_s, value, True)
 
     def _on_fix(self, msg: NavSatFix) -> None:
         self._gps_fix = int(msg.status.status) >= 0
 
     def _on_twist(self, msg: TwistStamped) -> None:
         speed = float(np.hypot(msg.twist.linear.x, msg.twist.linear.y))
+        self._speed(_stamp_s(msg), speed, self._gps_fix)
+
+    def _speed(self, t_s: float, speed: float, fix: bool) -> None:
         with self._lock:
-            self._estimator.push_gps_speed(_stamp_s(msg), speed, self._gps_fix)
+            self._estimator.push_gps_speed(t_s, speed, fix)
+            if self.observe is not None:
+                self.observe(self._estimator, t_s, GPS_SPEED, speed)
 
     def _open_bus(self) -> None:
         import can

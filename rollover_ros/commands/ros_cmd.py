@@ -9,6 +9,7 @@ from pathlib import Path
 from typing import Any
 
 from fit.errors import RolloverError
+from rollover_ros.commands.arg_types import number_in
 from rollover_ros.commands.log import log
 
 NODE_HELP = "run the ROS 2 node: live phase and rest predictions of a rollover"
@@ -49,6 +50,11 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
                    type=_name_value, help="set a node parameter (repeatable)")
     p.add_argument("--print", action="store_true", dest="print_estimates",
                    help="also print each phase change and the last estimate")
+    p.add_argument("--foxglove", type=number_in(0, 65535, "", whole=True), nargs="?",
+                   const=8765, metavar="PORT",
+                   help="also serve the live view to Foxglove on 127.0.0.1:PORT (default "
+                        "8765; 0: any free port, printed): roll rate, estimates with their "
+                        "bands, events, skipped samples, as 'rollover estimate --live'")
     p.set_defaults(run=run_node)
     q = sub.add_parser("replay", help=REPLAY_HELP,
                        description="Publish every message of a rosbag2 bag, MCAP file or test "
@@ -128,6 +134,19 @@ def run_node(args: argparse.Namespace) -> int:
 
     rclpy.init()
     node = RolloverNode(**params)
+    view = None
+    if args.foxglove is not None:
+        from rollover_ros.live_view import LiveView
+
+        try:
+            view = LiveView(args.foxglove, offset_ns=0, name="rollover node")
+        except RuntimeError as exc:
+            node.destroy_node()
+            rclpy.shutdown()
+            raise RolloverError(f"cannot serve Foxglove on 127.0.0.1:{args.foxglove}: "
+                                f"{exc}") from None
+        node.observe = view.observe
+        log.info(f"serving the live view to Foxglove at {view.url} (loopback only)")
     latest: list[Any] = []
     if args.print_estimates:
         from rollover_msgs.msg import RolloverEstimate
@@ -148,6 +167,8 @@ def run_node(args: argparse.Namespace) -> int:
         if latest:
             print("last estimate: " + _describe(latest[-1]).lstrip(), flush=True)
         node.close()
+        if view is not None:
+            view.stop()
         node.destroy_node()
         if rclpy.ok():
             rclpy.shutdown()

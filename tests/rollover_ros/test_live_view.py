@@ -1,5 +1,6 @@
-"""The live view: ``rollover estimate --live --foxglove`` served to a real WebSocket client
-speaking the Foxglove protocol (subscribe, receive, decode) on loopback."""
+"""The live view: ``rollover estimate --live --foxglove`` and ``rollover node --foxglove``
+served to a real WebSocket client speaking the Foxglove protocol (subscribe, receive, decode)
+on loopback."""
 
 from __future__ import annotations
 
@@ -38,18 +39,18 @@ def _port(proc: subprocess.Popen[str]) -> int:
     raise AssertionError("the command never said where it serves")
 
 
-def _receive(port: int) -> dict[str, list[dict[str, Any]]]:
-    """Subscribe to every channel advertised and decode each message until the server
-    closes."""
+def _receive(port: int, topics: tuple[str, ...] = TOPICS) -> dict[str, list[dict[str, Any]]]:
+    """Subscribe to ``topics`` once they are advertised and decode each message until the
+    server closes."""
     got: dict[str, list[dict[str, Any]]] = {}
     with connect(f"ws://127.0.0.1:{port}", subprotocols=[Subprotocol("foxglove.sdk.v1")],
                  open_timeout=20) as ws:
         channels: dict[str, int] = {}
-        while len(channels) < len(TOPICS):
+        while not set(topics) <= set(channels):
             msg = ws.recv(timeout=20)
             if isinstance(msg, str) and json.loads(msg)["op"] == "advertise":
                 channels |= {c["topic"]: c["id"] for c in json.loads(msg)["channels"]}
-        subs = dict(enumerate(TOPICS, start=1))
+        subs = dict(enumerate(topics, start=1))
         ws.send(json.dumps({"op": "subscribe", "subscriptions": [
             {"id": sid, "channelId": channels[topic]} for sid, topic in subs.items()]}))
         try:
@@ -116,3 +117,45 @@ def test_live_needs_foxglove_and_an_output_otherwise() -> None:
                              capture_output=True, timeout=120)
         assert run.returncode != 0 and said in run.stderr
         assert "Traceback" not in run.stderr
+
+
+def test_the_node_serves_the_live_view_to_foxglove(monkeypatch: pytest.MonkeyPatch) -> None:
+    # rollover node --foxglove: a real WebSocket client subscribed to the node's live view
+    # while a record is replayed to the node over ROS 2 (loopback only)
+    import os
+    import random
+    import threading
+
+    monkeypatch.setenv("FASTDDS_DEFAULT_PROFILES_FILE",
+                       str(ROOT / "rollover_ros" / "config" / "fastdds_loopback.xml"))
+    monkeypatch.setenv("ROS_DOMAIN_ID", str(random.randint(10, 200)))
+    bag = ROOT / "bags" / "S3.mcap"
+    node = subprocess.Popen([*CLI, "node", "--from-record", str(bag), "--foxglove", "0"],
+                            cwd=ROOT, text=True, env=dict(os.environ),
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    got: dict[str, list[dict[str, Any]]] = {}
+    try:
+        port = _port(node)
+        client = threading.Thread(target=lambda: got.update(_receive(port, ("/roll_rate",
+                                  "/rollover/estimate", "/rollover/events", "/diagnostics"))))
+        client.start()
+        time.sleep(2.0)  # subscribed, and the node matched on ROS 2
+        replay = subprocess.run([*CLI, "replay", str(bag), "--topic", "/roll_rate", "--rate",
+                                 "4"], cwd=ROOT, env=dict(os.environ), capture_output=True,
+                                text=True, timeout=120)
+        assert replay.returncode == 0, replay.stderr
+        time.sleep(1.0)
+    finally:
+        node.terminate()  # the server stops with the node: the client's connection closes
+        _, err = node.communicate(timeout=30)
+    client.join(timeout=60)
+    record = read_record(bag)
+    assert record.roll_rate is not None and record.total_roll_rad is not None
+    assert len(got.get("/roll_rate", [])) == record.roll_rate.t_s.size, err[-2000:]
+    estimates = got["/rollover/estimate"]
+    assert estimates[-1]["phase"] == "rest"
+    assert estimates[-1]["thetaf_rolls"] == pytest.approx(rad_to_rolls(record.total_roll_rad),
+                                                          abs=0.1)
+    assert {e["event"] for e in got["/rollover/events"]} >= {"roll initiation",
+                                                             "peak roll rate"}
+    assert got["/diagnostics"]
