@@ -23,7 +23,7 @@ from rollover_ros.commands import (
     synth,
     table3,
 )
-from rollover_ros.commands.log import add_options, configure, log
+from rollover_ros.commands.log import STOPPED, add_options, configure, log
 
 DESCRIPTION = """\
 Rollover-crash analysis on the pseudo-cylindrical model of Funk et al. (SAE 2012-01-0605):
@@ -80,10 +80,10 @@ def main(argv: Sequence[str] | None = None) -> int:
         log.error(one_line(str(exc)))
         return 1
     except KeyboardInterrupt:
-        log.error("interrupted")
+        log.error("interrupted", extra=STOPPED)
         return 130
     except Terminated:
-        log.error("terminated")
+        log.error("terminated", extra=STOPPED)
         return 143
     return status
 

@@ -13,10 +13,13 @@ import logging
 import sys
 
 log = logging.getLogger("rollover")
+STOPPED = {"stopped": True}
+"""``extra`` for the line that says the command was stopped (no level in it)."""
 
 
 class _Format(logging.Formatter):
-    """``rollover CMD: warning: ...`` for warnings and errors; plain text below."""
+    """``rollover CMD: warning: ...`` for warnings and errors (``rollover CMD: ...`` for one
+    logged with ``extra=STOPPED``: interrupted, terminated); plain text below."""
 
     def __init__(self, command: str) -> None:
         super().__init__()
@@ -24,6 +27,8 @@ class _Format(logging.Formatter):
 
     def format(self, record: logging.LogRecord) -> str:
         text = record.getMessage()
+        if getattr(record, "stopped", False):
+            return f"rollover {self.command}: {text}"
         if record.levelno >= logging.WARNING:
             return f"rollover {self.command}: {record.levelname.lower()}: {text}"
         return text
