@@ -1,7 +1,8 @@
 """The programme's summary table, a row per test: ``summary.csv`` (text, 6 significant
 digits) and ``summary.parquet`` (typed columns, full precision; pyarrow). Both have the same
-columns: the row's fields, then every fitted quantity in SI as ``q_<name>``; the 90 %
-trip-speed interval as two columns ``..._low`` and ``..._high``."""
+columns: the row's fields, then every fitted quantity in SI as ``q_<name>`` (with
+``--uncertainty`` its 90 % interval beside it, ``q_<name>_lo90`` and ``q_<name>_hi90``); the
+90 % trip-speed interval as two columns ``..._low`` and ``..._high``."""
 
 from __future__ import annotations
 
@@ -21,7 +22,7 @@ _PAIR = "trip_speed_interval90_m_s"
 
 def columns(rows: Sequence[Row]) -> dict[str, list[Any]]:
     """Column name → the values of the rows sorted by test id (None where unknown)."""
-    plain = [f.name for f in fields(Row) if f.name not in ("quantities", _PAIR)]
+    plain = [f.name for f in fields(Row) if f.name not in ("quantities", "intervals", _PAIR)]
     names = sorted({name for row in rows for name in row.quantities})
     ordered = sorted(rows, key=lambda r: r.test_id)
     out: dict[str, list[Any]] = {}
@@ -32,8 +33,13 @@ def columns(rows: Sequence[Row]) -> dict[str, list[Any]]:
                 out[f"{_PAIR}_{end}"] = [None if r.trip_speed_interval90_m_s is None
                                          else float(r.trip_speed_interval90_m_s[i])
                                          for r in ordered]
+    banded = {name for row in rows for name in row.intervals}
     for name in names:
         out[f"q_{name}"] = [r.quantities.get(name) for r in ordered]
+        if name in banded:
+            for i, end in enumerate(("lo90", "hi90")):
+                out[f"q_{name}_{end}"] = [r.intervals[name][i] if name in r.intervals else None
+                                          for r in ordered]
     return out
 
 

@@ -40,6 +40,8 @@ class Row:
     input_hash: str = ""
     rollover_version: str = ""
     quantities: dict[str, float | None] = field(default_factory=dict)
+    intervals: dict[str, tuple[float, float]] = field(default_factory=dict)
+    """With --uncertainty: each quantity's 90 % bootstrap interval, SI."""
     r2_trans: float | None = None
     r2_rot: float | None = None
     data_trans: str | None = None
@@ -190,6 +192,8 @@ def process(spec: TestSpec, out_dir: str, uncertainty: bool = False,
         fitted = fit_document(tf, record.synthetic, intervals, trip)
         write_text_atomic(folder / "fit.json", dumps(fitted) + "\n")
         quantities = {name: _num(q.get("si")) for name, q in fitted["quantities"].items()}
+        bands = {name: (float(q["interval90_si"][0]), float(q["interval90_si"][1]))
+                 for name, q in fitted["quantities"].items() if q.get("interval90_si")}
         estimates = _estimates(record) if estimate else []
         if estimates:
             write_estimates(record, estimates, folder / "estimates.mcap")
@@ -198,7 +202,7 @@ def process(spec: TestSpec, out_dir: str, uncertainty: bool = False,
                                  **_trip_speed(record, draws)}
         r2 = [x for x in (tf.point.r2_trans, tf.point.r2_rot) if x is not None]
         row = replace(base, status="atypical" if r2 and min(r2) < 0.8 else "ok",
-                      quantities=quantities,
+                      quantities=quantities, intervals=bands,
                       r2_trans=_num(tf.point.r2_trans), r2_rot=_num(tf.point.r2_rot),
                       data_trans=fitted.get("data_trans"), data_rot=fitted.get("data_rot"),
                       seconds=time.perf_counter() - start, **extra)

@@ -86,8 +86,8 @@ def test_a_two_worker_batch_gives_every_row_and_fit_json_as_rollover_fit(
     assert sum(v == "ok" for v in status.values()) == 12
     errors = {r.test_id: r.message for r in batch.rows if r.status == "error"}
     assert "X1.mcap" in errors["X1"] and "no data file" in errors["X2"]
-    # each fit.json is what `rollover fit --json` prints for the same record
-    for test_id in ("S1", "O6", "S0"):
+    # each fit.json is what `rollover fit --json` prints for the same record, test by test
+    for test_id in sorted(p.stem for p in BAGS.glob("*.mcap")):
         assert main(["fit", str(programme / f"{test_id}.mcap"), "--json"]) == 0
         by_fit = json.loads(capsys.readouterr().out)
         by_batch = json.loads((out / test_id / "fit.json").read_text(encoding="utf-8"))
@@ -240,3 +240,22 @@ def test_a_worker_killed_mid_batch_loses_no_row(tmp_path: Path) -> None:
     summary = _summary(out)
     assert [r["test_id"] for r in summary] == sorted(p.stem for p in BAGS.glob("*.mcap"))
     assert all(r["status"] == "ok" for r in summary)
+
+
+def test_uncertainty_puts_each_quantitys_interval_in_the_summary(tmp_path: Path) -> None:
+    import pyarrow.parquet as pq
+
+    programme = tmp_path / "programme"
+    programme.mkdir()
+    shutil.copy(BAGS / "S1.mcap", programme / "S1.mcap")
+    rows = run_batch(discover([programme]), tmp_path / "out", workers=1, uncertainty=True,
+                     estimate=False)
+    assert [r.status for r in rows] == ["ok"]
+    fitted = json.loads((tmp_path / "out" / "S1" / "fit.json").read_text(encoding="utf-8"))
+    (text,) = _summary(tmp_path / "out")
+    (typed,) = pq.read_table(tmp_path / "out" / SUMMARY_PARQUET).to_pylist()
+    for name in ("f_s", "h2", "df", "t2"):
+        lo, hi = fitted["quantities"][name]["interval90_si"]
+        assert typed[f"q_{name}_lo90"] == lo and typed[f"q_{name}_hi90"] == hi
+        assert float(text[f"q_{name}_lo90"]) == pytest.approx(lo, rel=1e-5)
+        assert lo <= typed[f"q_{name}"] <= hi and lo < hi, name
