@@ -22,22 +22,28 @@ plots these channels.
 from __future__ import annotations
 
 import dataclasses
+import logging
 import math
 import threading
 import time
 from collections.abc import Callable
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from fit.model import Phase
 from fit.model.units import m_to_ft, rad_to_deg, rad_to_rolls
 from fit.online import Estimate, OnlineEstimator
 from ingest.replay import STREAMS
 
+if TYPE_CHECKING:
+    from ingest.record import TestRecord
+
 HOST = "127.0.0.1"
 PHASES = [p.name.lower() for p in Phase]
 ROLL_RATE, ROLL_ANGLE = STREAMS.index("roll_rate"), STREAMS.index("roll_angle")
 SETTLE_S = 0.3
 """After a client's first subscription, how long its others have to arrive, s."""
+LINGER_S = 1.0
+"""After the last message, how long the server stays up for it to reach the clients, s."""
 
 
 def _num(x: float | None) -> float | None:
@@ -160,3 +166,26 @@ def paced(observe: Callable[[OnlineEstimator, float, int, float], None],
         observe(est, t_s, stream, value)
 
     return call
+
+
+def serve(record: TestRecord, port: int, rate: float, wait_timeout_s: float
+          ) -> tuple[LiveView, Callable[[OnlineEstimator, float, int, float], None]]:
+    """Start the server for a record, wait for a client (at most ``wait_timeout_s``), and
+    return it with its observer paced at ``rate`` × real time.
+
+    Raises:
+        IngestError: the port cannot be served.
+    """
+    from ingest.errors import IngestError
+    from ingest.mcap_record import clock_offset_ns
+
+    try:
+        view = LiveView(port, clock_offset_ns(record), name=f"rollover {record.test_id}")
+    except Exception as exc:  # foxglove-sdk: the port is taken or cannot be bound
+        raise IngestError(f"cannot serve Foxglove on 127.0.0.1:{port}: {exc}") from None
+    log = logging.getLogger("rollover")
+    log.info(f"serving {record.test_id} to Foxglove at {view.url} (loopback only); waiting "
+             f"up to {wait_timeout_s:g} s for a client to subscribe")
+    if not view.wait_for_client(wait_timeout_s):
+        log.info("note: no client subscribed; playing anyway")
+    return view, paced(view.observe, rate)

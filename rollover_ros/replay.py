@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import importlib
 import time
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -48,13 +49,15 @@ def wait_for_subscribers(node: Node, pubs: list[Any], wanted: int, timeout_s: fl
 
 def replay(path: str | Path, rate: float = 1.0, loop: bool = False,
            topics: list[str] | None = None, node: Node | None = None, wait_for: int = 1,
-           wait_timeout_s: float = 10.0, say: Any = None) -> int:
+           wait_timeout_s: float = 10.0, say: Any = None,
+           started: Callable[[], object] | None = None) -> int:
     """Publish every message of the bag at its recorded log time (× 1/rate); returns the
     number published. Serialised CDR bytes are published as they are.
 
     Before the first message it waits (`wait_for_subscribers`) until ``wait_for``
     subscriptions are matched on one of the topics, at most ``wait_timeout_s``; ``say``
     (a function of one string) is told when they are not and the replay goes ahead.
+    ``started`` is called just before the first message goes out.
 
     Raises:
         IngestError: a missing, truncated or unreadable bag, a topic it does not have, or a
@@ -90,6 +93,8 @@ def replay(path: str | Path, rate: float = 1.0, loop: bool = False,
                 if matched < wait_for and say is not None:
                     say(f"{matched} of {wait_for} subscriber(s) after {wait_timeout_s:g} s on "
                         f"{', '.join(sorted({c.topic for c in conns}))}; replaying anyway")
+            if started is not None:
+                started()
             while True:
                 first: int | None = None
                 start = time.perf_counter()

@@ -32,7 +32,6 @@ skipped and why. SI units in the messages.
 """ + FORMATS
 
 
-LINGER_S = 1.0
 """How long the live view serves after the last sample, s."""
 
 
@@ -76,6 +75,7 @@ def run(args: argparse.Namespace) -> int:
     from ingest.errors import IngestError
     from ingest.readers import read_inputs
     from ingest.replay import run_record
+    from rollover_ros.live_view import LINGER_S, serve
 
     if args.live != (args.foxglove is not None):
         raise IngestError("--live and --foxglove go together: --live --foxglove [PORT]")
@@ -83,7 +83,7 @@ def run(args: argparse.Namespace) -> int:
         raise IngestError("say where to write the estimates: -o OUT.mcap (or play them live: "
                           "--live --foxglove [PORT])")
     record = read_inputs(args.inputs, ingest_options(args))
-    view = _live_view(record, args) if args.live else None
+    view = serve(record, args.foxglove, args.rate, args.wait_timeout) if args.live else None
     start = time.perf_counter()
     try:
         estimator = run_record(record, use_given_events=not args.detect_events,
@@ -130,27 +130,6 @@ def run(args: argparse.Namespace) -> int:
             raise IngestError(f"{args.plot}: cannot write: {exc}") from None
         log.info(f"wrote {args.plot}")
     return 0
-
-
-def _live_view(record: Any, args: argparse.Namespace) -> tuple[Any, Any]:
-    """Start the Foxglove server, wait for a client, and return it with its paced observer.
-
-    Raises:
-        IngestError: the port cannot be served.
-    """
-    from ingest.errors import IngestError
-    from ingest.mcap_record import clock_offset_ns
-    from rollover_ros.live_view import LiveView, paced
-
-    try:
-        view = LiveView(args.foxglove, clock_offset_ns(record), name=f"rollover {record.test_id}")
-    except Exception as exc:  # foxglove-sdk: the port is taken or cannot be bound
-        raise IngestError(f"cannot serve Foxglove on 127.0.0.1:{args.foxglove}: {exc}") from None
-    log.info(f"serving {record.test_id} to Foxglove at {view.url} (loopback only); waiting "
-             f"up to {args.wait_timeout:g} s for a client to subscribe")
-    if not view.wait_for_client(args.wait_timeout):
-        log.info("note: no client subscribed; playing anyway")
-    return view, paced(view.observe, args.rate)
 
 
 def _print_summary(record: Any, estimates: Any, estimator: Any, elapsed: float) -> None:

@@ -69,8 +69,14 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
                    help="before the first message, wait until N subscribers are matched on "
                         "one of the topics (default 1; 0: do not wait)")
     q.add_argument("--wait-timeout", type=float, default=10.0, metavar="S",
-                   help="how long to wait for them, s (default 10); then it says so and "
-                        "replays anyway")
+                   help="how long to wait for them (and with --foxglove for a Foxglove "
+                        "client), s (default 10); then it says so and replays anyway")
+    q.add_argument("--foxglove", type=number_in(0, 65535, "", whole=True), nargs="?",
+                   const=8765, metavar="PORT",
+                   help="also serve the live view to Foxglove on 127.0.0.1:PORT (default "
+                        "8765; 0: any free port, printed): the streaming estimator run over "
+                        "the bag's data at the replay's pace, as 'rollover estimate --live' "
+                        "(once, also with --loop)")
     q.set_defaults(run=run_replay)
 
 
@@ -192,8 +198,41 @@ def run_replay(args: argparse.Namespace) -> int:
 
     if args.wait_for < 0 or not args.wait_timeout >= 0:
         raise RolloverError("--wait-for must be >= 0 and --wait-timeout >= 0 s")
-    n = replay(args.bag, rate=args.rate, loop=args.loop, topics=args.topics,
-               wait_for=args.wait_for, wait_timeout_s=args.wait_timeout,
-               say=log.warning)
+    if args.foxglove is None:
+        n = replay(args.bag, rate=args.rate, loop=args.loop, topics=args.topics,
+                   wait_for=args.wait_for, wait_timeout_s=args.wait_timeout, say=log.warning)
+    else:
+        n = _replay_with_view(args)
     log.info(f"replayed {n} messages from {args.bag}")
     return 0
+
+
+def _replay_with_view(args: argparse.Namespace) -> int:
+    """Replay while the live view plays the same data through the estimator, started with
+    the first message and paced as the replay is."""
+    import threading
+    import time
+
+    from ingest.readers import IngestOptions, read_inputs
+    from ingest.replay import run_record
+    from rollover_ros.live_view import LINGER_S, serve
+    from rollover_ros.replay import replay
+
+    record = read_inputs([args.bag], IngestOptions())
+    view, observe = serve(record, args.foxglove, args.rate, args.wait_timeout)
+    def play() -> None:
+        try:
+            run_record(record, observe=observe)
+        except RolloverError as exc:  # no vehicle, no rotation data: the replay goes on
+            log.warning(f"the live view cannot run the estimator: {exc}")
+
+    runner = threading.Thread(target=play, daemon=True)
+    try:
+        n = replay(args.bag, rate=args.rate, loop=args.loop, topics=args.topics,
+                   wait_for=args.wait_for, wait_timeout_s=args.wait_timeout, say=log.warning,
+                   started=runner.start)
+        runner.join()
+        time.sleep(LINGER_S)  # the clients' last messages are still being sent
+    finally:
+        view.stop()
+    return n

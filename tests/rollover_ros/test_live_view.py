@@ -159,3 +159,27 @@ def test_the_node_serves_the_live_view_to_foxglove(monkeypatch: pytest.MonkeyPat
     assert {e["event"] for e in got["/rollover/events"]} >= {"roll initiation",
                                                              "peak roll rate"}
     assert got["/diagnostics"]
+
+
+def test_replay_serves_the_live_view_at_its_pace(monkeypatch: pytest.MonkeyPatch) -> None:
+    import os
+    import random
+
+    monkeypatch.setenv("ROS_DOMAIN_ID", str(random.randint(10, 200)))
+    bag = ROOT / "bags" / "S3.mcap"
+    proc = subprocess.Popen([*CLI, "replay", str(bag), "--foxglove", "0", "--rate", "8",
+                             "--wait-for", "0"], cwd=ROOT, text=True, env=dict(os.environ),
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    try:
+        got = _receive(_port(proc), ("/roll_rate", "/rollover/estimate", "/rollover/events"))
+        _, err = proc.communicate(timeout=60)
+    finally:
+        proc.kill()
+    assert proc.returncode == 0, err
+    record = read_record(bag)
+    assert record.roll_rate is not None and record.total_roll_rad is not None
+    assert len(got["/roll_rate"]) == int(record.roll_rate.usable.sum())
+    assert got["/rollover/estimate"][-1]["phase"] == "rest"
+    assert got["/rollover/estimate"][-1]["thetaf_rolls"] == pytest.approx(
+        rad_to_rolls(record.total_roll_rad), abs=0.1)
+    assert re.search(r"replayed \d+ messages", err)
