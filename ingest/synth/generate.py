@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import json
 import shutil
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -202,9 +202,10 @@ def _write_test(test: PublishedTest, plan: TestPlan, folder: Path, index: int
 
 
 def generate(out: str | Path = "bags", tests: Sequence[str] | None = None,
-             figures: bool = True) -> list[Generated]:
+             figures: bool = True, step: Callable[[str], object] | None = None
+             ) -> list[Generated]:
     """Generate the raw files, records, truth files (and figures) of the given tests (all 12
-    by default) under ``out``.
+    by default) under ``out``; ``step(test_id)`` is called as each is written (progress).
 
     Raises:
         IngestError: an unknown test ID, or our own ingest path rejecting the files.
@@ -248,6 +249,8 @@ def generate(out: str | Path = "bags", tests: Sequence[str] | None = None,
         done.append(Generated(test_id, tuple(files), record_path, truth_path,
                               ("rollover", "ingest", *(str(f) for f in files), *args, "-o",
                                str(record_path)), record))
+        if step is not None:
+            step(test_id)
     return done
 
 

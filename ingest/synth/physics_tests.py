@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import json
 import shutil
+from collections.abc import Callable
 from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
@@ -182,13 +183,14 @@ def _write_folder(folder: Path, test: PhysicsTest, kind: str, origin_s: float) -
                      rad_to_deg(ang.values), 2)
 
 
-def write_physics_tests(out: str | Path, seeds: range) -> list[Path]:
+def write_physics_tests(out: str | Path, seeds: range,
+                        step: Callable[[str], object] | None = None) -> list[Path]:
     """Write each seed's test under ``out``: ``P<seed>/`` with ``can.log`` (RR3K frames, 1 kHz,
     absolute time), ``gps.nmea`` (before trip) and one video-analysis folder per input kind
     (``rate/``: test.yaml and positions, to go with the CAN log; ``video/``, ``digitised/``),
     the records our ingest path makes of them (``P<seed>-<kind>.mcap``) and the truth
-    (``truth/P<seed>.json``). Each test is written to a temporary folder and renamed.
-    Returns the record paths.
+    (``truth/P<seed>.json``). Each test is written to a temporary folder and renamed;
+    ``step(test_id)`` is called as each is done (progress). Returns the record paths.
 
     Raises:
         IngestError: our own ingest path rejecting the files.
@@ -225,4 +227,6 @@ def write_physics_tests(out: str | Path, seeds: range) -> list[Path]:
             records.append(path)
         (out / "truth" / f"{test.test_id}.json").write_text(
             json.dumps(test.truth, indent=1) + "\n", encoding="utf-8")
+        if step is not None:
+            step(test.test_id)
     return records

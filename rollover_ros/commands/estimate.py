@@ -4,11 +4,14 @@ from __future__ import annotations
 
 import argparse
 import time
+from collections.abc import Iterator
+from contextlib import contextmanager
 from typing import Any
 
 from rollover_ros.commands.arg_types import number_in
 from rollover_ros.commands.ingest_cmd import FORMATS, add_input_options, ingest_options
 from rollover_ros.commands.log import log
+from rollover_ros.commands.progress import progress
 
 HELP = "run the online phase/rest estimator over a test and write its estimates to MCAP"
 DESCRIPTION = """\
@@ -86,9 +89,10 @@ def run(args: argparse.Namespace) -> int:
     view = serve(record, args.foxglove, args.rate, args.wait_timeout) if args.live else None
     start = time.perf_counter()
     try:
-        estimator = run_record(record, use_given_events=not args.detect_events,
-                               update_s=args.update_s,
-                               observe=None if view is None else view[1])
+        with _progress(record, view is None) as observe:
+            estimator = run_record(record, use_given_events=not args.detect_events,
+                                   update_s=args.update_s,
+                                   observe=observe if view is None else view[1])
     finally:
         if view is not None:
             time.sleep(LINGER_S)  # the clients' last messages are still being sent
@@ -130,6 +134,29 @@ def run(args: argparse.Namespace) -> int:
             raise IngestError(f"{args.plot}: cannot write: {exc}") from None
         log.info(f"wrote {args.plot}")
     return 0
+
+
+@contextmanager
+def _progress(record: Any, shown: bool) -> Iterator[Any]:
+    """An observer for `run_record` that moves a progress bar every 1000 samples fed (None
+    where no bar is drawn: ``-q``, not a terminal, or the live view)."""
+    from ingest.replay import STREAMS
+    from rollover_ros.commands.log import progress_shown
+
+    if not (shown and progress_shown()):
+        yield None
+        return
+    channels = record.channels()
+    total = sum(channels[name].t_s.size for name in STREAMS if name in channels)
+    with progress(total // 1000 + 1, f"estimating {record.test_id}", " k samples") as step:
+        fed = [0]
+
+        def observe(_est: Any, _t: float, _stream: int, _value: float) -> None:
+            fed[0] += 1
+            if fed[0] % 1000 == 0:
+                step("")
+
+        yield observe
 
 
 def _print_summary(record: Any, estimates: Any, estimator: Any, elapsed: float) -> None:

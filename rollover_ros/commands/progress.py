@@ -17,14 +17,14 @@ class Step(Protocol):
 
 
 @contextmanager
-def progress(total: int, what: str) -> Iterator[Step]:
+def progress(total: int, what: str, unit: str = " tests") -> Iterator[Step]:
     """A bar of ``total`` steps named ``what`` with the time left; yields ``step(name,
     failed=False)``, called as each is done (the last name and the failures so far shown
     beside the bar). Nothing is drawn when stderr is not a terminal."""
     from tqdm import tqdm
 
     failures = [0]
-    with tqdm(total=total, desc=what, unit=" tests", file=sys.stderr, leave=False,
+    with tqdm(total=total, desc=what, unit=unit, file=sys.stderr, leave=False,
               disable=not progress_shown()) as bar:
         def step(name: str, failed: bool = False) -> None:
             failures[0] += failed

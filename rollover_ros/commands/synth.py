@@ -7,6 +7,7 @@ import argparse
 from pathlib import Path
 
 from rollover_ros.commands.log import log
+from rollover_ros.commands.progress import progress
 
 HELP = "generate SYNTHETIC test data: bags/ from the paper's Table 3, or physics rollovers"
 DESCRIPTION = """\
@@ -60,16 +61,17 @@ def run(args: argparse.Namespace) -> int:
         from ingest.synth.physics_tests import write_physics_tests
 
         out = Path(args.out or "physics")
-        for i, path in enumerate(write_physics_tests(
-                out, range(args.seed, args.seed + args.n))):
+        with progress(args.n, "physics tests") as step:
+            paths = write_physics_tests(out, range(args.seed, args.seed + args.n), step)
+        for path in paths:
             print(f"{path}  [SYNTHETIC, physics engine]")
-            if i % 3 == 2:
-                log.info(f"  ({i // 3 + 1} of {args.n} tests)")
+        log.info(f"wrote {args.n} physics tests to {out}")
         return 0
     from ingest.synth.generate import generate, write_readme
 
-    generated = generate(Path(args.out or "bags"), args.tests or None,
-                         figures=not args.no_figures)
+    with progress(len(args.tests) if args.tests else 12, "synthetic tests") as step:
+        generated = generate(Path(args.out or "bags"), args.tests or None,
+                             figures=not args.no_figures, step=step)
     if not args.tests:
         write_readme(Path(args.out or "bags"), generated)
     for g in generated:
