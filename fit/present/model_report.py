@@ -80,8 +80,9 @@ def model_json(params: RolloverParams, rows: list[Row]) -> str:
     """The rows of `model_rows` as a JSON document (both units), with g and the split times."""
     out = {"rollover_version": rollover_version(), "g_m_s2": params.g_m_s2,
            "split_s": [float(s) for s in params.split_times_s()],
-           "results": {key: {"si": si, "si_unit": si_unit, "paper": paper, "paper_unit": unit}
-                       for key, _, paper, unit, si, si_unit in rows}}
+           "quantities": {key: {"si": si, "si_unit": si_unit, "paper": paper,
+                                "paper_unit": unit}
+                          for key, _, paper, unit, si, si_unit in rows}}
     return dumps(out)
 
 

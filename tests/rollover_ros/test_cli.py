@@ -74,7 +74,7 @@ def test_table3_without_records_says_what_to_do(capsys: pytest.CaptureFixture[st
 def test_model_from_a_test_json(capsys: pytest.CaptureFixture[str]) -> None:
     status, out, _ = run(capsys, "model", "--test", "o5", "--json")
     assert status == 0
-    res = json.loads(out)["results"]
+    res = json.loads(out)["quantities"]
     assert res["df"]["paper_unit"] == "ft" and res["df"]["paper"] == pytest.approx(90, rel=0.03)
     assert res["df"]["si"] == pytest.approx(res["df"]["paper"] * 0.3048, rel=1e-12)
     assert res["thetaf"]["paper"] == pytest.approx(3.5, rel=0.03)
