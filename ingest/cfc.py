@@ -66,19 +66,39 @@ def cfc_filter(values: npt.ArrayLike, dt_s: float, cfc: float) -> npt.NDArray[np
     if not np.all(np.isfinite(x)):
         raise IngestError("CFC filter: the data hold NaN or infinite values; remove or "
                           "interpolate them first")
-    (a0, a1, a2), (b1, b2) = coefficients(cfc, dt_s)
-    b, a = [a0, a1, a2], [1.0, -b1, -b2]
+    ff, fb = coefficients(cfc, dt_s)
     n = min(pad_samples(cfc, dt_s), x.size - 1)
     padded = np.concatenate([2 * x[0] - x[n:0:-1], x, 2 * x[-1] - x[-2:-n - 2:-1]])
-    from scipy.signal import lfilter, lfilter_zi  # here: importing it takes 0.3 s
-
-    zi = lfilter_zi(b, a)
-    y, _ = lfilter(b, a, padded, zi=zi * padded[0])
-    y = y[::-1]
-    y, _ = lfilter(b, a, y, zi=zi * y[0])
-    y = y[::-1]
+    y = _one_pass(ff, fb, padded)[::-1]
+    y = _one_pass(ff, fb, y)[::-1]
     out: npt.NDArray[np.float64] = y[n:n + x.size]
     return out
+
+
+def _one_pass(ff: tuple[float, float, float], fb: tuple[float, float],
+              x: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
+    """One forward pass of the J211 recursion y[i] = a0·x[i] + a1·x[i−1] + a2·x[i−2] +
+    b1·y[i−1] + b2·y[i−2], started in the steady state of the first sample (as if it had held
+    for ever: what scipy.signal's ``lfilter`` with ``lfilter_zi`` does). The feedback part is
+    the solve of a unit lower-triangular banded system (LAPACK ``dtbtrs``: forward
+    substitution), which needs scipy.linalg only — scipy.signal takes 0.9 s to import."""
+    from scipy.linalg.lapack import dtbtrs
+
+    (a0, a1, a2), (b1, b2) = ff, fb
+    x0 = float(x[0])
+    y0 = x0 * (a0 + a1 + a2) / (1.0 - b1 - b2)  # the steady state of x0
+    prev1 = np.concatenate([[x0], x[:-1]])
+    prev2 = np.concatenate([[x0, x0], x[:-2]])
+    rhs = a0 * x + a1 * prev1 + a2 * prev2
+    rhs[0] += b1 * y0 + b2 * y0
+    if rhs.size > 1:
+        rhs[1] += b2 * y0
+    band = np.empty((3, x.size))
+    band[0], band[1], band[2] = 1.0, -b1, -b2
+    y, info = dtbtrs(band, rhs[:, None], uplo="L", diag="U")
+    if info != 0:  # a unit diagonal is never singular: a LAPACK argument error
+        raise IngestError(f"CFC filter: LAPACK dtbtrs failed (info {info})")
+    return np.asarray(y[:, 0], dtype=np.float64)
 
 
 def response_db(cfc: float, dt_s: float, f_hz: npt.ArrayLike) -> npt.NDArray[np.float64]:

@@ -68,3 +68,26 @@ def test_bad_input() -> None:
         cfc_filter(np.array([0.0, np.nan, 1.0, 2.0]), 1e-4, 60)
     with pytest.raises(IngestError, match="at least 3 samples"):
         cfc_filter(np.zeros(2), 1e-4, 60)
+
+
+@pytest.mark.parametrize(("dt_s", "cfc", "n"), [(1e-3, 60.0, 20000), (1e-4, 60.0, 20000),
+                                                (1e-4, 600.0, 5000), (0.01, 1.0, 40),
+                                                (1e-3, 60.0, 3)])
+def test_the_filter_is_scipys_lfilter_forward_and_back(dt_s: float, cfc: float, n: int) -> None:
+    # the reference: scipy.signal's lfilter from its steady state (lfilter_zi), forward then
+    # backward over the same padded samples
+    from scipy.signal import lfilter, lfilter_zi
+
+    from ingest.cfc import coefficients, pad_samples
+
+    rng = np.random.default_rng(n)
+    x = np.cumsum(rng.normal(size=n)) + 3.0 * np.sin(np.arange(n) * dt_s * 20.0) + 7.0
+    (a0, a1, a2), (b1, b2) = coefficients(cfc, dt_s)
+    b, a = [a0, a1, a2], [1.0, -b1, -b2]
+    m = min(pad_samples(cfc, dt_s), n - 1)
+    padded = np.concatenate([2 * x[0] - x[m:0:-1], x, 2 * x[-1] - x[-2:-m - 2:-1]])
+    zi = lfilter_zi(b, a)
+    y = lfilter(b, a, padded, zi=zi * padded[0])[0][::-1]
+    y = lfilter(b, a, y, zi=zi * y[0])[0][::-1][m:m + n]
+    got = cfc_filter(x, dt_s, cfc)
+    np.testing.assert_allclose(got, y, rtol=0, atol=1e-12 * np.max(np.abs(y)))
