@@ -217,41 +217,16 @@ def test_quiet_and_verbose_set_what_goes_to_stderr(capsys: pytest.CaptureFixture
         assert "-q, --quiet" in text and "-v, --verbose" in text, command
 
 
-def _on_a_terminal(*argv: str) -> str:
-    """What a command writes to stderr when stderr is a terminal (a pseudo-terminal)."""
-    import fcntl
-    import os
-    import pty
-    import struct
-    import termios
-
-    main_fd, child_fd = pty.openpty()
-    fcntl.ioctl(child_fd, termios.TIOCSWINSZ, struct.pack("HHHH", 24, 100, 0, 0))  # 100 wide
-    proc = subprocess.Popen([sys.executable, "-m", "rollover_ros", *argv], stdin=subprocess.DEVNULL,
-                            stdout=subprocess.DEVNULL, stderr=child_fd)
-    os.close(child_fd)
-    chunks = []
-    while True:
-        try:
-            data = os.read(main_fd, 65536)
-        except OSError:  # the child closed the terminal
-            break
-        if not data:
-            break
-        chunks.append(data)
-    proc.wait(timeout=120)
-    os.close(main_fd)
-    return b"".join(chunks).decode(errors="replace")
-
-
 def test_long_commands_show_progress_on_a_terminal_only(tmp_path: Path) -> None:
     bags = Path(__file__).resolve().parents[2] / "bags"
-    shown = _on_a_terminal("estimate", str(bags / "S1.mcap"), "-o", str(tmp_path / "e.mcap"))
+    shown = _stderr_on_a_terminal(["estimate", str(bags / "S1.mcap"), "-o",
+                                   str(tmp_path / "e.mcap")])
     assert "estimating S1" in shown and "k samples" in shown
-    quiet = _on_a_terminal("estimate", str(bags / "S1.mcap"), "-o", str(tmp_path / "e.mcap"),
-                           "-q")
+    quiet = _stderr_on_a_terminal(["estimate", str(bags / "S1.mcap"), "-o",
+                                   str(tmp_path / "e.mcap"), "-q"])
     assert "estimating" not in quiet and "wrote" not in quiet
-    synth = _on_a_terminal("synth", "--out", str(tmp_path / "bags"), "O5", "--no-figures")
+    synth = _stderr_on_a_terminal(["synth", "--out", str(tmp_path / "bags"), "O5",
+                                   "--no-figures"])
     assert "synthetic tests" in synth and "O5" in synth
     # not a terminal: no bar (the tests' own stderr is a pipe)
     done = subprocess.run([sys.executable, "-m", "rollover_ros", "estimate",
