@@ -13,7 +13,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Sequence
 from pathlib import Path
-from typing import Literal
+from typing import TYPE_CHECKING, Literal
 
 import numpy as np
 
@@ -27,6 +27,9 @@ from ingest.errors import IngestError
 from ingest.events import detect_events
 from ingest.mcap_record import read_record
 from ingest.record import Channel, TestRecord
+
+if TYPE_CHECKING:
+    from fit.present.fit_figures import DataMarks
 
 COVERAGE = 0.9
 """Fraction of the roll the usable roll rate must cover to be the rotation data."""
@@ -113,6 +116,31 @@ def fit_record(record: TestRecord, segments: int | Literal["auto"] = "auto",
         FitError: the record lacks what the fit needs, or no parameter set fits.
     """
     return fit_setup(setup_from_record(record, g_m_s2), segments)
+
+
+def figure_marks(record: TestRecord, tf: TestFit) -> list[DataMarks]:
+    """What a fit's figure shows of the record beyond the fitted data: the GPS speed before
+    the trip (and the GPS samples not used: after the trip, no fix), the rotation data
+    before roll initiation, and the rotation samples left out as flagged."""
+    from fit.present.fit_figures import DataMarks
+
+    t0 = tf.setup.t0_s
+    out: list[DataMarks] = []
+    gps = record.gps_speed
+    if gps is not None:
+        ok = gps.usable
+        out.append(DataMarks("speed", gps.t_s[ok] - t0, gps.values[ok], "GPS speed", "C2", "."))
+        out.append(DataMarks("speed", gps.t_s[~ok] - t0, gps.values[~ok],
+                             "GPS, not used (after trip or no fix)"))
+    rot = tf.setup.rot
+    ch: Channel | None = None if rot is None else getattr(record, rot.kind, None)
+    if rot is not None and ch is not None:
+        before = (ch.t_s < t0) & ch.usable
+        out.append(DataMarks(rot.kind, ch.t_s[before] - t0, ch.values[before],
+                             "before roll initiation (not fitted)", "C0", "-"))
+        out.append(DataMarks(rot.kind, ch.t_s[~ch.usable] - t0, ch.values[~ch.usable],
+                             "flagged (clipped, stuck, …): not fitted"))
+    return [m for m in out if m.t_s.size]
 
 
 def fit_bags(folder: str | Path = "bags", uncertainty: bool = False, replicates: int = 200,

@@ -5,16 +5,20 @@ from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
+import numpy.typing as npt
 
 from fit.inference.fitter import Observations
 from fit.inference.setup_fit import TestFit
+from fit.inference.uncertainty import Intervals
 from fit.model import Phase, Solution, history
 from fit.model.paper import first_surface
 from fit.model.units import G_STANDARD_M_S2, m_s_to_mph, m_to_ft, rad_to_deg, rad_to_rolls
 from fit.present.figures import PHASE_COLOURS
+
+FloatArray = npt.NDArray[np.float64]
 
 if TYPE_CHECKING:
     from matplotlib.axes import Axes
@@ -38,40 +42,64 @@ def _data(ax: Axes, obs: Observations | None, kinds: tuple[str, ...], convert: o
     ax.plot(obs.t_s, convert(obs.values), style, ms=3, lw=0.6, color="C0", label="data")
 
 
-def fit_figure(tf: TestFit, synthetic: bool = False) -> Figure:
+@dataclass(frozen=True)
+class DataMarks:
+    """More data drawn on a fit's figure, not fitted (the caller builds them from its record):
+    ``kind`` picks the panel ("distance", "speed", "roll_rate", "roll_angle"), times from roll
+    initiation (s, negative before it), values in SI; drawn as markers of ``colour``."""
+
+    kind: str
+    t_s: FloatArray
+    values: FloatArray
+    label: str
+    colour: str = "0.45"
+    marker: str = "x"
+
+
+def fit_figure(tf: TestFit, synthetic: bool = False, intervals: Intervals | None = None,
+               marks: Sequence[DataMarks] = ()) -> Figure:
     """Distance, speed, roll rate or angle, and sliding velocity v − ω·r vs time: data and fit,
     phases shaded and named in a legend, the start of each further sliding segment marked
     (the paper's appendix figures and Figure 3); "SYNTHETIC data" in the title where the
-    record says so."""
+    record says so. With ``intervals`` (bootstrap replicates) each fitted curve has its 90 %
+    band; ``marks`` are more data on their panels (GPS speed before the trip, flagged
+    samples), the time axis reaching back to the earliest."""
     from matplotlib.figure import Figure
     from matplotlib.lines import Line2D
     from matplotlib.patches import Patch
 
     sol = tf.point.solution
     s = tf.setup
+    start = min([0.0, *(float(m.t_s.min()) for m in marks if m.t_s.size)])
     t = np.linspace(0.0, float(sol.tf_s) * 1.08, 1200)
     h = history(sol, t)
+    band = None if intervals is None else history(intervals.solution, t)
     fig = Figure(figsize=(8.5, 9.0), layout="constrained")
     ax = fig.subplots(4, 1, sharex=True)
     fit_style = dict(color="C3", lw=1.4, label="fit", zorder=3)
-    ax[0].plot(t, m_to_ft(h.d_m), **fit_style)
-    _data(ax[0], s.trans, ("distance",), m_to_ft)
-    ax[0].set_ylabel("distance (ft)")
-    ax[1].plot(t, m_s_to_mph(h.v_m_s), **fit_style)
-    _data(ax[1], s.trans, ("speed",), m_s_to_mph)
-    ax[1].set_ylabel("CG speed (mph)")
-    if s.rot is not None and s.rot.kind == "roll_angle":
-        ax[2].plot(t, rad_to_rolls(h.theta_rad), **fit_style)
-        _data(ax[2], s.rot, ("roll_angle",), rad_to_rolls)
-        ax[2].set_ylabel("roll angle (rolls)")
-    else:
-        ax[2].plot(t, rad_to_deg(h.omega_rad_s), **fit_style)
-        _data(ax[2], s.rot, ("roll_rate",), rad_to_deg)
-        ax[2].set_ylabel("roll rate (deg/s)")
-    ax[3].plot(t, m_s_to_mph(h.sliding_velocity_m_s), **fit_style)
+    roll_angle = s.rot is not None and s.rot.kind == "roll_angle"
+    panels: list[tuple[str, str, Any, str]] = [
+        ("d_m", "distance", m_to_ft, "distance (ft)"),
+        ("v_m_s", "speed", m_s_to_mph, "CG speed (mph)"),
+        ("theta_rad", "roll_angle", rad_to_rolls, "roll angle (rolls)") if roll_angle
+        else ("omega_rad_s", "roll_rate", rad_to_deg, "roll rate (deg/s)"),
+        ("sliding_velocity_m_s", "", m_s_to_mph, "v − ω·r (mph)")]
+    for a, (field_name, kind, convert, ylabel) in zip(ax, panels, strict=True):
+        a.plot(t, convert(getattr(h, field_name)), **fit_style)
+        if band is not None:
+            lo, hi = np.percentile(getattr(band, field_name), [5.0, 95.0], axis=0)
+            a.fill_between(t, convert(lo), convert(hi), color="C3", alpha=0.18, lw=0,
+                           zorder=2, label="fit, 90 % band (bootstrap)")
+        _data(a, s.trans if kind in ("distance", "speed") else s.rot, (kind,), convert)
+        for m in marks:
+            if m.kind == kind and m.t_s.size:
+                a.plot(m.t_s, convert(m.values), m.marker, ms=3.5, lw=0.7, color=m.colour,
+                       label=m.label, zorder=4)
+        a.set_ylabel(ylabel)
     ax[3].axhline(0.0, color="k", lw=0.5)
-    ax[3].set_ylabel("v − ω·r (mph)")
     ax[3].set_xlabel("time from roll initiation (s)")
+    if start < 0:
+        ax[3].set_xlim(left=start - 0.1)
     splits = [float(x) for x in np.ravel(sol.segment_start_s)[1:]]
     for a in ax:
         _shade(a, sol)
@@ -79,7 +107,9 @@ def fit_figure(tf: TestFit, synthetic: bool = False) -> Figure:
             a.axvline(x, color="C1", ls="--", lw=0.9, zorder=2)
         a.grid(alpha=0.3)
     ax[0].legend(loc="lower right", fontsize="small")
-    ax[2].legend(loc="upper right", fontsize="small")
+    if any(m.kind == "speed" for m in marks):
+        ax[1].legend(loc="upper right", fontsize="small")
+    ax[2].legend(loc="lower right" if roll_angle else "upper right", fontsize="small")
     keys: list[Patch | Line2D] = [Patch(color=PHASE_COLOURS[p], label=p.name.lower())
                                   for p in (Phase.AIRBORNE, Phase.SLIDING, Phase.ROLLING)]
     if splits:
@@ -149,10 +179,16 @@ def _label_points(ax: Axes, points: Sequence[tuple[float, float, str]]) -> None:
                     ha="right" if dx < 0 else "left")
 
 
-def accelerations_figure(points: Sequence[FittedPoint]) -> Figure:
+def _synthetic_note(fig: Figure, label: str) -> None:
+    if label:
+        fig.suptitle(label, fontsize=10)
+
+
+def accelerations_figure(points: Sequence[FittedPoint], synthetic: str = "") -> Figure:
     """Translational vs roll acceleration per phase (the paper's Figures 4 and 5); tests with a
     split sliding phase are left out of the sliding panel, as the paper's Figure 4 does. Each
-    point is labelled with its test id (up to 40 tests)."""
+    point is labelled with its test id (up to 40 tests); ``synthetic`` ("SYNTHETIC data", or
+    "" for measured data) is the figure's title."""
     from matplotlib.figure import Figure
     from matplotlib.lines import Line2D
     from matplotlib.ticker import MaxNLocator
@@ -181,6 +217,7 @@ def accelerations_figure(points: Sequence[FittedPoint]) -> Figure:
     handles = [Line2D([], [], marker="o", ls="", color="C0", label="pavement first"),
                Line2D([], [], marker="o", ls="", color="C1", label="dirt first")]
     ax[1].legend(handles=handles, fontsize="small")
+    _synthetic_note(fig, synthetic)
     return fig
 
 
@@ -194,9 +231,10 @@ def _surface_values(p: FittedPoint) -> list[float]:
             p.get("theta2_over_thetaf"), p.get("d2_over_df")]
 
 
-def surface_figure(points: Sequence[FittedPoint]) -> Figure:
+def surface_figure(points: Sequence[FittedPoint], synthetic: str = "") -> Figure:
     """Fitted quantities by the surface the vehicle slid on (the paper's Figure 6): means and
-    the tests, pavement vs dirt (the first surface named)."""
+    the tests, pavement vs dirt (the first surface named); ``synthetic`` as in
+    `accelerations_figure`."""
     from matplotlib.figure import Figure
 
     dirt = np.array([p.dirt for p in points], dtype=bool)
@@ -221,14 +259,17 @@ def surface_figure(points: Sequence[FittedPoint]) -> Figure:
     ax.legend(fontsize="small")
     ax.set_title("fitted quantities by the surface slid on first: bars the mean ± SD, dots "
                  "the tests")
+    _synthetic_note(fig, synthetic)
     return fig
 
 
 def table3_figures(fitted: Sequence[FittedTest], synthetic: bool = False) -> dict[str, Figure]:
     """The figures of a Table 3 refit by file name: each test's fit (``fit_<ID>.png``), and
     across tests the accelerations (``accelerations.png``) and surfaces (``surfaces.png``)."""
-    figures = {f"fit_{f.test.test_id}.png": fit_figure(f.fit, synthetic) for f in fitted}
+    figures = {f"fit_{f.test.test_id}.png": fit_figure(f.fit, synthetic, f.intervals)
+               for f in fitted}
     points = [FittedPoint.of(f.fit, f.test.surface) for f in fitted]
-    figures["accelerations.png"] = accelerations_figure(points)
-    figures["surfaces.png"] = surface_figure(points)
+    label = "SYNTHETIC data" if synthetic else ""
+    figures["accelerations.png"] = accelerations_figure(points, label)
+    figures["surfaces.png"] = surface_figure(points, label)
     return figures

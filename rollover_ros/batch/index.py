@@ -53,16 +53,19 @@ def across_figures(rows: Sequence[Row]) -> dict[str, bytes]:
 
     from fit.present.fit_figures import FittedPoint, accelerations_figure, surface_figure
 
-    points = [FittedPoint(r.test_id, r.surface, r.quantities) for r in rows
-              if r.status != "error" and r.quantities]
+    fitted = [r for r in rows if r.status != "error" and r.quantities]
+    points = [FittedPoint(r.test_id, r.surface, r.quantities) for r in fitted]
     if not points:
         return {}
+    synthetic = sum(bool(r.synthetic) for r in fitted)
+    label = ("" if not synthetic else "SYNTHETIC data" if synthetic == len(fitted)
+             else f"{synthetic} of the {len(fitted)} tests are SYNTHETIC data")
     out = {}
     for caption, fig in (
             ("Translational vs roll acceleration, sliding and rolling (as the paper's "
-             "Figures 4 and 5)", accelerations_figure(points)),
+             "Figures 4 and 5)", accelerations_figure(points, label)),
             ("Fitted quantities by the surface slid on first (as the paper's Figure 6)",
-             surface_figure(points))):
+             surface_figure(points, label))):
         buf = io.BytesIO()
         fig.savefig(buf, format="png", dpi=100)
         out[caption] = buf.getvalue()

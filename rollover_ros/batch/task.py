@@ -110,14 +110,16 @@ def _png(fig: Any, path: Path) -> bytes:
     return path.read_bytes()
 
 
-def _figures(folder: Path, record: Any, tf: Any, estimates: list[Any]) -> dict[str, bytes]:
+def _figures(folder: Path, record: Any, tf: Any, intervals: Any, estimates: list[Any]
+             ) -> dict[str, bytes]:
     """The test's figures, written into its folder: caption → PNG bytes."""
     from fit.present.fit_figures import fit_figure
     from fit.present.online_figures import estimates_figure
+    from ingest.fit_setup import figure_marks
 
     mark = " (SYNTHETIC data)" if record.synthetic else ""
-    out = {f"The fit against the data{mark}": _png(fit_figure(tf, record.synthetic),
-                                                   folder / FIT_FIGURE)}
+    fig = fit_figure(tf, record.synthetic, intervals, figure_marks(record, tf))
+    out = {f"The fit against the data{mark}": _png(fig, folder / FIT_FIGURE)}
     if estimates:
         fig = estimates_figure(estimates, measured_df_m=record.rest_distance_m,
                                measured_thetaf_rad=record.total_roll_rad,
@@ -197,7 +199,7 @@ def process(spec: TestSpec, out_dir: str, uncertainty: bool = False,
         estimates = _estimates(record) if estimate else []
         if estimates:
             write_estimates(record, estimates, folder / "estimates.mcap")
-        figures = _figures(folder, record, tf, estimates)
+        figures = _figures(folder, record, tf, intervals, estimates)
         extra: dict[str, Any] = {**_estimator_errors(record, estimates),
                                  **_trip_speed(record, draws)}
         r2 = [x for x in (tf.point.r2_trans, tf.point.r2_rot) if x is not None]

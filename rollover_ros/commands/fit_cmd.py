@@ -73,7 +73,9 @@ def run(args: argparse.Namespace) -> int:
     if args.plot:
         from fit.present.figures import save_png
         from fit.present.fit_figures import fit_figure
+        from ingest.fit_setup import figure_marks
 
-        save_png(fit_figure(tf, record.synthetic), args.plot)
+        save_png(fit_figure(tf, record.synthetic, intervals, figure_marks(record, tf)),
+                 args.plot)
         log.info(f"wrote {args.plot}")
     return 0

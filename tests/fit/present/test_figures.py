@@ -88,7 +88,9 @@ def test_the_across_test_figures_have_error_bars_and_few_ticks() -> None:
                            "alpha2": -2.0 - 0.01 * i, "f_s": 0.8, "h1_over_r[0]": 0.5,
                            "h2_over_r": 0.35, "t2_over_tf": 0.3, "theta2_over_thetaf": 0.3,
                            "d2_over_df": 0.5}) for i in range(8)]
-    acc = accelerations_figure(points)
+    acc = accelerations_figure(points, "SYNTHETIC data")
+    assert acc.get_suptitle() == "SYNTHETIC data"
+    assert surface_figure(points).get_suptitle() == ""  # measured data: no label
     for ax in acc.axes:
         assert len(ax.get_xticks()) <= 8
         texts = [t.get_text() for t in ax.texts]
@@ -96,3 +98,26 @@ def test_the_across_test_figures_have_error_bars_and_few_ticks() -> None:
     bars = surface_figure(points).axes[0]
     assert "mean ± SD" in bars.get_title() and len(bars.containers) >= 2
     assert any(c.has_yerr for c in bars.containers if hasattr(c, "has_yerr"))
+
+
+def test_the_fit_figure_shows_gps_before_the_trip_flagged_samples_and_bands() -> None:
+    from fit.inference.setup_fit import fit_uncertainty
+    from ingest.fit_setup import figure_marks
+
+    record = read_record(BAGS / "S1.mcap")
+    tf = fit_record(record)
+    intervals, _ = fit_uncertainty(tf, 20, 0)
+    marks = figure_marks(record, tf)
+    fig = fit_figure(tf, record.synthetic, intervals, marks)
+    speed = fig.axes[1]
+    labels = [t.get_text() for t in speed.get_legend().get_texts()]  # type: ignore[union-attr]
+    assert {"GPS speed", "GPS, not used (after trip or no fix)"} <= set(labels)
+    gps = next(m for m in marks if m.label == "GPS speed")
+    assert gps.t_s.max() < 0.0  # GPS is CG speed only before the trip
+    assert speed.get_xlim()[0] < gps.t_s.min() < 0.0  # the time axis reaches back to it
+    for ax in fig.axes:  # every fitted curve has its band, around the fit
+        (band,) = [c for c in ax.collections if c.get_label() == "fit, 90 % band (bootstrap)"]
+        fit_line = next(line for line in ax.get_lines() if line.get_label() == "fit")
+        y = np.asarray(fit_line.get_ydata(), dtype=float)
+        lo, hi = band.get_paths()[0].get_extents().y0, band.get_paths()[0].get_extents().y1
+        assert lo <= np.median(y) <= hi
