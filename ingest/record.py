@@ -106,14 +106,18 @@ class Channel:
         """How many samples carry ``flag``."""
         return int(np.count_nonzero(self.flags & flag))
 
-    def flag_ranges(self, flag: SampleFlag) -> list[tuple[float, float, int]]:
-        """Runs of samples carrying ``flag``: (first time, last time, count)."""
+    def flag_runs(self, flag: SampleFlag) -> list[tuple[int, int]]:
+        """Runs of consecutive samples carrying ``flag``: (first index, index past the last)."""
         marked = (self.flags & flag) != 0
         if not marked.any():
             return []
         edges = np.flatnonzero(np.diff(np.concatenate([[0], marked.astype(np.int8), [0]])))
-        return [(float(self.t_s[a]), float(self.t_s[b - 1]), int(b - a))
-                for a, b in zip(edges[::2], edges[1::2], strict=True)]
+        return list(zip(edges[::2].tolist(), edges[1::2].tolist(), strict=True))
+
+    def flag_ranges(self, flag: SampleFlag) -> list[tuple[float, float, int]]:
+        """Runs of samples carrying ``flag``: (first time, last time, count)."""
+        return [(float(self.t_s[a]), float(self.t_s[b - 1]), b - a)
+                for a, b in self.flag_runs(flag)]
 
     def with_flags(self, mask: npt.NDArray[np.bool_], flag: SampleFlag) -> Channel:
         """A copy with ``flag`` added where ``mask`` is True."""

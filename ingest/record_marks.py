@@ -22,11 +22,6 @@ FLAGS_TOPIC = "/rollover/flags"
 EVENTS_TOPIC = "/rollover/events"
 
 
-def _time(store: Any, t_ns: int) -> Any:
-    return store.types["builtin_interfaces/msg/Time"](sec=t_ns // 1_000_000_000,
-                                                      nanosec=t_ns % 1_000_000_000)
-
-
 def flag_messages(channels: dict[str, Channel], stamps: dict[str, npt.NDArray[np.int64]],
                   topics: dict[str, str], store: Any) -> TopicMessages | None:
     """One FlaggedRun per run of consecutive samples carrying one flag, per channel, in time
@@ -36,14 +31,10 @@ def flag_messages(channels: dict[str, Channel], stamps: dict[str, npt.NDArray[np
     for name, ch in channels.items():
         t = stamps[name]
         for flag in SampleFlag:
-            marked = (ch.flags & flag) != 0
-            if not marked.any():
-                continue
-            edges = np.flatnonzero(np.diff(np.concatenate([[0], marked.astype(np.int8), [0]])))
-            for a, b in zip(edges[::2].tolist(), edges[1::2].tolist(), strict=True):
+            for a, b in ch.flag_runs(flag):
                 msg = make(header=rt.header(int(t[a]), "base_link"), channel=name,
                            topic=topics[name], flag=str(flag.name).lower(),
-                           flag_bit=int(flag), end=_time(store, int(t[b - 1])), samples=b - a)
+                           flag_bit=int(flag), end=rt.stamp(int(t[b - 1])), samples=b - a)
                 runs.append((int(t[a]), bytes(store.serialize_cdr(msg, rt.FLAGGED_RUN))))
     if not runs:
         return None

@@ -63,12 +63,15 @@ def stamp_ns(msg: Any) -> int:
     return int(msg.header.stamp.sec) * 1_000_000_000 + int(msg.header.stamp.nanosec)
 
 
+def stamp(t_ns: int) -> Any:
+    """A builtin_interfaces/Time at ``t_ns``."""
+    return typestore().types["builtin_interfaces/msg/Time"](
+        sec=int(t_ns // 1_000_000_000), nanosec=int(t_ns % 1_000_000_000))
+
+
 def header(t_ns: int, frame_id: str) -> Any:
     """A std_msgs/Header at ``t_ns``."""
-    ts = typestore()
-    time = ts.types["builtin_interfaces/msg/Time"](sec=int(t_ns // 1_000_000_000),
-                                                   nanosec=int(t_ns % 1_000_000_000))
-    return ts.types["std_msgs/msg/Header"](stamp=time, frame_id=frame_id)
+    return typestore().types["std_msgs/msg/Header"](stamp=stamp(t_ns), frame_id=frame_id)
 
 
 def vector3(x: float, y: float = 0.0, z: float = 0.0) -> Any:

@@ -32,6 +32,7 @@ from typing import TYPE_CHECKING, Any
 from fit.model import Phase
 from fit.model.units import m_to_ft, rad_to_deg, rad_to_rolls
 from fit.online import Estimate, OnlineEstimator
+from ingest.errors import IngestError
 from ingest.replay import STREAMS
 
 if TYPE_CHECKING:
@@ -77,7 +78,7 @@ class LiveView:
     """The Foxglove WebSocket server and its channels.
 
     Raises:
-        RuntimeError (from foxglove-sdk): the port cannot be bound.
+        IngestError: the port cannot be served (taken, or not to be bound).
     """
 
     def __init__(self, port: int, offset_ns: int, name: str = "rollover") -> None:
@@ -90,8 +91,11 @@ class LiveView:
             def on_subscribe(self, client: Any, channel: Any) -> None:
                 subscribed.set()
 
-        self._server = foxglove.start_server(name=name, host=HOST, port=port,
-                                             server_listener=_Listener())
+        try:
+            self._server = foxglove.start_server(name=name, host=HOST, port=port,
+                                                 server_listener=_Listener())
+        except Exception as exc:  # foxglove-sdk's FoxgloveError: the port is taken
+            raise IngestError(f"cannot serve Foxglove on {HOST}:{port}: {exc}") from None
         self.port: int = int(self._server.port)
         self._offset_ns = offset_ns
 
@@ -176,13 +180,9 @@ def serve(record: TestRecord, port: int, rate: float, wait_timeout_s: float
     Raises:
         IngestError: the port cannot be served.
     """
-    from ingest.errors import IngestError
     from ingest.mcap_record import clock_offset_ns
 
-    try:
-        view = LiveView(port, clock_offset_ns(record), name=f"rollover {record.test_id}")
-    except Exception as exc:  # foxglove-sdk: the port is taken or cannot be bound
-        raise IngestError(f"cannot serve Foxglove on 127.0.0.1:{port}: {exc}") from None
+    view = LiveView(port, clock_offset_ns(record), name=f"rollover {record.test_id}")
     log = logging.getLogger("rollover")
     log.info(f"serving {record.test_id} to Foxglove at {view.url} (loopback only); waiting "
              f"up to {wait_timeout_s:g} s for a client to subscribe")

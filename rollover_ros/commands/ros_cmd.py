@@ -146,11 +146,10 @@ def run_node(args: argparse.Namespace) -> int:
 
         try:
             view = LiveView(args.foxglove, offset_ns=0, name="rollover node")
-        except RuntimeError as exc:
+        except RolloverError:
             node.destroy_node()
             rclpy.shutdown()
-            raise RolloverError(f"cannot serve Foxglove on 127.0.0.1:{args.foxglove}: "
-                                f"{exc}") from None
+            raise
         node.observe = view.observe
         log.info(f"serving the live view to Foxglove at {view.url} (loopback only)")
     latest: list[Any] = []
