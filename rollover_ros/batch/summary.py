@@ -10,7 +10,7 @@ import csv
 import io
 import math
 from collections.abc import Sequence
-from dataclasses import asdict, fields
+from dataclasses import fields
 from pathlib import Path
 from typing import Any
 
@@ -27,7 +27,7 @@ def columns(rows: Sequence[Row]) -> dict[str, list[Any]]:
     ordered = sorted(rows, key=lambda r: r.test_id)
     out: dict[str, list[Any]] = {}
     for name in plain:
-        out[name] = [asdict(r)[name] for r in ordered]
+        out[name] = [getattr(r, name) for r in ordered]
         if name == "trip_speed_estimate_m_s":  # its interval beside it
             for i, end in enumerate(("low", "high")):
                 out[f"{_PAIR}_{end}"] = [None if r.trip_speed_interval90_m_s is None
