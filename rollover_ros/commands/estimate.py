@@ -151,7 +151,9 @@ def _progress(record: Any, shown: bool) -> Iterator[Any]:
     with progress(total // 1000 + 1, f"estimating {record.test_id}", " k samples") as step:
         fed = [0]
 
-        def observe(_est: Any, _t: float, _stream: int, _value: float) -> None:
+        def observe(_est: Any, _t: float, stream: int, _value: float) -> None:
+            if stream < 0:  # a tick between samples, not a sample
+                return
             fed[0] += 1
             if fed[0] % 1000 == 0:
                 step("")
