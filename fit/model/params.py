@@ -10,6 +10,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field, fields, replace
 from enum import IntEnum
+from functools import cached_property
 from typing import Any
 
 import numpy as np
@@ -35,6 +36,30 @@ class Phase(IntEnum):
 
 def as_float(x: ArrayLike) -> FloatArray:
     return np.asarray(x, dtype=np.float64)
+
+
+def sliding_roll_acceleration(g: float, r: FloatArray, k: FloatArray, f_s: FloatArray,
+                              h1: FloatArray) -> FloatArray:
+    """Roll acceleration while sliding ``α1 = g/k²·(f_s·r − h1)``, rad/s²; ``h1`` (m) has a
+    trailing segment axis, r, k (m) and f_s the parameter shape."""
+    alpha1: FloatArray = g / k[..., np.newaxis] ** 2 * (
+        f_s[..., np.newaxis] * r[..., np.newaxis] - h1)
+    return alpha1
+
+
+def rolling_friction(r: FloatArray, k: FloatArray, h2: FloatArray) -> FloatArray:
+    """Friction coefficient rolling needs ``f2 = r·h2/(r² + k²)`` (r, k, h2 in m)."""
+    f2: FloatArray = r * h2 / (r**2 + k**2)
+    return f2
+
+
+def sliding_lengths(segment_start_s: FloatArray, t2_s: FloatArray) -> FloatArray:
+    """Time spent sliding in each segment (trailing axis N), s, given the segment starts and
+    the end of sliding t2 (s)."""
+    ends = np.concatenate([segment_start_s[..., 1:], t2_s[..., np.newaxis]], axis=-1)
+    lengths: FloatArray = np.clip(np.minimum(ends, t2_s[..., np.newaxis]) - segment_start_s,
+                                  0.0, None)
+    return lengths
 
 
 @dataclass(frozen=True)
@@ -138,42 +163,124 @@ class Solution:
 
     ``valid`` is False (and every result NaN) for parameter sets outside the model, with the
     reason in ``failure`` (`fit.errors.Condition` codes); only with ``solve(invalid="mask")``.
+
+    The fields are what the closed form solves for; the results that are an input or one
+    formula of the inputs (v0, ω0, θ0, t1, d1, θ1, the accelerations, f2, a_overall, the
+    segments) are computed when first read, so a Monte Carlo solve that reads only tf, df and
+    θf writes only what it needs.
     """
 
     params: RolloverParams
-    t1_s: FloatArray
     t2_s: FloatArray
     tf_s: FloatArray
-    v0_m_s: FloatArray
     v2_m_s: FloatArray
-    omega0_rad_s: FloatArray
     omega2_rad_s: FloatArray
-    d1_m: FloatArray
     d2_m: FloatArray
     df_m: FloatArray
-    theta0_rad: FloatArray
-    theta1_rad: FloatArray
     theta2_rad: FloatArray
     thetaf_rad: FloatArray
-    a1_m_s2: FloatArray
-    a2_m_s2: FloatArray
-    alpha1_rad_s2: FloatArray
-    """Roll acceleration of each sliding segment: trailing axis N."""
-    alpha2_rad_s2: FloatArray
-    f2: FloatArray
-    """Friction coefficient the rolling phase needs (dimensionless)."""
-    a_overall_m_s2: FloatArray
-    """Slide-to-stop equivalent deceleration ``−v0²/(2·df)``."""
-    segment_start_s: FloatArray
-    """Start time of each sliding segment (trailing axis N)."""
-    segment_sliding_s: FloatArray
-    """Time spent sliding in each segment (trailing axis N); 0 for a segment after t2."""
     end_segment: npt.NDArray[np.intp]
     """Index of the sliding segment in which sliding ends."""
-    r_m: FloatArray
     g_m_s2: float
     valid: npt.NDArray[np.bool_] = field(repr=False)
     failure: npt.NDArray[np.int8] = field(repr=False)
+
+    def _input(self, x: ArrayLike) -> FloatArray:
+        """An input broadcast to the parameter shape (a read-only view)."""
+        return np.broadcast_to(as_float(x), self.shape)
+
+    def _masked(self, x: FloatArray) -> FloatArray:
+        """``x`` as an array of its own, NaN for the invalid sets (``x`` may have a trailing
+        segment axis)."""
+        valid = self.valid if x.ndim == self.valid.ndim else self.valid[..., np.newaxis]
+        out: FloatArray = np.where(valid, x, np.nan)
+        return out
+
+    @cached_property
+    def r_m(self) -> FloatArray:
+        """Effective radius, m (not masked: the vehicle's, for every set)."""
+        return np.array(self._input(self.params.r_m))
+
+    @cached_property
+    def t1_s(self) -> FloatArray:
+        """First ground contact, s."""
+        return self._masked(self._input(self.params.t1_s))
+
+    @cached_property
+    def v0_m_s(self) -> FloatArray:
+        """CG speed at roll initiation, m/s."""
+        return self._masked(self._input(self.params.v0_m_s))
+
+    @cached_property
+    def omega0_rad_s(self) -> FloatArray:
+        """Roll rate at roll initiation, rad/s."""
+        return self._masked(self._input(self.params.omega0_rad_s))
+
+    @cached_property
+    def theta0_rad(self) -> FloatArray:
+        """Roll angle at roll initiation, rad."""
+        return self._masked(self._input(self.params.theta0_rad))
+
+    @cached_property
+    def d1_m(self) -> FloatArray:
+        """Distance at first contact ``v0·t1``, m."""
+        return self.v0_m_s * self.t1_s
+
+    @cached_property
+    def theta1_rad(self) -> FloatArray:
+        """Roll angle at first contact ``θ0 + ω0·t1``, rad."""
+        return self.theta0_rad + self.omega0_rad_s * self.t1_s
+
+    @cached_property
+    def a1_m_s2(self) -> FloatArray:
+        """Sliding deceleration ``−f_s·g``, m/s²."""
+        return self._masked(-self._input(self.params.f_s) * self.g_m_s2)
+
+    @cached_property
+    def alpha1_rad_s2(self) -> FloatArray:
+        """Roll acceleration of each sliding segment ``g/k²·(f_s·r − h1)``, rad/s² (trailing
+        axis N)."""
+        p = self.params
+        h1 = self.params.h1_segments_m()
+        return self._masked(sliding_roll_acceleration(
+            self.g_m_s2, self._input(p.r_m), self._input(p.k_m), self._input(p.f_s), h1))
+
+    @cached_property
+    def f2(self) -> FloatArray:
+        """Friction coefficient the rolling phase needs ``r·h2/(r² + k²)`` (dimensionless)."""
+        p = self.params
+        return self._masked(rolling_friction(self._input(p.r_m), self._input(p.k_m),
+                                             self._input(p.h2_m)))
+
+    @cached_property
+    def a2_m_s2(self) -> FloatArray:
+        """Rolling deceleration ``−f2·g``, m/s²."""
+        return -self.f2 * self.g_m_s2
+
+    @cached_property
+    def alpha2_rad_s2(self) -> FloatArray:
+        """Rolling roll acceleration ``a2/r``, rad/s²."""
+        return self.a2_m_s2 / self.r_m
+
+    @cached_property
+    def a_overall_m_s2(self) -> FloatArray:
+        """Slide-to-stop equivalent deceleration ``−v0²/(2·df)``, m/s²."""
+        return -(self.v0_m_s**2) / (2.0 * self.df_m)
+
+    @cached_property
+    def segment_start_s(self) -> FloatArray:
+        """Start time of each sliding segment, s (trailing axis N: t1, then the splits)."""
+        splits = self.params.split_times_s()
+        starts = np.concatenate([self._input(self.params.t1_s)[..., np.newaxis],
+                                 np.broadcast_to(splits, (*self.shape, splits.shape[-1]))],
+                                axis=-1)
+        return self._masked(starts)
+
+    @cached_property
+    def segment_sliding_s(self) -> FloatArray:
+        """Time spent sliding in each segment, s (trailing axis N); 0 for a segment after
+        t2."""
+        return sliding_lengths(self.segment_start_s, self.t2_s)
 
     @property
     def shape(self) -> tuple[int, ...]:

@@ -34,7 +34,15 @@ import numpy as np
 import numpy.typing as npt
 
 from fit.errors import ERROR_FOR_CONDITION, Condition, ModelError
-from fit.model.params import FloatArray, RolloverParams, Solution, as_float
+from fit.model.params import (
+    FloatArray,
+    RolloverParams,
+    Solution,
+    as_float,
+    rolling_friction,
+    sliding_lengths,
+    sliding_roll_acceleration,
+)
 from fit.model.units import rad_to_deg
 
 
@@ -136,23 +144,14 @@ def _domain_messages(
     return out
 
 
-def _sliding_lengths(segment_start_s: FloatArray, t2_s: FloatArray) -> FloatArray:
-    """Time spent sliding in each segment (trailing axis N), given the segment starts and t2."""
-    ends = np.concatenate([segment_start_s[..., 1:], t2_s[..., np.newaxis]], axis=-1)
-    lengths: FloatArray = np.clip(np.minimum(ends, t2_s[..., np.newaxis]) - segment_start_s,
-                                  0.0, None)
-    return lengths
-
-
 CHUNK_SETS = 16384
 """``invalid="mask"`` solves at most this many parameter sets at a time (along the first
 axis): each step's temporaries then stay in the processor's cache, which makes a solve of 10⁶
 sets about twice as fast as one pass over whole arrays."""
 
-_RESULTS = ("t1_s", "t2_s", "tf_s", "v0_m_s", "v2_m_s", "omega0_rad_s", "omega2_rad_s",
-            "d1_m", "d2_m", "df_m", "theta0_rad", "theta1_rad", "theta2_rad", "thetaf_rad",
-            "a1_m_s2", "a2_m_s2", "alpha1_rad_s2", "alpha2_rad_s2", "f2", "a_overall_m_s2",
-            "segment_start_s", "segment_sliding_s")
+_RESULTS = ("t2_s", "tf_s", "v2_m_s", "omega2_rad_s", "d2_m", "df_m", "theta2_rad",
+            "thetaf_rad")
+"""What `_solve_core` stores in a `Solution`; the rest it computes when read."""
 
 
 def solve(params: RolloverParams, *, invalid: Literal["raise", "mask"] = "raise") -> Solution:
@@ -207,15 +206,15 @@ def solve(params: RolloverParams, *, invalid: Literal["raise", "mask"] = "raise"
         step = _solve_core(sv, h1, splits, g)
         if invalid == "raise" and not step.valid.all():
             values = {**sv, "omega2": step.raw["omega2_rad_s"], "t2": step.raw["t2_s"],
-                      "f2": step.raw["f2"], "alpha_last": step.raw["alpha1_rad_s2"][..., -1],
+                      "f2": step.f2, "alpha_last": step.alpha1[..., -1],
                       "rate_last": step.rate[..., -1]}
-            seg_start = step.raw["segment_start_s"]
+            seg_start = step.seg_start
             domain, finite = _domain(sv, h1, splits, seg_start)
             _raise_first(step.failure, values, _domain_messages(domain, finite, sv, seg_start))
         results, end_seg, failure = step.masked(), step.end_segment, step.failure
     sol = Solution(
-        params=params, **results, end_segment=end_seg, r_m=np.array(sv["r"], dtype=np.float64),
-        g_m_s2=g, valid=failure == Condition.OK, failure=failure)
+        params=params, **results, end_segment=end_seg, g_m_s2=g, valid=failure == Condition.OK,
+        failure=failure)
     _check_finite(sol)
     return sol
 
@@ -229,7 +228,10 @@ class _Step:
     end_segment: npt.NDArray[np.intp]
     failure: npt.NDArray[np.int8]
     rate: FloatArray
-    inputs: frozenset[int]
+    """α1·r + f_s·g, how fast the relative speed falls in each segment (for the messages)."""
+    alpha1: FloatArray
+    f2: FloatArray
+    seg_start: FloatArray
 
     @property
     def valid(self) -> npt.NDArray[np.bool_]:
@@ -244,8 +246,7 @@ class _Step:
         out: dict[str, FloatArray] = {}
         for name, x in self.raw.items():
             if all_valid:
-                own = id(x) not in self.inputs and x.flags.owndata
-                out[name] = x if own else np.array(x, dtype=np.float64)
+                out[name] = x if x.flags.owndata else np.array(x, dtype=np.float64)
             else:
                 mask = ~valid if x.ndim == valid.ndim else ~valid[..., np.newaxis]
                 out[name] = np.where(mask, np.nan, x)
@@ -284,60 +285,44 @@ def _solve_core(sv: dict[str, FloatArray], h1: FloatArray, splits: FloatArray,
                                      ("r", "k", "v0", "omega0", "theta0", "t1", "f_s", "h2"))
     shape = r.shape
     n_seg = h1.shape[-1]
-    seg_start = np.concatenate([t1[..., np.newaxis], splits], axis=-1)
+    seg_start = (t1[..., np.newaxis] if n_seg == 1
+                 else np.concatenate([t1[..., np.newaxis], splits], axis=-1))
     in_domain = ~np.logical_or.reduce(list(_domain(sv, h1, splits, seg_start)[0].values()))
 
     with np.errstate(all="ignore"):
-        # Airborne.
-        d1 = v0 * t1
-        th1 = th0 + w0 * t1
         # Sliding, segment by segment: u = v − ω·r falls at rate c = f_s·g + α·r.
         a1 = -fs * g
-        alpha1 = g / k[..., np.newaxis] ** 2 * (fs[..., np.newaxis] * r[..., np.newaxis] - h1)
+        alpha1 = sliding_roll_acceleration(g, r, k, fs, h1)
         rate = -a1[..., np.newaxis] + alpha1 * r[..., np.newaxis]
         u0 = v0 - w0 * r
-        f2 = r * h2 / (r**2 + k**2)
+        f2 = rolling_friction(r, k, h2)
         if n_seg == 1:
-            c = rate[..., 0]
-            tau = np.where(c > 0, u0 / c, np.inf)
-            ended = np.isfinite(tau)
-            t2 = t1 + tau
+            # One segment: sliding lasts τ = u0/c (the general path's ramps, in closed form).
+            c, al = rate[..., 0], alpha1[..., 0]
+            tau2 = np.where(c > 0, u0 / c, np.inf)
+            ended = np.isfinite(tau2)
+            t2 = t1 + tau2
             end_seg = np.zeros(shape, dtype=np.intp)
+            slid = np.maximum(tau2, 0.0)
+            w2 = w0 + al * slid
+            th2 = th0 + w0 * t2 + 0.5 * al * slid**2
         else:
-            t2 = np.full(shape, np.inf)
-            end_seg = np.full(shape, n_seg - 1, dtype=np.intp)
-            ended = np.zeros(shape, dtype=bool)
-            u = u0.copy()
-            for i in range(n_seg):
-                start = seg_start[..., i]
-                length = (seg_start[..., i + 1] - start if i + 1 < n_seg
-                          else np.full(shape, np.inf))
-                c = rate[..., i]
-                tau = np.where(c > 0, u / c, np.inf)
-                here = ~ended & np.isfinite(tau) & (tau <= length)
-                t2 = np.where(here, start + tau, t2)
-                end_seg = np.where(here, i, end_seg)
-                ended |= here
-                u = u - c * length
-
-        seg_len = _sliding_lengths(seg_start, t2)
-        tau2 = t2 - t1
+            t2, ended, end_seg = _sliding_end(seg_start, rate, u0)
+            seg_len = sliding_lengths(seg_start, t2)
+            tau2 = t2 - t1
+            w2 = w0 + (alpha1 * seg_len).sum(axis=-1)
+            th2 = th0 + w0 * t2 + (
+                alpha1 * ramp_integral(t2[..., np.newaxis], seg_start, seg_len)).sum(axis=-1)
         v2 = v0 + a1 * tau2
-        d2 = d1 + v0 * tau2 + 0.5 * a1 * tau2**2
-        w2 = w0 + (alpha1 * seg_len).sum(axis=-1)
-        th2 = th0 + w0 * t2 + (
-            alpha1 * ramp_integral(t2[..., np.newaxis], seg_start, seg_len)).sum(axis=-1)
+        d2 = v0 * t2 + 0.5 * a1 * tau2**2  # airborne v0·t1, then sliding
 
         a2 = -f2 * g
-        alpha2 = -g * h2 / (r**2 + k**2)
+        alpha2 = a2 / r
         tf = t2 - w2 / alpha2
         thf = th2 + w2**2 / (2.0 * np.abs(alpha2))
         df = d2 + v2**2 / (2.0 * np.abs(a2))
-        a_overall = -(v0**2) / (2.0 * df)
 
-    raw = dict(zip(_RESULTS, (t1, t2, tf, v0, v2, w0, w2, d1, d2, df, th0, th1, th2, thf, a1,
-                              a2, alpha1, alpha2, f2, a_overall, seg_start, seg_len),
-                   strict=True))
+    raw = dict(zip(_RESULTS, (t2, tf, v2, w2, d2, df, th2, thf), strict=True))
     # The first condition a set fails, in the order of the checks: assigned last to first.
     # ω may dip below zero inside a split sliding phase (S0's printed parameters do, by
     # 8 deg/s, as its roll "nearly stopped"); it must be positive when rolling starts.
@@ -352,7 +337,30 @@ def _solve_core(sv: dict[str, FloatArray], h1: FloatArray, splits: FloatArray,
             failure[bad] = cond
     ok = failure == Condition.OK
     return _Step(raw=raw, end_segment=np.where(ok, end_seg, -1), failure=failure, rate=rate,
-                 inputs=frozenset(id(x) for x in (*sv.values(), h1, splits)))
+                 alpha1=alpha1, f2=f2, seg_start=seg_start)
+
+
+def _sliding_end(seg_start: FloatArray, rate: FloatArray, u0: FloatArray
+                 ) -> tuple[FloatArray, npt.NDArray[np.bool_], npt.NDArray[np.intp]]:
+    """When sliding ends (t2, inf if never), whether it does, and in which segment, for N
+    segments starting at ``seg_start`` whose relative speed falls at ``rate``."""
+    shape = u0.shape
+    n_seg = seg_start.shape[-1]
+    t2 = np.full(shape, np.inf)
+    end_seg = np.full(shape, n_seg - 1, dtype=np.intp)
+    ended = np.zeros(shape, dtype=bool)
+    u = u0.copy()
+    for i in range(n_seg):
+        start = seg_start[..., i]
+        length = seg_start[..., i + 1] - start if i + 1 < n_seg else np.full(shape, np.inf)
+        c = rate[..., i]
+        tau = np.where(c > 0, u / c, np.inf)
+        here = ~ended & np.isfinite(tau) & (tau <= length)
+        t2 = np.where(here, start + tau, t2)
+        end_seg = np.where(here, i, end_seg)
+        ended |= here
+        u = u - c * length
+    return t2, ended, end_seg
 
 
 def _domain(sv: dict[str, FloatArray], h1: FloatArray, splits: FloatArray,
@@ -376,8 +384,7 @@ def _domain(sv: dict[str, FloatArray], h1: FloatArray, splits: FloatArray,
 def _check_finite(sol: Solution) -> None:
     """Guard: a valid parameter set must never produce a non-finite result."""
     all_valid = bool(sol.valid.all())
-    for name in ("t2_s", "tf_s", "v2_m_s", "omega2_rad_s", "d2_m", "df_m", "theta2_rad",
-                 "thetaf_rad", "alpha2_rad_s2", "a_overall_m_s2"):
+    for name in _RESULTS:
         x = getattr(sol, name)
         ok = np.isfinite(x) if all_valid else np.isfinite(x) | ~sol.valid
         if not ok.all():

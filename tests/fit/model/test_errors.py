@@ -23,6 +23,7 @@ from fit import (
     history,
     solve,
 )
+from fit.model.params import flatten, take, take_solution
 
 BASE = RolloverParams(r_m=1.05, k_m=0.68, v0_m_s=18.0, omega0_rad_s=4.0, theta0_rad=1.0,
                       t1_s=0.25, f_s=0.8, h1_m=0.55, h2_m=0.4)
@@ -109,10 +110,33 @@ def test_mask_mode_marks_each_set_and_leaves_no_unmarked_nan() -> None:
     assert sol.valid.tolist() == [True, False, False, False]
     assert sol.failure.tolist() == [Condition.OK, Condition.NO_SLIDING,
                                     Condition.NEVER_STOPS_ROLLING, Condition.INVALID_PARAMETER]
-    for name in ("t2_s", "tf_s", "df_m", "thetaf_rad", "v2_m_s"):
+    one = solve(take(flatten(params, sol.shape), np.array([0])))
+    for name in RESULTS:
         x = getattr(sol, name)
-        assert np.all(np.isfinite(x[sol.valid]))
-        assert np.all(np.isnan(x[~sol.valid]))
+        assert np.all(np.isfinite(x[sol.valid])), name
+        assert np.all(np.isnan(x[~sol.valid])), name
+        np.testing.assert_allclose(x[0], getattr(one, name)[0], rtol=1e-15, err_msg=name)
+
+
+RESULTS = ("t1_s", "t2_s", "tf_s", "v0_m_s", "v2_m_s", "omega0_rad_s", "omega2_rad_s", "d1_m",
+           "d2_m", "df_m", "theta0_rad", "theta1_rad", "theta2_rad", "thetaf_rad", "a1_m_s2",
+           "a2_m_s2", "alpha1_rad_s2", "alpha2_rad_s2", "f2", "a_overall_m_s2",
+           "segment_start_s", "segment_sliding_s")
+"""Every result a `Solution` gives, stored or computed when read."""
+
+
+def test_results_read_later_come_from_the_solved_sets() -> None:
+    split = dataclasses.replace(BASE, h1_m=np.array([[0.5, 0.6], [0.4, 0.7]]),
+                                split_s=np.array([[0.6], [0.7]]))
+    sol = solve(split)
+    picked = take_solution(sol, np.array([1]))
+    alone = solve(take(flatten(split, sol.shape), np.array([1])))
+    for name in RESULTS:
+        np.testing.assert_array_equal(getattr(picked, name), getattr(alone, name), name)
+    assert sol.segment_start_s.shape == sol.alpha1_rad_s2.shape == (2, 2)
+    np.testing.assert_allclose(sol.segment_sliding_s.sum(axis=-1), sol.t2_s - sol.t1_s,
+                               rtol=1e-12)
+    np.testing.assert_allclose(sol.alpha2_rad_s2 * sol.r_m, sol.a2_m_s2, rtol=1e-15)
 
 
 def test_history_rejects_bad_times_and_invalid_sets() -> None:
