@@ -13,6 +13,7 @@ against the node's own read of the two fields from the CDR bytes (`rollover_ros.
 from __future__ import annotations
 
 import argparse
+import gc
 import json
 import os
 import random
@@ -25,6 +26,12 @@ from typing import Any
 import numpy as np
 
 ROOT = Path(__file__).resolve().parents[1]
+
+
+def cpu_seconds(pid: int) -> float:
+    """CPU time (user + system, every thread) a process has used so far, s (Linux)."""
+    fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
+    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
 
 
 def listen(seconds: float) -> None:
@@ -50,6 +57,7 @@ def listen(seconds: float) -> None:
 
     me.create_subscription(RolloverEstimate, "/rollover/estimate", on_estimate, 1000)
     me.create_subscription(DiagnosticArray, "/diagnostics", on_diag, 10)
+    gc.freeze()  # as the node does: no full collection pausing the measurement
     end = time.time() + seconds
     while time.time() < end:
         rclpy.spin_once(me, timeout_sec=0.05)
@@ -155,6 +163,7 @@ def main() -> None:
                 time.sleep(0.05)  # the node is up and matched: no sample lost to discovery
             time.sleep(1.0)
             n = int(rate * args.seconds)
+            cpu_start = cpu_seconds(node.pid)
             values = 0.5 + 0.001 * (np.arange(n, dtype=np.float64) % 100)
             payloads = rr3k_payloads(values, np.zeros(n, np.uint8), np.zeros(n, bool),
                                      np.random.default_rng(0))
@@ -175,6 +184,7 @@ def main() -> None:
             me.destroy_node()
             rclpy.shutdown()
             out = json.loads(listener.communicate(timeout=60)[0])
+            cpu_s = cpu_seconds(node.pid) - cpu_start
             node.terminate()
             node.wait(timeout=10)
             lat = np.array(out["latencies"]) * 1e3
@@ -182,7 +192,8 @@ def main() -> None:
             kind = "CAN" if args.can else "Imu"
             print(f"{kind} {rate:7.0f} Hz asked ({achieved:7.0f} Hz published): node took "
                   f"{out['samples']}/{n} = {100 * out['samples'] / n:.1f} %; publish-to-estimate "
-                  f"latency p50 {p50:.1f} ms, p99 {p99:.1f} ms ({lat.size} estimates)")
+                  f"latency p50 {p50:.1f} ms, p99 {p99:.1f} ms ({lat.size} estimates); node "
+                  f"CPU {1e6 * cpu_s / n:.0f} µs per sample")
         finally:  # never leave the node or the listener running (they hold our stdout)
             for proc in (node, listener):
                 if proc.poll() is None:

@@ -11,6 +11,7 @@ converts.
 
 from __future__ import annotations
 
+import gc
 import math
 import threading
 import time
@@ -347,6 +348,10 @@ def spin(node: RolloverNode) -> None:
 
     executor = EventsExecutor()
     executor.add_node(node)
+    # Everything built so far (modules, the node, the estimator) lives as long as the node:
+    # moved out of the collector's reach, a full collection no longer walks its ~10⁵ objects
+    # (a 50 ms pause in the middle of a 10 kHz stream here).
+    gc.freeze()
     try:
         while rclpy.ok():
             try:
