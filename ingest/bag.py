@@ -28,6 +28,7 @@ from ingest.bag_bulk import bulk_fields
 from ingest.can_decode import decode
 from ingest.can_frames import FrameCollector
 from ingest.cdr_bulk import stacked
+from ingest.clock import seconds_from, whole_second_ns
 from ingest.errors import CorruptInputError, IngestError
 from ingest.mcap_chunks import topic_block
 from ingest.part import Part
@@ -71,9 +72,10 @@ def _pick(conns: list[Connection], msgtype: str, wanted: str | None, path: Path,
     return of_type[0] if of_type else None
 
 
-def _time(msg: Any, log_ns: int) -> float:
+def _stamp_ns(msg: Any, log_ns: int) -> int:
+    """A message's time: its header stamp, the log time where that is 0; integer ns."""
     ns = rt.stamp_ns(msg)
-    return (ns if ns else log_ns) / 1e9
+    return ns if ns else log_ns
 
 
 class _Bag:
@@ -152,12 +154,21 @@ def choose_topics(conns: list[Connection], topics: BagTopics, signal_map: Signal
 
 @dataclass
 class BagSamples:
-    """The samples read off the chosen topics (times in s: header stamps, else log times)."""
+    """The samples read off the chosen topics (times in s from ``origin_ns``: header stamps,
+    else log times)."""
 
     imu: tuple[list[float], list[float]]
     fixes: tuple[list[float], list[bool]]
     twist: tuple[list[float], list[float]]
     frames: FrameCollector
+    origin_ns: int | None = None
+    """The whole second at or before the first stamp read (`ingest.clock`)."""
+
+    def seconds(self, stamps_ns: npt.NDArray[np.int64]) -> npt.NDArray[np.float64]:
+        """Stamps (integer ns) as seconds from the origin (set by the first stamps)."""
+        if self.origin_ns is None and stamps_ns.size:
+            self.origin_ns = whole_second_ns(int(stamps_ns.min()))
+        return seconds_from(stamps_ns, self.origin_ns or 0)
 
 
 def read_samples(reader: _Bag, picked: dict[str, Connection | None], path: Path
@@ -218,7 +229,7 @@ def read_samples(reader: _Bag, picked: dict[str, Connection | None], path: Path
 
 def _add(out: BagSamples, kind: str, msg: Any, log_ns: int) -> None:
     """One deserialised message into the samples."""
-    t = _time(msg, log_ns)
+    t = float(out.seconds(np.array([_stamp_ns(msg, log_ns)], dtype=np.int64))[0])
     if kind == "imu":
         out.imu[0].append(t)
         out.imu[1].append(float(msg.angular_velocity.x))
@@ -242,7 +253,8 @@ def _bulk(out: BagSamples, kind: str, conn: Connection, payloads: npt.NDArray[np
     got = bulk_fields(conn.msgtype, payloads, log_ns, lambda raw: reader.deserialize(raw, conn))
     if got is None:
         return False
-    t, f = got
+    t = out.seconds(got[0])
+    f = got[1]
     if kind == "imu":
         out.imu = (t.tolist(), f["angular_velocity.x"].astype(np.float64).tolist())
     elif kind == "can":
@@ -365,7 +377,8 @@ def read_bag(path: str | Path, topics: BagTopics = BagTopics(),
         warnings += report.warnings
     if (gps := gps_channel(samples, picked, path, warnings)) is not None:
         channels["gps_speed"] = gps
-    return Part(source=str(path), channels=channels, warnings=tuple(warnings))
+    return Part(source=str(path), channels=channels, warnings=tuple(warnings),
+                clock_origin_ns=samples.origin_ns or 0)
 
 
 def _sorted(samples: tuple[list[float], list[float]], where: str, warnings: list[str]

@@ -111,8 +111,8 @@ def _value(msg: Any, field: str) -> Any:
 
 def bulk_fields(msgtype: str, payloads: npt.NDArray[np.uint8], log_ns: npt.NDArray[np.int64],
                 deserialize: Callable[[bytes], Any]
-                ) -> tuple[npt.NDArray[np.float64], dict[str, npt.NDArray[Any]]] | None:
-    """The times (s: the header stamps, the log time where a stamp is 0) and every field of N
+                ) -> tuple[npt.NDArray[np.int64], dict[str, npt.NDArray[Any]]] | None:
+    """The stamps (integer ns: the header's, the log time where it is 0) and every field of N
     payloads of one type, shape (N, size); None where they cannot be read in bulk (see the
     module doc). ``deserialize`` is rosbags' for this topic: it reads the first and last
     message to check the layout against."""
@@ -131,4 +131,4 @@ def bulk_fields(msgtype: str, payloads: npt.NDArray[np.uint8], log_ns: npt.NDArr
         if rt.stamp_ns(msg) != int(layout.stamps_ns(payloads[[i]])[0]):
             return None
     stamp = layout.stamps_ns(payloads)
-    return np.where(stamp != 0, stamp, log_ns) / 1e9, fields
+    return np.where(stamp != 0, stamp, log_ns).astype(np.int64), fields

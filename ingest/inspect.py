@@ -5,6 +5,7 @@ from __future__ import annotations
 from collections.abc import Callable
 
 from fit.model.units import m_s_to_mph, m_to_ft, rad_to_deg, rad_to_rolls
+from ingest.clock import ABSOLUTE_CLOCK_S, NS_PER_S, origin_utc
 from ingest.events import EventOptions, detect_events
 from ingest.record import SampleFlag, TestRecord
 
@@ -30,6 +31,10 @@ def describe_record(record: TestRecord, events: EventOptions = EventOptions()) -
         lines.append(f"  {key}: {value}")
     side, sign = ("right", "+") if record.roll_direction > 0 else ("left", "-")
     lines.append(f"  rolls {side} side down (REP 103 roll {sign})")
+    if record.clock_origin_ns:
+        lines.append(f"  clock: t = 0 s is stamp {record.clock_origin_ns} ns"
+                     + (f" ({origin_utc(record.clock_origin_ns)})"
+                        if record.clock_origin_ns >= ABSOLUTE_CLOCK_S * NS_PER_S else ""))
     ev = detect_events(record, events)
     t0 = ev.roll_initiation_s
     zero = t0 if t0 is not None else 0.0

@@ -46,6 +46,7 @@ from fit.model.vehicle import Vehicle
 from fit.present.atomic import atomic_output
 from ingest import ros_types as rt
 from ingest.cdr_bulk import Template, stacked
+from ingest.clock import seconds_from
 from ingest.errors import IngestError, reading
 from ingest.mcap_bulk import BulkMcapWriter, TopicMessages
 from ingest.mcap_chunks import topic_block
@@ -164,11 +165,13 @@ def _columns(channels: dict[str, Channel], t_ns: dict[str, npt.NDArray[np.int64]
 
 
 def clock_offset_ns(record: TestRecord) -> int:
-    """What is added to the record's times (s) to stamp its messages (ns ≥ 0): 0, or whole
-    seconds where a channel starts before t = 0."""
+    """What is added to the record's times (as ns) to stamp its messages (ns ≥ 0): the
+    record's clock origin, plus whole seconds where a channel would start before stamp 0."""
     channels = record.channels()
     t_min = min((float(ch.t_s[0]) for ch in channels.values()), default=0.0)
-    return 0 if t_min >= 0 else int(np.ceil(-t_min)) * 1_000_000_000
+    first_ns = record.clock_origin_ns + round(t_min * 1e9)
+    shift = 0 if first_ns >= 0 else -(first_ns // 1_000_000_000) * 1_000_000_000
+    return record.clock_origin_ns + shift
 
 
 def write_record(record: TestRecord, path: str | os.PathLike[str],
@@ -344,7 +347,7 @@ def read_record(path: str | os.PathLike[str]) -> TestRecord:
         if t_ns.size != m["samples"]:
             raise IngestError(f"{path}: topic {m['topic']} has {t_ns.size} messages, the record "
                               f"says {m['samples']} (truncated?)")
-        channels[name] = Channel(t_s=(t_ns - offset_ns) / 1e9, values=values,
+        channels[name] = Channel(t_s=seconds_from(t_ns, offset_ns), values=values,
                                  unit=m.get("unit", CHANNEL_UNITS[name]), source=m["source"],
                                  flags=flags)
     veh = meta.get("vehicle")
@@ -362,5 +365,6 @@ def read_record(path: str | os.PathLike[str]) -> TestRecord:
         total_roll_rad=meta.get("total_roll_rad"),
         roll_direction=direction,
         warnings=tuple(meta.get("warnings", [])),
+        clock_origin_ns=offset_ns,
     )
     return record.with_channels(with_roll_sign(channels, direction))

@@ -30,15 +30,23 @@ class Part:
     rest_distance_m: float | None = None
     total_roll_rad: float | None = None
     warnings: tuple[str, ...] = ()
+    clock_origin_ns: int = 0
+    """The stamp of t = 0 on the input's clock, integer ns (`ingest.clock`)."""
 
 
 def merge(parts: Sequence[Part]) -> Part:
     """Merge contributions: each channel and each metadata item from exactly one input.
 
+    The parts must be on one clock origin (`ingest.clock.common_origin`).
+
     Raises:
         IngestError: two inputs give the same channel, or different values of one item
             (names both inputs).
     """
+    origins = {p.clock_origin_ns for p in parts} - {0}
+    if len(origins) > 1:
+        raise IngestError("internal error: inputs merged on different clock origins "
+                          f"({sorted(origins)} ns)")
     channels: dict[str, Channel] = {}
     owner: dict[str, str] = {}
     meta: dict[str, Any] = {}
@@ -65,4 +73,5 @@ def merge(parts: Sequence[Part]) -> Part:
     names = {f.name for f in fields(Part)}
     assert set(META_FIELDS) <= names
     return Part(source=" + ".join(p.source for p in parts), channels=channels,
-                provenance=provenance, warnings=tuple(warnings), **meta)
+                provenance=provenance, warnings=tuple(warnings),
+                clock_origin_ns=origins.pop() if origins else 0, **meta)

@@ -28,6 +28,7 @@ import yaml
 from ingest.bag import BAG_SUFFIXES, BagTopics, read_bag
 from ingest.can_frames import CAN_LOG_SUFFIXES, GZIP_SUFFIXES, is_blf
 from ingest.can_log import read_can_part
+from ingest.clock import common_origin, given_time_s, rebased
 from ingest.errors import IngestError, UnknownFormatError, reading
 from ingest.events import EventOptions, detect_trip, integrated_angle
 from ingest.isomme import is_isomme, read_isomme
@@ -50,7 +51,9 @@ class IngestOptions:
         topics: bag topics to read where a type has several.
         quality, events: thresholds.
         test_id: the test's id where no input gives it (default: the first input's name).
-        trip_time_s: roll initiation time on the record's clock, overriding detection.
+        trip_time_s: roll initiation time, overriding detection: on the record's clock (s
+            from its origin), or past `ingest.clock.ABSOLUTE_CLOCK_S` on the inputs' absolute
+            clock.
         roll_direction: +1 right side down, −1 left side down; None: from the data.
     """
 
@@ -170,7 +173,7 @@ def read_part(path: str | Path, options: IngestOptions, signal_map: SignalMap | 
     path = Path(path)
     fmt = _BY_KIND[kind or kind_of(path)]
     with reading(path, fmt.what):
-        return fmt.read(path, Context(options, signal_map, mdf_map))
+        return rebased(fmt.read(path, Context(options, signal_map, mdf_map)))
 
 
 def record_part(record: TestRecord, source: str) -> Part:
@@ -181,7 +184,8 @@ def record_part(record: TestRecord, source: str) -> Part:
                 vehicle=record.vehicle, surface=record.surface, synthetic=record.synthetic,
                 provenance=record.provenance, roll_initiation=record.roll_initiation,
                 first_contact_s=record.first_contact_s, rest_distance_m=record.rest_distance_m,
-                total_roll_rad=record.total_roll_rad, warnings=record.warnings)
+                total_roll_rad=record.total_roll_rad, warnings=record.warnings,
+                clock_origin_ns=record.clock_origin_ns)
 
 
 def load_maps(options: IngestOptions) -> tuple[SignalMap | None, MdfMap | None]:
@@ -215,8 +219,8 @@ def read_inputs(inputs: Sequence[str | Path], options: IngestOptions = IngestOpt
         raise IngestError("no input given")
     kinds = [kind_of(p) for p in paths]
     signal_map, mdf_map = load_maps(options)
-    part = merge([read_part(p, options, signal_map, k, mdf_map)
-                  for p, k in zip(paths, kinds, strict=True)])
+    part = merge(common_origin([read_part(p, options, signal_map, k, mdf_map)
+                                for p, k in zip(paths, kinds, strict=True)]))
     return assemble(part, options, default_id=paths[0].stem)
 
 
@@ -278,11 +282,13 @@ def assemble(part: Part, options: IngestOptions = IngestOptions(),
     record = TestRecord(test_id=part.test_id or options.test_id or default_id,
                         vehicle=part.vehicle, surface=part.surface, source=part.source,
                         synthetic=bool(part.synthetic), roll_direction=direction,
-                        first_contact_s=part.first_contact_s).with_channels(channels)
+                        first_contact_s=part.first_contact_s,
+                        clock_origin_ns=part.clock_origin_ns).with_channels(channels)
 
     ri = part.roll_initiation
     if options.trip_time_s is not None:
-        ri = RollInitiation(t_s=options.trip_time_s, source="given (--trip-time)")
+        ri = RollInitiation(t_s=given_time_s(options.trip_time_s, part.clock_origin_ns),
+                            source="given (--trip-time)")
     if ri is None and (found := detect_trip(record, options.events)):
         ri = RollInitiation(t_s=found[0], source=found[1])
     if ri is not None:

@@ -164,6 +164,8 @@ class TestRecord:
         roll_direction: +1 if the vehicle rolled right side down (REP 103 positive roll),
             −1 if left side down; REP 103 roll rate = roll_direction · roll_rate.
         warnings: what the readers noticed and let through.
+        clock_origin_ns: the stamp of t = 0 on the inputs' clock, integer ns (`ingest.clock`):
+            the record's times are seconds from it.
     """
 
     __test__ = False  # not a pytest test class
@@ -185,6 +187,7 @@ class TestRecord:
     gps_speed: Channel | None = None
     roll_direction: int = 1
     warnings: tuple[str, ...] = ()
+    clock_origin_ns: int = 0
 
     def channels(self) -> dict[str, Channel]:
         """The channels present, by name."""

@@ -124,7 +124,9 @@ def write_yaml(path: Path, data: dict[str, Any]) -> None:
 
 
 def _ns(t: float) -> int:
-    return round(t * 1e9)
+    """A bag stamp (integer ns) of a POSIX time: to the µs, as the generated sensors are
+    stamped (a float second at POSIX times is within 0.12 µs of the µs meant)."""
+    return round(t * 1e6) * 1000
 
 
 def write_bag(path: Path, plugin: StoragePlugin, *, frames: list[can.Message] | None = None,

@@ -162,6 +162,7 @@ def record_summary(record: TestRecord) -> dict[str, Any]:
         "vehicle": None if record.vehicle is None else {
             "name": record.vehicle.name, "r_m": record.vehicle.r_m, "k_m": record.vehicle.k_m},
         "roll_direction": record.roll_direction,
+        "clock_origin_ns": record.clock_origin_ns,
         "roll_initiation": None if ri is None else {
             "t_s": num(ri.t_s), "speed_m_s": num(ri.speed_m_s),
             "roll_rate_rad_s": num(ri.roll_rate_rad_s), "roll_angle_rad": num(ri.roll_angle_rad),

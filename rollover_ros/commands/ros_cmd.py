@@ -101,6 +101,7 @@ def record_parameters(path: str) -> dict[str, Any]:
     from ingest.mcap_record import read_record
 
     rec = read_record(path)
+    origin_s = rec.clock_origin_ns / 1e9  # the node's clock is the messages' stamps
     out: dict[str, Any] = {}
     if rec.vehicle is not None:
         out |= {"r_m": rec.vehicle.r_m, "k_m": rec.vehicle.k_m}
@@ -110,7 +111,7 @@ def record_parameters(path: str) -> dict[str, Any]:
             out["surface"] = first
     ri = rec.roll_initiation
     if ri is not None:
-        out["trip_time_s"] = ri.t_s
+        out["trip_time_s"] = ri.t_s + origin_s
         if ri.speed_m_s is not None:
             out["trip_speed_m_s"] = ri.speed_m_s
         # the trip state in the roll direction, as `fit.online.run_record` gives it
@@ -119,7 +120,7 @@ def record_parameters(path: str) -> dict[str, Any]:
         if ri.roll_angle_rad is not None:
             out["trip_roll_angle_rad"] = abs(ri.roll_angle_rad)
     if rec.first_contact_s is not None:
-        out["first_contact_s"] = rec.first_contact_s
+        out["first_contact_s"] = rec.first_contact_s + origin_s
     return out
 
 

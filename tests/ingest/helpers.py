@@ -15,6 +15,17 @@ T0 = 1_700_000_000.0
 """Start of the test logs, POSIX s."""
 
 
+def source_clock_s(t_s: object, origin_ns: int) -> npt.NDArray[np.float64]:
+    """Record times (s from the record's clock origin) on the inputs' clock, s (float:
+    to about 0.1 µs at POSIX times)."""
+    return np.asarray(t_s, dtype=np.float64) + origin_ns / 1e9
+
+
+def stamps_ns(t_s: npt.NDArray[np.float64], origin_ns: int) -> list[int]:
+    """Record times as the integer-ns stamps they stand for."""
+    return (origin_ns + np.round(t_s * 1e9).astype(np.int64)).tolist()
+
+
 def roll_rate_profile_deg_s(t: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
     """A rollover-like roll rate: rises to 600 deg/s at 1.5 s, falls to 0 at 5 s."""
     up = np.clip(t, 0, 1.5) / 1.5 * 600.0

@@ -71,7 +71,7 @@ def test_a_layout_reads_what_rosbags_wrote(msgtype: str, frame_id: str) -> None:
                       lambda raw: store.deserialize_cdr(raw, msgtype))
     assert got is not None
     t, fields = got
-    assert np.array_equal(t, np.array(stamps) / 1e9)
+    assert t.dtype == np.int64 and t.tolist() == stamps
     for name, column in fields.items():
         want = np.array([np.asarray(_value(m, name)) for m in msgs])
         assert np.array_equal(column, want.reshape(column.shape)), name

@@ -16,7 +16,7 @@ from ingest.bag import BagTopics, read_bag
 from ingest.errors import IngestError
 from ingest.record import SampleFlag
 from ingest.signal_map import load_signal_map
-from tests.ingest.helpers import T0, decoded_roll_rate, rr3k_messages
+from tests.ingest.helpers import T0, decoded_roll_rate, rr3k_messages, stamps_ns
 
 N = 400
 
@@ -85,8 +85,10 @@ def test_rosbag2_imu_and_gps_round_trip(tmp_path: Path, plugin: StoragePlugin) -
     part = read_bag(tmp_path / "bag")
     rr = part.channels["roll_rate"]
     assert rr.values.tolist() == rates.tolist()
-    assert np.array_equal(np.round(rr.t_s * 1e9).astype(np.int64),
-                          [_ns(T0 + i / 1000) for i in range(N)])
+    # the integer stamps exactly: seconds from the whole second before the first
+    stamps = [_ns(T0 + i / 1000) for i in range(N)]
+    assert part.clock_origin_ns == stamps[0] // 10**9 * 10**9
+    assert stamps_ns(rr.t_s, part.clock_origin_ns) == stamps
     gps = part.channels["gps_speed"]
     assert gps.values.tolist() == [5.0] * 4  # horizontal speed of (3, 4)
     assert np.flatnonzero(gps.flags & SampleFlag.NO_FIX).tolist() == [3]
@@ -213,7 +215,8 @@ def test_imu_read_in_bulk_equals_deserialising_each(tmp_path: Path) -> None:
                 log_ns = _ns(T0 + i / 1000)
                 w.write(conn, log_ns, store.serialize_cdr(rt.imu(t_ns, float(rate), frame),
                                                           rt.IMU))
-        rr = read_bag(path).channels["roll_rate"]
+        part = read_bag(path)
+        rr = part.channels["roll_rate"]
         assert rr.values.tolist() == rates.tolist(), name
-        assert np.array_equal(np.round(rr.t_s * 1e9).astype(np.int64),
-                              [_ns(T0 + i / 1000) for i in range(200)]), name
+        assert stamps_ns(rr.t_s, part.clock_origin_ns) == [_ns(T0 + i / 1000)
+                                                           for i in range(200)], name

@@ -12,7 +12,7 @@ import pytest
 from ingest.errors import IngestError
 from ingest.readers import IngestOptions, read_inputs
 from rollover_ros.cli import main
-from tests.ingest.helpers import decoded_roll_rate, rr3k_messages, write_log
+from tests.ingest.helpers import decoded_roll_rate, rr3k_messages, source_clock_s, write_log
 
 
 def _bus_log(path: Path, messages: list[can.Message]) -> Path:
@@ -69,7 +69,8 @@ def test_decoded_signals_through_a_channel_map(tmp_path: Path) -> None:
     with MDF(mf4) as mdf:
         start = mdf.start_time.timestamp()
         sig = mdf.get("AngRateX")
-        assert record.roll_rate.t_s == pytest.approx(start + sig.timestamps, abs=1e-6)
+        assert source_clock_s(record.roll_rate.t_s, record.clock_origin_ns) == pytest.approx(
+            start + sig.timestamps, abs=1e-6)
     # REP 103 in the record's roll direction: sign -1 in the map, then the roll's sign
     assert record.roll_rate.values * record.roll_direction == pytest.approx(
         -np.radians(rate))

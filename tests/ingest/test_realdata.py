@@ -12,6 +12,7 @@ import pytest
 
 from ingest.readers import IngestOptions, read_inputs
 from rollover_ros.cli import main
+from tests.ingest.helpers import stamps_ns
 
 REALDATA = Path(__file__).resolve().parents[2].parent / "shared" / "realdata"
 
@@ -59,10 +60,13 @@ def test_a_real_imu_bag_reads_as_rosbags_reads_it() -> None:
         conns = [c for c in reader.connections if c.msgtype == rt.IMU]
         for conn, _, raw in reader.messages(connections=conns):
             msg: Any = reader.deserialize(raw, conn.msgtype)
-            stamps.append(rt.stamp_ns(msg) * 1e-9)
+            stamps.append(rt.stamp_ns(msg))
             rates.append(msg.angular_velocity.x)
     order = np.argsort(stamps)
-    assert record.roll_rate.t_s == pytest.approx(np.asarray(stamps)[order], abs=1e-6)
+    # the bag's integer stamps exactly, as seconds from the whole second before the first
+    assert record.clock_origin_ns == min(stamps) // 10**9 * 10**9
+    assert stamps_ns(record.roll_rate.t_s, record.clock_origin_ns) == np.asarray(
+        stamps)[order].tolist()
     assert record.roll_rate.values * record.roll_direction == pytest.approx(
         np.asarray(rates)[order])
 

@@ -41,7 +41,7 @@ def test_the_flags_topic_covers_a1s_clipped_samples() -> None:
     runs = [m for m in _messages(path, FLAGS_TOPIC) if m.flag == "clipped"]
     assert runs and all(m.channel == "roll_rate" and m.topic == "/roll_rate"
                         and m.flag_bit == SampleFlag.CLIPPED for m in runs)
-    t_ns = np.round(rate.t_s * 1e9).astype(np.int64)
+    t_ns = record.clock_origin_ns + np.round(rate.t_s * 1e9).astype(np.int64)
     covered = np.zeros(t_ns.size, bool)
     for m in runs:
         inside = (t_ns >= _ns(m)) & (t_ns <= _ns(m, "end"))
@@ -57,13 +57,14 @@ def test_the_flags_topic_covers_a1s_clipped_samples() -> None:
 
 def test_the_events_topic_holds_the_events_found() -> None:
     path = BAGS / "A1.mcap"
-    ev = detect_events(read_record(path))
+    record = read_record(path)
+    ev = detect_events(record)
     got = {m.event: m for m in _messages(path, EVENTS_TOPIC)}
     assert list(got) == ["roll_initiation", "first_contact", "peak_roll_rate", "rest"]
     for name, t in (("roll_initiation", ev.roll_initiation_s),
                     ("first_contact", ev.first_contact_s), ("peak_roll_rate", ev.peak_roll_rate_s),
                     ("rest", ev.rest_s)):
-        assert t is not None and abs(_ns(got[name]) - round(t * 1e9)) <= 1, name
+        assert t is not None and _ns(got[name]) == record.clock_origin_ns + round(t * 1e9), name
     assert got["peak_roll_rate"].unit == "rad/s"
     assert abs(got["peak_roll_rate"].value) == ev.peak_roll_rate_rad_s
     assert "test.yaml" in got["roll_initiation"].source

@@ -19,7 +19,14 @@ from ingest.readers import IngestOptions, kind_of, read_inputs
 from ingest.record import SampleFlag
 from ingest.signal_map import load_dbc
 from rollover_ros.cli import main
-from tests.ingest.helpers import T0, decoded, oxts_messages, rr3k_messages, write_log
+from tests.ingest.helpers import (
+    T0,
+    decoded,
+    oxts_messages,
+    rr3k_messages,
+    source_clock_s,
+    write_log,
+)
 from tests.ingest.test_gps_video_isomme import _rmc
 
 
@@ -59,12 +66,13 @@ def test_can_gps_and_video_make_one_record(inputs: list[Path]) -> None:
     assert rec.test_id == "E2E" and rec.synthetic and rec.surface == "dirt"
     assert set(rec.channels()) == {"roll_rate", "gps_speed", "distance"}
     assert rec.roll_direction == 1
+    t0 = T0 - rec.clock_origin_ns / 1e9  # the logs' start on the record's clock
     ri = rec.roll_initiation
-    assert ri is not None and ri.t_s == pytest.approx(T0 + 0.3)
+    assert ri is not None and ri.t_s == pytest.approx(t0 + 0.3, abs=1e-6)
     assert ri.roll_rate_rad_s == pytest.approx(deg_to_rad(120.0), abs=deg_to_rad(5))
     gps = rec.gps_speed
     assert gps is not None
-    after = gps.t_s >= T0 + 0.3
+    after = source_clock_s(gps.t_s, rec.clock_origin_ns) >= T0 + 0.3 - 1e-6  # at trip: after
     assert np.array_equal((gps.flags & SampleFlag.AFTER_TRIP) != 0, after)
     assert rec.rest_distance_m == pytest.approx(ft_to_m(120.0))
     assert rec.total_roll_rad is None  # the sensor died: no integral through bad samples
@@ -76,14 +84,15 @@ def test_detected_trip_and_events(tmp_path: Path) -> None:
     log = write_log(tmp_path / "rr.log", rr3k_messages(6000))
     rec = read_inputs([log], IngestOptions(dbc="rr3k"))
     ri = rec.roll_initiation
+    t0 = T0 - rec.clock_origin_ns / 1e9  # the log's start on the record's clock
     # the profile rises linearly: 45 deg is reached at t = sqrt(2·45·1.5/600) = 0.474 s
-    assert ri is not None and ri.t_s - T0 == pytest.approx(0.474, abs=0.005)
+    assert ri is not None and ri.t_s - t0 == pytest.approx(0.474, abs=0.005)
     assert "detected" in ri.source
     ev = detect_events(rec)
     assert ev.peak_roll_rate_s is not None and ev.peak_roll_rate_rad_s is not None
-    assert ev.peak_roll_rate_s - T0 == pytest.approx(1.5, abs=0.01)
+    assert ev.peak_roll_rate_s - t0 == pytest.approx(1.5, abs=0.01)
     assert np.degrees(ev.peak_roll_rate_rad_s) == pytest.approx(600, rel=0.01)
-    assert ev.rest_s is not None and ev.rest_s - T0 == pytest.approx(4.95, abs=0.05)
+    assert ev.rest_s is not None and ev.rest_s - t0 == pytest.approx(4.95, abs=0.05)
     expected_total = deg_to_rad(0.5 * 600 * 5.0)  # area under the triangle
     assert rec.total_roll_rad == pytest.approx(expected_total, rel=0.002)
 

@@ -3,10 +3,10 @@ rosbag2_bagfile_information:
   compression_mode: file
   custom_data: null
   duration:
-    nanoseconds: 10678999808
+    nanoseconds: 10679000000
   files:
   - duration:
-      nanoseconds: 10678999808
+      nanoseconds: 10679000000
     message_count: 10680
     path: bag.mcap.zstd
     starting_time:

@@ -3,10 +3,10 @@ rosbag2_bagfile_information:
   compression_mode: ''
   custom_data: null
   duration:
-    nanoseconds: 9025000192
+    nanoseconds: 9025000000
   files:
   - duration:
-      nanoseconds: 9025000192
+      nanoseconds: 9025000000
     message_count: 10111
     path: bag.db3
     starting_time:
