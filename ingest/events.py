@@ -57,9 +57,15 @@ def integrated_angle(rate: Channel, until_s: float | None = None) -> FloatArray 
     span = rate.t_s <= (rate.t_s[-1] if until_s is None else until_s)
     if span.sum() < 2 or not rate.usable[span].all():
         return None
-    from scipy.integrate import cumulative_trapezoid
+    return running_integral(rate.values[span], rate.t_s[span])
 
-    out: FloatArray = cumulative_trapezoid(rate.values[span], rate.t_s[span], initial=0)
+
+def running_integral(y: FloatArray, t: FloatArray) -> FloatArray:
+    """The trapezoidal integral of ``y`` over ``t`` from the first sample to each sample (0 at
+    the first): scipy.integrate.cumulative_trapezoid with ``initial=0``, whose import (0.5 s
+    here) would be most of an ingest's start-up."""
+    out = np.zeros(y.shape, dtype=np.float64)
+    np.cumsum(0.5 * (y[1:] + y[:-1]) * np.diff(t), out=out[1:])
     return out
 
 
@@ -161,10 +167,7 @@ def measured_roll_angle(rec: TestRecord) -> Callable[[FloatArray], FloatArray]:
         rate = rec.roll_rate
         after = (rate.t_s >= rec.roll_initiation.t_s) & rate.usable
         t = rate.t_s[after] - rec.roll_initiation.t_s
-        from scipy.integrate import cumulative_trapezoid
-
-        angle = start + cumulative_trapezoid(rate.values[after] * rec.roll_direction, t,
-                                             initial=0)
+        angle = start + running_integral(rate.values[after] * rec.roll_direction, t)
         return lambda x: np.asarray(np.interp(x, t, angle))
     if rec.roll_angle is None:
         raise IngestError(f"{rec.test_id}: no roll rate or roll angle to measure the roll from")
