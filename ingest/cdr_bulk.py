@@ -26,11 +26,44 @@ _SENTINEL_NSEC = 987_654_321
 _SENTINEL_VALUE = -1.234_567_890_123_456_7e-300
 
 
-def _find_one(payload: bytes, needle: bytes, what: str) -> int:
+def find_field(payload: bytes, needle: bytes, what: str) -> int:
+    """The byte offset of a sentinel value's bytes in a serialised message, which must hold
+    them at one place.
+
+    Raises:
+        IngestError: they are nowhere or at more than one place.
+    """
     at = payload.find(needle)
     if at < 0 or payload.find(needle, at + 1) >= 0:
         raise IngestError(f"CDR template: the {what} is not at one place in the payload")
     return at
+
+
+def patched(payload: bytes, columns: list[tuple[int, npt.NDArray[Any]]]) -> npt.NDArray[np.uint8]:
+    """N copies of a serialised message, shape (N, size), with each column (N values of a
+    little-endian dtype) written at its byte offset."""
+    n = columns[0][1].shape[0] if columns else 0
+    out = np.empty((n, len(payload)), dtype=np.uint8)
+    out[:] = np.frombuffer(payload, dtype=np.uint8)
+    for at, col in columns:
+        width = col.dtype.itemsize
+        out[:, at:at + width] = np.ascontiguousarray(col).view(np.uint8).reshape(n, width)
+    return out
+
+
+def stamp_columns(t_ns: npt.NDArray[np.int64], what: str
+                  ) -> tuple[npt.NDArray[Any], npt.NDArray[Any]]:
+    """Stamps (int ns) as the seconds (int32) and nanoseconds (uint32) of builtin
+    Time, little-endian.
+
+    Raises:
+        IngestError: a stamp before 0 ns or beyond 2³¹ s.
+    """
+    t = np.asarray(t_ns, dtype=np.int64)
+    if t.size and (t.min() < 0 or t.max() >= 2**31 * 1_000_000_000):
+        raise IngestError(f"{what}: a stamp is outside 0 … 2³¹ s")
+    sec, nsec = np.divmod(t, 1_000_000_000)
+    return sec.astype("<i4"), nsec.astype("<u4")
 
 
 def stacked(raws: list[bytes]) -> npt.NDArray[np.uint8] | None:
@@ -75,9 +108,9 @@ class Template:
         t_ns = _SENTINEL_SEC * 1_000_000_000 + _SENTINEL_NSEC
         payload = bytes(serialize(make(t_ns, _SENTINEL_VALUE), msgtype))
         template = cls(msgtype, payload,
-                       _find_one(payload, struct.pack("<i", _SENTINEL_SEC), "stamp's seconds"),
-                       _find_one(payload, struct.pack("<I", _SENTINEL_NSEC), "nanoseconds"),
-                       _find_one(payload, struct.pack("<d", _SENTINEL_VALUE), "value"))
+                       find_field(payload, struct.pack("<i", _SENTINEL_SEC), "stamp's seconds"),
+                       find_field(payload, struct.pack("<I", _SENTINEL_NSEC), "nanoseconds"),
+                       find_field(payload, struct.pack("<d", _SENTINEL_VALUE), "value"))
         probe_t, probe_v = 1_700_000_123_456_789_012, 3.25
         probe = bytes(serialize(make(probe_t, probe_v), msgtype))
         bulk = template.payloads(np.array([probe_t]), np.array([probe_v]))
@@ -92,18 +125,9 @@ class Template:
         Raises:
             IngestError: a stamp before 0 ns or beyond 2³¹ s.
         """
-        t = np.asarray(t_ns, dtype=np.int64)
-        if t.size and (t.min() < 0 or t.max() >= 2**31 * 1_000_000_000):
-            raise IngestError(f"{self.msgtype}: a stamp is outside 0 … 2³¹ s")
-        out = np.empty((t.size, self.size), dtype=np.uint8)
-        out[:] = np.frombuffer(self.payload, dtype=np.uint8)
-        sec, nsec = np.divmod(t, 1_000_000_000)
-        out[:, self.sec_at:self.sec_at + 4] = sec.astype("<i4").view(np.uint8).reshape(-1, 4)
-        out[:, self.nsec_at:self.nsec_at + 4] = (
-            nsec.astype("<u4").view(np.uint8).reshape(-1, 4))
-        out[:, self.value_at:self.value_at + 8] = (
-            np.asarray(values, dtype="<f8").view(np.uint8).reshape(-1, 8))
-        return out
+        sec, nsec = stamp_columns(t_ns, self.msgtype)
+        return patched(self.payload, [(self.sec_at, sec), (self.nsec_at, nsec),
+                                      (self.value_at, np.asarray(values, dtype="<f8"))])
 
     def fields(self, payloads: npt.NDArray[np.uint8]
                ) -> tuple[npt.NDArray[np.int64], npt.NDArray[np.float64]]:

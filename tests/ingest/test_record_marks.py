@@ -90,3 +90,20 @@ def test_a_record_without_flags_has_no_flags_topic(tmp_path: Path) -> None:
         topics = {c.topic for c in reader.connections}
     assert FLAGS_TOPIC not in topics and EVENTS_TOPIC in topics
     assert read_record(tmp_path / "clean.mcap").channels().keys() == record.channels().keys()
+
+
+def test_flag_runs_built_in_bulk_are_rosbags_bytes() -> None:
+    from ingest.record_marks import _run_payloads
+
+    store = rt.typestore()
+    make = store.types[rt.FLAGGED_RUN]
+    first = np.array([5, 1_700_000_000_123_456_789, 2**31 * 10**9 - 1], np.int64)
+    last = first + np.array([0, 999_999_999, 0])
+    counts = np.array([1, 70_000, 4_000_000_000])
+    got = _run_payloads(store, "roll_rate", "/roll_rate", SampleFlag.CLIPPED, first, last,
+                        counts)
+    for row, a, b, n in zip(got, first, last, counts, strict=True):
+        msg = make(header=rt.header(int(a), "base_link"), channel="roll_rate",
+                   topic="/roll_rate", flag="clipped", flag_bit=int(SampleFlag.CLIPPED),
+                   end=rt.stamp(int(b)), samples=int(n))
+        assert row.tobytes() == bytes(store.serialize_cdr(msg, rt.FLAGGED_RUN))
