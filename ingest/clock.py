@@ -73,12 +73,29 @@ def shifted(part: Part, delta_s: float, origin_ns: int) -> Part:
 
 def rebased(part: Part) -> Part:
     """A part on an absolute clock in float seconds (origin 0, times past `ABSOLUTE_CLOCK_S`)
-    moved to the whole second at or before its first time; any other part as it is."""
+    moved to the whole second at or before its first time, each channel's times put back on
+    the µs grid where they all lie within the float's error of it (`on_us_grid`); any other
+    part as it is."""
     times = list(_times(part))
     if part.clock_origin_ns or not times or max(abs(t) for t in times) < ABSOLUTE_CLOCK_S:
         return part
     origin_s = math.floor(min(times))
-    return shifted(part, -float(origin_s), origin_s * NS_PER_S)
+    moved = shifted(part, -float(origin_s), origin_s * NS_PER_S)
+    error_s = math.ulp(max(abs(t) for t in times))
+    channels = {name: dataclasses.replace(ch, t_s=on_us_grid(ch.t_s, error_s))
+                for name, ch in moved.channels.items()}
+    return dataclasses.replace(moved, channels=channels)
+
+
+def on_us_grid(t_s: npt.NDArray[np.float64], error_s: float) -> npt.NDArray[np.float64]:
+    """Times put on the whole microseconds where every one lies within ``error_s`` (the float
+    parse's error, s) of one: a log written to the µs (candump, ASC, BLF) read as float POSIX
+    seconds, whose µs the parse moved by up to 0.24 µs; else (also where the error is too
+    large to tell the µs apart: POSIX times past 2³¹ s) the times as they are."""
+    if t_s.size < 2 or error_s >= 0.25e-6:
+        return t_s
+    us = np.round(t_s * 1e6) / 1e6
+    return us if float(np.max(np.abs(t_s - us))) <= error_s else t_s
 
 
 def common_origin(parts: Sequence[Part]) -> list[Part]:

@@ -12,11 +12,13 @@ from rosbags.highlevel import AnyReader
 from rosbags.rosbag2.enums import StoragePlugin
 
 from ingest import ros_types as rt
-from ingest.clock import common_origin, given_time_s, rebased
+from ingest.clock import common_origin, given_time_s, on_us_grid, rebased
 from ingest.mcap_record import read_record
 from ingest.part import Part
+from ingest.readers import IngestOptions, read_inputs
 from ingest.record import Channel, RollInitiation
 from rollover_ros.cli import main
+from tests.ingest.helpers import T0, rr3k_messages, stamps_ns, write_log
 from tests.ingest.test_bags import write_bag2
 
 BAGS = Path(__file__).resolve().parents[2] / "bags"
@@ -94,3 +96,21 @@ def test_a_given_time_on_the_inputs_clock() -> None:
     assert given_time_s(1_700_000_003.5, origin) == 3.5
     assert given_time_s(3.5, origin) == 3.5  # already on the record's clock
     assert given_time_s(1_700_000_003.5, 0) == 1_700_000_003.5
+
+
+def test_a_candump_log_keeps_its_microseconds(tmp_path: Path) -> None:
+    log = write_log(tmp_path / "rr.log", rr3k_messages(3000))
+    written = [line.split(")")[0].lstrip("(") for line in log.read_text().splitlines()]
+    want = [int(w.replace(".", "")) * 1000 for w in written]  # the log's µs, as integer ns
+    rec = read_inputs([log], IngestOptions(dbc="rr3k"))
+    assert rec.roll_rate is not None and rec.clock_origin_ns == int(T0) * 10**9
+    assert stamps_ns(rec.roll_rate.t_s, rec.clock_origin_ns) == want
+
+
+def test_only_times_on_the_us_grid_within_the_error_are_put_on_it() -> None:
+    t = 0.25 + 0.001 * np.arange(100)
+    parsed = t + np.random.default_rng(0).uniform(-1.2e-7, 1.2e-7, t.size)
+    np.testing.assert_array_equal(on_us_grid(parsed, 2.4e-7), np.round(t * 1e6) / 1e6)
+    ns = parsed + 3.7e-7  # a log to the ns: off the µs grid by more than the error
+    assert on_us_grid(ns, 2.4e-7) is ns
+    assert on_us_grid(parsed, 4.8e-7) is parsed  # past 2³¹ s the float cannot tell the µs
