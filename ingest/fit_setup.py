@@ -137,7 +137,7 @@ def figure_marks(record: TestRecord, tf: TestFit) -> list[DataMarks]:
     if rot is not None and ch is not None:
         before = (ch.t_s < t0) & ch.usable
         out.append(DataMarks(rot.kind, ch.t_s[before] - t0, ch.values[before],
-                             "before roll initiation (not fitted)", "C0", "-"))
+                             "before roll initiation (not fitted)", "0.55", "-"))
         out.append(DataMarks(rot.kind, ch.t_s[~ch.usable] - t0, ch.values[~ch.usable],
                              "flagged (clipped, stuck, …): not fitted"))
     return [m for m in out if m.t_s.size]

@@ -15,6 +15,9 @@ from fit.model.units import m_s_to_mph, rad_to_deg
 from fit.present.atomic import atomic_output
 
 if TYPE_CHECKING:
+    from collections.abc import Sequence
+
+    from matplotlib.artist import Artist
     from matplotlib.axes import Axes
     from matplotlib.figure import Figure
 
@@ -22,13 +25,25 @@ PHASE_COLOURS = {Phase.AIRBORNE: "#dddddd", Phase.SLIDING: "#fde0c5", Phase.ROLL
                  Phase.REST: "#e6f2e0"}
 
 
-def _shade_phases(ax: Axes, sol: Solution) -> None:
+def shade_phases(ax: Axes, sol: Solution) -> None:
+    """Shade the airborne, sliding and rolling phases of one solution (time from roll
+    initiation, s) behind everything else; `phase_legend` names the colours."""
     bounds = [(Phase.AIRBORNE, 0.0, float(sol.t1_s)), (Phase.SLIDING, float(sol.t1_s),
               float(sol.t2_s)), (Phase.ROLLING, float(sol.t2_s), float(sol.tf_s))]
     for phase, start, end in bounds:
         if end > start:
-            ax.axvspan(start, end, color=PHASE_COLOURS[phase], lw=0, zorder=0,
-                       label=phase.name.lower())
+            ax.axvspan(start, end, color=PHASE_COLOURS[phase], lw=0, zorder=0)
+
+
+def phase_legend(fig: Figure, extra: Sequence[Artist] = ()) -> None:
+    """A legend of the phase colours (and ``extra`` entries) under the figure's axes."""
+    from matplotlib.patches import Patch
+
+    keys: list[Artist] = [Patch(color=PHASE_COLOURS[p], label=p.name.lower())
+                          for p in (Phase.AIRBORNE, Phase.SLIDING, Phase.ROLLING)]
+    keys += list(extra)
+    fig.legend(handles=keys, loc="outside lower center", ncols=len(keys), fontsize="small",
+               frameon=False)
 
 
 def model_figure(sol: Solution, title: str = "") -> Figure:
@@ -51,10 +66,10 @@ def model_figure(sol: Solution, title: str = "") -> Figure:
     axes[2].set_ylabel("v − ω·r (mph)")
     axes[2].set_xlabel("time from roll initiation (s)")
     for ax in axes:
-        _shade_phases(ax, sol)
+        shade_phases(ax, sol)
         ax.axhline(0.0, color="k", lw=0.5)
         ax.grid(alpha=0.3)
-    axes[0].legend(loc="upper right", fontsize="small")
+    phase_legend(fig)
     if title:
         fig.suptitle(title)
     return fig

@@ -13,10 +13,10 @@ import numpy.typing as npt
 from fit.inference.fitter import Observations
 from fit.inference.setup_fit import TestFit
 from fit.inference.uncertainty import Intervals
-from fit.model import Phase, Solution, history
+from fit.model import history
 from fit.model.paper import first_surface
 from fit.model.units import G_STANDARD_M_S2, m_s_to_mph, m_to_ft, rad_to_deg, rad_to_rolls
-from fit.present.figures import PHASE_COLOURS
+from fit.present.figures import phase_legend, shade_phases
 
 FloatArray = npt.NDArray[np.float64]
 
@@ -25,13 +25,6 @@ if TYPE_CHECKING:
     from matplotlib.figure import Figure
 
     from fit.table3.refit import FittedTest
-
-
-def _shade(ax: Axes, sol: Solution) -> None:
-    for phase, a, b in ((Phase.AIRBORNE, 0.0, float(sol.t1_s)),
-                        (Phase.SLIDING, float(sol.t1_s), float(sol.t2_s)),
-                        (Phase.ROLLING, float(sol.t2_s), float(sol.tf_s))):
-        ax.axvspan(a, b, color=PHASE_COLOURS[phase], lw=0, zorder=0)
 
 
 def _data(ax: Axes, obs: Observations | None, kinds: tuple[str, ...], convert: object) -> None:
@@ -66,7 +59,6 @@ def fit_figure(tf: TestFit, synthetic: bool = False, intervals: Intervals | None
     samples), the time axis reaching back to the earliest."""
     from matplotlib.figure import Figure
     from matplotlib.lines import Line2D
-    from matplotlib.patches import Patch
 
     sol = tf.point.solution
     s = tf.setup
@@ -102,7 +94,7 @@ def fit_figure(tf: TestFit, synthetic: bool = False, intervals: Intervals | None
         ax[3].set_xlim(left=start - 0.1)
     splits = [float(x) for x in np.ravel(sol.segment_start_s)[1:]]
     for a in ax:
-        _shade(a, sol)
+        shade_phases(a, sol)
         for x in splits:
             a.axvline(x, color="C1", ls="--", lw=0.9, zorder=2)
         a.grid(alpha=0.3)
@@ -110,13 +102,8 @@ def fit_figure(tf: TestFit, synthetic: bool = False, intervals: Intervals | None
     if any(m.kind == "speed" for m in marks):
         ax[1].legend(loc="upper right", fontsize="small")
     ax[2].legend(loc="lower right" if roll_angle else "upper right", fontsize="small")
-    keys: list[Patch | Line2D] = [Patch(color=PHASE_COLOURS[p], label=p.name.lower())
-                                  for p in (Phase.AIRBORNE, Phase.SLIDING, Phase.ROLLING)]
-    if splits:
-        keys.append(Line2D([], [], color="C1", ls="--", lw=0.9,
-                           label="next sliding segment (f_s, h1 change)"))
-    fig.legend(handles=keys, loc="outside lower center", ncols=len(keys), fontsize="small",
-               frameon=False)
+    phase_legend(fig, [Line2D([], [], color="C1", ls="--", lw=0.9,
+                              label="next sliding segment (f_s, h1 change)")] if splits else [])
     fig.suptitle(f"Test {s.test_id}: fit, R² trans {tf.point.r2_trans or float('nan'):.3f}, "
                  f"rot {tf.point.r2_rot or float('nan'):.3f}"
                  + ("  (SYNTHETIC data)" if synthetic else ""), fontsize=11)

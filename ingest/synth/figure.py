@@ -7,9 +7,9 @@ from pathlib import Path
 import numpy as np
 from matplotlib.figure import Figure
 
-from fit.model import Phase, Solution, history
+from fit.model import Solution, history
 from fit.model.units import m_s_to_mph, m_to_ft, rad_to_deg, rad_to_rolls
-from fit.present.figures import PHASE_COLOURS, save_png
+from fit.present.figures import phase_legend, save_png, shade_phases
 from ingest.record import Channel, TestRecord
 from ingest.synth.motion import Motion
 
@@ -53,14 +53,11 @@ def test_figure(record: TestRecord, sol: Solution, motion: Motion, t_trip: float
         _plot(axes[2], record.distance, t_trip, m_to_ft, "o")
     if record.gps_speed is not None:
         _plot(axes[3], record.gps_speed, t_trip, m_s_to_mph, ".")
-    bounds = ((Phase.AIRBORNE, 0.0, float(sol.t1_s)),
-              (Phase.SLIDING, float(sol.t1_s), float(sol.t2_s)),
-              (Phase.ROLLING, float(sol.t2_s), float(sol.tf_s)))
     for ax in axes:
-        for phase, a, b in bounds:
-            ax.axvspan(a, b, color=PHASE_COLOURS[phase], lw=0, zorder=0)
+        shade_phases(ax, sol)
         ax.grid(alpha=0.3)
         ax.legend(loc="upper right", fontsize="x-small")
+    phase_legend(fig)
     axes[0].set_xlim(t[0], t[-1])
     # flagged garbage would hide the rest: keep the scale of the model
     top = rad_to_deg(float(np.max(motion.model_omega_rad_s)))
