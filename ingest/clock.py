@@ -5,8 +5,10 @@ A record's times (``Channel.t_s``, the event times) are seconds from its origin,
 integer ns (ROS bags, MCAP) are read relative to the whole second at or before their first
 stamp, so that a float second holds them to far below 1 ns and `ingest.mcap_record` writes back
 the very integers read. Inputs on an absolute clock given in float seconds (CAN logs, NMEA,
-video folders with ``clock_origin_s``) are moved to such an origin too (`rebased`); their times
-keep the precision the float parse gave them (about 0.1 µs at today's POSIX times).
+video folders with ``clock_origin_s``) are moved to such an origin too (`rebased`): a channel
+whose times all lie within the float parse's error of whole µs is put back on them (a log
+written to the µs), other times keep the precision the parse gave them (0.24 µs at today's
+POSIX times).
 """
 
 from __future__ import annotations
@@ -101,10 +103,10 @@ def on_us_grid(t_s: npt.NDArray[np.float64], error_s: float) -> npt.NDArray[np.f
 def common_origin(parts: Sequence[Part]) -> list[Part]:
     """The parts on one origin: the earliest non-zero origin of the parts with times (0 if
     none has one); the others' times moved onto it (exactly: by an integer difference)."""
-    timed = [p for p in parts if any(True for _ in _times(p))]
-    origins = [p.clock_origin_ns for p in timed if p.clock_origin_ns]
+    timed = {id(p) for p in parts if any(True for _ in _times(p))}
+    origins = [p.clock_origin_ns for p in parts if id(p) in timed and p.clock_origin_ns]
     origin = min(origins) if origins else 0
-    return [p if p.clock_origin_ns == origin or p not in timed
+    return [p if p.clock_origin_ns == origin or id(p) not in timed
             else shifted(p, (p.clock_origin_ns - origin) / 1e9, origin) for p in parts]
 
 
