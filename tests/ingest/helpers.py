@@ -23,7 +23,8 @@ def source_clock_s(t_s: object, origin_ns: int) -> npt.NDArray[np.float64]:
 
 def stamps_ns(t_s: npt.NDArray[np.float64], origin_ns: int) -> list[int]:
     """Record times as the integer-ns stamps they stand for."""
-    return (origin_ns + np.round(t_s * 1e9).astype(np.int64)).tolist()
+    out: list[int] = (origin_ns + np.round(t_s * 1e9).astype(np.int64)).tolist()
+    return out
 
 
 def roll_rate_profile_deg_s(t: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:

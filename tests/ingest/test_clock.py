@@ -64,7 +64,7 @@ def test_the_estimates_mcap_keeps_the_records_stamps(tmp_path: Path) -> None:
 
 
 def _part(t0: float, origin_ns: int = 0) -> Part:
-    t = t0 + 0.001 * np.arange(5)
+    t = np.asarray(t0 + 0.001 * np.arange(5), dtype=np.float64)
     ch = Channel(t_s=t, values=np.zeros(5), unit="rad/s", source="x")
     return Part(source="x", channels={"roll_rate": ch}, first_contact_s=t0 + 0.2,
                 roll_initiation=RollInitiation(t_s=t0 + 0.1), clock_origin_ns=origin_ns)
