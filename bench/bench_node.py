@@ -94,7 +94,7 @@ def frame_costs(repeats: int = 7, n: int = 20000) -> None:
     from can_msgs.msg import Frame
     from rclpy.serialization import deserialize_message, serialize_message
 
-    from ingest.can_decode import decode_frame, physical, raw_values
+    from ingest.can_decode import frame_decoder, physical, raw_values
     from ingest.signal_map import load_signal_map
     from ingest.unit_names import si_factor
     from rollover_ros.cdr_fields import frame_fields
@@ -111,9 +111,11 @@ def frame_costs(repeats: int = 7, n: int = 20000) -> None:
         factor, _ = si_factor(spec.signal.unit, spec.message.name)
         return float(physical(raw_values(row, spec.signal), spec.signal)[0] * factor)
 
+    decode = frame_decoder(spec)  # as the node builds it, once per signal
+
     def now() -> float | None:
         _, _, data = frame_fields(raw)
-        return decode_frame(spec, data)
+        return decode(data)
 
     full = np.median(timeit.repeat(before, number=n, repeat=repeats)) / n
     ours = np.median(timeit.repeat(now, number=n, repeat=repeats)) / n

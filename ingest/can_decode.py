@@ -9,8 +9,9 @@ against cantools' own per-frame decode.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Literal
 
 import numpy as np
 import numpy.typing as npt
@@ -79,13 +80,24 @@ def raw_value(data: bytes, signal: Signal) -> int:
     Raises:
         DecodeError: as `_bit_layout`.
     """
+    return raw_reader(signal)(data)
+
+
+def raw_reader(signal: Signal) -> Callable[[bytes], int]:
+    """`raw_value` of ``signal`` with its bit layout worked out once.
+
+    Raises:
+        DecodeError: as `_bit_layout`.
+    """
     little, offset, shift, length = _bit_layout(signal)
-    word = int.from_bytes(data[offset: offset + 8].ljust(8, b"\0"),
-                          "little" if little else "big")
-    raw = (word >> shift) & ((1 << length) - 1)
-    if signal.is_signed and raw >= 1 << (length - 1):
-        raw -= 1 << length
-    return raw
+    order: Literal["little", "big"] = "little" if little else "big"
+    mask, top, signed = (1 << length) - 1, 1 << (length - 1), bool(signal.is_signed)
+
+    def read(data: bytes) -> int:
+        raw = (int.from_bytes(data[offset: offset + 8].ljust(8, b"\0"), order) >> shift) & mask
+        return raw - (top << 1) if signed and raw >= top else raw
+
+    return read
 
 
 def physical(raw: IntArray, signal: Signal) -> npt.NDArray[np.float64]:
@@ -111,14 +123,30 @@ def at_range_limit(raw: IntArray, signal: Signal) -> npt.NDArray[np.bool_]:
 def decode_frame(spec: SignalSpec, data: bytes) -> float | None:
     """One frame's value of a mapped channel (SI, REP 103 sign), or None if the frame has the
     wrong length or its status signal reports a fault (for live input, frame by frame)."""
+    return frame_decoder(spec)(data)
+
+
+def frame_decoder(spec: SignalSpec) -> Callable[[bytes], float | None]:
+    """`decode_frame` of ``spec`` with its layouts and unit factor worked out once (the node
+    builds one per mapped signal).
+
+    Raises:
+        DecodeError: as `_bit_layout`.
+    """
     msg = spec.message
-    if len(data) != msg.length:
-        return None
-    if spec.status is not None and raw_value(data, spec.status) not in spec.status_ok:
-        return None
+    value = raw_reader(spec.signal)
+    status = None if spec.status is None else raw_reader(spec.status)
+    status_ok = spec.status_ok
     factor, _ = si_factor(spec.signal_unit, msg.name)
-    raw = raw_value(data, spec.signal)
-    return (raw * float(spec.signal.scale) + float(spec.signal.offset)) * factor * spec.sign
+    scale, offset = float(spec.signal.scale), float(spec.signal.offset)
+    to_si, length = factor * spec.sign, msg.length
+
+    def decode(data: bytes) -> float | None:
+        if len(data) != length or (status is not None and status(data) not in status_ok):
+            return None
+        return (value(data) * scale + offset) * to_si
+
+    return decode
 
 
 @dataclass(frozen=True)

@@ -15,6 +15,7 @@ import gc
 import math
 import threading
 import time
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -32,7 +33,7 @@ from sensor_msgs.msg import Imu, NavSatFix
 from fit.errors import RolloverError
 from fit.model.units import deg_to_rad
 from fit.online import ASSUMED_V0_M_S, Estimate, OnlineConfig, OnlineEstimator
-from ingest.can_decode import decode_frame
+from ingest.can_decode import frame_decoder
 from ingest.replay import STREAMS, Observer
 from ingest.signal_map import SignalMap, load_signal_map
 from rollover_ros.cdr_fields import frame_fields, imu_stamp_and_roll_rate
@@ -91,6 +92,11 @@ class RolloverNode(Node):
         self._lock = threading.Lock()
         self._estimator = self._new_estimator()
         self._signal_map = self._load_map()
+        # per frame id, the channels decoded from it, each decoder built once
+        self._decoders: dict[int, list[tuple[str, Callable[[bytes], float | None]]]] = {}
+        for spec in (self._signal_map.specs if self._signal_map is not None else ()):
+            self._decoders.setdefault(spec.message.frame_id, []).append(
+                (spec.channel, frame_decoder(spec)))
         self._last_rate_wall: float | None = None
         self._gps_fix = True
         self._bad_frames = 0
@@ -234,15 +240,13 @@ class RolloverNode(Node):
         self._frame(t_s, frame_id, data)
 
     def _frame(self, t_s: float, frame_id: int, data: bytes) -> None:
-        if self._signal_map is None:
-            return
-        for spec in self._signal_map.for_frame_id(frame_id):
-            value = decode_frame(spec, data)
+        for channel, decode in self._decoders.get(frame_id, ()):
+            value = decode(data)
             if value is None:
                 self._bad_frames += 1
-            elif spec.channel == "roll_rate":
+            elif channel == "roll_rate":
                 self._rate(t_s, value)
-            elif spec.channel == "gps_speed":
+            elif channel == "gps_speed":
                 self._speed(t_s, value, True)
 
     def _on_fix(self, msg: NavSatFix) -> None:
