@@ -212,3 +212,20 @@ def test_a_rolling_counter_repeat_is_not_a_wrap_of_missing_frames() -> None:
     gap, missing, repeated = counter_gaps(counter, 4)
     assert gap.tolist() == [False, False, False, False, False, True, False]
     assert (missing, repeated) == (2, 1)
+
+
+def test_the_live_decoder_gives_the_vectorised_values_frame_by_frame() -> None:
+    from ingest.can_decode import frame_decoder
+
+    collector = FrameCollector("test")
+    for m in rr3k_messages(400, fail_at=300):
+        collector.add(m.timestamp, m.arbitration_id, m.is_extended_id, bytes(m.data))
+    frames = collector.frames()
+    rr3k = load_signal_map(None, "rr3k")
+    channels, _ = decode(frames, rr3k)
+    live = frame_decoder(rr3k.for_frame_id(int(frames.arbitration_id[0]))[0])
+    got = [live(bytes(row[:n])) for row, n in zip(frames.data, frames.dlc, strict=True)]
+    assert all(v is None for v in got[300:])  # the status reports the fault
+    np.testing.assert_allclose(np.array(got[:300], dtype=float),
+                               channels["roll_rate"].values[:300], rtol=1e-12)
+    assert live(bytes(frames.data[0][:7])) is None  # a frame of the wrong length
