@@ -73,18 +73,9 @@ def raw_values(data: npt.NDArray[np.uint8], signal: Signal) -> IntArray:
     return raw
 
 
-def raw_value(data: bytes, signal: Signal) -> int:
-    """`raw_values` for one frame's data, in plain integers: a few times faster than a
-    one-row array, for frames decoded as they arrive.
-
-    Raises:
-        DecodeError: as `_bit_layout`.
-    """
-    return raw_reader(signal)(data)
-
-
 def raw_reader(signal: Signal) -> Callable[[bytes], int]:
-    """`raw_value` of ``signal`` with its bit layout worked out once.
+    """`raw_values` for one frame's data at a time, in plain integers, the bit layout worked
+    out once: a few times faster than a one-row array, for frames decoded as they arrive.
 
     Raises:
         DecodeError: as `_bit_layout`.
@@ -120,15 +111,10 @@ def at_range_limit(raw: IntArray, signal: Signal) -> npt.NDArray[np.bool_]:
     return np.asarray(out)
 
 
-def decode_frame(spec: SignalSpec, data: bytes) -> float | None:
-    """One frame's value of a mapped channel (SI, REP 103 sign), or None if the frame has the
-    wrong length or its status signal reports a fault (for live input, frame by frame)."""
-    return frame_decoder(spec)(data)
-
-
 def frame_decoder(spec: SignalSpec) -> Callable[[bytes], float | None]:
-    """`decode_frame` of ``spec`` with its layouts and unit factor worked out once (the node
-    builds one per mapped signal).
+    """One frame's value of a mapped channel (SI, REP 103 sign), or None if the frame has the
+    wrong length or its status signal reports a fault: for live input, frame by frame (the
+    node builds one per mapped signal; the layouts and unit factor are worked out here, once).
 
     Raises:
         DecodeError: as `_bit_layout`.

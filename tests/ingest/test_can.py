@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 from cantools.database.can import Database
 
-from ingest.can_decode import decode, raw_value, raw_values
+from ingest.can_decode import decode, raw_reader, raw_values
 from ingest.can_frames import FrameCollector, read_can_log
 from ingest.errors import IngestError
 from ingest.record import SampleFlag
@@ -47,7 +47,8 @@ def test_vectorised_decode_equals_cantools_per_frame(dbc: str) -> None:
             assert np.array_equal(raw_values(data, sig), [r[sig.name] for r in reference]), \
                 (msg.name, sig.name)
             # the one-frame path of live decoding (the node) gives the same integers
-            assert [raw_value(bytes(row), sig) for row in data[:500]] == [
+            read = raw_reader(sig)
+            assert [read(bytes(row)) for row in data[:500]] == [
                 r[sig.name] for r in reference[:500]], (msg.name, sig.name)
         scaled = [decoded(msg, bytes(row)) for row in data[:200]]
         for sig in msg.signals:
