@@ -164,11 +164,20 @@ class BagSamples:
     origin_ns: int | None = None
     """The whole second at or before the first stamp read (`ingest.clock`)."""
 
+    def _origin(self, first_ns: int) -> int:
+        if self.origin_ns is None:
+            self.origin_ns = whole_second_ns(first_ns)
+        return self.origin_ns
+
     def seconds(self, stamps_ns: npt.NDArray[np.int64]) -> npt.NDArray[np.float64]:
         """Stamps (integer ns) as seconds from the origin (set by the first stamps)."""
-        if self.origin_ns is None and stamps_ns.size:
-            self.origin_ns = whole_second_ns(int(stamps_ns.min()))
-        return seconds_from(stamps_ns, self.origin_ns or 0)
+        if not stamps_ns.size:
+            return seconds_from(stamps_ns, self.origin_ns or 0)
+        return seconds_from(stamps_ns, self._origin(int(stamps_ns.min())))
+
+    def second(self, stamp_ns: int) -> float:
+        """One stamp (integer ns) as seconds from the origin, as `seconds` gives it."""
+        return (stamp_ns - self._origin(stamp_ns)) / 1e9
 
 
 def read_samples(reader: _Bag, picked: dict[str, Connection | None], path: Path
@@ -229,7 +238,7 @@ def read_samples(reader: _Bag, picked: dict[str, Connection | None], path: Path
 
 def _add(out: BagSamples, kind: str, msg: Any, log_ns: int) -> None:
     """One deserialised message into the samples."""
-    t = float(out.seconds(np.array([_stamp_ns(msg, log_ns)], dtype=np.int64))[0])
+    t = out.second(_stamp_ns(msg, log_ns))
     if kind == "imu":
         out.imu[0].append(t)
         out.imu[1].append(float(msg.angular_velocity.x))
