@@ -32,6 +32,7 @@ from typing import TYPE_CHECKING, Any
 from fit.model import Phase
 from fit.model.units import m_to_ft, rad_to_deg, rad_to_rolls
 from fit.online import Estimate, OnlineEstimator
+from fit.present.json_out import strict
 from ingest.errors import IngestError
 from ingest.replay import STREAMS
 
@@ -47,31 +48,28 @@ LINGER_S = 1.0
 """After the last message, how long the server stays up for it to reach the clients, s."""
 
 
-def _num(x: float | None) -> float | None:
-    """A finite number, or None (JSON null) for NaN and infinities."""
-    return None if x is None or not math.isfinite(x) else float(x)
-
-
 def _schema(**props: str) -> dict[str, Any]:
     return {"type": "object", "properties": {k: {"type": v} for k, v in props.items()}}
 
 
 def estimate_json(est: Estimate) -> dict[str, Any]:
-    """One estimate as the /rollover/estimate JSON message (paper units and SI)."""
+    """One estimate as the /rollover/estimate JSON message (paper units and SI; null where
+    unknown: `fit.present.json_out.strict`)."""
     df, dsd = m_to_ft(est.df_m), m_to_ft(est.df_sd_m)
     th, tsd = rad_to_rolls(est.thetaf_rad), rad_to_rolls(est.thetaf_sd_rad)
-    return {
+    out: dict[str, Any] = strict({
         "t_s": est.t_s, "phase": PHASES[int(est.phase)], "phase_index": int(est.phase),
         "phase_probability": dict(zip(PHASES, map(float, est.phase_probability),
                                       strict=True)),
-        "df_ft": _num(df), "df_sd_ft": _num(dsd), "df_lo_ft": _num(df - dsd),
-        "df_hi_ft": _num(df + dsd), "thetaf_rolls": _num(th), "thetaf_sd_rolls": _num(tsd),
-        "thetaf_lo_rolls": _num(th - tsd), "thetaf_hi_rolls": _num(th + tsd),
-        "tf_s": _num(est.tf_s), "tf_sd_s": _num(est.tf_sd_s),
-        "roll_rate_deg_s": _num(rad_to_deg(est.roll_rate_rad_s)),
-        "roll_angle_rolls": _num(rad_to_rolls(est.roll_angle_rad)),
-        "df_m": _num(est.df_m), "thetaf_rad": _num(est.thetaf_rad),
-    }
+        "df_ft": df, "df_sd_ft": dsd, "df_lo_ft": df - dsd,
+        "df_hi_ft": df + dsd, "thetaf_rolls": th, "thetaf_sd_rolls": tsd,
+        "thetaf_lo_rolls": th - tsd, "thetaf_hi_rolls": th + tsd,
+        "tf_s": est.tf_s, "tf_sd_s": est.tf_sd_s,
+        "roll_rate_deg_s": rad_to_deg(est.roll_rate_rad_s),
+        "roll_angle_rolls": rad_to_rolls(est.roll_angle_rad),
+        "df_m": est.df_m, "thetaf_rad": est.thetaf_rad,
+    })
+    return out
 
 
 class LiveView:

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import argparse
-import math
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -149,14 +148,12 @@ def run_inspect(args: argparse.Namespace) -> int:
 
 def record_summary(record: TestRecord) -> dict[str, Any]:
     """A record's metadata, channels and totals as JSON-ready values (SI; null where not
-    known)."""
+    known: `fit.present.json_out.strict`)."""
+    from fit.present.json_out import strict
     from ingest.record import SampleFlag
 
-    def num(x: float | None) -> float | None:
-        return None if x is None or not math.isfinite(x) else float(x)
-
     ri = record.roll_initiation
-    return {
+    out: dict[str, Any] = strict({
         "test_id": record.test_id, "synthetic": record.synthetic, "source": record.source,
         "surface": record.surface,
         "vehicle": None if record.vehicle is None else {
@@ -164,18 +161,19 @@ def record_summary(record: TestRecord) -> dict[str, Any]:
         "roll_direction": record.roll_direction,
         "clock_origin_ns": record.clock_origin_ns,
         "roll_initiation": None if ri is None else {
-            "t_s": num(ri.t_s), "speed_m_s": num(ri.speed_m_s),
-            "roll_rate_rad_s": num(ri.roll_rate_rad_s), "roll_angle_rad": num(ri.roll_angle_rad),
+            "t_s": ri.t_s, "speed_m_s": ri.speed_m_s,
+            "roll_rate_rad_s": ri.roll_rate_rad_s, "roll_angle_rad": ri.roll_angle_rad,
             "source": ri.source},
-        "first_contact_s": num(record.first_contact_s),
-        "rest_distance_m": num(record.rest_distance_m),
-        "total_roll_rad": num(record.total_roll_rad),
+        "first_contact_s": record.first_contact_s,
+        "rest_distance_m": record.rest_distance_m,
+        "total_roll_rad": record.total_roll_rad,
         "channels": {name: {
             "unit": ch.unit, "samples": int(ch.t_s.size), "usable": int(ch.usable.sum()),
-            "rate_hz": num(ch.rate_hz), "first_s": num(float(ch.t_s[0])),
-            "last_s": num(float(ch.t_s[-1])), "source": ch.source,
+            "rate_hz": ch.rate_hz, "first_s": float(ch.t_s[0]),
+            "last_s": float(ch.t_s[-1]), "source": ch.source,
             "flagged": {str(flag.name).lower(): ch.count(flag) for flag in SampleFlag
                         if ch.count(flag)}}
             for name, ch in record.channels().items()},
         "warnings": list(record.warnings),
-    }
+    })
+    return out
