@@ -37,3 +37,16 @@ def number_in(low: float, high: float, unit: str, whole: bool = False
         return int(value) if whole else value
 
     return parse
+
+
+FOXGLOVE_PORT = 8765
+"""Foxglove's default WebSocket port."""
+
+
+def add_foxglove_option(parser: argparse.ArgumentParser | argparse._ArgumentGroup,
+                        what: str) -> None:
+    """``--foxglove [PORT]``: serve ``what`` to Foxglove on 127.0.0.1 (loopback only)."""
+    parser.add_argument("--foxglove", type=number_in(0, 65535, "", whole=True), nargs="?",
+                        const=FOXGLOVE_PORT, metavar="PORT",
+                        help=f"{what} on 127.0.0.1:PORT (default {FOXGLOVE_PORT}; 0: any free "
+                             "port, printed)")

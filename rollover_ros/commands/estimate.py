@@ -8,7 +8,7 @@ from collections.abc import Iterator
 from contextlib import contextmanager
 from typing import Any
 
-from rollover_ros.commands.arg_types import number_in
+from rollover_ros.commands.arg_types import add_foxglove_option, number_in
 from rollover_ros.commands.ingest_cmd import FORMATS, add_input_options, ingest_options
 from rollover_ros.commands.log import log
 from rollover_ros.commands.progress import progress
@@ -35,9 +35,6 @@ skipped and why. SI units in the messages.
 """ + FORMATS
 
 
-"""How long the live view serves after the last sample, s."""
-
-
 def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
     """Register the subcommand."""
     p = sub.add_parser("estimate", help=HELP, description=DESCRIPTION,
@@ -60,9 +57,7 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
         "rate, roll angle, phase, df and θf ± σ, events, skipped samples. No ROS needed.")
     live.add_argument("--live", action="store_true",
                       help="run at the record's pace (with --foxglove)")
-    live.add_argument("--foxglove", type=number_in(0, 65535, "", whole=True), nargs="?", const=8765,
-                      metavar="PORT", help="serve a Foxglove WebSocket on 127.0.0.1:PORT "
-                      "(default 8765; 0: any free port, printed)")
+    add_foxglove_option(live, "serve a Foxglove WebSocket")
     live.add_argument("--rate", type=number_in(0.01, 1000.0, "×"), default=1.0,
                       help="play at this multiple of real time (default 1)")
     live.add_argument("--wait-timeout", type=number_in(0.0, 3600.0, " s"), default=60.0,

@@ -9,7 +9,7 @@ from pathlib import Path
 from typing import Any
 
 from fit.errors import RolloverError
-from rollover_ros.commands.arg_types import number_in
+from rollover_ros.commands.arg_types import add_foxglove_option
 from rollover_ros.commands.log import log
 
 NODE_HELP = "run the ROS 2 node: live phase and rest predictions of a rollover"
@@ -50,11 +50,8 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
                    type=_name_value, help="set a node parameter (repeatable)")
     p.add_argument("--print", action="store_true", dest="print_estimates",
                    help="also print each phase change and the last estimate")
-    p.add_argument("--foxglove", type=number_in(0, 65535, "", whole=True), nargs="?",
-                   const=8765, metavar="PORT",
-                   help="also serve the live view to Foxglove on 127.0.0.1:PORT (default "
-                        "8765; 0: any free port, printed): roll rate, estimates with their "
-                        "bands, events, skipped samples, as 'rollover estimate --live'")
+    add_foxglove_option(p, "also serve the live view (roll rate, estimates with their bands, "
+                           "events, skipped samples, as 'rollover estimate --live') to Foxglove")
     p.set_defaults(run=run_node)
     q = sub.add_parser("replay", help=REPLAY_HELP,
                        description="Publish every message of a rosbag2 bag, MCAP file or test "
@@ -71,12 +68,9 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
     q.add_argument("--wait-timeout", type=float, default=10.0, metavar="S",
                    help="how long to wait for them (and with --foxglove for a Foxglove "
                         "client), s (default 10); then it says so and replays anyway")
-    q.add_argument("--foxglove", type=number_in(0, 65535, "", whole=True), nargs="?",
-                   const=8765, metavar="PORT",
-                   help="also serve the live view to Foxglove on 127.0.0.1:PORT (default "
-                        "8765; 0: any free port, printed): the streaming estimator run over "
-                        "the bag's data at the replay's pace, as 'rollover estimate --live' "
-                        "(once, also with --loop)")
+    add_foxglove_option(q, "also serve the live view (the streaming estimator run over the "
+                           "bag's data at the replay's pace, as 'rollover estimate --live'; "
+                           "once, also with --loop) to Foxglove")
     q.set_defaults(run=run_replay)
 
 
