@@ -66,8 +66,6 @@ def estimate_message(est: Any, store: Any, stamp_ns: int | None = None) -> Any:
 def write_estimates(record: TestRecord, estimates: Sequence[Estimate], output: str | Path) -> None:
     """Write the estimates file: the record (every channel, its metadata) plus
     /rollover/estimate. Raises IngestError where it cannot be written."""
-    import numpy as np
-
     from ingest import ros_types as rt
     from ingest.mcap_bulk import TopicMessages
     from ingest.mcap_record import clock_offset_ns, write_record

@@ -241,9 +241,9 @@ class Solution:
         """Roll acceleration of each sliding segment ``g/k²·(f_s·r − h1)``, rad/s² (trailing
         axis N)."""
         p = self.params
-        h1 = self.params.h1_segments_m()
         return self._masked(sliding_roll_acceleration(
-            self.g_m_s2, self._input(p.r_m), self._input(p.k_m), self._input(p.f_s), h1))
+            self.g_m_s2, self._input(p.r_m), self._input(p.k_m), self._input(p.f_s),
+            p.h1_segments_m()))
 
     @cached_property
     def f2(self) -> FloatArray:
