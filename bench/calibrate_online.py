@@ -4,7 +4,9 @@
 Run: ``.venv/bin/python bench/calibrate_online.py [--n N] [--kind KIND] NAME=V1,V2,... ...``
 with `fit.online.Tuning` fields and the values to try: every combination is run over the
 first N development seeds and summarised (median and lowest 1-σ band coverage of df and θf,
-median 2-σ coverage, the share of tests within 10 % from half-time). The defaults in
+median 2-σ coverage, the share of tests within 10 % from half-time, the share with rest
+declared more than 0.2 s early, and the estimates with θf 2 σ below the angle measured). The
+defaults in
 `fit.online.config.Tuning` are the combination chosen with it.
 """
 
@@ -40,8 +42,8 @@ def main() -> None:
     kinds = tuple(args.kind or KINDS)
     seeds = list(DEV_SEEDS)[: args.n]
     print("| " + " | ".join(names) + " | kind | 1-σ df, θf (median) | lowest | 2-σ (median) "
-          "| ≤ 10 % from half-time | median worst |")
-    print("|" + "---|" * (len(names) + 6))
+          "| ≤ 10 % from half-time | median worst | rest early | θf 2 σ below |")
+    print("|" + "---|" * (len(names) + 8))
     with ProcessPoolExecutor(args.jobs) as pool:
         for combo in itertools.product(*values):
             tuning = replace(Tuning(), **dict(zip(names, combo, strict=True)))
@@ -53,11 +55,14 @@ def main() -> None:
                 b1 = np.array([[x.band1_df, x.band1_thetaf] for x in s])
                 b2 = np.array([[x.band2_df, x.band2_thetaf] for x in s])
                 worst = np.array([x.worst_half for x in s])
+                early = np.mean([x.rest_declared_s is not None and x.rest_declared_s < -0.2
+                                 for x in s])
                 print("| " + " | ".join(f"{c:g}" for c in combo) + f" | {kind} | "
                       f"{np.median(b1[:, 0]):.0%}, {np.median(b1[:, 1]):.0%} | "
                       f"{b1[:, 0].min():.0%}, {b1[:, 1].min():.0%} | "
                       f"{np.median(b2[:, 0]):.0%}, {np.median(b2[:, 1]):.0%} | "
-                      f"{np.mean(worst <= 0.10):.0%} | {np.median(worst):.0%} |", flush=True)
+                      f"{np.mean(worst <= 0.10):.0%} | {np.median(worst):.0%} | {early:.0%} | "
+                      f"{sum(x.below_measured for x in s)} |", flush=True)
 
 
 if __name__ == "__main__":

@@ -69,8 +69,9 @@ def run_record(record: TestRecord, *, use_given_events: bool = True, update_s: f
         3: est.push_position}
     last = float(t_all[0]) if t_all.size else 0.0
     for t, kind, value in zip(t_all.tolist(), k_all.tolist(), v_all.tolist(), strict=True):
-        if t - last > update_s:  # between sparse samples the clock moves on
-            for tick in np.arange(last + update_s, t, update_s):
+        if t - last > update_s:  # between sparse samples the clock moves on (to just
+            # short of the next sample: the update at its time waits for it)
+            for tick in np.arange(last + update_s, t - 1e-6, update_s):
                 est.tick(float(tick))
                 if observe is not None:
                     observe(est, float(tick), -1, math.nan)

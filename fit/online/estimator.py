@@ -29,7 +29,7 @@ from fit.online.config import OnlineConfig
 from fit.online.discrepancy import ANGLE_H, DIM, DIST_H, RATE_H, Discrepancy
 from fit.online.estimate import Estimate
 from fit.online.particles import V0, Particles, natural
-from fit.online.phase import PhaseLabel
+from fit.online.phase import AngleStillness, PhaseLabel
 from fit.online.predict import predict
 from fit.online.screen import Counters, Screen
 from fit.online.trajectory import State
@@ -63,6 +63,7 @@ class OnlineEstimator:
         self.estimates: list[Estimate] = []
         self.trip_s = config.trip_s
         self.label = PhaseLabel(tu.phase_margin, tu.rest_hold_s)
+        self._still = AngleStillness(tu.rest_hold_s, tu.rest_rate_rad_s, tu.angle_sd_rad)
         self._p: Particles | None = None
         self._disc = Discrepancy(tu)
         self._t_state = -math.inf
@@ -177,7 +178,8 @@ class OnlineEstimator:
         if not self.screen.check_time("tick", t_s):
             return []
         self.screen.commit("tick", t_s)
-        return self._until(t_s) + (self._pre_trip(t_s) if self._p is None else [])
+        return self._until(t_s, through=True) + (self._pre_trip(t_s) if self._p is None
+                                                 else [])
 
     # ----- internals -----------------------------------------------------------------
     def _accept(self, stream: str, t_s: float) -> None:
@@ -203,18 +205,20 @@ class OnlineEstimator:
         self._bin.append((t_s, rate))
         return out
 
-    def _until(self, t_s: float) -> list[Estimate]:
-        """What is due by a sample or a tick at ``t_s``: roll initiation, if given and passed;
-        then each update time up to ``t_s`` (roll initiation plus whole multiples of
-        `OnlineConfig.update_s`, whichever samples were skipped): the roll-rate samples before
-        it, then its estimate. After a gap longer than `Tuning.max_gap_s` only the last
-        update time is estimated."""
+    def _until(self, t_s: float, through: bool = False) -> list[Estimate]:
+        """What is due by a sample at ``t_s`` (or, ``through``, a tick): roll initiation, if
+        given and passed; then each update time before ``t_s`` (a tick: up to and including
+        it; roll initiation plus whole multiples of `OnlineConfig.update_s`, whichever
+        samples were skipped): the roll-rate samples up to it, then its estimate. An estimate
+        thus uses every sample stamped at or before its time. After a gap longer than
+        `Tuning.max_gap_s` only the last update time is estimated."""
         if self._p is None and self.trip_s is not None and t_s >= self.trip_s:
             self._start(self.trip_s)
         if self._p is None or self.trip_s is None:
             return []
         step = self.cfg.update_s
-        late = int((t_s - self.trip_s) / step + 1e-9)
+        late = (int((t_s - self.trip_s) / step + 1e-9) if through
+                else math.ceil((t_s - self.trip_s) / step - 1e-9) - 1)
         if (late - self._update) * step > self.tuning.max_gap_s:
             self._flush(self.trip_s + self._update * step)
             self._update = late - 1
@@ -297,6 +301,7 @@ class OnlineEstimator:
             self._positions += 1
         else:
             self._note_angle(value)
+            self._still.add(t_s, value)
         p.reweight(self._disc.update(p.disc, model, value, h, noise))
         self._maybe_resample()
 
@@ -354,7 +359,8 @@ class OnlineEstimator:
             state = self._p.traj.at(rel)
         rate_live = t_s - self._last_rate_s <= self.tuning.fast_tau_s
         pr = predict(self._p, self._disc, state, rel, self.cfg.r_m,
-                     self.tuning.rest_rate_rad_s, self.tuning.decel_factor, rate_live)
+                     self.tuning.rest_rate_rad_s, self.tuning.decel_factor, rate_live,
+                     self._still.probability(t_s, bool(self._stepped)))
         phase = self.label.update(t_s, pr.phase_probability)
         contact = self.cfg.first_contact_s
         if contact is None and Phase.SLIDING in self.label.first_s:

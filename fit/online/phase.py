@@ -10,7 +10,12 @@ other: a roll that resumes after rest was declared takes the label back to rolli
 
 from __future__ import annotations
 
+import math
+from collections import deque
 from collections.abc import Sequence
+
+import numpy as np
+from scipy.special import ndtr
 
 from fit.model import Phase
 
@@ -45,3 +50,41 @@ class PhaseLabel:
         if self.phase == Phase.PRE_TRIP:
             self.phase = Phase.AIRBORNE
             self.first_s.setdefault(Phase.AIRBORNE, t_s)
+
+
+class AngleStillness:
+    """What the roll angles of the last `window_s` say about rest: the probability that the
+    roll rate over the window is below `rest_rate_rad_s` (rad/s), from the slope of a
+    least-squares line through the window's angles and its SD for a reading error of
+    `angle_sd_rad` (rad). Quarter-roll steps (video) carry no slope: a step within the window
+    says the vehicle moved (0), none says nothing (1). Fewer than three angles in the window
+    say nothing (1)."""
+
+    def __init__(self, window_s: float, rest_rate_rad_s: float, angle_sd_rad: float) -> None:
+        self.window_s = window_s
+        self.rest_rate_rad_s = rest_rate_rad_s
+        self.angle_sd_rad = angle_sd_rad
+        self._angles: deque[tuple[float, float]] = deque()
+
+    def add(self, t_s: float, angle_rad: float) -> None:
+        """A roll angle used by the estimator (s on the input clock, rad)."""
+        self._angles.append((t_s, angle_rad))
+
+    def probability(self, t_s: float, stepped: bool) -> float:
+        """P(the roll rate over the window ending at ``t_s`` is below the rest rate)."""
+        while self._angles and self._angles[0][0] < t_s - self.window_s - 1e-9:
+            self._angles.popleft()
+        if stepped:
+            return 0.0 if self._angles else 1.0
+        if len(self._angles) < 3:
+            return 1.0
+        t = np.array([a[0] for a in self._angles])
+        y = np.array([a[1] for a in self._angles])
+        dt = t - t.mean()
+        spread = float(np.dot(dt, dt))
+        if spread <= 0:
+            return 1.0
+        slope = float(np.dot(dt, y - y.mean())) / spread
+        sd = self.angle_sd_rad / math.sqrt(spread)
+        lim = self.rest_rate_rad_s
+        return float(ndtr((lim - slope) / sd) - ndtr((-lim - slope) / sd))

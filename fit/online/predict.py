@@ -62,10 +62,12 @@ def _mean_var(x: FloatArray, w: FloatArray) -> tuple[float, float]:
 
 
 def predict(p: Particles, disc_filter: Discrepancy, st: State, t_rel: float, r_m: float,
-            rest_rate_rad_s: float, decel_factor: float, rate_live: bool) -> Prediction:
+            rest_rate_rad_s: float, decel_factor: float, rate_live: bool,
+            angle_still: float = 1.0) -> Prediction:
     """The predictions at ``t_rel`` s from roll initiation, where the particles' model state
     is ``st`` (see the module docstring); ``rate_live``: a roll rate was measured within the
-    last update or so."""
+    last update or so; ``angle_still``: the probability that the recent roll angles are
+    those of a vehicle at rest (`fit.online.phase.AngleStillness`)."""
     tr = p.traj
     d = p.disc
     w = p.weights
@@ -124,6 +126,9 @@ def predict(p: Particles, disc_filter: Discrepancy, st: State, t_rel: float, r_m
                      np.where(air, Phase.AIRBORNE, np.where(slide, Phase.SLIDING,
                                                             Phase.ROLLING)))
     probs = np.bincount(phase, weights=w, minlength=5)[:5]
+    moving = probs[Phase.REST] * (1.0 - angle_still)  # at its model's rest, the angles roll
+    probs[Phase.REST] -= moving
+    probs[Phase.ROLLING] += moving
     nat = natural(p.x)
     return Prediction(
         thetaf_rad=m_th, thetaf_sd_rad=float(np.sqrt(v_th + np.dot(w, var_theta))),

@@ -137,3 +137,51 @@ def test_before_roll_initiation_there_is_no_prediction() -> None:
 def test_a_config_out_of_range_is_refused(bad: dict[str, object]) -> None:
     with pytest.raises(OnlineError, match="online estimator: "):
         OnlineConfig(**{"r_m": 1.0, "k_m": 0.7, **bad})  # type: ignore[arg-type]
+
+
+def _angle_run(t: np.ndarray, theta: np.ndarray) -> OnlineEstimator:
+    """The estimator over roll angles alone (the clock ticked between them, as a replay
+    does), for the model motion of `test_rest_is_not_absorbing`."""
+    est = OnlineEstimator(OnlineConfig(r_m=1.0, k_m=0.65, trip_s=0.0, first_contact_s=0.2,
+                                       v0_m_s=14.0, omega0_rad_s=3.0, theta0_rad=1.0))
+    last = 0.0
+    for ti, thi in zip(t.tolist(), theta.tolist(), strict=True):
+        for tick in np.arange(last + 0.01, ti - 1e-6, 0.01):
+            est.tick(float(tick))
+        est.push_roll_angle(ti, thi)
+        last = ti
+    return est
+
+
+def test_from_angles_rest_waits_for_the_angles_to_stop() -> None:
+    # the model's roll to rest, then 1.5 s more at 30 deg/s (a slow tip-over the model did
+    # not predict), then still: read every 0.1 s with 2° errors. Rest is not declared while
+    # the angles still climb, and is once they have stopped
+    params = RolloverParams(r_m=1.0, k_m=0.65, v0_m_s=14.0, omega0_rad_s=3.0, theta0_rad=1.0,
+                            t1_s=0.2, f_s=0.8, h1_m=0.4, h2_m=0.4)
+    sol = solve(params)
+    tf = float(sol.tf_s)
+    t = np.round(np.arange(0.1, tf + 3.5, 0.1), 3)
+    theta = np.asarray(history(sol, np.minimum(t, tf)).theta_rad)
+    theta = theta + np.radians(30.0) * np.clip(t - tf, 0.0, 1.5)
+    theta = theta + np.random.default_rng(3).normal(0.0, np.radians(2.0), t.size)
+    est = _angle_run(t, theta)
+    first_rest = next(e.t_s for e in est.estimates if e.phase == Phase.REST)
+    assert tf + 1.5 <= first_rest <= tf + 2.6
+
+
+def test_an_estimate_uses_the_samples_stamped_at_its_time() -> None:
+    # two runs over the model's roll angles every 0.1 s that differ only in the angle stamped
+    # at 1.0 s (20° more in one): the estimates at 1.0 s differ by most of it; before, not
+    params = RolloverParams(r_m=1.0, k_m=0.65, v0_m_s=14.0, omega0_rad_s=3.0, theta0_rad=1.0,
+                            t1_s=0.2, f_s=0.8, h1_m=0.4, h2_m=0.4)
+    sol = solve(params)
+    t = np.round(np.arange(0.1, 2.0, 0.1), 3)
+    theta = np.asarray(history(sol, t).theta_rad)
+    bumped = theta.copy()
+    bumped[np.flatnonzero(t == 1.0)] += np.radians(20.0)
+    a, b = _by_time(_angle_run(t, theta).estimates), _by_time(_angle_run(t, bumped).estimates)
+    at = min(a, key=lambda ts: abs(ts - 1.0))
+    before = min(a, key=lambda ts: abs(ts - 0.99))
+    assert np.degrees(b[at].roll_angle_rad - a[at].roll_angle_rad) > 10.0
+    assert b[before].roll_angle_rad == a[before].roll_angle_rad
