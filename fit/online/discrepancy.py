@@ -44,6 +44,7 @@ FAST, SLOW, SLOPE, ANGLE, DIST = range(DIM)
 RATE_H = np.array([1.0, 1.0, 0.0, 0.0, 0.0])
 ANGLE_H = np.array([0.0, 0.0, 0.0, 1.0, 0.0])
 DIST_H = np.array([0.0, 0.0, 0.0, 0.0, 1.0])
+_EYE = np.eye(DIM)
 
 
 class Discrepancy:
@@ -104,9 +105,9 @@ class Discrepancy:
         S = self.innovation_var(H, noise_var)
         K = self.P @ H / S
         innov = y - (model_value + disc @ H)
-        disc += np.outer(innov, K)
-        IKH = np.eye(DIM) - np.outer(K, H)
-        self.P = IKH @ self.P @ IKH.T + np.outer(K, K) * noise_var
+        disc += innov[:, None] * K
+        IKH = _EYE - K[:, None] * H
+        self.P = IKH @ self.P @ IKH.T + (K[:, None] * K) * noise_var
         return np.asarray(-0.5 * innov * innov / S - 0.5 * math.log(2 * math.pi * S))
 
     def truncate(self, disc: FloatArray, model_value: FloatArray, lower: float, upper: float,
@@ -138,11 +139,13 @@ class Discrepancy:
         of SLOW and SLOPE). SLOPE's own uncertainty acts through the deceleration and is
         the caller's (`fit.online.predict`)."""
         T = np.maximum(horizon_s, 0.0)
-        decay = self.tau * (1 - np.exp(-T / self.tau))
+        e = np.exp(-T / self.tau)
+        decay = self.tau * (1 - e)
         extra = decay * disc[:, FAST]
-        ou = self.fast_var * self.tau**2 * (2 * T / self.tau - 3 + 4 * np.exp(-T / self.tau)
-                                            - np.exp(-2 * T / self.tau))
-        noise = ou + self.slow_q * T**3 / 3 + self.slope_q * T**5 / 20
+        ou = self.fast_var * self.tau**2 * (2 * T / self.tau - 3 + 4 * e - e * e)
+        T2 = T * T
+        T3 = T2 * T
+        noise = ou + self.slow_q * T3 / 3 + self.slope_q * T3 * T2 / 20
         P = self.P  # g·P·g with g = (decay, T, 0, [1], 0) over (FAST, SLOW, SLOPE, ANGLE, DIST)
         var_inc = (decay * decay * P[FAST, FAST] + T * T * P[SLOW, SLOW]
                    + 2 * decay * T * P[FAST, SLOW]) + noise

@@ -28,7 +28,7 @@ from fit.model.priors import Priors
 from fit.online.config import OnlineConfig
 from fit.online.discrepancy import ANGLE_H, DIM, DIST_H, RATE_H, Discrepancy
 from fit.online.estimate import Estimate
-from fit.online.particles import V0, Particles, natural
+from fit.online.particles import V0, Particles
 from fit.online.phase import AngleStillness, PhaseLabel
 from fit.online.predict import predict
 from fit.online.screen import Counters, Screen
@@ -108,7 +108,7 @@ class OnlineEstimator:
         initiation (none given, no GPS before trip), m/s; else None."""
         if self._pre.v0_from != "prior" or self._positions == 0 or self._p is None:
             return None
-        return float(np.dot(self._p.weights, natural(self._p.x)[:, V0]))
+        return float(np.dot(self._p.weights, self._p.natural[:, V0]))
 
     # ----- input ---------------------------------------------------------------------
     def push_roll_rate(self, t_s: float, rate_rad_s: float) -> list[Estimate]:

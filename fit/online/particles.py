@@ -76,6 +76,8 @@ class Particles:
     def __init__(self, x: FloatArray, disc_dim: int, r_m: float, k_m: float,
                  g_m_s2: float) -> None:
         self._r, self._k, self._g = r_m, k_m, g_m_s2
+        self._w: FloatArray | None = None
+        self._natural: FloatArray | None = None
         self.x = x
         self.logw = np.zeros(x.shape[0])
         self.disc = np.zeros((x.shape[0], disc_dim))
@@ -111,10 +113,43 @@ class Particles:
         return sol, np.asarray(sol.valid) & _ordered(sol)
 
     @property
+    def x(self) -> FloatArray:
+        """The parameters, N × 7 (`NAMES`)."""
+        return self._x
+
+    @x.setter
+    def x(self, value: FloatArray) -> None:
+        self._x = value
+        self._natural = None
+
+    @property
+    def natural(self) -> FloatArray:
+        """`natural` of the parameters (read-only; computed once per change of them)."""
+        if self._natural is None:
+            n = natural(self._x)
+            n.flags.writeable = False
+            self._natural = n
+        return self._natural
+
+    @property
+    def logw(self) -> FloatArray:
+        """Log weights (a maximum of 0)."""
+        return self._logw
+
+    @logw.setter
+    def logw(self, value: FloatArray) -> None:
+        self._logw = value
+        self._w = None
+
+    @property
     def weights(self) -> FloatArray:
-        """Normalised weights."""
-        w = np.exp(self.logw - self.logw.max())
-        return np.asarray(w / w.sum())
+        """Normalised weights (read-only; computed once per change of the log weights)."""
+        if self._w is None:
+            w = np.exp(self._logw - self._logw.max())
+            w /= w.sum()
+            w.flags.writeable = False
+            self._w = w
+        return self._w
 
     def ess(self) -> float:
         """Effective sample size."""

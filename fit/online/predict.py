@@ -28,10 +28,13 @@ import numpy.typing as npt
 
 from fit.model import Phase
 from fit.online.discrepancy import ANGLE, DIST, FAST, SLOPE, SLOW, Discrepancy
-from fit.online.particles import FS, H1, H2, Particles, natural
+from fit.online.particles import FS, H1, H2, Particles
 from fit.online.trajectory import State
 
 FloatArray = npt.NDArray[np.float64]
+_AIRBORNE, _SLIDING, _ROLLING, _REST = (int(p) for p in (Phase.AIRBORNE, Phase.SLIDING,
+                                                          Phase.ROLLING, Phase.REST))
+"""The phases as plain ints (comparing an array with an IntEnum member is slow)."""
 
 
 @dataclass(frozen=True)
@@ -75,8 +78,8 @@ def predict(p: Particles, disc_filter: Discrepancy, st: State, t_rel: float, r_m
     omega_now = st.omega_rad_s + d[:, FAST] + d[:, SLOW]
     omega_slow = np.maximum(st.omega_rad_s + d[:, SLOW], 0.0)
     dist_now = st.d_m + d[:, DIST]
-    air = st.phase == Phase.AIRBORNE
-    slide = st.phase == Phase.SLIDING
+    air = st.phase == _AIRBORNE
+    slide = st.phase == _SLIDING
     # airborne: to first contact at the model's rates
     dt_air = np.where(air, tr.t1 - t_rel, 0.0)
     th_air = omega_slow * dt_air
@@ -99,14 +102,13 @@ def predict(p: Particles, disc_filter: Discrepancy, st: State, t_rel: float, r_m
     bound = np.log(decel_factor)
     slope_sd = np.sqrt(disc_filter.P[SLOPE, SLOPE])
 
-    def decel_at(offset: FloatArray) -> FloatArray:
-        return np.where(sliding, own, own * np.exp(np.clip(-offset / own, -bound, bound)))
-
-    decel = decel_at(d[:, SLOPE])
+    # at the offset, the offset − its SD, the offset + its SD (rows)
+    offsets = d[:, SLOPE] + np.array([[0.0], [-slope_sd], [slope_sd]])
+    decels = np.where(sliding, own, own * np.exp(np.clip(-offsets / own, -bound, bound)))
+    decel = decels[0]
     t_roll = w2 / decel
     th_roll = 0.5 * w2 * w2 / decel
-    var_slope = (0.25 * w2 * w2 * (1 / decel_at(d[:, SLOPE] - slope_sd)
-                                   - 1 / decel_at(d[:, SLOPE] + slope_sd))) ** 2
+    var_slope = (0.25 * w2 * w2 * (1 / decels[1] - 1 / decels[2])) ** 2
     remaining_s = dt_air + t_sl + t_roll
     extra, var_theta, var_extra = disc_filter.future(d, remaining_s)
     var_theta = var_theta + var_slope
@@ -120,16 +122,15 @@ def predict(p: Particles, disc_filter: Discrepancy, st: State, t_rel: float, r_m
     m_th, v_th = _mean_var(thetaf, w)
     m_d, v_d = _mean_var(df, w)
     m_t, v_t = _mean_var(remaining_s, w)
-    still = (remaining_s <= 0.0) | (st.phase == Phase.REST)
+    still = (remaining_s <= 0.0) | (st.phase == _REST)
     at_rest = still & ((np.abs(omega_now) < rest_rate_rad_s) if rate_live else True)
-    phase = np.where(at_rest, Phase.REST,
-                     np.where(air, Phase.AIRBORNE, np.where(slide, Phase.SLIDING,
-                                                            Phase.ROLLING)))
+    phase = np.where(at_rest, _REST, np.where(air, _AIRBORNE,
+                                              np.where(slide, _SLIDING, _ROLLING)))
     probs = np.bincount(phase, weights=w, minlength=5)[:5]
     moving = probs[Phase.REST] * (1.0 - angle_still)  # at its model's rest, the angles roll
     probs[Phase.REST] -= moving
     probs[Phase.ROLLING] += moving
-    nat = natural(p.x)
+    nat = p.natural
     return Prediction(
         thetaf_rad=m_th, thetaf_sd_rad=float(np.sqrt(v_th + np.dot(w, var_theta))),
         df_m=m_d, df_sd_m=float(np.sqrt(v_d + np.dot(w, var_df))),
@@ -137,6 +138,7 @@ def predict(p: Particles, disc_filter: Discrepancy, st: State, t_rel: float, r_m
         theta_rad=float(np.dot(w, theta_now)), omega_rad_s=float(np.dot(w, omega_now)),
         d_m=float(np.dot(w, dist_now)), v_m_s=float(np.dot(w, st.v_m_s)),
         f_s=float(np.dot(w, nat[:, FS])), h1_m=float(np.dot(w, nat[:, H1])) * r_m,
-        h2_m=float(np.dot(w, nat[:, H2])) * r_m, t1_s=float(np.dot(w, tr.t1)),
+        h2_m=float(np.dot(w, nat[:, H2])) * r_m,
+        t1_s=float(np.dot(w, tr.t1)),
         phase_probability=(0.0, float(probs[1]), float(probs[2]), float(probs[3]),
                            float(probs[4])))

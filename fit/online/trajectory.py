@@ -15,6 +15,9 @@ import numpy.typing as npt
 from fit.model import Phase, Solution
 
 FloatArray = npt.NDArray[np.float64]
+_AIRBORNE, _SLIDING, _ROLLING, _REST = (int(p) for p in (Phase.AIRBORNE, Phase.SLIDING,
+                                                          Phase.ROLLING, Phase.REST))
+"""The phases as plain ints (an IntEnum member is slow in numpy calls)."""
 
 
 @dataclass(frozen=True)
@@ -81,8 +84,8 @@ class Trajectories:
         theta = np.where(rest, self.thf, th_base + w_base * s + alpha * half)
         v = np.where(rest, 0.0, v_base + acc * s)
         d = np.where(rest, self.df, d_base + v_base * s + acc * half)
-        phase = np.full(self.t1.shape, Phase.ROLLING, dtype=np.int8)
-        phase[air] = Phase.AIRBORNE
-        phase[slide] = Phase.SLIDING
-        phase[rest] = Phase.REST
+        phase = np.full(self.t1.shape, _ROLLING, dtype=np.int8)
+        phase[air] = _AIRBORNE
+        phase[slide] = _SLIDING
+        phase[rest] = _REST
         return State(theta, omega, d, v, np.where(rest, 0.0, alpha), phase)
