@@ -51,6 +51,7 @@ class Result:
     thetaf_rad: float
     real_time: float
     yardstick: float
+    hindsight: float
 
     def row(self) -> str:
         """A table row."""
@@ -81,18 +82,20 @@ def physics_one(seed: int, kind: str, tuning: Tuning | None = None) -> Result:
     s = score(est.estimates, 0.0, float(run.d_m[-1]), float(run.theta_rad[-1]), run.rest_s,
               measured_roll_angle(rec))
     return Result(rec.test_id, kind, s, float(run.theta_rad[-1]), span / elapsed,
-                  yardstick(test))
+                  yardstick(test), yardstick(test, hindsight=True))
 
 
-def yardstick(test: PhysicsTest) -> float:
+def yardstick(test: PhysicsTest, hindsight: bool = False) -> float:
     """What a line can do: from the true roll rate (no noise, every sample), a least-squares
     line since the peak, and θf = the true angle now + ω²/(2·|slope|), every 0.1 s from
     half the rest time on; the largest relative error of θf. No estimator sees this: it says
-    how far the roll's remaining deceleration strays from the one so far."""
+    how far the roll's remaining deceleration strays from the one so far. ``hindsight``: the
+    line through the whole roll from the peak to rest instead (the best constant
+    deceleration, known in advance)."""
     run = test.run
     worst = 0.0
     for t in np.arange(0.5 * run.rest_s, run.rest_s, 0.1):
-        span = (run.t_s >= test.peak_s) & (run.t_s <= t)
+        span = (run.t_s >= test.peak_s) & (run.t_s <= (run.rest_s if hindsight else t))
         if span.sum() < 20:
             continue
         slope = np.polyfit(run.t_s[span], run.omega_rad_s[span], 1)[0]
@@ -120,6 +123,7 @@ def summary(kind: str, results: list[Result]) -> str:
     speed = np.median([r.real_time for r in results])
     rest_rule = "1 % of the total" if kind == "rate" else "a quarter roll"
     line = np.mean([r.yardstick <= 0.10 for r in results])
+    known = np.mean([r.hindsight <= 0.10 for r in results])
     return (f"**{kind}** ({n} tests): worst error of df and θf from half-time ≤ 10 % in "
             f"{worst:.0%}; 1-σ bands hold (median) df {np.median(b1[:, 0]):.0%}, θf "
             f"{np.median(b1[:, 1]):.0%} (lowest {b1[:, 0].min():.0%}, {b1[:, 1].min():.0%}); "
@@ -128,7 +132,8 @@ def summary(kind: str, results: list[Result]) -> str:
             f"true rest in {early:.0%}, not before the data end in {never:.0%}; estimates with "
             f"θf 2 σ below the angle measured: {below}; speed (median) {speed:.0f}× real time. "
             f"Yardstick: a line through the true roll rate since the peak puts θf within 10 % "
-            f"from half-time in {line:.0%}")
+            f"from half-time in {line:.0%}; the line through the whole roll, in hindsight, in "
+            f"{known:.0%}")
 
 
 def physics(split: str, kinds: tuple[str, ...], n: int | None, jobs: int) -> None:
