@@ -15,7 +15,11 @@ motion plus a discrepancy process, linear and Gaussian (state `DIM` = 5):
 - ``DIST``: a random-walk distance discrepancy, `Tuning.distance_walk_m` after 1 s.
 
 A roll-rate sample sees model + FAST + SLOW + noise, a roll angle model + ANGLE + reading error,
-a position model + DIST + error. Given a particle's parameters the discrepancy is a Kalman
+a position model + r·ANGLE + DIST + error (`position_h`; ANGLE counted from where the
+particle's model began to roll, `fit.online.particles.Particles.distance`): a roll the data
+are ahead of or behind the model by carries the vehicle r per radian further or less, as the
+model's rolling does (d = r·θ), and DIST is what the distance strays from that (slip,
+bounces, what the sliding phase left). Given a particle's parameters the discrepancy is a Kalman
 filter; its covariance is the same for every particle (the same dynamics and the same
 samples), so only its mean is kept per particle (Rao–Blackwellisation) and the particle's
 weight is multiplied by the filter's predictive density of each sample.
@@ -45,6 +49,12 @@ RATE_H = np.array([1.0, 1.0, 0.0, 0.0, 0.0])
 ANGLE_H = np.array([0.0, 0.0, 0.0, 1.0, 0.0])
 DIST_H = np.array([0.0, 0.0, 0.0, 0.0, 1.0])
 _EYE = np.eye(DIM)
+
+
+def position_h(r_m: float) -> FloatArray:
+    """How a position sees the discrepancy: DIST plus r (m) per radian of ANGLE (the
+    particle's angle discrepancy when its model began to roll goes into the model value)."""
+    return DIST_H + r_m * ANGLE_H
 
 
 class Discrepancy:
@@ -130,14 +140,15 @@ class Discrepancy:
         return np.asarray(np.log(mass))
 
     def future(self, disc: FloatArray, horizon_s: FloatArray
-               ) -> tuple[FloatArray, FloatArray, FloatArray]:
+               ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
         """What the discrepancy adds to the roll over each particle's remaining time
         ``horizon_s``: the expected extra roll from the fast part (its decay), and the
         variances of the total roll and of the roll still to come (rad²): today's uncertainty
         of FAST, SLOW (which the remaining roll follows for the horizon) and ANGLE carried
         through, and the integral of the noise still to come (the AR(1), and the random walks
-        of SLOW and SLOPE). SLOPE's own uncertainty acts through the deceleration and is
-        the caller's (`fit.online.predict`)."""
+        of SLOW and SLOPE); and the covariance of DIST with the total roll (m·rad). SLOPE's
+        own uncertainty acts through the deceleration and is the caller's
+        (`fit.online.predict`)."""
         T = np.maximum(horizon_s, 0.0)
         e = np.exp(-T / self.tau)
         decay = self.tau * (1 - e)
@@ -150,4 +161,5 @@ class Discrepancy:
         var_inc = (decay * decay * P[FAST, FAST] + T * T * P[SLOW, SLOW]
                    + 2 * decay * T * P[FAST, SLOW]) + noise
         var_total = var_inc + P[ANGLE, ANGLE] + 2 * (decay * P[FAST, ANGLE] + T * P[SLOW, ANGLE])
-        return np.asarray(extra), np.asarray(var_total), np.asarray(var_inc)
+        cov_dist = P[DIST, ANGLE] + decay * P[DIST, FAST] + T * P[DIST, SLOW]
+        return np.asarray(extra), np.asarray(var_total), np.asarray(var_inc), cov_dist

@@ -26,7 +26,7 @@ from fit.model import Phase
 from fit.model.paper import published_tests
 from fit.model.priors import Priors
 from fit.online.config import OnlineConfig
-from fit.online.discrepancy import ANGLE_H, DIM, DIST_H, RATE_H, Discrepancy
+from fit.online.discrepancy import ANGLE_H, DIM, RATE_H, Discrepancy, position_h
 from fit.online.estimate import Estimate
 from fit.online.particles import V0, Particles
 from fit.online.phase import AngleStillness, PhaseLabel
@@ -289,7 +289,10 @@ class OnlineEstimator:
             omega = float(np.dot(w, st.omega_rad_s))
             noise = tu.angle_sd_rad**2 + (omega * tu.angle_time_sd_s) ** 2
         else:
-            h, model, jump, noise = DIST_H, st.d_m, tu.distance_jump_m, tu.position_sd_m**2
+            p.follow(st)
+            h, jump = position_h(self.cfg.r_m), tu.distance_jump_m
+            model = st.d_m - self.cfg.r_m * p.angle0
+            noise = tu.position_sd_m**2
         pred = model + p.disc @ h
         centre = float(np.dot(w, pred))
         sd = math.sqrt(float(np.dot(w, (pred - centre) ** 2))
@@ -358,6 +361,7 @@ class OnlineEstimator:
         if self._censor(state):
             state = self._p.traj.at(rel)
         rate_live = t_s - self._last_rate_s <= self.tuning.fast_tau_s
+        self._p.follow(state)
         pr = predict(self._p, self._disc, state, rel, self.cfg.r_m,
                      self.tuning.rest_rate_rad_s, self.tuning.decel_factor, rate_live,
                      self._still.probability(t_s, bool(self._stepped)))

@@ -18,10 +18,10 @@ from dataclasses import dataclass
 import numpy as np
 import numpy.typing as npt
 
-from fit.model import RolloverParams, Solution, solve
+from fit.model import Phase, RolloverParams, Solution, solve
 from fit.model.priors import Priors
 from fit.online.discrepancy import ANGLE, DIST, SLOW
-from fit.online.trajectory import Trajectories
+from fit.online.trajectory import State, Trajectories
 
 FloatArray = npt.NDArray[np.float64]
 
@@ -30,6 +30,7 @@ NAMES = ("v0", "omega0", "theta0", "t1", "f_s", "h1_r", "h2_r")
 f_s (log), h1/r, h2/r (log)."""
 _LOG = np.array([True, True, False, False, True, False, True])
 V0, OMEGA0, THETA0, T1, FS, H1, H2 = range(7)
+_ROLLING = int(Phase.ROLLING)
 
 
 @dataclass(frozen=True)
@@ -70,6 +71,9 @@ class Particles:
         x: the parameters, N × 7 (`NAMES`).
         logw: log weights (normalised to a maximum of 0).
         disc: the discrepancy's filtered mean per particle, N × `fit.online.discrepancy.DIM`.
+        angle0: each particle's roll-angle discrepancy when its model began to roll, rad (its
+            current one while it is airborne or sliding): a position sees r per radian of
+            the angle discrepancy since then (`distance`).
         traj: each particle's closed form.
     """
 
@@ -81,7 +85,19 @@ class Particles:
         self.x = x
         self.logw = np.zeros(x.shape[0])
         self.disc = np.zeros((x.shape[0], disc_dim))
+        self.angle0 = np.zeros(x.shape[0])
         self.traj = Trajectories.of(self._solve(x)[0])
+
+    def follow(self, st: State) -> None:
+        """Keep `angle0` for the model state ``st`` now: the angle discrepancy of the
+        particles not yet rolling."""
+        self.angle0 = np.where(st.phase < _ROLLING, self.disc[:, ANGLE], self.angle0)
+
+    def distance(self, st: State, r_m: float) -> FloatArray:
+        """Each particle's filtered distance at the model state ``st``, m: the model's, plus
+        r per radian the data rolled more than the model since it began to roll, plus DIST
+        (`fit.online.discrepancy.position_h`)."""
+        return np.asarray(st.d_m + self.disc[:, DIST] + r_m * (self.disc[:, ANGLE] - self.angle0))
 
     @classmethod
     def draw(cls, n: int, trip: TripPrior, priors: Priors, widen: float, disc_dim: int,
@@ -191,8 +207,9 @@ class Particles:
         disc = disc.copy()
         disc[:, SLOW] += now.omega_rad_s[idx] - after.omega_rad_s
         disc[:, ANGLE] += now.theta_rad[idx] - after.theta_rad
-        disc[:, DIST] += now.d_m[idx] - after.d_m
+        disc[:, DIST] += now.d_m[idx] - after.d_m  # and ANGLE − angle0 as it was
         self.x, self.disc = x, disc
+        self.angle0 = self.angle0[idx] + now.theta_rad[idx] - after.theta_rad
         self.logw = np.zeros(n)
 
 

@@ -4,7 +4,8 @@ For each particle, at time t:
 
 - the motion now is its model state plus its filtered discrepancy (`fit.online.discrepancy`):
   roll angle θ̂ = θ_model + ANGLE (so it follows the measured angle, or the integrated
-  measured roll rate), roll rate ω̂ = ω_model + FAST + SLOW, distance d̂ = d_model + DIST;
+  measured roll rate), roll rate ω̂ = ω_model + FAST + SLOW, distance d̂ = d_model + DIST
+  + r·(ANGLE since the model began to roll) (`fit.online.particles.Particles.distance`);
 - the remaining motion is the model's closed form started from that state: the slow part of
   the roll-rate discrepancy persists (the roll goes on at ω_model + SLOW), the fast part
   decays with its correlation time; airborne until t1, sliding until v = ω·r, rolling at the
@@ -77,7 +78,7 @@ def predict(p: Particles, disc_filter: Discrepancy, st: State, t_rel: float, r_m
     theta_now = st.theta_rad + d[:, ANGLE]
     omega_now = st.omega_rad_s + d[:, FAST] + d[:, SLOW]
     omega_slow = np.maximum(st.omega_rad_s + d[:, SLOW], 0.0)
-    dist_now = st.d_m + d[:, DIST]
+    dist_now = p.distance(st, r_m)
     air = st.phase == _AIRBORNE
     slide = st.phase == _SLIDING
     # airborne: to first contact at the model's rates
@@ -110,14 +111,15 @@ def predict(p: Particles, disc_filter: Discrepancy, st: State, t_rel: float, r_m
     th_roll = 0.5 * w2 * w2 / decel
     var_slope = (0.25 * w2 * w2 * (1 / decels[1] - 1 / decels[2])) ** 2
     remaining_s = dt_air + t_sl + t_roll
-    extra, var_theta, var_extra = disc_filter.future(d, remaining_s)
+    extra, var_theta, _, cov_dist = disc_filter.future(d, remaining_s)
     var_theta = var_theta + var_slope
-    var_extra = var_extra + var_slope
     extra = np.maximum(extra, -(th_air + th_sl + th_roll))
     roll_left = th_air + th_sl + th_roll + extra
     thetaf = theta_now + roll_left
     df = dist_now + d_air + d_sl + r_m * (th_roll + extra)
-    var_df = disc_filter.P[DIST, DIST] + disc_filter.dist_q * remaining_s + r_m**2 * var_extra
+    # df = model + DIST + r·(ANGLE + the roll still to come) + the rest of the model's way
+    var_df = (disc_filter.P[DIST, DIST] + 2 * r_m * cov_dist + r_m**2 * var_theta
+              + disc_filter.dist_q * remaining_s)
 
     m_th, v_th = _mean_var(thetaf, w)
     m_d, v_d = _mean_var(df, w)

@@ -62,7 +62,7 @@ def test_the_future_roll_variance_grows_with_the_time_left() -> None:
     f = Discrepancy(Tuning())
     f.predict(np.zeros((1, DIM)), 0.3)
     disc = np.zeros((3, DIM))
-    extra, var_total, var_inc = f.future(disc, np.array([0.0, 1.0, 3.0]))
+    extra, var_total, var_inc, _ = f.future(disc, np.array([0.0, 1.0, 3.0]))
     assert np.all(extra == 0)
     assert var_inc[0] == pytest.approx(0.0, abs=1e-12)
     assert var_total[0] == pytest.approx(f.P[ANGLE, ANGLE])

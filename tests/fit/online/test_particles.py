@@ -1,11 +1,12 @@
-"""fit.online.particles: draws from the priors, resampling and the Liu–West jitter."""
+"""fit.online.particles: draws from the priors, resampling and the Liu–West jitter, the
+filtered distance."""
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
 
-from fit.model import solve
+from fit.model import Phase, solve
 from fit.model.paper import published_tests
 from fit.model.priors import Priors
 from fit.online.discrepancy import ANGLE, DIM, DIST, FAST, SLOW
@@ -36,6 +37,8 @@ def test_resampling_keeps_the_weighted_spread_and_the_filtered_state() -> None:
     rng = np.random.default_rng(3)
     p.disc[:, FAST] = rng.normal(0, 0.5, 800)
     p.disc[:, SLOW] = rng.normal(0, 0.2, 800)
+    p.disc[:, ANGLE] = rng.normal(0, 0.3, 800)
+    p.angle0 = rng.normal(0, 0.1, 800)
     t = 1.2
     # weight toward high trip speeds, resample
     p.reweight(-0.5 * ((natural(p.x)[:, V0] - 18.3) / 0.2) ** 2)
@@ -45,7 +48,7 @@ def test_resampling_keeps_the_weighted_spread_and_the_filtered_state() -> None:
     state = p.traj.at(t)
     filtered = np.stack([state.theta_rad + p.disc[:, ANGLE],
                          state.omega_rad_s + p.disc[:, FAST] + p.disc[:, SLOW],
-                         state.d_m + p.disc[:, DIST]], axis=1)
+                         p.distance(state, 1.05)], axis=1)
     idx_before = {tuple(np.round(row, 9)) for row in filtered}
     p.resample(np.random.default_rng(4), 0.97, t)
     v0 = natural(p.x)[:, V0]
@@ -54,7 +57,27 @@ def test_resampling_keeps_the_weighted_spread_and_the_filtered_state() -> None:
     after = p.traj.at(t)
     filtered_after = np.stack([after.theta_rad + p.disc[:, ANGLE],
                                after.omega_rad_s + p.disc[:, FAST] + p.disc[:, SLOW],
-                               after.d_m + p.disc[:, DIST]], axis=1)
+                               p.distance(after, 1.05)], axis=1)
     # every jittered particle has the filtered state of the one it was drawn from
     assert {tuple(np.round(row, 9)) for row in filtered_after} <= idx_before
     assert np.all(p.logw == 0)
+
+
+def test_the_distance_follows_the_roll_the_data_are_ahead_by_once_rolling() -> None:
+    # the data 0.3 rad ahead of every model while airborne: no distance for it; 0.2 rad more
+    # by 3 s: a rolling particle is r·0.2 further, one still sliding is not
+    p = _draw()
+    p.disc[:, DIST] = 0.4
+    p.disc[:, ANGLE] = 0.3
+    early = p.traj.at(0.1)
+    assert np.all(early.phase == Phase.AIRBORNE)
+    p.follow(early)
+    assert p.distance(early, 1.05) == pytest.approx(early.d_m + 0.4)
+    p.disc[:, ANGLE] = 0.5
+    late = p.traj.at(3.0)
+    p.follow(late)
+    rolling = late.phase >= Phase.ROLLING
+    assert 0 < rolling.sum() < rolling.size
+    d = p.distance(late, 1.05)
+    assert d[rolling] == pytest.approx(late.d_m[rolling] + 0.4 + 1.05 * 0.2)
+    assert d[~rolling] == pytest.approx(late.d_m[~rolling] + 0.4)
