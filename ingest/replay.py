@@ -27,7 +27,8 @@ def run_record(record: TestRecord, *, use_given_events: bool = True, update_s: f
     record's roll initiation (its time, and the trip speed, roll rate and roll angle there)
     and first contact where the record has them (else it finds them itself). Every channel
     goes in (roll rate, roll angle, positions, GPS speed); between samples more than
-    ``update_s`` apart the estimator is ticked every ``update_s``. ``observe``, if given, is
+    ``update_s`` apart the estimator is ticked every ``update_s``, and at the last stamp (so
+    that the update due then, which waits for a later sample, is made). ``observe``, if given, is
     called after every sample and tick with the estimator, the time (s), the stream (`STREAMS`;
     -1 for a tick) and the value (SI, roll direction +).
 
@@ -79,6 +80,10 @@ def run_record(record: TestRecord, *, use_given_events: bool = True, update_s: f
         push[kind](t, value)
         if observe is not None:
             observe(est, t, kind, value)
+    if t_all.size:  # the record ends: the clock reaches its last stamp (that update is due)
+        est.tick(last)
+        if observe is not None:
+            observe(est, last, -1, math.nan)
     return est
 
 

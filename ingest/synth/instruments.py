@@ -68,8 +68,9 @@ def video_positions(m: Motion, rng: np.random.Generator, n: int, *, error_m: flo
     times = rng.uniform(edges[:-1], edges[1:]) * m.tf_s
     times = np.round(np.concatenate([times, [m.tf_s + 0.5]]) * 30.0) / 30.0  # video frames
     d = np.interp(times, m.t_s, m.d_m) + rng.normal(0.0, error_m, times.size)
+    d[:-1] = np.maximum.accumulate(d[:-1])
     d[-1] = np.interp(times[-1], m.t_s, m.d_m)  # rest: measured on the ground, not on video
-    return Series(times, np.maximum.accumulate(d))
+    return Series(times, d)
 
 
 def video_roll_angles(m: Motion, rng: np.random.Generator, *, fps: float = 30.0) -> Series:

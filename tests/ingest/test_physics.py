@@ -23,6 +23,17 @@ def test_a_seed_gives_the_same_test_every_time() -> None:
     assert physics_test(1004).truth != a.truth
 
 
+def test_the_rest_position_is_the_one_measured_on_the_ground() -> None:
+    # P1011's CG ends 0.75 m short of an earlier video reading (rocking back, and the
+    # reading's error): the last position is still the rest position, not the larger reading
+    test = physics_test(1011)
+    pos = test.positions
+    rest = float(np.interp(pos.t_s[-1], test.motion.t_s, test.motion.d_m))
+    assert pos.values[-1] == pytest.approx(rest, abs=1e-9)
+    assert pos.values[:-1].max() > rest + 0.5
+    assert np.all(np.diff(pos.values[:-1]) >= 0)  # the video readings as a rising curve
+
+
 def test_the_splits_do_not_overlap() -> None:
     assert not set(DEV_SEEDS) & set(EVAL_SEEDS)
     assert len(DEV_SEEDS) == len(EVAL_SEEDS) == 40

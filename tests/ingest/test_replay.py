@@ -94,6 +94,12 @@ def test_estimates_every_update_between_sparse_angles(test_id: str) -> None:
     t = np.array([e.t_s for e in estimate_record(rec) if e.phase != Phase.PRE_TRIP])
     assert np.allclose(np.diff(t), 0.01, atol=1e-6)
     assert t[0] == pytest.approx(rec.roll_initiation.t_s + 0.01, abs=1e-6)
+    # up to the record's last sample: the update due then is made at the end
+    last = max(float(ch.t_s[-1]) for ch in (rec.roll_rate, rec.roll_angle, rec.distance)
+               if ch is not None)
+    assert t[-1] == pytest.approx(rec.roll_initiation.t_s
+                                  + np.floor((last - rec.roll_initiation.t_s) / 0.01 + 1e-6)
+                                  * 0.01, abs=1e-6)
 
 
 def test_trip_from_digitised_angles_and_speed_from_positions(
