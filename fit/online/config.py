@@ -55,7 +55,8 @@ class Tuning:
             (uniform), s.
         v0_prior_sd_m_s: the SD of the trip-speed prior about `ASSUMED_V0_M_S`, m/s.
         rest_rate_rad_s: a particle past its model rest is at rest while its filtered roll
-            rate is below this, rad/s.
+            rate (or, from roll angles, the slope of the last `rest_hold_s` of them) is below
+            this, rad/s.
         phase_margin: the published phase changes when another phase's probability exceeds
             the current one's by this much ...
         rest_hold_s: ... and to rest only once it has done so for this long, s (as

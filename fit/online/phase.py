@@ -6,6 +6,10 @@ changes only when another phase's probability exceeds the current one's by
 likely; rest, in addition, only once it has led so for `Tuning.rest_hold_s` (a rocking
 vehicle's roll rate passes through zero without it being at rest). Any phase may follow any
 other: a roll that resumes after rest was declared takes the label back to rolling.
+
+What roll angles say about rest (`AngleStillness`): whether the angles of the last
+`Tuning.rest_hold_s` roll at under `Tuning.rest_rate_rad_s`, which `fit.online.predict` asks
+of the particles at their model's rest when no roll rate is measured.
 """
 
 from __future__ import annotations

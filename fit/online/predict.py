@@ -16,8 +16,9 @@ For each particle, at time t:
   variance over the remaining time.
 
 A particle is at rest once its remaining time is 0 and, while a roll rate is being measured,
-its filtered roll rate is below `Tuning.rest_rate_rad_s`; a particle past its model rest
-whose data still roll is rolling again (rest is not absorbing).
+its filtered roll rate is below `Tuning.rest_rate_rad_s`, and from roll angles with the
+probability that they are still (`fit.online.phase.AngleStillness`); a particle past its model
+rest whose data still roll is rolling again (rest is not absorbing).
 """
 
 from __future__ import annotations
