@@ -54,9 +54,15 @@ class Tuning:
         t1_range_s: the prior of the first-contact time after trip when it is not given
             (uniform), s.
         v0_prior_sd_m_s: the SD of the trip-speed prior about `ASSUMED_V0_M_S`, m/s.
-        rest_rate_rad_s: a particle past its model rest is at rest while its filtered roll
-            rate (or, from roll angles, the slope of the last `rest_hold_s` of them) is below
-            this, rad/s.
+        rest_rate_rad_s: the roll rate under which the vehicle is still, rad/s (as
+            `ingest.events` and the physics truth mark rest): from roll angles, a particle
+            past its model rest is at rest with the probability that the last `rest_hold_s`
+            of angles roll slower (`fit.online.phase.AngleStillness`) ...
+        sensor_rest_rate_rad_s: ... and with a roll-rate sensor, while its filtered roll
+            rate is under this, rad/s: under `rest_rate_rad_s` by a margin the sensor
+            resolves (0.3 deg/s per update), so that a vehicle creeping or balancing on an
+            edge at 7–10 deg/s before it rocks back is not at rest (calibrated on the
+            development split).
         phase_margin: the published phase changes when another phase's probability exceeds
             the current one's by this much ...
         rest_hold_s: ... and to rest only once it has done so for this long, s (as
@@ -95,6 +101,7 @@ class Tuning:
     t1_range_s: tuple[float, float] = (0.03, 0.5)
     v0_prior_sd_m_s: float = 6.0
     rest_rate_rad_s: float = deg_to_rad(10.0)
+    sensor_rest_rate_rad_s: float = deg_to_rad(7.0)
     phase_margin: float = 0.2
     rest_hold_s: float = 0.5
     gate_sd: float = 6.0

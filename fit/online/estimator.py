@@ -363,7 +363,7 @@ class OnlineEstimator:
         rate_live = t_s - self._last_rate_s <= self.tuning.fast_tau_s
         self._p.follow(state)
         pr = predict(self._p, self._disc, state, rel, self.cfg.r_m,
-                     self.tuning.rest_rate_rad_s, self.tuning.decel_factor, rate_live,
+                     self.tuning.sensor_rest_rate_rad_s, self.tuning.decel_factor, rate_live,
                      self._still.probability(t_s, bool(self._stepped)))
         phase = self.label.update(t_s, pr.phase_probability)
         contact = self.cfg.first_contact_s

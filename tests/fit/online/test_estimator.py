@@ -185,3 +185,24 @@ def test_an_estimate_uses_the_samples_stamped_at_its_time() -> None:
     before = min(a, key=lambda ts: abs(ts - 0.99))
     assert np.degrees(b[at].roll_angle_rad - a[at].roll_angle_rad) > 10.0
     assert b[before].roll_angle_rad == a[before].roll_angle_rad
+
+
+def test_a_vehicle_creeping_on_an_edge_is_not_at_rest() -> None:
+    # the model's roll to rest, then 0.8 s creeping on at 8 deg/s (under the 10 deg/s that
+    # marks rest, over the sensor's rest rate), then rocking back at 20 deg/s for 0.5 s, then
+    # still: rest is declared only after the rocking
+    params = RolloverParams(r_m=1.0, k_m=0.65, v0_m_s=14.0, omega0_rad_s=3.0, theta0_rad=1.0,
+                            t1_s=0.2, f_s=0.8, h1_m=0.4, h2_m=0.4)
+    sol = solve(params)
+    tf = float(sol.tf_s)
+    t = np.arange(0.0, tf + 3.0, 0.001)
+    w = np.asarray(history(sol, np.minimum(t, tf)).omega_rad_s)
+    w = np.where((t >= tf) & (t < tf + 0.8), np.radians(8.0), w)
+    w = np.where((t >= tf + 0.8) & (t < tf + 1.3), np.radians(-20.0), w)
+    w = w + np.random.default_rng(4).normal(0.0, np.radians(1.0), t.size)
+    est = OnlineEstimator(OnlineConfig(r_m=1.0, k_m=0.65, trip_s=0.0, first_contact_s=0.2,
+                                       v0_m_s=14.0, omega0_rad_s=3.0, theta0_rad=1.0))
+    for ti, wi in zip(t.tolist(), w.tolist(), strict=True):
+        est.push_roll_rate(ti, wi)
+    first_rest = next(e.t_s for e in est.estimates if e.phase == Phase.REST)
+    assert tf + 1.3 + 0.5 - 0.02 <= first_rest <= tf + 1.3 + 0.7
