@@ -64,6 +64,7 @@ class OnlineEstimator:
         self.trip_s = config.trip_s
         self.label = PhaseLabel(tu.phase_margin, tu.rest_hold_s)
         self._still = AngleStillness(tu.rest_hold_s, tu.rest_rate_rad_s, tu.angle_sd_rad)
+        self._position_h = position_h(config.r_m)
         self._p: Particles | None = None
         self._disc = Discrepancy(tu)
         self._t_state = -math.inf
@@ -290,7 +291,7 @@ class OnlineEstimator:
             noise = tu.angle_sd_rad**2 + (omega * tu.angle_time_sd_s) ** 2
         else:
             p.follow(st)
-            h, jump = position_h(self.cfg.r_m), tu.distance_jump_m
+            h, jump = self._position_h, tu.distance_jump_m
             model = st.d_m - self.cfg.r_m * p.angle0
             noise = tu.position_sd_m**2
         pred = model + p.disc @ h

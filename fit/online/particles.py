@@ -18,10 +18,10 @@ from dataclasses import dataclass
 import numpy as np
 import numpy.typing as npt
 
-from fit.model import Phase, RolloverParams, Solution, solve
+from fit.model import RolloverParams, Solution, solve
 from fit.model.priors import Priors
 from fit.online.discrepancy import ANGLE, DIST, SLOW
-from fit.online.trajectory import State, Trajectories
+from fit.online.trajectory import ROLLING, State, Trajectories
 
 FloatArray = npt.NDArray[np.float64]
 
@@ -30,7 +30,6 @@ NAMES = ("v0", "omega0", "theta0", "t1", "f_s", "h1_r", "h2_r")
 f_s (log), h1/r, h2/r (log)."""
 _LOG = np.array([True, True, False, False, True, False, True])
 V0, OMEGA0, THETA0, T1, FS, H1, H2 = range(7)
-_ROLLING = int(Phase.ROLLING)
 
 
 @dataclass(frozen=True)
@@ -91,7 +90,7 @@ class Particles:
     def follow(self, st: State) -> None:
         """Keep `angle0` for the model state ``st`` now: the angle discrepancy of the
         particles not yet rolling."""
-        self.angle0 = np.where(st.phase < _ROLLING, self.disc[:, ANGLE], self.angle0)
+        self.angle0 = np.where(st.phase < ROLLING, self.disc[:, ANGLE], self.angle0)
 
     def distance(self, st: State, r_m: float) -> FloatArray:
         """Each particle's filtered distance at the model state ``st``, m: the model's, plus

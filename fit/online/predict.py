@@ -31,12 +31,9 @@ import numpy.typing as npt
 from fit.model import Phase
 from fit.online.discrepancy import ANGLE, DIST, FAST, SLOPE, SLOW, Discrepancy
 from fit.online.particles import FS, H1, H2, Particles
-from fit.online.trajectory import State
+from fit.online.trajectory import AIRBORNE, REST, ROLLING, SLIDING, State
 
 FloatArray = npt.NDArray[np.float64]
-_AIRBORNE, _SLIDING, _ROLLING, _REST = (int(p) for p in (Phase.AIRBORNE, Phase.SLIDING,
-                                                          Phase.ROLLING, Phase.REST))
-"""The phases as plain ints (comparing an array with an IntEnum member is slow)."""
 
 
 @dataclass(frozen=True)
@@ -80,8 +77,8 @@ def predict(p: Particles, disc_filter: Discrepancy, st: State, t_rel: float, r_m
     omega_now = st.omega_rad_s + d[:, FAST] + d[:, SLOW]
     omega_slow = np.maximum(st.omega_rad_s + d[:, SLOW], 0.0)
     dist_now = p.distance(st, r_m)
-    air = st.phase == _AIRBORNE
-    slide = st.phase == _SLIDING
+    air = st.phase == AIRBORNE
+    slide = st.phase == SLIDING
     # airborne: to first contact at the model's rates
     dt_air = np.where(air, tr.t1 - t_rel, 0.0)
     th_air = omega_slow * dt_air
@@ -125,10 +122,10 @@ def predict(p: Particles, disc_filter: Discrepancy, st: State, t_rel: float, r_m
     m_th, v_th = _mean_var(thetaf, w)
     m_d, v_d = _mean_var(df, w)
     m_t, v_t = _mean_var(remaining_s, w)
-    still = (remaining_s <= 0.0) | (st.phase == _REST)
+    still = (remaining_s <= 0.0) | (st.phase == REST)
     at_rest = still & ((np.abs(omega_now) < rest_rate_rad_s) if rate_live else True)
-    phase = np.where(at_rest, _REST, np.where(air, _AIRBORNE,
-                                              np.where(slide, _SLIDING, _ROLLING)))
+    phase = np.where(at_rest, REST, np.where(air, AIRBORNE,
+                                             np.where(slide, SLIDING, ROLLING)))
     probs = np.bincount(phase, weights=w, minlength=5)[:5]
     moving = probs[Phase.REST] * (1.0 - angle_still)  # at its model's rest, the angles roll
     probs[Phase.REST] -= moving

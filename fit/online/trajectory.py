@@ -15,9 +15,10 @@ import numpy.typing as npt
 from fit.model import Phase, Solution
 
 FloatArray = npt.NDArray[np.float64]
-_AIRBORNE, _SLIDING, _ROLLING, _REST = (int(p) for p in (Phase.AIRBORNE, Phase.SLIDING,
-                                                          Phase.ROLLING, Phase.REST))
-"""The phases as plain ints (an IntEnum member is slow in numpy calls)."""
+AIRBORNE, SLIDING, ROLLING, REST = (int(p) for p in (Phase.AIRBORNE, Phase.SLIDING,
+                                                      Phase.ROLLING, Phase.REST))
+"""The phases as plain ints, as `State.phase` holds them (comparing an array with an IntEnum
+member is slow)."""
 
 
 @dataclass(frozen=True)
@@ -84,8 +85,8 @@ class Trajectories:
         theta = np.where(rest, self.thf, th_base + w_base * s + alpha * half)
         v = np.where(rest, 0.0, v_base + acc * s)
         d = np.where(rest, self.df, d_base + v_base * s + acc * half)
-        phase = np.full(self.t1.shape, _ROLLING, dtype=np.int8)
-        phase[air] = _AIRBORNE
-        phase[slide] = _SLIDING
-        phase[rest] = _REST
+        phase = np.full(self.t1.shape, ROLLING, dtype=np.int8)
+        phase[air] = AIRBORNE
+        phase[slide] = SLIDING
+        phase[rest] = REST
         return State(theta, omega, d, v, np.where(rest, 0.0, alpha), phase)
