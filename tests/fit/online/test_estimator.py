@@ -7,7 +7,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from fit.model import Phase, RolloverParams, history, solve
+from fit.model import Phase, RolloverParams, Solution, history, solve
 from fit.online import Estimate, OnlineConfig, OnlineError, OnlineEstimator, Tuning
 from ingest.mcap_record import read_record
 
@@ -36,6 +36,19 @@ def _run(cfg: OnlineConfig, t: np.ndarray, w: np.ndarray) -> OnlineEstimator:
 
 def _by_time(ests: list[Estimate]) -> dict[float, Estimate]:
     return {e.t_s: e for e in ests}
+
+
+def _model_roll() -> Solution:
+    """The model's roll of a 1 m, 0.65 m vehicle tripped at 14 m/s, 3 rad/s, 1 rad; first
+    contact at 0.2 s (what `_told` tells the estimator)."""
+    return solve(RolloverParams(r_m=1.0, k_m=0.65, v0_m_s=14.0, omega0_rad_s=3.0,
+                                theta0_rad=1.0, t1_s=0.2, f_s=0.8, h1_m=0.4, h2_m=0.4))
+
+
+def _told() -> OnlineConfig:
+    """The estimator told the vehicle, trip state and first contact of `_model_roll`."""
+    return OnlineConfig(r_m=1.0, k_m=0.65, trip_s=0.0, first_contact_s=0.2, v0_m_s=14.0,
+                        omega0_rad_s=3.0, theta0_rad=1.0)
 
 
 @pytest.fixture(scope="module")
@@ -101,17 +114,14 @@ def test_rest_is_not_absorbing() -> None:
     # the model's roll to rest, 1 s at rest, then a roll of 4 rad/s decelerating to rest
     # again (a sensor with 1 deg/s of noise): the label goes back to rolling, and θf follows
     # the roll angle up
-    params = RolloverParams(r_m=1.0, k_m=0.65, v0_m_s=14.0, omega0_rad_s=3.0, theta0_rad=1.0,
-                            t1_s=0.2, f_s=0.8, h1_m=0.4, h2_m=0.4)
-    sol = solve(params)
+    sol = _model_roll()
     tf = float(sol.tf_s)
     t = np.arange(0.0, tf + 1.0, 0.001)
     w = np.asarray(history(sol, t).omega_rad_s)
     t_more = np.arange(tf + 1.0, tf + 3.5, 0.001)
     w_more = np.maximum(4.0 - 2.5 * (t_more - t_more[0]), 0.0)
     noise = np.random.default_rng(2).normal(0.0, np.radians(1.0), t.size + t_more.size)
-    est = OnlineEstimator(OnlineConfig(r_m=1.0, k_m=0.65, trip_s=0.0, first_contact_s=0.2,
-                                       v0_m_s=14.0, omega0_rad_s=3.0, theta0_rad=1.0))
+    est = OnlineEstimator(_told())
     for ti, wi in zip(np.concatenate([t, t_more]).tolist(),
                       (np.concatenate([w, w_more]) + noise).tolist(), strict=True):
         est.push_roll_rate(ti, wi)
@@ -142,8 +152,7 @@ def test_a_config_out_of_range_is_refused(bad: dict[str, object]) -> None:
 def _angle_run(t: np.ndarray, theta: np.ndarray) -> OnlineEstimator:
     """The estimator over roll angles alone (the clock ticked between them, as a replay
     does), for the model motion of `test_rest_is_not_absorbing`."""
-    est = OnlineEstimator(OnlineConfig(r_m=1.0, k_m=0.65, trip_s=0.0, first_contact_s=0.2,
-                                       v0_m_s=14.0, omega0_rad_s=3.0, theta0_rad=1.0))
+    est = OnlineEstimator(_told())
     last = 0.0
     for ti, thi in zip(t.tolist(), theta.tolist(), strict=True):
         for tick in np.arange(last + 0.01, ti - 1e-6, 0.01):
@@ -157,9 +166,7 @@ def test_from_angles_rest_waits_for_the_angles_to_stop() -> None:
     # the model's roll to rest, then 1.5 s more at 30 deg/s (a slow tip-over the model did
     # not predict), then still: read every 0.1 s with 2° errors. Rest is not declared while
     # the angles still climb, and is once they have stopped
-    params = RolloverParams(r_m=1.0, k_m=0.65, v0_m_s=14.0, omega0_rad_s=3.0, theta0_rad=1.0,
-                            t1_s=0.2, f_s=0.8, h1_m=0.4, h2_m=0.4)
-    sol = solve(params)
+    sol = _model_roll()
     tf = float(sol.tf_s)
     t = np.round(np.arange(0.1, tf + 3.5, 0.1), 3)
     theta = np.asarray(history(sol, np.minimum(t, tf)).theta_rad)
@@ -173,9 +180,7 @@ def test_from_angles_rest_waits_for_the_angles_to_stop() -> None:
 def test_an_estimate_uses_the_samples_stamped_at_its_time() -> None:
     # two runs over the model's roll angles every 0.1 s that differ only in the angle stamped
     # at 1.0 s (20° more in one): the estimates at 1.0 s differ by most of it; before, not
-    params = RolloverParams(r_m=1.0, k_m=0.65, v0_m_s=14.0, omega0_rad_s=3.0, theta0_rad=1.0,
-                            t1_s=0.2, f_s=0.8, h1_m=0.4, h2_m=0.4)
-    sol = solve(params)
+    sol = _model_roll()
     t = np.round(np.arange(0.1, 2.0, 0.1), 3)
     theta = np.asarray(history(sol, t).theta_rad)
     bumped = theta.copy()
@@ -191,17 +196,14 @@ def test_a_vehicle_creeping_on_an_edge_is_not_at_rest() -> None:
     # the model's roll to rest, then 0.8 s creeping on at 8 deg/s (under the 10 deg/s that
     # marks rest, over the sensor's rest rate), then rocking back at 20 deg/s for 0.5 s, then
     # still: rest is declared only after the rocking
-    params = RolloverParams(r_m=1.0, k_m=0.65, v0_m_s=14.0, omega0_rad_s=3.0, theta0_rad=1.0,
-                            t1_s=0.2, f_s=0.8, h1_m=0.4, h2_m=0.4)
-    sol = solve(params)
+    sol = _model_roll()
     tf = float(sol.tf_s)
     t = np.arange(0.0, tf + 3.0, 0.001)
     w = np.asarray(history(sol, np.minimum(t, tf)).omega_rad_s)
     w = np.where((t >= tf) & (t < tf + 0.8), np.radians(8.0), w)
     w = np.where((t >= tf + 0.8) & (t < tf + 1.3), np.radians(-20.0), w)
     w = w + np.random.default_rng(4).normal(0.0, np.radians(1.0), t.size)
-    est = OnlineEstimator(OnlineConfig(r_m=1.0, k_m=0.65, trip_s=0.0, first_contact_s=0.2,
-                                       v0_m_s=14.0, omega0_rad_s=3.0, theta0_rad=1.0))
+    est = OnlineEstimator(_told())
     for ti, wi in zip(t.tolist(), w.tolist(), strict=True):
         est.push_roll_rate(ti, wi)
     first_rest = next(e.t_s for e in est.estimates if e.phase == Phase.REST)
