@@ -28,6 +28,7 @@ from fit.online import Tuning
 from fit.online.score import Score, score
 from ingest.events import measured_roll_angle
 from ingest.mcap_record import read_record
+from ingest.record import TestRecord
 from ingest.replay import run_record
 from ingest.synth.physics_tests import (
     DEV_SEEDS,
@@ -80,9 +81,15 @@ def physics_one(seed: int, kind: str, tuning: Tuning | None = None) -> Result:
     span = est.estimates[-1].t_s - est.estimates[0].t_s
     run = test.run
     s = score(est.estimates, 0.0, float(run.d_m[-1]), float(run.theta_rad[-1]), run.rest_s,
-              measured_roll_angle(rec))
+              measured_roll_angle(rec), angle_sd_rad=angle_error(rec))
     return Result(rec.test_id, kind, s, float(run.theta_rad[-1]), span / elapsed,
                   yardstick(test), yardstick(test, hindsight=True))
+
+
+def angle_error(rec: TestRecord) -> float:
+    """The error of the roll angle measured in ``rec`` (`ingest.events.measured_roll_angle`),
+    rad: the estimator's reading error of a roll angle, or 0 for an integrated roll rate."""
+    return 0.0 if rec.roll_rate is not None else Tuning().angle_sd_rad
 
 
 def yardstick(test: PhysicsTest, hindsight: bool = False) -> float:
@@ -166,7 +173,7 @@ def bag_one(path: Path, detect: bool) -> str:
     est = run_record(rec, use_given_events=not detect)
     times = (truth["t1_s"], truth["t2_s"], truth["tf_s"])
     s = score(est.estimates, t0, rec.rest_distance_m, rec.total_roll_rad, truth["tf_s"],
-              measured_roll_angle(rec), times, truth["t2_s"])
+              measured_roll_angle(rec), times, truth["t2_s"], angle_error(rec))
     declared = ("never" if s.rolling_declared_s is None
                 else f"{1000 * s.rolling_declared_s:+.0f} ms")
     return (f"| {rec.test_id} | {100 * s.phase_right:.1f} % | {declared} | "

@@ -154,8 +154,9 @@ def detect_events(record: TestRecord, options: EventOptions = EventOptions()) ->
 
 def measured_roll_angle(rec: TestRecord) -> Callable[[FloatArray], FloatArray]:
     """The roll angle measured by each time (s from roll initiation, rad, roll direction +):
-    the usable roll rate integrated from the angle at roll initiation, or the largest roll
-    angle sampled so far. For scoring an estimator against what it had seen.
+    the usable roll rate integrated from the angle at roll initiation, or the latest roll
+    angle sampled (with its reading error: a vehicle that rocks back has a smaller angle
+    than the largest it reached). For scoring an estimator against what it had seen.
 
     Raises:
         IngestError: the record has no roll initiation, or no roll rate or roll angle.
@@ -172,7 +173,7 @@ def measured_roll_angle(rec: TestRecord) -> Callable[[FloatArray], FloatArray]:
     if rec.roll_angle is None:
         raise IngestError(f"{rec.test_id}: no roll rate or roll angle to measure the roll from")
     t_a = rec.roll_angle.t_s - rec.roll_initiation.t_s
-    a = np.maximum.accumulate(rec.roll_angle.values)
+    a = rec.roll_angle.values
 
     def sampled(x: FloatArray) -> FloatArray:
         i = np.searchsorted(t_a, x, side="right") - 1

@@ -13,7 +13,7 @@ provenance:
     with made-up sensor noise, impacts and instrument faults. Not measured data; the
     original time histories are not public.'
   generator: rollover synth
-  generator_version: '1'
+  generator_version: '2'
   seed: '20120607'
   table3_source: J. Funk, J. Wirth, E. Bonugli, R. Watson, A. Asay, "An Integrated
     Model of Rolling and Sliding in Rollover Crashes", SAE Technical Paper 2012-01-0605,

@@ -27,8 +27,8 @@ class Score:
         rest_thetaf_rad: the largest |θf − measured total| of the estimates from the true rest
             on (NaN if none).
         rest_declared_s: when rest was first declared, less the true rest (None: never).
-        below_measured: estimates whose θf is more than 2 SDs below the roll angle reached by
-            then.
+        below_measured: estimates whose θf is more than 2 SDs (of θf and of the measured
+            angle together) below the roll angle measured by then.
         phase_right: the fraction of estimates more than 50 ms from a true phase change whose
             phase is right (NaN without the true phase times).
         rolling_declared_s: when rolling was first declared, less the true peak (None: never).
@@ -58,11 +58,12 @@ class Score:
 def score(estimates: Sequence[Estimate], trip_s: float, df_m: float, thetaf_rad: float,
           rest_s: float, angle_at: Callable[[FloatArray], FloatArray],
           phase_times: tuple[float, float, float] | None = None,
-          peak_s: float | None = None) -> Score:
+          peak_s: float | None = None, angle_sd_rad: float = 0.0) -> Score:
     """Score ``estimates`` (times on the input clock; roll initiation at ``trip_s``) against
-    the final ``df_m``, ``thetaf_rad``, the true ``rest_s`` (from roll initiation), the true
-    roll angle ``angle_at(t)`` (t from roll initiation), and where known the true first
-    contact, end of sliding and rest (``phase_times``) and peak."""
+    the final ``df_m``, ``thetaf_rad``, the true ``rest_s`` (from roll initiation), the
+    measured roll angle ``angle_at(t)`` (t from roll initiation) with its error
+    ``angle_sd_rad`` (rad: a roll angle's reading error; 0 for an integrated roll rate), and
+    where known the true first contact, end of sliding and rest (``phase_times``) and peak."""
     post = [e for e in estimates if e.t_s >= trip_s and np.isfinite(e.df_m)]
     t = np.array([e.t_s - trip_s for e in post])
     df = np.array([e.df_m for e in post])
@@ -76,7 +77,7 @@ def score(estimates: Sequence[Estimate], trip_s: float, df_m: float, thetaf_rad:
     rest = phase == Phase.REST
     still = t >= rest_s
     first_rest = t[rest][0] - rest_s if rest.any() else None
-    below = int(np.count_nonzero(thf + 2 * thf_sd < angle_at(t) - 1e-9))
+    below = int(np.count_nonzero(thf + 2 * np.hypot(thf_sd, angle_sd_rad) < angle_at(t) - 1e-9))
     right = float("nan")
     declared: float | None = None
     then = (float("nan"), float("nan"))

@@ -33,7 +33,7 @@ from ingest.synth import writers as wr
 from ingest.synth.motion import Motion, true_motion
 from ingest.synth.plan import PLANS, TestPlan
 
-GENERATOR_VERSION = "1"
+GENERATOR_VERSION = "2"
 SEED_BASE = 20120605
 CLOCK_BASE_S = 1306929600.0
 """2011-06-01 12:00 UTC: roll initiation of the first test; one hour apart per test."""

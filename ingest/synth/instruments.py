@@ -88,8 +88,8 @@ def video_roll_angles(m: Motion, rng: np.random.Generator, *, fps: float = 30.0)
 def digitized(m: Motion, rng: np.random.Generator, which: str, step_s: float,
               error: float) -> Series:
     """A quantity read off a published graph at ``step_s`` steps from trip to rest, with a
-    reading error (SI units of the quantity)."""
+    reading error (SI units of the quantity): the graph as it is, rocking back included."""
     t = np.arange(0.0, m.tf_s + 0.5, step_s)
     source = {"roll_angle": m.theta_rad, "distance": m.d_m}[which]
     values = np.interp(t, m.t_s, source) + rng.normal(0.0, error, t.size)
-    return Series(np.round(t, 3), np.maximum.accumulate(values))
+    return Series(np.round(t, 3), values)

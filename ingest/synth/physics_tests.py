@@ -36,7 +36,7 @@ from ingest.synth.motion import Motion
 from ingest.synth.physics import Case, Run, draw_case, motion, simulate
 
 GENERATOR = "rollover synth --physics"
-GENERATOR_VERSION = "2"
+GENERATOR_VERSION = "3"
 NOTE = ("SYNTHETIC (physics engine): a 2-D vehicle cross-section tumbling under pymunk "
         "(Chipmunk2D) with Coulomb friction and restitution, sampled by made-up instruments. "
         "Not measured data, and not made from the pseudo-cylindrical model.")
