@@ -14,13 +14,13 @@ gps_speed      /gps/speed      geometry_msgs/msg/TwistStamped       twist.linear
 
 The flagged runs of each channel and the test's events are messages too, ``/rollover/flags``
 and ``/rollover/events`` (`ingest.record_marks`), for other tools; `read_record` does not read
-them. Test metadata, events, the sources and each channel's unit are JSON in the bag's custom
-data (rosbag2 metadata, keys `RECORD_KEY` and `CHANNELS_KEY`). An attachment (`COLUMNS_ATTACHMENT`,
-a zstd-compressed .npz that other tools ignore) holds the same channels as arrays (stamps in
-ns, values) with each channel's per-sample flags as runs; `read_record` reads it, and reads
-the messages (in bulk) where a file has none. Roll rate and angle are written in REP 103 (roll
-positive right side down); inside a `TestRecord` they are positive in the direction of the roll
-(``roll_direction``).
+them. Test metadata, events, the sources and each channel's unit and stated error are JSON in
+the bag's custom data (rosbag2 metadata, keys `RECORD_KEY` and `CHANNELS_KEY`). An attachment
+(`COLUMNS_ATTACHMENT`, a zstd-compressed .npz that other tools ignore) holds the same channels
+as arrays (stamps in ns, values) with each channel's per-sample flags as runs; `read_record`
+reads it, and reads the messages (in bulk) where a file has none. Roll rate and angle are
+written in REP 103 (roll positive right side down); inside a `TestRecord` they are positive in
+the direction of the roll (``roll_direction``).
 """
 
 from __future__ import annotations
@@ -221,6 +221,7 @@ def write_record(record: TestRecord, path: str | os.PathLike[str],
                 topics.append((part.topic, part.msgtype, int(part.log_ns.size)))
             channel_meta = {name: {"topic": CHANNEL_TOPICS[name][0], "unit": ch.unit,
                                    "source": ch.source, "samples": int(ch.t_s.size)}
+                            | ({} if ch.error_sd is None else {"error_sd": ch.error_sd})
                             for name, ch in signed.items()}
             every = [part.log_ns for part in [*own, *extra] if part.log_ns.size]
             first = min(int(s.min()) for s in every)
@@ -347,9 +348,14 @@ def read_record(path: str | os.PathLike[str]) -> TestRecord:
         if t_ns.size != m["samples"]:
             raise IngestError(f"{path}: topic {m['topic']} has {t_ns.size} messages, the record "
                               f"says {m['samples']} (truncated?)")
+        error_sd = m.get("error_sd")
+        if error_sd is not None and (isinstance(error_sd, bool)
+                                     or not isinstance(error_sd, (int, float))):
+            raise IngestError(f"{path}: damaged record metadata: the error of {name} is "
+                              f"{error_sd!r}, not a number")
         channels[name] = Channel(t_s=seconds_from(t_ns, offset_ns), values=values,
                                  unit=m.get("unit", CHANNEL_UNITS[name]), source=m["source"],
-                                 flags=flags)
+                                 flags=flags, error_sd=error_sd)
     veh = meta.get("vehicle")
     ri = meta.get("roll_initiation")
     record = TestRecord(

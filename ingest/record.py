@@ -7,6 +7,7 @@ initiation for tabular video analysis. Every event time is on the same clock.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping
 from dataclasses import dataclass, field, replace
 from enum import IntFlag
@@ -70,9 +71,12 @@ class Channel:
         unit: SI unit of ``values`` (see `CHANNEL_UNITS`).
         source: where the samples came from (file, message/signal or topic, column).
         flags: `SampleFlag` bits per sample.
+        error_sd: the error of one sample (one SD) in `unit` where the data state it (e.g. a
+            video analysis's or a digitised graph's reading error), else None.
 
     Raises:
-        IngestError: arrays of different lengths, or times not strictly increasing.
+        IngestError: arrays of different lengths, times not strictly increasing, or an
+            error that is not a positive number.
     """
 
     t_s: FloatArray
@@ -80,8 +84,13 @@ class Channel:
     unit: str
     source: str
     flags: FlagArray = field(default_factory=lambda: np.zeros(0, np.uint8))
+    error_sd: float | None = None
 
     def __post_init__(self) -> None:
+        if self.error_sd is not None and not (math.isfinite(self.error_sd)
+                                              and self.error_sd > 0):
+            raise IngestError(f"{self.source}: the error of a sample must be a positive "
+                              f"number, got {self.error_sd}")
         t = np.asarray(self.t_s, dtype=np.float64)
         v = np.asarray(self.values, dtype=np.float64)
         flags = (np.zeros(t.shape, np.uint8) if np.size(self.flags) == 0 and t.size

@@ -26,7 +26,8 @@ def run_record(record: TestRecord, *, use_given_events: bool = True, update_s: f
     ``estimates``, ``counters``, ``trip_speed_assumed``). ``use_given_events``: tell it the
     record's roll initiation (its time, and the trip speed, roll rate and roll angle there)
     and first contact where the record has them (else it finds them itself). Every channel
-    goes in (roll rate, roll angle, positions, GPS speed); between samples more than
+    goes in (roll rate, roll angle, positions, GPS speed; the positions' and roll angles'
+    errors where the channels state them); between samples more than
     ``update_s`` apart the estimator is ticked every ``update_s``, and at the last stamp (so
     that the update due then, which waits for a later sample, is made). ``observe``, if given, is
     called after every sample and tick with the estimator, the time (s), the stream (`STREAMS`;
@@ -50,6 +51,8 @@ def run_record(record: TestRecord, *, use_given_events: bool = True, update_s: f
         omega0_rad_s=(abs(ri.roll_rate_rad_s) if ri and ri.roll_rate_rad_s is not None
                       else None),
         theta0_rad=(abs(ri.roll_angle_rad) if ri and ri.roll_angle_rad is not None else None),
+        position_sd_m=record.distance.error_sd if record.distance is not None else None,
+        angle_sd_rad=record.roll_angle.error_sd if record.roll_angle is not None else None,
         update_s=update_s, prior_leave_out=prior_leave_out, seed=seed,
         tuning=tuning if tuning is not None else Tuning())
     est = OnlineEstimator(cfg)

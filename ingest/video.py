@@ -12,15 +12,19 @@ Column names and keys carry their units (``t_s``, ``distance_ft``, ``roll_angle_
 ``test.yaml`` holds the test: ``test_id``, ``vehicle`` (``name``, ``r_ft`` or ``height_ft`` +
 ``width_ft``, ``k_ft``), ``surface``, ``source``, ``synthetic``, ``provenance``,
 ``roll_initiation`` (``t_s``, ``speed_mph``, ``roll_rate_deg_s``, ``roll_angle_rolls``),
-``first_contact_s``, ``rest_distance_ft``, ``total_roll_rolls``, and ``clock_origin_s``: the
+``first_contact_s``, ``rest_distance_ft``, ``total_roll_rolls``, ``clock_origin_s``: the
 POSIX time of this folder's t = 0, so that its times line up with CAN logs, bags or GPS of the
-same test (default 0: the folder's times as they are). See the README for an example.
+same test (default 0: the folder's times as they are), and ``errors``: the error (one SD) of
+one value of a file, by its channel with a unit (``distance_ft``, ``roll_angle_deg``,
+``roll_rate_deg_s``, ``speed_mph``, ``gps_speed_mph``; `ingest.record.Channel.error_sd`). See
+the README for an example.
 """
 
 from __future__ import annotations
 
 import csv
 import math
+from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
@@ -71,6 +75,35 @@ def _ranged(mapping: Any, base: str, kind: str, where: str, low: float, high: fl
         assert hit is not None
         raise MetadataError(f"{where}: {hit[0]} = {mapping[hit[0]]!r}: {rule}")
     return value
+
+
+def _errors(spec: Any, where: str) -> dict[str, float]:
+    """The ``errors`` mapping: the SI error of one value by channel.
+
+    Raises:
+        MetadataError: not a mapping, a key that names no channel with a unit, or an error
+            that is not a positive number.
+    """
+    if spec is None:
+        return {}
+    if not isinstance(spec, dict):
+        raise MetadataError(f"{where}: errors = {spec!r}: must be a mapping (distance_ft, "
+                            "roll_angle_deg, ...)")
+    at = f"{where}: errors"
+    out: dict[str, float] = {}
+    for channel, _base, kind in CSV_FILES.values():
+        sd = q.value(spec, channel, kind, at)
+        if sd is not None:
+            if sd <= 0:
+                raise MetadataError(f"{at}: {channel} = {sd:g} {q.KIND_SI[kind]}: an error "
+                                    "(one standard deviation) must be above 0")
+            out[channel] = sd
+    known = [k for k in spec if any(q.split(str(k), ch) for ch, _b, _k in CSV_FILES.values())]
+    if unknown := sorted(set(map(str, spec)) - set(map(str, known))):
+        raise MetadataError(f"{at}: {', '.join(unknown)}: not a channel with a unit "
+                            "(distance_ft, roll_angle_deg, roll_rate_deg_s, speed_mph, "
+                            "gps_speed_mph)")
+    return out
 
 
 def _surface(value: Any, where: str) -> str | None:
@@ -194,6 +227,12 @@ def read_video_folder(path: str | Path) -> Part:
             warnings += found
     if not channels:
         raise IngestError(f"{path}: no data file ({', '.join(CSV_FILES)})")
+    for channel, sd in _errors(meta.get("errors"), where).items():
+        if channel in channels:
+            channels[channel] = replace(channels[channel], error_sd=sd)
+        else:
+            warnings.append(f"{where}: errors: {channel} given, but there is no "
+                            f"{next(f for f, c in CSV_FILES.items() if c[0] == channel)}")
     ri_spec = meta.get("roll_initiation")
     roll_initiation = None
     if ri_spec is not None:

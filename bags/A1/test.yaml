@@ -27,3 +27,5 @@ roll_initiation:
 first_contact_s: 0.44
 rest_distance_ft: 267.6
 total_roll_rolls: 10.573
+errors:
+  distance_ft: 0.9843

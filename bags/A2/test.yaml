@@ -25,3 +25,5 @@ roll_initiation:
 first_contact_s: 0.42
 rest_distance_ft: 185.8
 total_roll_rolls: 7.043
+errors:
+  distance_ft: 0.9843

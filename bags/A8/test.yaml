@@ -25,3 +25,5 @@ roll_initiation:
 first_contact_s: 0.43
 rest_distance_ft: 236.6
 total_roll_rolls: 8.588
+errors:
+  distance_ft: 0.9843

@@ -27,3 +27,5 @@ roll_initiation:
 first_contact_s: 0.28
 rest_distance_ft: 248.9
 total_roll_rolls: 6.051
+errors:
+  distance_ft: 0.9843

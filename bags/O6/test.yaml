@@ -27,3 +27,6 @@ roll_initiation:
 first_contact_s: 0.19
 rest_distance_ft: 65.0
 total_roll_rolls: 2.012
+errors:
+  distance_ft: 0.3281
+  roll_angle_deg: 2.0

@@ -24,3 +24,5 @@ roll_initiation:
 first_contact_s: 0.26
 rest_distance_ft: 265.0
 total_roll_rolls: 8.941
+errors:
+  distance_ft: 0.9843

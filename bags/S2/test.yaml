@@ -24,3 +24,5 @@ roll_initiation:
 first_contact_s: 0.25
 rest_distance_ft: 147.1
 total_roll_rolls: 5.012
+errors:
+  distance_ft: 0.9843

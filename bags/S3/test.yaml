@@ -24,3 +24,5 @@ roll_initiation:
 first_contact_s: 0.25
 rest_distance_ft: 91.7
 total_roll_rolls: 3.579
+errors:
+  distance_ft: 0.9843

@@ -24,3 +24,5 @@ roll_initiation:
 first_contact_s: 0.22
 rest_distance_ft: 103.9
 total_roll_rolls: 2.955
+errors:
+  distance_ft: 0.9843

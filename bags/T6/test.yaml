@@ -27,3 +27,6 @@ roll_initiation:
 first_contact_s: 0.07
 rest_distance_ft: 69.9
 total_roll_rolls: 3.033
+errors:
+  distance_ft: 0.3281
+  roll_angle_deg: 2.0

@@ -39,12 +39,14 @@ class Tuning:
         decel_factor: the deceleration the remaining roll is predicted with, α2 less the
             filtered offset of the roll acceleration, is within this factor of the particle's
             own α2.
-        distance_walk_m: the distance discrepancy, a random walk: its SD after 1 s, m.
+        distance_walk_m: the distance discrepancy, a random walk while the vehicle moves (at
+            rest it does not walk): its SD after 1 s of motion, m.
         rate_noise_rad_s: the roll-rate sensor's white noise, rad/s per sample.
-        angle_sd_rad: the reading error of a roll angle (video, digitised), rad.
+        angle_sd_rad: the reading error of a roll angle (video, digitised), rad, where the
+            data do not state it (`OnlineConfig.angle_sd_rad`).
         angle_time_sd_s: the timing error of a roll angle (video frames), s; it adds the
             roll rate times this to the angle's error.
-        position_sd_m: the error of a CG position, m.
+        position_sd_m: the error of a CG position, m, where the data do not state it.
         gps_sd_m_s: the error of a GPS speed, m/s.
         gps_window_s: the GPS speeds averaged for the trip speed: those of this long before
             trip, s.
@@ -128,6 +130,9 @@ class OnlineConfig:
             roll initiation, given where known (else from the data at the detected trip).
         g_m_s2: gravity.
         clip_rad_s: the roll-rate sensor's range limit (samples at it are clipped), or None.
+        position_sd_m, angle_sd_rad: the error (one SD) of a position, m, and of a roll angle's
+            reading, rad, where the data state them (`ingest.record.Channel.error_sd`); None:
+            `Tuning.position_sd_m`, `Tuning.angle_sd_rad`.
         update_s: time between two estimates, s.
         seed: the random seed of the particles (the estimator is deterministic per seed).
         prior_leave_out: Table 3 test ids left out of the prior population (to evaluate on a
@@ -135,7 +140,8 @@ class OnlineConfig:
         tuning: the tuned numbers.
 
     Raises:
-        OnlineError: r_m, k_m or update_s not a positive number, or fewer than 100 particles.
+        OnlineError: r_m, k_m, update_s or a stated error not a positive number, or fewer
+            than 100 particles.
     """
 
     r_m: float
@@ -148,17 +154,29 @@ class OnlineConfig:
     theta0_rad: float | None = None
     g_m_s2: float = G_STANDARD_M_S2
     clip_rad_s: float | None = None
+    position_sd_m: float | None = None
+    angle_sd_rad: float | None = None
     update_s: float = 0.01
     seed: int = 0
     prior_leave_out: tuple[str, ...] = ()
     tuning: Tuning = field(default_factory=Tuning)
 
     def __post_init__(self) -> None:
-        for name in ("r_m", "k_m", "update_s"):
+        for name in ("r_m", "k_m", "update_s", "position_sd_m", "angle_sd_rad"):
             value = getattr(self, name)
-            if not (np.isfinite(value) and value > 0):
+            if value is not None and not (np.isfinite(value) and value > 0):
                 raise OnlineError(f"online estimator: {name} must be a positive number, got "
                                   f"{value}")
         if self.tuning.particles < 100:
             raise OnlineError(f"online estimator: at least 100 particles, got "
                               f"{self.tuning.particles}")
+
+    @property
+    def position_error_m(self) -> float:
+        """The error of a position the estimator takes (one SD), m."""
+        return self.tuning.position_sd_m if self.position_sd_m is None else self.position_sd_m
+
+    @property
+    def angle_error_rad(self) -> float:
+        """The reading error of a roll angle the estimator takes (one SD), rad."""
+        return self.tuning.angle_sd_rad if self.angle_sd_rad is None else self.angle_sd_rad

@@ -12,7 +12,8 @@ motion plus a discrepancy process, linear and Gaussian (state `DIM` = 5):
 - ``SLOPE``: an offset of the roll acceleration, itself a random walk
   (`Tuning.slope_walk_rad_s2` after 1 s): a deceleration that is not the model's constant;
 - ``ANGLE``: the roll-angle discrepancy, the integral of FAST and SLOW;
-- ``DIST``: a random-walk distance discrepancy, `Tuning.distance_walk_m` after 1 s.
+- ``DIST``: a distance discrepancy, a random walk while the vehicle moves
+  (`Tuning.distance_walk_m` after 1 s): it does not grow at rest.
 
 A roll-rate sample sees model + FAST + SLOW + noise, a roll angle model + ANGLE + reading error,
 a position model + r·ANGLE + DIST + error (`position_h`; ANGLE counted from where the
@@ -71,8 +72,9 @@ class Discrepancy:
         self.P[FAST, FAST] = self.fast_var
         self._steps: dict[float, tuple[FloatArray, FloatArray]] = {}
 
-    def predict(self, disc: FloatArray, dt: float) -> FloatArray:
-        """Move the particles' means and the covariance ``dt`` s on; returns the means."""
+    def predict(self, disc: FloatArray, dt: float, moving: float) -> FloatArray:
+        """Move the particles' means and the covariance ``dt`` s on, for ``moving`` of which
+        (0–1) the vehicle moves; returns the means."""
         if dt <= 0:
             return disc
         key = round(dt, 7)
@@ -82,10 +84,11 @@ class Discrepancy:
             self._steps[key] = self._step(dt)
         F, Q = self._steps[key]
         self.P = F @ self.P @ F.T + Q
+        self.P[DIST, DIST] += self.dist_q * dt * moving
         return disc @ F.T
 
     def _step(self, dt: float) -> tuple[FloatArray, FloatArray]:
-        """The transition and process noise over ``dt``."""
+        """The transition and process noise over ``dt`` (DIST's is the caller's)."""
         phi = math.exp(-dt / self.tau)
         F = np.eye(DIM)
         F[FAST, FAST] = phi
@@ -101,7 +104,6 @@ class Discrepancy:
                                dt**2 / 2], [dt**3 / 6, dt**2 / 2, dt]])
         block[:2, :2] += qs * np.array([[dt**3 / 3, dt**2 / 2], [dt**2 / 2, dt]])
         Q[np.ix_(chain, chain)] += block
-        Q[DIST, DIST] = self.dist_q * dt
         return F, Q
 
     def innovation_var(self, H: FloatArray, noise_var: float) -> float:

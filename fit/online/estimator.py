@@ -32,7 +32,7 @@ from fit.online.particles import V0, Particles
 from fit.online.phase import AngleStillness, PhaseLabel
 from fit.online.predict import predict
 from fit.online.screen import Counters, Screen
-from fit.online.trajectory import State
+from fit.online.trajectory import REST, State
 from fit.online.trip import BeforeTrip
 
 NAN = float("nan")
@@ -63,7 +63,7 @@ class OnlineEstimator:
         self.estimates: list[Estimate] = []
         self.trip_s = config.trip_s
         self.label = PhaseLabel(tu.phase_margin, tu.rest_hold_s)
-        self._still = AngleStillness(tu.rest_hold_s, tu.rest_rate_rad_s, tu.angle_sd_rad)
+        self._still = AngleStillness(tu.rest_hold_s, tu.rest_rate_rad_s, config.angle_error_rad)
         self._position_h = position_h(config.r_m)
         self._p: Particles | None = None
         self._disc = Discrepancy(tu)
@@ -78,6 +78,7 @@ class OnlineEstimator:
         self._stepped: bool | None = None
         self._last_rate_s = -math.inf
         self._last_angle: float | None = None
+        self._moving = 1.0
 
     # ----- what the node and the commands read ---------------------------------------
     @property
@@ -242,15 +243,26 @@ class OnlineEstimator:
             raise OnlineError(f"online estimator at roll initiation (t = {trip_s:.3f} s): "
                               f"{exc}") from None
         self._t_state = trip_s
+        self._at(trip_s)
         self._update = 0
         self._bin = [(t, r) for t, r in self._bin if t > trip_s]
         self.label.start(trip_s)
 
     def _advance(self, t_s: float) -> None:
+        """Move the discrepancy on to ``t_s``: the vehicle moves with the probability that
+        the model is not at rest at the latest state evaluated (at most one update old)."""
         assert self._p is not None
         if t_s > self._t_state:
-            self._p.disc = self._disc.predict(self._p.disc, t_s - self._t_state)
+            self._p.disc = self._disc.predict(self._p.disc, t_s - self._t_state, self._moving)
             self._t_state = t_s
+
+    def _at(self, t_s: float) -> State:
+        """The particles' model state at ``t_s``; keeps the probability that it moves for
+        `_advance`."""
+        assert self._p is not None and self.trip_s is not None
+        st = self._p.traj.at(t_s - self.trip_s)
+        self._moving = float(np.dot(self._p.weights, st.phase != REST))
+        return st
 
     def _flush(self, t_s: float) -> State | None:
         """Reweight with the roll-rate samples since the last update (their mean, at their
@@ -262,7 +274,7 @@ class OnlineEstimator:
         p = self._p
         t = sum(b[0] for b in bin_) / len(bin_)
         y = sum(b[1] for b in bin_) / len(bin_)
-        st = p.traj.at(t_s - self.trip_s)
+        st = self._at(t_s)
         model = st.omega_rad_s - st.alpha_rad_s2 * (t_s - t)  # the model at the mean time
         self._advance(t)
         noise = self.tuning.rate_noise_rad_s**2 / len(bin_)
@@ -282,18 +294,18 @@ class OnlineEstimator:
         """Screen and use a roll angle or a position after roll initiation."""
         assert self._p is not None and self.trip_s is not None
         tu, p = self.tuning, self._p
+        st = self._at(t_s)
         self._advance(t_s)
-        st = p.traj.at(t_s - self.trip_s)
         w = p.weights
         if stream == "roll_angle":
             h, model, jump = ANGLE_H, st.theta_rad, tu.angle_jump_rad
             omega = float(np.dot(w, st.omega_rad_s))
-            noise = tu.angle_sd_rad**2 + (omega * tu.angle_time_sd_s) ** 2
+            noise = self.cfg.angle_error_rad**2 + (omega * tu.angle_time_sd_s) ** 2
         else:
             p.follow(st)
             h, jump = self._position_h, tu.distance_jump_m
             model = st.d_m - self.cfg.r_m * p.angle0
-            noise = tu.position_sd_m**2
+            noise = self.cfg.position_error_m**2
         pred = model + p.disc @ h
         centre = float(np.dot(w, pred))
         sd = math.sqrt(float(np.dot(w, (pred - centre) ** 2))
@@ -324,7 +336,7 @@ class OnlineEstimator:
         if not self._stepped or self._last_angle is None or p is None:
             return False
         omega = float(np.dot(p.weights, st.omega_rad_s + p.disc @ RATE_H))
-        noise = self.tuning.angle_sd_rad**2 + (omega * self.tuning.angle_time_sd_s) ** 2
+        noise = self.cfg.angle_error_rad**2 + (omega * self.tuning.angle_time_sd_s) ** 2
         p.reweight(self._disc.truncate(p.disc, st.theta_rad, self._last_angle,
                                        self._last_angle + QUARTER_RAD, ANGLE_H, noise))
         return self._maybe_resample()
@@ -358,9 +370,9 @@ class OnlineEstimator:
         self._advance(t_s)
         rel = t_s - self.trip_s
         if state is None:
-            state = self._p.traj.at(rel)
+            state = self._at(t_s)
         if self._censor(state):
-            state = self._p.traj.at(rel)
+            state = self._at(t_s)
         rate_live = t_s - self._last_rate_s <= self.tuning.fast_tau_s
         self._p.follow(state)
         pr = predict(self._p, self._disc, state, rel, self.cfg.r_m,

@@ -160,15 +160,19 @@ def _write_test(test: PublishedTest, plan: TestPlan, folder: Path, index: int
         files.append(path)
 
     # video analysis / digitised graphs: CSVs on the folder's clock (t = 0 at roll initiation)
+    pos_sd: float | None = None
+    angle_sd: float | None = None
     if plan.digitized:
         angle = ins.digitized(m, rng, "roll_angle", 0.1, deg_to_rad(2.0))
         pos = ins.digitized(m, rng, "distance", 0.25, 0.1)
         wr.write_csv(folder / "roll_angle.csv", "t_s,roll_angle_deg", angle.t_s,
                      rad_to_deg(angle.values), 1)
         wr.write_csv(folder / "position.csv", "t_s,distance_ft", pos.t_s, m_to_ft(pos.values), 2)
+        pos_sd, angle_sd = pos.error_sd, angle.error_sd
     if plan.positions:
         pos = ins.video_positions(m, rng, plan.positions)
         wr.write_csv(folder / "position.csv", "t_s,distance_ft", pos.t_s, m_to_ft(pos.values), 2)
+        pos_sd = pos.error_sd
     if plan.video_roll_angles:
         angle = ins.video_roll_angles(m, rng)
         wr.write_csv(folder / "roll_angle.csv", "t_s,roll_angle_deg", angle.t_s,
@@ -195,6 +199,8 @@ def _write_test(test: PublishedTest, plan: TestPlan, folder: Path, index: int
         "rest_distance_ft": round(m_to_ft(float(m.d_m[-1])), 1),
         "total_roll_rolls": round(rad_to_rolls(float(m.theta_rad[-1])), 3),
     }
+    if errors := wr.stated_errors(pos_sd, angle_sd):
+        yaml_data["errors"] = errors
     wr.write_yaml(folder / "test.yaml", yaml_data)
     files.append(folder)  # the video-analysis folder itself (test.yaml + CSVs)
     split = rep.split_s

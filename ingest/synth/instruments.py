@@ -22,10 +22,12 @@ FloatArray = npt.NDArray[np.float64]
 
 @dataclass(frozen=True)
 class Series:
-    """Sampled values: times from roll initiation (s) and values (SI)."""
+    """Sampled values: times from roll initiation (s) and values (SI), and the error of one
+    value (one SD, SI) where the instrument states it (a reading error), else None."""
 
     t_s: FloatArray
     values: FloatArray
+    error_sd: float | None = None
 
 
 def roll_rate_sensor(m: Motion, rng: np.random.Generator, *, rate_hz: float = 1000.0,
@@ -70,7 +72,7 @@ def video_positions(m: Motion, rng: np.random.Generator, n: int, *, error_m: flo
     d = np.interp(times, m.t_s, m.d_m) + rng.normal(0.0, error_m, times.size)
     d[:-1] = np.maximum.accumulate(d[:-1])
     d[-1] = np.interp(times[-1], m.t_s, m.d_m)  # rest: measured on the ground, not on video
-    return Series(times, d)
+    return Series(times, d, error_m)
 
 
 def video_roll_angles(m: Motion, rng: np.random.Generator, *, fps: float = 30.0) -> Series:
@@ -92,4 +94,4 @@ def digitized(m: Motion, rng: np.random.Generator, which: str, step_s: float,
     t = np.arange(0.0, m.tf_s + 0.5, step_s)
     source = {"roll_angle": m.theta_rad, "distance": m.d_m}[which]
     values = np.interp(t, m.t_s, source) + rng.normal(0.0, error, t.size)
-    return Series(np.round(t, 3), values)
+    return Series(np.round(t, 3), values, error)

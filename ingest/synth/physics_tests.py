@@ -130,16 +130,12 @@ def physics_record(test: PhysicsTest, kind: str) -> TestRecord:
         ch["roll_rate"] = Channel(test.roll_rate.t_s, test.roll_rate.values, "rad/s",
                                   "physics: 1 kHz roll-rate sensor")
     if kind == "video":
-        ch["roll_angle"] = Channel(test.video_angles.t_s, test.video_angles.values, "rad",
-                                   "physics: quarter-roll video angles")
+        ch["roll_angle"] = _channel(test.video_angles, "rad", "physics: quarter-roll video angles")
     if kind == "digitised":
-        ch["roll_angle"] = Channel(test.digitised_angles.t_s, test.digitised_angles.values,
-                                   "rad", "physics: digitised roll angles")
-        ch["distance"] = Channel(test.digitised_positions.t_s, test.digitised_positions.values,
-                                 "m", "physics: digitised positions")
+        ch["roll_angle"] = _channel(test.digitised_angles, "rad", "physics: digitised roll angles")
+        ch["distance"] = _channel(test.digitised_positions, "m", "physics: digitised positions")
     else:
-        ch["distance"] = Channel(test.positions.t_s, test.positions.values, "m",
-                                 "physics: video positions")
+        ch["distance"] = _channel(test.positions, "m", "physics: video positions")
     pre = test.gps.t_s < 0
     ch["gps_speed"] = Channel(test.gps.t_s[pre], test.gps.values[pre], "m/s", "physics: GPS")
     record = TestRecord(
@@ -153,8 +149,14 @@ def physics_record(test: PhysicsTest, kind: str) -> TestRecord:
     return record.with_channels(ch)
 
 
-def _yaml(test: PhysicsTest, origin_s: float) -> dict[str, Any]:
+def _channel(series: ins.Series, unit: str, source: str) -> Channel:
+    return Channel(series.t_s, series.values, unit, source, error_sd=series.error_sd)
+
+
+def _yaml(test: PhysicsTest, kind: str, origin_s: float) -> dict[str, Any]:
     c = test.case
+    pos = test.digitised_positions if kind == "digitised" else test.positions
+    angle = test.digitised_angles.error_sd if kind == "digitised" else None
     return {
         "test_id": test.test_id,
         "vehicle": {"name": "physics cross-section", "r_ft": round(m_to_ft(c.r_m), 4),
@@ -169,12 +171,13 @@ def _yaml(test: PhysicsTest, origin_s: float) -> dict[str, Any]:
         "first_contact_s": round(test.run.first_contact_s, 4),
         "rest_distance_ft": round(m_to_ft(float(test.run.d_m[-1])), 2),
         "total_roll_rolls": round(rad_to_rolls(float(test.run.theta_rad[-1])), 4),
+        "errors": wr.stated_errors(pos.error_sd, angle),
     }
 
 
 def _write_folder(folder: Path, test: PhysicsTest, kind: str, origin_s: float) -> None:
     folder.mkdir(parents=True)
-    wr.write_yaml(folder / "test.yaml", _yaml(test, origin_s if kind == "rate" else 0.0))
+    wr.write_yaml(folder / "test.yaml", _yaml(test, kind, origin_s if kind == "rate" else 0.0))
     pos = test.digitised_positions if kind == "digitised" else test.positions
     wr.write_csv(folder / "position.csv", "t_s,distance_ft", pos.t_s, m_to_ft(pos.values), 2)
     if kind != "rate":

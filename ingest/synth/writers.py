@@ -16,7 +16,7 @@ import yaml
 from rosbags.rosbag2 import Writer
 from rosbags.rosbag2.enums import CompressionFormat, CompressionMode, StoragePlugin
 
-from fit.model.units import KNOT_M_S, rad_to_deg
+from fit.model.units import KNOT_M_S, m_to_ft, rad_to_deg
 from ingest import ros_types as rt
 
 RR3K_ID, OXTS_RATE_ID, OXTS_VEL_ID = 0x100, 0x608, 0x604
@@ -116,6 +116,17 @@ def write_csv(path: Path, header: str, t_s: npt.NDArray[np.float64],
     """Two columns, times to the ms."""
     rows = "".join(f"{t:.3f},{v:.{decimals}f}\n" for t, v in zip(t_s, values, strict=True))
     path.write_text(header + "\n" + rows, encoding="utf-8")
+
+
+def stated_errors(distance_m: float | None, roll_angle_rad: float | None) -> dict[str, float]:
+    """The ``errors`` of a video-analysis test.yaml (`ingest.video`): the reading errors of
+    its positions (m) and roll angles (rad) where stated, in ft and deg."""
+    out: dict[str, float] = {}
+    if distance_m is not None:
+        out["distance_ft"] = round(m_to_ft(distance_m), 4)
+    if roll_angle_rad is not None:
+        out["roll_angle_deg"] = round(rad_to_deg(roll_angle_rad), 3)
+    return out
 
 
 def write_yaml(path: Path, data: dict[str, Any]) -> None:

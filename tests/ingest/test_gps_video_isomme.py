@@ -152,6 +152,37 @@ def test_video_folder_bad_yaml(tmp_path: Path) -> None:
         read_video_folder(tmp_path)
 
 
+def test_video_folder_stated_errors(tmp_path: Path) -> None:
+    (tmp_path / "position.csv").write_text("t_s,distance_ft\n0,0\n1,30\n")
+    (tmp_path / "roll_angle.csv").write_text("t_s,roll_angle_deg\n0,0\n1,90\n")
+    (tmp_path / "test.yaml").write_text(
+        "test_id: X\nerrors: {distance_ft: 1.0, roll_angle_deg: 2.5, speed_mph: 1}\n")
+    part = read_video_folder(tmp_path)
+    assert part.channels["distance"].error_sd == pytest.approx(ft_to_m(1.0), rel=1e-12)
+    assert part.channels["roll_angle"].error_sd == pytest.approx(deg_to_rad(2.5), rel=1e-12)
+    assert part.warnings == (f"{tmp_path / 'test.yaml'}: errors: speed given, but there is no "
+                             "speed.csv",)
+    (tmp_path / "test.yaml").write_text("test_id: X\n")
+    assert read_video_folder(tmp_path).channels["distance"].error_sd is None
+
+
+@pytest.mark.parametrize(("errors", "message"), [
+    ("[1, 2]", "errors = \\[1, 2\\]: must be a mapping"),
+    ("{distance_ft: 0}", "errors: distance = 0 m: an error .* must be above 0"),
+    ("{distance_ft: -1}", "errors: distance = -0.3048 m"),
+    ("{distance_ft: .nan}", "errors: distance_ft = nan is not finite"),
+    ("{distance: 1}", "errors: 'distance' has no unit"),
+    ("{position_ft: 1}", "errors: position_ft: not a channel with a unit"),
+    ("{roll_angle_ft: 1}", "errors: 'roll_angle_ft': ft is not a unit of angle"),
+])
+def test_video_folder_bad_errors(tmp_path: Path, errors: str, message: str) -> None:
+    (tmp_path / "position.csv").write_text("t_s,distance_ft\n0,0\n")
+    (tmp_path / "test.yaml").write_text(f"test_id: X\nerrors: {errors}\n")
+    with pytest.raises(IngestError, match=message) as info:
+        read_video_folder(tmp_path)
+    assert "test.yaml" in str(info.value)
+
+
 def _write_isomme(folder: Path, code: str, values: list[float], unit: str = "deg/s",
                   stated: int | None = None) -> None:
     (folder / "Channel").mkdir(parents=True)

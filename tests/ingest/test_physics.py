@@ -74,6 +74,23 @@ def test_the_records_of_each_input_kind() -> None:
     assert video is not None
     quarters = video.values / (np.pi / 2)
     assert quarters == pytest.approx(np.round(quarters), abs=1e-9)  # quarter-roll steps
+    assert video.error_sd is None  # a quarter-roll step's error is its timing
+    digitised = physics_record(test, "digitised")
+    assert digitised.roll_angle is not None and digitised.distance is not None
+    # the instruments' reading errors are stated, as a video analysis's test.yaml states them
+    assert digitised.roll_angle.error_sd == pytest.approx(deg_to_rad(2.0))
+    assert digitised.distance.error_sd == pytest.approx(0.1)
+    rate = physics_record(test, "rate").distance
+    assert rate is not None and rate.error_sd == pytest.approx(0.3)
+
+
+def test_digitised_angles_show_the_rocking_back() -> None:
+    # P1030 stops on an edge and rocks back by about 40°: the digitised graph shows it (it
+    # is read as it is, with a 2° reading error, not as a rising curve)
+    test = physics_test(1030)
+    angles = test.digitised_angles
+    assert angles.values.max() - angles.values[-1] > deg_to_rad(30.0)
+    assert angles.values[-1] == pytest.approx(test.run.theta_rad[-1], abs=deg_to_rad(8.0))
 
 
 def test_synth_physics_writes_files_our_ingest_reads_back(tmp_path: Path) -> None:
@@ -99,6 +116,10 @@ def test_synth_physics_writes_files_our_ingest_reads_back(tmp_path: Path) -> Non
             assert rec.roll_angle is not None and mem.roll_angle is not None
             assert rec.roll_angle.values == pytest.approx(mem.roll_angle.values,
                                                           abs=deg_to_rad(0.01))
+            stated = mem.roll_angle.error_sd
+            assert rec.roll_angle.error_sd == (None if stated is None
+                                               else pytest.approx(stated, rel=1e-4))
         assert rec.distance is not None and mem.distance is not None
         assert rec.distance.values == pytest.approx(mem.distance.values, abs=0.01)
+        assert rec.distance.error_sd == pytest.approx(mem.distance.error_sd, rel=1e-4)
     assert main(["synth", "--physics", "--n", "0", "--out", str(tmp_path)]) == 1

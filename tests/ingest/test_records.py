@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import datetime as dt
 import json
+import math
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -16,7 +18,7 @@ from ingest.errors import IngestError
 from ingest.events import detect_events
 from ingest.mcap_record import CHANNELS_KEY, RECORD_KEY, custom_data, read_record, write_record
 from ingest.readers import IngestOptions, kind_of, read_inputs
-from ingest.record import SampleFlag
+from ingest.record import Channel, SampleFlag
 from ingest.signal_map import load_dbc
 from rollover_ros.cli import main
 from tests.ingest.helpers import (
@@ -113,6 +115,8 @@ def test_left_roll_is_positive_in_the_record(tmp_path: Path) -> None:
 
 def test_record_round_trip_through_mcap(inputs: list[Path], tmp_path: Path) -> None:
     rec = read_inputs(inputs, IngestOptions(dbc="rr3k"))
+    assert rec.distance is not None
+    rec = rec.with_channels({"distance": replace(rec.distance, error_sd=0.25)})
     out = tmp_path / "rec.mcap"
     write_record(rec, out)
     back = read_record(out)
@@ -122,6 +126,7 @@ def test_record_round_trip_through_mcap(inputs: list[Path], tmp_path: Path) -> N
         np.testing.assert_array_equal(got.values, ch.values)
         np.testing.assert_array_equal(got.flags, ch.flags)
         assert got.source == ch.source
+        assert got.error_sd == (0.25 if name == "distance" else None)
     assert (back.test_id, back.vehicle, back.surface, back.synthetic) == (
         rec.test_id, rec.vehicle, rec.surface, rec.synthetic)
     assert back.roll_initiation == rec.roll_initiation
@@ -137,6 +142,12 @@ def test_record_round_trip_through_mcap(inputs: list[Path], tmp_path: Path) -> N
     # a record is an input too
     again = read_inputs([out])
     assert again.channels().keys() == rec.channels().keys()
+
+
+@pytest.mark.parametrize("error_sd", [0.0, -0.1, math.nan, math.inf])
+def test_a_channel_error_must_be_a_positive_number(error_sd: float) -> None:
+    with pytest.raises(IngestError, match="video: the error of a sample must be a positive"):
+        Channel(np.arange(2.0), np.arange(2.0), "m", "video", error_sd=error_sd)
 
 
 def test_truncated_record_and_atomic_write(inputs: list[Path], tmp_path: Path) -> None:

@@ -9,7 +9,7 @@ import pytest
 from scipy.stats import norm
 
 from fit.online.config import Tuning
-from fit.online.discrepancy import ANGLE, ANGLE_H, DIM, FAST, RATE_H, SLOPE, Discrepancy
+from fit.online.discrepancy import ANGLE, ANGLE_H, DIM, DIST, FAST, RATE_H, SLOPE, Discrepancy
 
 
 def test_the_fast_part_is_an_ar1_with_its_stationary_variance() -> None:
@@ -17,20 +17,20 @@ def test_the_fast_part_is_an_ar1_with_its_stationary_variance() -> None:
     f = Discrepancy(tu)
     disc = np.full((1, DIM), 0.0)
     disc[0, FAST] = 1.0
-    disc = f.predict(disc, tu.fast_tau_s)
+    disc = f.predict(disc, tu.fast_tau_s, 0.0)
     assert disc[0, FAST] == pytest.approx(math.exp(-1.0))
     for _ in range(200):
-        f.predict(disc, 0.05)
+        f.predict(disc, 0.05, 0.0)
     assert f.P[FAST, FAST] == pytest.approx(tu.fast_sd_rad_s**2, rel=1e-6)
     # the slope offset's random walk: its variance grows by slope_walk² per second
     before = f.P[SLOPE, SLOPE]
-    f.predict(disc, 2.0)
+    f.predict(disc, 2.0, 0.0)
     assert f.P[SLOPE, SLOPE] - before == pytest.approx(2.0 * tu.slope_walk_rad_s2**2)
 
 
 def test_the_weight_is_the_predictive_density_and_the_mean_moves_by_the_gain() -> None:
     f = Discrepancy(Tuning())
-    f.predict(np.zeros((1, DIM)), 0.5)
+    f.predict(np.zeros((1, DIM)), 0.5, 0.0)
     S = f.innovation_var(RATE_H, 0.01)
     K = f.P @ RATE_H / S
     disc = np.zeros((3, DIM))
@@ -44,7 +44,7 @@ def test_the_weight_is_the_predictive_density_and_the_mean_moves_by_the_gain() -
 
 def test_truncation_moves_the_mean_into_the_interval() -> None:
     f = Discrepancy(Tuning())
-    f.predict(np.zeros((1, DIM)), 1.0)
+    f.predict(np.zeros((1, DIM)), 1.0, 0.0)
     noise = 0.01
     disc = np.zeros((2, DIM))
     model = np.array([10.0, 11.0])  # one particle inside [10, 10.5], one above it
@@ -60,10 +60,22 @@ def test_truncation_moves_the_mean_into_the_interval() -> None:
 
 def test_the_future_roll_variance_grows_with_the_time_left() -> None:
     f = Discrepancy(Tuning())
-    f.predict(np.zeros((1, DIM)), 0.3)
+    f.predict(np.zeros((1, DIM)), 0.3, 0.0)
     disc = np.zeros((3, DIM))
     extra, var_total, var_inc, _ = f.future(disc, np.array([0.0, 1.0, 3.0]))
     assert np.all(extra == 0)
     assert var_inc[0] == pytest.approx(0.0, abs=1e-12)
     assert var_total[0] == pytest.approx(f.P[ANGLE, ANGLE])
     assert np.all(np.diff(var_inc) > 0) and np.all(var_total >= var_inc)
+
+
+def test_the_distance_discrepancy_walks_while_the_vehicle_moves() -> None:
+    tu = Tuning()
+    f = Discrepancy(tu)
+    disc = np.zeros((1, DIM))
+    f.predict(disc, 2.0, 1.0)  # 2 s of motion
+    assert f.P[DIST, DIST] == pytest.approx(2.0 * tu.distance_walk_m**2)
+    f.predict(disc, 5.0, 0.0)  # at rest it does not walk
+    assert f.P[DIST, DIST] == pytest.approx(2.0 * tu.distance_walk_m**2)
+    f.predict(disc, 1.0, 0.25)  # a quarter of the particles move
+    assert f.P[DIST, DIST] == pytest.approx(2.25 * tu.distance_walk_m**2)

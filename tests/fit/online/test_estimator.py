@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -143,16 +144,19 @@ def test_before_roll_initiation_there_is_no_prediction() -> None:
 
 
 @pytest.mark.parametrize("bad", [{"update_s": 0.0}, {"update_s": float("nan")}, {"r_m": -1.0},
-                                 {"tuning": Tuning(particles=10)}])
+                                 {"tuning": Tuning(particles=10)}, {"position_sd_m": 0.0},
+                                 {"angle_sd_rad": float("nan")}])
 def test_a_config_out_of_range_is_refused(bad: dict[str, object]) -> None:
     with pytest.raises(OnlineError, match="online estimator: "):
         OnlineConfig(**{"r_m": 1.0, "k_m": 0.7, **bad})  # type: ignore[arg-type]
 
 
-def _angle_run(t: np.ndarray, theta: np.ndarray) -> OnlineEstimator:
+def _angle_run(t: np.ndarray, theta: np.ndarray,
+               config: OnlineConfig | None = None) -> OnlineEstimator:
     """The estimator over roll angles alone (the clock ticked between them, as a replay
-    does), for the model motion of `test_rest_is_not_absorbing`."""
-    est = OnlineEstimator(_told())
+    does), for the model motion of `test_rest_is_not_absorbing` (told ``config``, else
+    `_told`)."""
+    est = OnlineEstimator(config or _told())
     last = 0.0
     for ti, thi in zip(t.tolist(), theta.tolist(), strict=True):
         for tick in np.arange(last + 0.01, ti - 1e-6, 0.01):
@@ -208,3 +212,27 @@ def test_a_vehicle_creeping_on_an_edge_is_not_at_rest() -> None:
         est.push_roll_rate(ti, wi)
     first_rest = next(e.t_s for e in est.estimates if e.phase == Phase.REST)
     assert tf + 1.3 + 0.5 - 0.02 <= first_rest <= tf + 1.3 + 0.7
+
+
+def test_a_stated_position_error_is_the_one_used() -> None:
+    # the model's roll read as angles every 0.1 s to 2 s, then one position 1 m ahead of the
+    # model's: told it is good to 0.05 m, the distance estimate moves nearly all the way to
+    # it; told 1 m, under half; told nothing, as told the 0.3 m taken where none is stated
+    sol = _model_roll()
+    t = np.round(np.arange(0.1, 2.05, 0.1), 3)
+    theta = np.asarray(history(sol, t).theta_rad)
+    d_ahead = float(np.asarray(history(sol, np.array([2.0])).d_m)[0]) + 1.0
+
+    def moved(stated: float | None) -> float:
+        at = []
+        for position in (False, True):
+            est = _angle_run(t, theta, replace(_told(), position_sd_m=stated))
+            if position:
+                est.push_position(2.0, d_ahead)
+            est.tick(2.0)
+            at.append(_by_time(est.estimates)[2.0].distance_m)
+        return at[1] - at[0]
+
+    tight, loose, default = moved(0.05), moved(1.0), moved(None)
+    assert 0.8 < tight <= 1.0 and 0.0 < loose < 0.6 and loose < default < tight
+    assert default == pytest.approx(moved(Tuning().position_sd_m), abs=1e-12)
