@@ -1,11 +1,12 @@
-"""ingest.events: the running integral of the roll rate."""
+"""ingest.events: the running integral of the roll rate, the roll angle measured by a time."""
 
 from __future__ import annotations
 
 import numpy as np
 from scipy.integrate import cumulative_trapezoid
 
-from ingest.events import running_integral
+from ingest.events import measured_roll_angle, running_integral
+from ingest.record import Channel, RollInitiation, TestRecord
 
 
 def test_the_running_integral_is_scipys_cumulative_trapezoid() -> None:
@@ -17,3 +18,21 @@ def test_the_running_integral_is_scipys_cumulative_trapezoid() -> None:
     ramp = running_integral(np.full(11, 2.0), np.linspace(0.0, 1.0, 11))
     np.testing.assert_allclose(ramp, 2.0 * np.linspace(0.0, 1.0, 11), rtol=1e-15)
     assert running_integral(np.array([5.0]), np.array([1.0])).tolist() == [0.0]
+
+
+def test_the_measured_roll_angle_is_the_latest_reading() -> None:
+    # roll angles that rock back (90°, 120°, then 100°): what was measured by a time is the
+    # latest reading, not the largest; before the first, the angle at roll initiation; with a
+    # roll rate, its integral from that angle
+    angles = Channel(np.array([1.0, 1.5, 2.0]), np.radians([90.0, 120.0, 100.0]), "rad", "video")
+    rec = TestRecord("X", roll_initiation=RollInitiation(0.5, roll_angle_rad=0.3),
+                     roll_angle=angles)
+    at = measured_roll_angle(rec)
+    np.testing.assert_allclose(at(np.array([0.2, 0.6, 1.2, 1.7, 3.0])),
+                               [0.3, np.radians(90.0), np.radians(120.0), np.radians(100.0),
+                                np.radians(100.0)], rtol=1e-15)
+    rate = Channel(np.linspace(0.5, 1.5, 101), np.full(101, 2.0), "rad/s", "sensor")
+    with_rate = TestRecord("X", roll_initiation=RollInitiation(0.5, roll_angle_rad=0.3),
+                           roll_rate=rate)
+    np.testing.assert_allclose(measured_roll_angle(with_rate)(np.array([0.0, 0.5, 1.0])),
+                               [0.3, 1.3, 2.3], rtol=1e-12)

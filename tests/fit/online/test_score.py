@@ -1,0 +1,41 @@
+"""fit.online.score: the estimates against the truth."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from fit.model import Phase
+from fit.online import Estimate
+from fit.online.score import score
+
+
+def _estimate(t_s: float, thetaf_rad: float, thetaf_sd_rad: float, phase: Phase) -> Estimate:
+    return Estimate(t_s=t_s, phase=phase, df_m=20.0, df_sd_m=1.0, thetaf_rad=thetaf_rad,
+                    thetaf_sd_rad=thetaf_sd_rad, tf_s=3.0, tf_sd_s=0.1, speed_m_s=0.0,
+                    distance_m=0.0, roll_rate_rad_s=0.0, roll_angle_rad=0.0, f_s=0.5,
+                    h1_m=0.4, h2_m=0.4, trip_s=0.0, first_contact_s=0.1, peak_s=0.5)
+
+
+def test_theta_f_below_the_measured_angle_counts_the_reading_error() -> None:
+    # θf = 10 ± 0.01 rad against an angle measured at 10.05 rad: 5 SDs of θf below it, but
+    # within 2 SDs once a 0.03 rad reading error of the measured angle is counted too
+    ests = [_estimate(0.1 * i, 10.0, 0.01, Phase.ROLLING) for i in range(1, 11)]
+
+    def measured(t: np.ndarray) -> np.ndarray:
+        return np.full(t.shape, 10.05)
+
+    assert score(ests, 0.0, 20.0, 10.0, 2.0, measured).below_measured == 10
+    assert score(ests, 0.0, 20.0, 10.0, 2.0, measured, angle_sd_rad=0.03).below_measured == 0
+    assert score(ests, 0.0, 20.0, 10.0, 2.0, measured, angle_sd_rad=0.02).below_measured == 10
+
+
+def test_bands_and_the_first_rest() -> None:
+    # half the estimates hold the final θf within 1 SD, all within 2; rest first declared at
+    # 0.8 s against a true rest at 1.0 s
+    ests = [_estimate(0.1 * i, 10.0 + (0.015 if i % 2 else 0.005), 0.01,
+                      Phase.REST if i >= 8 else Phase.ROLLING) for i in range(1, 11)]
+    s = score(ests, 0.0, 20.0, 10.0, 1.0, lambda t: np.zeros(t.shape))
+    assert (s.band1_thetaf, s.band2_thetaf, s.band1_df) == (0.5, 1.0, 1.0)
+    assert s.rest_declared_s == pytest.approx(-0.2)
+    assert s.worst_half_thetaf == pytest.approx(0.0015)
