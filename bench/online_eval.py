@@ -9,7 +9,8 @@ input kind, ``--n`` to take the first N seeds of a split, ``--jobs`` worker proc
 Prints a row per test and a summary per input kind against the criteria: the worst error of
 df and θf from half-time, how often the 1-σ and 2-σ bands hold the final values, θf at rest,
 when rest is declared against the true rest, estimates whose θf is 2 SDs below the angle
-already reached, and the speed against real time.
+measured by then, the speed against real time, and θf's signed error at half-time against
+the yardstick line's.
 """
 
 from __future__ import annotations
@@ -53,6 +54,10 @@ class Result:
     real_time: float
     yardstick: float
     hindsight: float
+    half_bias: float
+    """θf's relative error (signed) at half the rest time."""
+    line_half_bias: float
+    """The same of the line through the true roll rate since the peak (`line_thetaf`)."""
 
     def row(self) -> str:
         """A table row."""
@@ -82,14 +87,36 @@ def physics_one(seed: int, kind: str, tuning: Tuning | None = None) -> Result:
     run = test.run
     s = score(est.estimates, 0.0, float(run.d_m[-1]), float(run.theta_rad[-1]), run.rest_s,
               measured_roll_angle(rec), angle_sd_rad=angle_error(rec))
-    return Result(rec.test_id, kind, s, float(run.theta_rad[-1]), span / elapsed,
-                  yardstick(test), yardstick(test, hindsight=True))
+    thf = float(run.theta_rad[-1])
+    half = 0.5 * run.rest_s
+    at_half = min(est.estimates, key=lambda e: abs(e.t_s - half))
+    line = line_thetaf(test, half)
+    return Result(rec.test_id, kind, s, thf, span / elapsed,
+                  yardstick(test), yardstick(test, hindsight=True), at_half.thetaf_rad / thf - 1,
+                  float("nan") if line is None else line / thf - 1)
 
 
 def angle_error(rec: TestRecord) -> float:
     """The error of the roll angle measured in ``rec`` (`ingest.events.measured_roll_angle`),
-    rad: the estimator's reading error of a roll angle, or 0 for an integrated roll rate."""
-    return 0.0 if rec.roll_rate is not None else Tuning().angle_sd_rad
+    rad: the roll angle's stated reading error (else the estimator's), or 0 for an integrated
+    roll rate."""
+    if rec.roll_rate is not None or rec.roll_angle is None:
+        return 0.0
+    return rec.roll_angle.error_sd or Tuning().angle_sd_rad
+
+
+def line_thetaf(test: PhysicsTest, t_s: float, hindsight: bool = False) -> float | None:
+    """θf from a line through the true roll rate (no noise, every sample) since the peak, by
+    ``t_s`` (``hindsight``: to rest): the true angle at ``t_s`` + ω²/(2·|slope|), rad; None
+    with under 20 samples since the peak."""
+    run = test.run
+    span = (run.t_s >= test.peak_s) & (run.t_s <= (run.rest_s if hindsight else t_s))
+    if span.sum() < 20:
+        return None
+    slope = np.polyfit(run.t_s[span], run.omega_rad_s[span], 1)[0]
+    i = int(np.searchsorted(run.t_s, t_s))
+    w = max(float(run.omega_rad_s[i]), 0.0)
+    return float(run.theta_rad[i] + w * w / (2 * max(-slope, 1e-3)))
 
 
 def yardstick(test: PhysicsTest, hindsight: bool = False) -> float:
@@ -102,14 +129,9 @@ def yardstick(test: PhysicsTest, hindsight: bool = False) -> float:
     run = test.run
     worst = 0.0
     for t in np.arange(0.5 * run.rest_s, run.rest_s, 0.1):
-        span = (run.t_s >= test.peak_s) & (run.t_s <= (run.rest_s if hindsight else t))
-        if span.sum() < 20:
-            continue
-        slope = np.polyfit(run.t_s[span], run.omega_rad_s[span], 1)[0]
-        i = int(np.searchsorted(run.t_s, t))
-        w = max(float(run.omega_rad_s[i]), 0.0)
-        thf = run.theta_rad[i] + w * w / (2 * max(-slope, 1e-3))
-        worst = max(worst, abs(thf / run.theta_rad[-1] - 1))
+        thf = line_thetaf(test, float(t), hindsight)
+        if thf is not None:
+            worst = max(worst, abs(thf / run.theta_rad[-1] - 1))
     return worst
 
 
@@ -131,6 +153,8 @@ def summary(kind: str, results: list[Result]) -> str:
     rest_rule = "1 % of the total" if kind == "rate" else "a quarter roll"
     line = np.mean([r.yardstick <= 0.10 for r in results])
     known = np.mean([r.hindsight <= 0.10 for r in results])
+    bias = np.median([r.half_bias for r in results])
+    line_bias = np.nanmedian([r.line_half_bias for r in results])
     return (f"**{kind}** ({n} tests): worst error of df and θf from half-time ≤ 10 % in "
             f"{worst:.0%}; 1-σ bands hold (median) df {np.median(b1[:, 0]):.0%}, θf "
             f"{np.median(b1[:, 1]):.0%} (lowest {b1[:, 0].min():.0%}, {b1[:, 1].min():.0%}); "
@@ -140,7 +164,8 @@ def summary(kind: str, results: list[Result]) -> str:
             f"θf 2 σ below the angle measured: {below}; speed (median) {speed:.0f}× real time. "
             f"Yardstick: a line through the true roll rate since the peak puts θf within 10 % "
             f"from half-time in {line:.0%}; the line through the whole roll, in hindsight, in "
-            f"{known:.0%}")
+            f"{known:.0%}. At half-time θf is off by {bias:+.0%} (median; the line since the "
+            f"peak: {line_bias:+.0%})")
 
 
 def physics(split: str, kinds: tuple[str, ...], n: int | None, jobs: int) -> None:
