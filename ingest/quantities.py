@@ -23,9 +23,10 @@ KIND_SI = {"time": "s", "length": "m", "speed": "m/s", "rate": "rad/s", "angle":
 """Kinds of quantity and their SI units."""
 
 
-def split(name: str, base: str) -> str | None:
-    """The unit named by ``name`` = ``base_<suffix>``, or None if it is not that quantity."""
-    if not name.startswith(base + "_"):
+def split(name: object, base: str) -> str | None:
+    """The unit named by ``name`` = ``base_<suffix>``, or None if it is not that quantity
+    (or not a string: a YAML key may be a number)."""
+    if not isinstance(name, str) or not name.startswith(base + "_"):
         return None
     return SUFFIX_UNITS.get(name[len(base) + 1:])
 

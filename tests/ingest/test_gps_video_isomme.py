@@ -150,6 +150,9 @@ def test_video_folder_bad_yaml(tmp_path: Path) -> None:
     (tmp_path / "test.yaml").write_text("test_id: X\nrest_distance: 12\n")
     with pytest.raises(IngestError, match="'rest_distance' has no unit"):
         read_video_folder(tmp_path)
+    (tmp_path / "test.yaml").write_text("test_id: X\nroll_initiation: {1: 2}\n")
+    with pytest.raises(IngestError, match="roll_initiation needs t_s"):
+        read_video_folder(tmp_path)
 
 
 def test_video_folder_stated_errors(tmp_path: Path) -> None:
@@ -174,6 +177,7 @@ def test_video_folder_stated_errors(tmp_path: Path) -> None:
     ("{distance: 1}", "errors: 'distance' has no unit"),
     ("{position_ft: 1}", "errors: position_ft: not a channel with a unit"),
     ("{roll_angle_ft: 1}", "errors: 'roll_angle_ft': ft is not a unit of angle"),
+    ("{1: 2}", "errors: 1: not a channel with a unit"),
 ])
 def test_video_folder_bad_errors(tmp_path: Path, errors: str, message: str) -> None:
     (tmp_path / "position.csv").write_text("t_s,distance_ft\n0,0\n")
