@@ -4,7 +4,8 @@ source: not made from the model the estimator assumes) and the 12 records in bag
 Run: ``.venv/bin/python bench/online_eval.py --physics eval`` (the evaluation split, the
 numbers we report), ``--physics dev`` (the development split, to calibrate on), ``--bags``
 (the 12 bags: it reads the generator's truth for the true phase times), ``--kind`` to take one
-input kind, ``--n`` to take the first N seeds of a split, ``--jobs`` worker processes.
+input kind, ``--n`` to take the first N seeds of a split, ``--jobs`` worker processes,
+``--figure PNG`` to draw the bands' coverage and the errors over the roll (`figure`).
 
 Prints a row per test and a summary per input kind against the criteria: the worst error of
 df and θf from half-time, how often the 1-σ and 2-σ bands hold the final values, θf at rest,
@@ -23,9 +24,10 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+import numpy.typing as npt
 
 from fit.model.units import rad_to_rolls
-from fit.online import Tuning
+from fit.online import Estimate, Tuning
 from fit.online.score import Score, score
 from ingest.events import measured_roll_angle
 from ingest.mcap_record import read_record
@@ -41,6 +43,7 @@ from ingest.synth.physics_tests import (
 )
 
 BAGS = Path(__file__).resolve().parents[1] / "bags"
+FloatArray = npt.NDArray[np.float64]
 
 
 @dataclass(frozen=True)
@@ -58,6 +61,9 @@ class Result:
     """θf's relative error (signed) at half the rest time."""
     line_half_bias: float
     """The same of the line through the true roll rate since the peak (`line_thetaf`)."""
+    trace: FloatArray
+    """At each of `TRACE_AT` (times over the true rest time): θf's and df's errors over
+    their SDs, and their relative errors (4 rows)."""
 
     def row(self) -> str:
         """A table row."""
@@ -93,7 +99,21 @@ def physics_one(seed: int, kind: str, tuning: Tuning | None = None) -> Result:
     line = line_thetaf(test, half)
     return Result(rec.test_id, kind, s, thf, span / elapsed,
                   yardstick(test), yardstick(test, hindsight=True), at_half.thetaf_rad / thf - 1,
-                  float("nan") if line is None else line / thf - 1)
+                  float("nan") if line is None else line / thf - 1,
+                  _trace(est.estimates, run.rest_s, thf, float(run.d_m[-1])))
+
+
+TRACE_AT = np.linspace(0.02, 1.2, 60)
+"""The times of `Result.trace`, as fractions of the true rest time."""
+
+
+def _trace(estimates: list[Estimate], rest_s: float, thf: float, df: float) -> FloatArray:
+    t = np.array([e.t_s for e in estimates])
+    picked = [estimates[int(np.argmin(np.abs(t - f * rest_s)))] for f in TRACE_AT]
+    return np.array([[(e.thetaf_rad - thf) / e.thetaf_sd_rad for e in picked],
+                     [(e.df_m - df) / e.df_sd_m for e in picked],
+                     [e.thetaf_rad / thf - 1 for e in picked],
+                     [e.df_m / df - 1 for e in picked]])
 
 
 def angle_error(rec: TestRecord) -> float:
@@ -168,8 +188,47 @@ def summary(kind: str, results: list[Result]) -> str:
             f"peak: {line_bias:+.0%})")
 
 
-def physics(split: str, kinds: tuple[str, ...], n: int | None, jobs: int) -> None:
-    """Evaluate one split of the physics tests."""
+def figure(results: list[Result], kinds: tuple[str, ...], title: str, path: Path) -> None:
+    """Per input kind, over the time since roll initiation (as a fraction of the true rest
+    time): the share of tests whose 1-σ and 2-σ bands hold the final θf and df, and the median
+    and 90th percentile of their relative errors. PNG at ``path``."""
+    import matplotlib
+    matplotlib.use("Agg")
+    from matplotlib.figure import Figure
+
+    fig = Figure(figsize=(4.2 * len(kinds), 6.4), layout="constrained")
+    axes = fig.subplots(2, len(kinds), squeeze=False, sharex=True)
+    for col, kind in enumerate(kinds):
+        tr = np.array([r.trace for r in results if r.kind == kind])
+        top, bottom = axes[0, col], axes[1, col]
+        top.axhspan(55, 85, color="0.9", label="1-σ target 55–85 %")
+        for row, name, colour in ((0, "θf", "C0"), (1, "df", "C1")):
+            z = np.abs(tr[:, row, :])
+            top.plot(TRACE_AT, 100 * np.mean(z <= 1, axis=0), color=colour, label=f"{name} 1 σ")
+            top.plot(TRACE_AT, 100 * np.mean(z <= 2, axis=0), color=colour, ls="--",
+                     label=f"{name} 2 σ")
+            err = 100 * np.abs(tr[:, row + 2, :])
+            bottom.plot(TRACE_AT, np.median(err, axis=0), color=colour,
+                        label=f"{name} median")
+            bottom.plot(TRACE_AT, np.percentile(err, 90, axis=0), color=colour, ls=":",
+                        label=f"{name} 90th percentile")
+        bottom.axhline(10, color="0.5", lw=0.8)
+        top.set(title=f"{kind} ({tr.shape[0]} tests)", ylim=(0, 102),
+                ylabel="tests whose band holds the final value, %")
+        bottom.set(ylim=(0, 60), xlabel="time since roll initiation / true rest time",
+                   ylabel="|error| of the prediction, %")
+        for ax in (top, bottom):
+            ax.axvline(0.5, color="0.5", lw=0.8)
+            ax.grid(alpha=0.3)
+    axes[0, 0].legend(fontsize=7, loc="lower left")
+    axes[1, 0].legend(fontsize=7, loc="upper right")
+    fig.suptitle(title)
+    fig.savefig(path, dpi=90)
+
+
+def physics(split: str, kinds: tuple[str, ...], n: int | None, jobs: int,
+            figure_path: Path | None = None) -> None:
+    """Evaluate one split of the physics tests (and draw `figure` at ``figure_path``)."""
     seeds = list(EVAL_SEEDS if split == "eval" else DEV_SEEDS)[:n]
     jobs_list = [(seed, kind) for kind in kinds for seed in seeds]
     with ProcessPoolExecutor(jobs) as pool:
@@ -181,6 +240,10 @@ def physics(split: str, kinds: tuple[str, ...], n: int | None, jobs: int) -> Non
     print()
     for kind in kinds:
         print(summary(kind, [r for r in results if r.kind == kind]) + "\n")
+    if figure_path is not None:
+        figure(results, kinds, f"Streaming estimator on the physics {split} split (seeds "
+               f"{seeds[0]}–{seeds[-1]}), SYNTHETIC", figure_path)
+        print(f"figure: {figure_path}")
 
 
 BAG_HEADER = ("| test | phase right | rolling declared − true peak | df, θf error then | "
@@ -228,9 +291,12 @@ def main() -> None:
     ap.add_argument("--detect-events", action="store_true",
                     help="bags: do not tell the estimator the trip, contact and speed")
     ap.add_argument("--jobs", type=int, default=2, help="worker processes (default 2)")
+    ap.add_argument("--figure", type=Path, metavar="PNG",
+                    help="physics: draw the bands' coverage and the errors over the roll")
     args = ap.parse_args()
     if args.physics:
-        physics(args.physics, (args.kind,) if args.kind else KINDS, args.n, args.jobs)
+        physics(args.physics, (args.kind,) if args.kind else KINDS, args.n, args.jobs,
+                args.figure)
     else:
         bags(args.detect_events, args.jobs)
 
