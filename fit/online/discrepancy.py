@@ -70,6 +70,11 @@ class Discrepancy:
         self.dist_q = tuning.distance_walk_m**2
         self.P = np.zeros((DIM, DIM))
         self.P[FAST, FAST] = self.fast_var
+        self.P_free = self.P.copy()
+        """The covariance without the censored observations (`truncate`), which each
+        censoring starts from: that the next quarter-roll step has not come by now implies it
+        had not come at the earlier updates (the roll goes forward), so each censoring
+        replaces the last instead of compounding it."""
         self._steps: dict[float, tuple[FloatArray, FloatArray]] = {}
 
     def predict(self, disc: FloatArray, dt: float, moving: float) -> FloatArray:
@@ -83,8 +88,11 @@ class Discrepancy:
                 self._steps.clear()
             self._steps[key] = self._step(dt)
         F, Q = self._steps[key]
+        walk = self.dist_q * dt * moving
         self.P = F @ self.P @ F.T + Q
-        self.P[DIST, DIST] += self.dist_q * dt * moving
+        self.P[DIST, DIST] += walk
+        self.P_free = F @ self.P_free @ F.T + Q
+        self.P_free[DIST, DIST] += walk
         return disc @ F.T
 
     def _step(self, dt: float) -> tuple[FloatArray, FloatArray]:
@@ -120,25 +128,35 @@ class Discrepancy:
         disc += innov[:, None] * K
         IKH = _EYE - K[:, None] * H
         self.P = IKH @ self.P @ IKH.T + (K[:, None] * K) * noise_var
+        K_free = self.P_free @ H / (float(H @ self.P_free @ H) + noise_var)
+        IKH = _EYE - K_free[:, None] * H
+        self.P_free = IKH @ self.P_free @ IKH.T + (K_free[:, None] * K_free) * noise_var
         return np.asarray(-0.5 * innov * innov / S - 0.5 * math.log(2 * math.pi * S))
 
     def truncate(self, disc: FloatArray, model_value: FloatArray, lower: float, upper: float,
                  H: FloatArray, noise_var: float) -> FloatArray:
         """Condition on a sample seen through ``H`` lying in [``lower``, ``upper``] (a censored
         observation: past the last quarter-roll step, the next not yet reached): each
-        particle's mean moves to its truncated normal's mean along the gain, the covariance
-        shrinks by the particles' mean variance factor (an assumed-density step); returns each
-        particle's log probability of the interval."""
+        particle's mean moves to its truncated normal's mean along the gain; the covariance is
+        the one without censoring (`P_free`) shrunk by the particles' mean variance factor of
+        the interval (an assumed-density step); returns each particle's log probability of
+        the interval."""
         S = self.innovation_var(H, noise_var)
         s = math.sqrt(S)
         mu = model_value + disc @ H
         a, b = (lower - mu) / s, (upper - mu) / s
         mass = np.maximum(ndtr(b) - ndtr(a), 1e-300)
         pa, pb = np.exp(-0.5 * a * a) / SQRT_2PI, np.exp(-0.5 * b * b) / SQRT_2PI
-        factor = np.clip(1 + (a * pa - b * pb) / mass - ((pa - pb) / mass) ** 2, 0.0, 1.0)
         K = self.P @ H / S
         disc += np.outer(s * (pa - pb) / mass, K)
-        self.P = self.P - np.outer(K, K) * S * (1.0 - float(factor.mean()))
+        S_free = float(H @ self.P_free @ H) + noise_var
+        s_free = math.sqrt(S_free)
+        a, b = (lower - mu) / s_free, (upper - mu) / s_free
+        inside = np.maximum(ndtr(b) - ndtr(a), 1e-300)
+        pa, pb = np.exp(-0.5 * a * a) / SQRT_2PI, np.exp(-0.5 * b * b) / SQRT_2PI
+        factor = np.clip(1 + (a * pa - b * pb) / inside - ((pa - pb) / inside) ** 2, 0.0, 1.0)
+        K_free = self.P_free @ H / S_free
+        self.P = self.P_free - np.outer(K_free, K_free) * S_free * (1.0 - float(factor.mean()))
         return np.asarray(np.log(mass))
 
     def future(self, disc: FloatArray, horizon_s: FloatArray

@@ -79,3 +79,23 @@ def test_the_distance_discrepancy_walks_while_the_vehicle_moves() -> None:
     assert f.P[DIST, DIST] == pytest.approx(2.0 * tu.distance_walk_m**2)
     f.predict(disc, 1.0, 0.25)  # a quarter of the particles move
     assert f.P[DIST, DIST] == pytest.approx(2.25 * tu.distance_walk_m**2)
+
+
+def test_a_censoring_replaces_the_last_instead_of_compounding() -> None:
+    # that the next quarter-roll step has not come is the same fact at every update: told it
+    # again with no time passed, the covariance stays the one it was told once (within what
+    # the means' moves into the interval change), not narrowed 20 times over
+    f = Discrepancy(Tuning())
+    f.predict(np.zeros((1, DIM)), 1.0, 1.0)
+    free = f.innovation_var(ANGLE_H, 0.0)
+    disc = np.zeros((2, DIM))
+    model = np.array([10.2, 10.3])
+    f.truncate(disc, model, 10.0, 10.5, ANGLE_H, 0.0)
+    once = f.P.copy()
+    for _ in range(20):
+        f.truncate(disc, model, 10.0, 10.5, ANGLE_H, 0.0)
+    np.testing.assert_allclose(f.P, once, rtol=1e-3, atol=1e-9)
+    assert 0.0 < f.innovation_var(ANGLE_H, 0.0) < free
+    # an exact reading still narrows both
+    f.update(disc, model, 10.25, ANGLE_H, 1e-4)
+    assert f.innovation_var(ANGLE_H, 0.0) < 1e-4 and f.P_free[ANGLE, ANGLE] < 1e-4
