@@ -70,11 +70,11 @@ class Discrepancy:
         self.dist_q = tuning.distance_walk_m**2
         self.P = np.zeros((DIM, DIM))
         self.P[FAST, FAST] = self.fast_var
-        self.P_free = self.P.copy()
+        self.P_free: FloatArray | None = None
         """The covariance without the censored observations (`truncate`), which each
         censoring starts from: that the next quarter-roll step has not come by now implies it
         had not come at the earlier updates (the roll goes forward), so each censoring
-        replaces the last instead of compounding it."""
+        replaces the last instead of compounding it. None until the first: it is `P`."""
         self._steps: dict[float, tuple[FloatArray, FloatArray]] = {}
 
     def predict(self, disc: FloatArray, dt: float, moving: float) -> FloatArray:
@@ -91,8 +91,9 @@ class Discrepancy:
         walk = self.dist_q * dt * moving
         self.P = F @ self.P @ F.T + Q
         self.P[DIST, DIST] += walk
-        self.P_free = F @ self.P_free @ F.T + Q
-        self.P_free[DIST, DIST] += walk
+        if self.P_free is not None:
+            self.P_free = F @ self.P_free @ F.T + Q
+            self.P_free[DIST, DIST] += walk
         return disc @ F.T
 
     def _step(self, dt: float) -> tuple[FloatArray, FloatArray]:
@@ -128,9 +129,10 @@ class Discrepancy:
         disc += innov[:, None] * K
         IKH = _EYE - K[:, None] * H
         self.P = IKH @ self.P @ IKH.T + (K[:, None] * K) * noise_var
-        K_free = self.P_free @ H / (float(H @ self.P_free @ H) + noise_var)
-        IKH = _EYE - K_free[:, None] * H
-        self.P_free = IKH @ self.P_free @ IKH.T + (K_free[:, None] * K_free) * noise_var
+        if self.P_free is not None:
+            K_free = self.P_free @ H / (float(H @ self.P_free @ H) + noise_var)
+            IKH = _EYE - K_free[:, None] * H
+            self.P_free = IKH @ self.P_free @ IKH.T + (K_free[:, None] * K_free) * noise_var
         return np.asarray(-0.5 * innov * innov / S - 0.5 * math.log(2 * math.pi * S))
 
     def truncate(self, disc: FloatArray, model_value: FloatArray, lower: float, upper: float,
@@ -149,6 +151,8 @@ class Discrepancy:
         pa, pb = np.exp(-0.5 * a * a) / SQRT_2PI, np.exp(-0.5 * b * b) / SQRT_2PI
         K = self.P @ H / S
         disc += np.outer(s * (pa - pb) / mass, K)
+        if self.P_free is None:
+            self.P_free = self.P.copy()
         S_free = float(H @ self.P_free @ H) + noise_var
         s_free = math.sqrt(S_free)
         a, b = (lower - mu) / s_free, (upper - mu) / s_free

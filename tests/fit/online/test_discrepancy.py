@@ -98,4 +98,5 @@ def test_a_censoring_replaces_the_last_instead_of_compounding() -> None:
     assert 0.0 < f.innovation_var(ANGLE_H, 0.0) < free
     # an exact reading still narrows both
     f.update(disc, model, 10.25, ANGLE_H, 1e-4)
+    assert f.P_free is not None
     assert f.innovation_var(ANGLE_H, 0.0) < 1e-4 and f.P_free[ANGLE, ANGLE] < 1e-4
