@@ -136,13 +136,16 @@ class Discrepancy:
         return np.asarray(-0.5 * innov * innov / S - 0.5 * math.log(2 * math.pi * S))
 
     def truncate(self, disc: FloatArray, model_value: FloatArray, lower: float, upper: float,
-                 H: FloatArray, noise_var: float) -> FloatArray:
+                 H: FloatArray, noise_var: float) -> tuple[FloatArray, FloatArray]:
         """Condition on a sample seen through ``H`` lying in [``lower``, ``upper``] (a censored
         observation: past the last quarter-roll step, the next not yet reached): each
         particle's mean moves to its truncated normal's mean along the gain; the covariance is
         the one without censoring (`P_free`) shrunk by the particles' mean variance factor of
-        the interval (an assumed-density step); returns each particle's log probability of
-        the interval."""
+        the interval (an assumed-density step). Returns each particle's log probability of
+        the interval before the step, and after it (what the Gaussian now kept inside it: the
+        next censoring's probability is weighed against that, so that a particle is
+        penalised for the probability it loses by moving toward the next step, not again for
+        the tail the Gaussian leaves outside)."""
         S = self.innovation_var(H, noise_var)
         s = math.sqrt(S)
         mu = model_value + disc @ H
@@ -161,7 +164,10 @@ class Discrepancy:
         factor = np.clip(1 + (a * pa - b * pb) / inside - ((pa - pb) / inside) ** 2, 0.0, 1.0)
         K_free = self.P_free @ H / S_free
         self.P = self.P_free - np.outer(K_free, K_free) * S_free * (1.0 - float(factor.mean()))
-        return np.asarray(np.log(mass))
+        s_after = math.sqrt(self.innovation_var(H, noise_var))
+        mu = model_value + disc @ H
+        kept = ndtr((upper - mu) / s_after) - ndtr((lower - mu) / s_after)
+        return np.asarray(np.log(mass)), np.log(np.maximum(kept, 1e-300))
 
     def future(self, disc: FloatArray, horizon_s: FloatArray
                ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:

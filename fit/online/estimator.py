@@ -318,6 +318,7 @@ class OnlineEstimator:
         else:
             self._note_angle(value)
             self._still.add(t_s, value)
+            p.censored = np.zeros_like(p.censored)  # the next interval
         p.reweight(self._disc.update(p.disc, model, value, h, noise))
         self._maybe_resample()
 
@@ -337,8 +338,10 @@ class OnlineEstimator:
             return False
         omega = float(np.dot(p.weights, st.omega_rad_s + p.disc @ RATE_H))
         noise = self.cfg.angle_error_rad**2 + (omega * self.tuning.angle_time_sd_s) ** 2
-        p.reweight(self._disc.truncate(p.disc, st.theta_rad, self._last_angle,
-                                       self._last_angle + QUARTER_RAD, ANGLE_H, noise))
+        logp, kept = self._disc.truncate(p.disc, st.theta_rad, self._last_angle,
+                                         self._last_angle + QUARTER_RAD, ANGLE_H, noise)
+        p.reweight(logp - p.censored)
+        p.censored = kept
         return self._maybe_resample()
 
     def _maybe_resample(self) -> bool:

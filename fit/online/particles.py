@@ -73,6 +73,9 @@ class Particles:
         angle0: each particle's roll-angle discrepancy when its model began to roll, rad (its
             current one while it is airborne or sliding): a position sees r per radian of
             the angle discrepancy since then (`distance`).
+        censored: each particle's log probability of the quarter-roll interval it was last
+            censored to, after that step (`fit.online.discrepancy.Discrepancy.truncate`; 0
+            after a roll angle: a new interval).
         traj: each particle's closed form.
     """
 
@@ -85,6 +88,7 @@ class Particles:
         self.logw = np.zeros(x.shape[0])
         self.disc = np.zeros((x.shape[0], disc_dim))
         self.angle0 = np.zeros(x.shape[0])
+        self.censored = np.zeros(x.shape[0])
         self.traj = Trajectories.of(self._solve(x)[0])
 
     def follow(self, st: State) -> None:
@@ -209,6 +213,7 @@ class Particles:
         disc[:, DIST] += now.d_m[idx] - after.d_m  # and ANGLE − angle0 as it was
         self.x, self.disc = x, disc
         self.angle0 = self.angle0[idx] + now.theta_rad[idx] - after.theta_rad
+        self.censored = self.censored[idx]
         self.logw = np.zeros(n)
 
 

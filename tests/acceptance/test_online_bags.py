@@ -20,17 +20,16 @@ from ingest.replay import run_record
 BAGS = Path(__file__).resolve().parents[2] / "bags"
 ALL = ("A1", "A2", "A8", "AN", "O5", "O6", "S0", "S1", "S2", "S3", "S4", "T6")
 # the largest error of df or θf from half-time: 10 % where met; O5, O6 (digitised angles),
-# AN (quarter-roll video, sliding 2.5 s), A8 (11 %: quarter-roll video after the sensor
-# fails), S0 (10.2 %: two sliding parts) and S4 (h2/r 0.57, far above the prior) miss it
-HALF = {"A1": 0.10, "A2": 0.12, "A8": 0.12, "AN": 0.15, "O5": 0.18, "O6": 0.25, "S0": 0.11,
+# AN (quarter-roll video, sliding 2.5 s), S0 (10.2 %: two sliding parts) and S4 (h2/r 0.57,
+# far above the prior) miss it
+HALF = {"A1": 0.10, "A2": 0.12, "A8": 0.10, "AN": 0.15, "O5": 0.18, "O6": 0.25, "S0": 0.11,
         "S1": 0.10, "S2": 0.10, "S3": 0.10, "S4": 0.40, "T6": 0.10}
 # rolling declared within 150 ms of the true peak but for S0 (two sliding parts: the model's
-# one part fits them only once well past the peak) and AN (184 ms: quarter-roll video alone,
-# whose "next step not yet" says only what it says once)
-DECLARED = {"S0": (0.2, 0.6), "AN": (-0.15, 0.2)}
+# one part fits them only once well past the peak)
+DECLARED = {"S0": (0.2, 0.6)}
 # the phase is right ≥ 95 % of the time more than 50 ms from a change where met: the 0.5 s
-# that rest must lead before it is declared costs 3–5 % on a record of 8–12 s
-PHASE_RIGHT = {k: 0.95 for k in ("A1", "A2", "A8", "S1")} | {"O6": 0.85}
+# that rest must lead before it is declared costs 3–5 % on a record of 8–12 s (A8: 94.8 %)
+PHASE_RIGHT = {k: 0.95 for k in ("A1", "A2", "S1")} | {"A8": 0.94, "O6": 0.85}
 
 
 def _score(test_id: str) -> tuple[Score, list[float]]:

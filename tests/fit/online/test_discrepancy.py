@@ -49,13 +49,20 @@ def test_truncation_moves_the_mean_into_the_interval() -> None:
     disc = np.zeros((2, DIM))
     model = np.array([10.0, 11.0])  # one particle inside [10, 10.5], one above it
     S = f.innovation_var(ANGLE_H, noise)
-    logp = f.truncate(disc, model, 10.0, 10.5, ANGLE_H, noise)
+    logp, kept = f.truncate(disc, model, 10.0, 10.5, ANGLE_H, noise)
     s = math.sqrt(S)
     assert logp == pytest.approx(np.log(norm.cdf((10.5 - model) / s)
                                         - norm.cdf((10.0 - model) / s)))
     after = model + disc[:, ANGLE]
     assert 10.0 < after[0] < 10.5 and after[1] < 11.0
-    assert f.innovation_var(ANGLE_H, noise) < S
+    S_after = f.innovation_var(ANGLE_H, noise)
+    assert S_after < S
+    # what the Gaussian after the step keeps inside the interval: the baseline the next
+    # censoring's probability is measured against (its weight is the change since)
+    s_after = math.sqrt(S_after)
+    assert kept == pytest.approx(np.log(norm.cdf((10.5 - after) / s_after)
+                                        - norm.cdf((10.0 - after) / s_after)))
+    assert np.all(kept > logp) and np.all(kept < 0)
 
 
 def test_the_future_roll_variance_grows_with_the_time_left() -> None:
