@@ -27,7 +27,7 @@ import numpy as np
 import numpy.typing as npt
 
 from fit.model.units import rad_to_rolls
-from fit.online import Estimate, Tuning
+from fit.online import Estimate, OnlineEstimator, Tuning
 from fit.online.score import Score, score
 from ingest.events import measured_roll_angle
 from ingest.mcap_record import read_record
@@ -92,7 +92,7 @@ def physics_one(seed: int, kind: str, tuning: Tuning | None = None) -> Result:
     span = est.estimates[-1].t_s - est.estimates[0].t_s
     run = test.run
     s = score(est.estimates, 0.0, float(run.d_m[-1]), float(run.theta_rad[-1]), run.rest_s,
-              measured_roll_angle(rec), angle_sd_rad=angle_error(rec))
+              measured_roll_angle(rec), angle_sd_rad=angle_error(rec, est))
     thf = float(run.theta_rad[-1])
     half = 0.5 * run.rest_s
     at_half = min(est.estimates, key=lambda e: abs(e.t_s - half))
@@ -116,13 +116,11 @@ def _trace(estimates: list[Estimate], rest_s: float, thf: float, df: float) -> F
                      [e.df_m / df - 1 for e in picked]])
 
 
-def angle_error(rec: TestRecord) -> float:
+def angle_error(rec: TestRecord, est: OnlineEstimator) -> float:
     """The error of the roll angle measured in ``rec`` (`ingest.events.measured_roll_angle`),
-    rad: the roll angle's stated reading error (else the estimator's), or 0 for an integrated
-    roll rate."""
-    if rec.roll_rate is not None or rec.roll_angle is None:
-        return 0.0
-    return rec.roll_angle.error_sd or Tuning().angle_sd_rad
+    rad: the reading error ``est`` took for its roll angles, or 0 for an integrated roll
+    rate."""
+    return 0.0 if rec.roll_rate is not None else est.cfg.angle_error_rad
 
 
 def line_thetaf(test: PhysicsTest, t_s: float, hindsight: bool = False) -> float | None:
@@ -261,7 +259,7 @@ def bag_one(path: Path, detect: bool) -> str:
     est = run_record(rec, use_given_events=not detect)
     times = (truth["t1_s"], truth["t2_s"], truth["tf_s"])
     s = score(est.estimates, t0, rec.rest_distance_m, rec.total_roll_rad, truth["tf_s"],
-              measured_roll_angle(rec), times, truth["t2_s"], angle_error(rec))
+              measured_roll_angle(rec), times, truth["t2_s"], angle_error(rec, est))
     declared = ("never" if s.rolling_declared_s is None
                 else f"{1000 * s.rolling_declared_s:+.0f} ms")
     return (f"| {rec.test_id} | {100 * s.phase_right:.1f} % | {declared} | "

@@ -58,6 +58,12 @@ def position_h(r_m: float) -> FloatArray:
     return DIST_H + r_m * ANGLE_H
 
 
+def _conditioned(P: FloatArray, K: FloatArray, H: FloatArray, noise_var: float) -> FloatArray:
+    """The covariance ``P`` after a sample seen through ``H`` with gain ``K`` (Joseph form)."""
+    IKH = _EYE - K[:, None] * H
+    return np.asarray(IKH @ P @ IKH.T + (K[:, None] * K) * noise_var)
+
+
 class Discrepancy:
     """The discrepancy filter's covariance (common to the particles) and its steps, which
     move the particles' means (N × `DIM`)."""
@@ -127,12 +133,10 @@ class Discrepancy:
         K = self.P @ H / S
         innov = y - (model_value + disc @ H)
         disc += innov[:, None] * K
-        IKH = _EYE - K[:, None] * H
-        self.P = IKH @ self.P @ IKH.T + (K[:, None] * K) * noise_var
+        self.P = _conditioned(self.P, K, H, noise_var)
         if self.P_free is not None:
             K_free = self.P_free @ H / (float(H @ self.P_free @ H) + noise_var)
-            IKH = _EYE - K_free[:, None] * H
-            self.P_free = IKH @ self.P_free @ IKH.T + (K_free[:, None] * K_free) * noise_var
+            self.P_free = _conditioned(self.P_free, K_free, H, noise_var)
         return np.asarray(-0.5 * innov * innov / S - 0.5 * math.log(2 * math.pi * S))
 
     def truncate(self, disc: FloatArray, model_value: FloatArray, lower: float, upper: float,

@@ -153,10 +153,8 @@ def _channel(series: ins.Series, unit: str, source: str) -> Channel:
     return Channel(series.t_s, series.values, unit, source, error_sd=series.error_sd)
 
 
-def _yaml(test: PhysicsTest, kind: str, origin_s: float) -> dict[str, Any]:
+def _yaml(test: PhysicsTest, origin_s: float, errors: dict[str, float]) -> dict[str, Any]:
     c = test.case
-    pos = test.digitised_positions if kind == "digitised" else test.positions
-    angle = test.digitised_angles.error_sd if kind == "digitised" else None
     return {
         "test_id": test.test_id,
         "vehicle": {"name": "physics cross-section", "r_ft": round(m_to_ft(c.r_m), 4),
@@ -171,17 +169,18 @@ def _yaml(test: PhysicsTest, kind: str, origin_s: float) -> dict[str, Any]:
         "first_contact_s": round(test.run.first_contact_s, 4),
         "rest_distance_ft": round(m_to_ft(float(test.run.d_m[-1])), 2),
         "total_roll_rolls": round(rad_to_rolls(float(test.run.theta_rad[-1])), 4),
-        "errors": wr.stated_errors(pos.error_sd, angle),
+        "errors": errors,
     }
 
 
 def _write_folder(folder: Path, test: PhysicsTest, kind: str, origin_s: float) -> None:
     folder.mkdir(parents=True)
-    wr.write_yaml(folder / "test.yaml", _yaml(test, kind, origin_s if kind == "rate" else 0.0))
     pos = test.digitised_positions if kind == "digitised" else test.positions
+    ang = {"rate": None, "video": test.video_angles, "digitised": test.digitised_angles}[kind]
+    errors = wr.stated_errors(pos.error_sd, None if ang is None else ang.error_sd)
+    wr.write_yaml(folder / "test.yaml", _yaml(test, origin_s if kind == "rate" else 0.0, errors))
     wr.write_csv(folder / "position.csv", "t_s,distance_ft", pos.t_s, m_to_ft(pos.values), 2)
-    if kind != "rate":
-        ang = test.video_angles if kind == "video" else test.digitised_angles
+    if ang is not None:
         wr.write_csv(folder / "roll_angle.csv", "t_s,roll_angle_deg", ang.t_s,
                      rad_to_deg(ang.values), 2)
 
