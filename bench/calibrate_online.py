@@ -16,6 +16,7 @@ import argparse
 import itertools
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import replace
+from typing import Any
 
 import numpy as np
 from online_eval import physics_one
@@ -46,7 +47,8 @@ def main() -> None:
     print("|" + "---|" * (len(names) + 8))
     with ProcessPoolExecutor(args.jobs) as pool:
         for combo in itertools.product(*values):
-            tuning = replace(Tuning(), **dict(zip(names, combo, strict=True)))
+            changed: dict[str, Any] = dict(zip(names, combo, strict=True))
+            tuning = replace(Tuning(), **changed)
             jobs = [(seed, kind) for kind in kinds for seed in seeds]
             results = list(pool.map(physics_one, *zip(*jobs, strict=True),
                                     [tuning] * len(jobs)))

@@ -67,7 +67,8 @@ def raw_values(data: npt.NDArray[np.uint8], signal: Signal) -> IntArray:
         window = np.pad(window, ((0, 0), (0, 8 - window.shape[1])))
     words = np.ascontiguousarray(window, dtype=np.uint8)
     value = words.view("<u8" if little else ">u8").reshape(-1)
-    raw = ((value >> np.uint64(shift)) & np.uint64((1 << length) - 1)).astype(np.int64)
+    raw: npt.NDArray[np.int64] = (
+        (value >> np.uint64(shift)) & np.uint64((1 << length) - 1)).astype(np.int64)
     if signal.is_signed:
         raw = np.where(raw >= (1 << (length - 1)), raw - (1 << length), raw)
     return raw

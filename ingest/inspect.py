@@ -9,8 +9,13 @@ from ingest.clock import ABSOLUTE_CLOCK_S, NS_PER_S, origin_utc
 from ingest.events import EventOptions, detect_events
 from ingest.record import SampleFlag, TestRecord
 
-_UNIT_SHOW = {"rad/s": ("deg/s", rad_to_deg), "rad": ("deg", rad_to_deg),
-              "m": ("ft", m_to_ft), "m/s": ("mph", m_s_to_mph)}
+_UNIT_SHOW: dict[str, tuple[str, Callable[[float], float]]] = {
+    "rad/s": ("deg/s", rad_to_deg), "rad": ("deg", rad_to_deg), "m": ("ft", m_to_ft),
+    "m/s": ("mph", m_s_to_mph)}
+
+
+def _same(x: float) -> float:
+    return x
 
 
 def _opt(value: float | None, fmt: str, convert: Callable[[float], float] = float) -> str:
@@ -41,7 +46,7 @@ def describe_record(record: TestRecord, events: EventOptions = EventOptions()) -
     lines.append("channels:" + ("  (flag times from roll initiation)" if t0 is not None
                                 else "  (flag times on the record's clock)"))
     for name, ch in record.channels().items():
-        show_unit, conv = _UNIT_SHOW.get(ch.unit, (ch.unit, lambda x: x))
+        show_unit, conv = _UNIT_SHOW.get(ch.unit, (ch.unit, _same))
         good = ch.usable
         rng = (f"{conv(float(ch.values[good].min())):.4g} to "
                f"{conv(float(ch.values[good].max())):.4g} {show_unit}" if good.any()

@@ -46,9 +46,9 @@ FloatArray = npt.NDArray[np.float64]
 SQRT_2PI = math.sqrt(2 * math.pi)
 DIM = 5
 FAST, SLOW, SLOPE, ANGLE, DIST = range(DIM)
-RATE_H = np.array([1.0, 1.0, 0.0, 0.0, 0.0])
-ANGLE_H = np.array([0.0, 0.0, 0.0, 1.0, 0.0])
-DIST_H = np.array([0.0, 0.0, 0.0, 0.0, 1.0])
+RATE_H: FloatArray = np.array([1.0, 1.0, 0.0, 0.0, 0.0])
+ANGLE_H: FloatArray = np.array([0.0, 0.0, 0.0, 1.0, 0.0])
+DIST_H: FloatArray = np.array([0.0, 0.0, 0.0, 0.0, 1.0])
 _EYE = np.eye(DIM)
 
 

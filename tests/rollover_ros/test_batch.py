@@ -24,6 +24,7 @@ from rollover_ros.batch.report import paper_column
 from rollover_ros.batch.run import INDEX, SUMMARY, SUMMARY_PARQUET, run_batch
 from rollover_ros.batch.task import REPORT_FILE, Row
 from rollover_ros.cli import main
+from tests.terminal import as_in_a_terminal
 
 BAGS = Path(__file__).resolve().parents[2] / "bags"
 
@@ -190,7 +191,8 @@ def test_an_interrupted_batch_resumed_has_every_test_once(tmp_path: Path) -> Non
     code = "import sys; from rollover_ros.cli import main; sys.exit(main())"
     proc = subprocess.Popen([sys.executable, "-c", code, "batch", str(programme), "-o",
                              str(out), "--workers", "1", "--no-estimate"],
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            preexec_fn=as_in_a_terminal)
     deadline = time.monotonic() + 120
     while len(list(out.glob("*/row.json"))) < 2 and time.monotonic() < deadline:
         assert proc.poll() is None, proc.communicate()

@@ -13,6 +13,7 @@ from pathlib import Path
 import pytest
 
 from fit.present.atomic import atomic_output, write_text_atomic
+from tests.terminal import as_in_a_terminal
 
 
 def test_an_output_gets_the_mode_the_umask_gives(tmp_path: Path) -> None:
@@ -54,7 +55,8 @@ def test_a_signal_while_writing_leaves_no_temporary_file(tmp_path: Path, sig: in
     entry = "import sys; from rollover_ros.cli import main; sys.exit(main())"
     proc = subprocess.Popen([sys.executable, "-c", entry, "ingest",
                              str(bags / "S1" / "can.asc"), "--dbc", "rr3k", "-o",
-                             str(tmp_path / "out.mcap")], stderr=subprocess.PIPE, text=True)
+                             str(tmp_path / "out.mcap")], stderr=subprocess.PIPE, text=True,
+                            preexec_fn=as_in_a_terminal)
     deadline = time.monotonic() + 60
     while not list(tmp_path.glob(".out.mcap.*.tmp")) and time.monotonic() < deadline:
         if proc.poll() is not None:
