@@ -29,14 +29,13 @@ from fit.online.config import OnlineConfig
 from fit.online.discrepancy import ANGLE_H, DIM, RATE_H, Discrepancy, position_h
 from fit.online.estimate import Estimate
 from fit.online.particles import V0, Particles
-from fit.online.phase import AngleStillness, PhaseLabel
+from fit.online.phase import QUARTER_RAD, AngleStillness, PhaseLabel
 from fit.online.predict import predict
 from fit.online.screen import Counters, Screen
 from fit.online.trajectory import REST, State
 from fit.online.trip import BeforeTrip
 
 NAN = float("nan")
-QUARTER_RAD = math.pi / 2
 STEP_TOLERANCE_RAD = math.radians(0.5)
 """Roll angles all within this of a multiple of a quarter roll are quarter-roll steps."""
 
@@ -378,9 +377,11 @@ class OnlineEstimator:
             state = self._at(t_s)
         rate_live = t_s - self._last_rate_s <= self.tuning.fast_tau_s
         self._p.follow(state)
+        # a measured roll rate says whether the vehicle is still; angles, only without one
+        still = 1.0 if rate_live else self._still.probability(t_s, bool(self._stepped))
         pr = predict(self._p, self._disc, state, rel, self.cfg.r_m,
                      self.tuning.sensor_rest_rate_rad_s, self.tuning.decel_factor, rate_live,
-                     self._still.probability(t_s, bool(self._stepped)))
+                     still)
         phase = self.label.update(t_s, pr.phase_probability)
         contact = self.cfg.first_contact_s
         if contact is None and Phase.SLIDING in self.label.first_s:

@@ -23,6 +23,9 @@ from scipy.special import ndtr
 
 from fit.model import Phase
 
+QUARTER_RAD = math.pi / 2
+"""A quarter roll, rad: the spacing of quarter-roll video angles."""
+
 
 class PhaseLabel:
     """The label and the times it first took each phase (s, on the input clock)."""
@@ -57,29 +60,40 @@ class PhaseLabel:
 
 
 class AngleStillness:
-    """What the roll angles of the last `window_s` say about rest: the probability that the
-    roll rate over the window is below `rest_rate_rad_s` (rad/s), from the slope of a
-    least-squares line through the window's angles and its SD for a reading error of
-    `angle_sd_rad` (rad). Quarter-roll steps (video) carry no slope: a step within the window
-    says the vehicle moved (0), none says nothing (1). Fewer than three angles in the window
-    say nothing (1)."""
+    """What the roll angles say about rest: the probability that the vehicle rolls at under
+    `rest_rate_rad_s` (rad/s).
+
+    Angles read at regular times (digitised): from the slope of a least-squares line through
+    the angles of the last `window_s` and its SD for a reading error of `angle_sd_rad` (rad);
+    fewer than three angles in the window say nothing (1).
+
+    Quarter-roll steps (video) carry no slope, only that the next step has not come: since
+    the last step, Δt s ago, the vehicle has rolled less than a quarter roll, so its mean
+    roll rate is under a quarter roll / Δt. With every rate up to that equally likely, the
+    probability that it is under the rest rate is rest rate · Δt / quarter roll (at most 1):
+    a still vehicle and one creeping at the rest rate look the same for 9 s.
+    """
 
     def __init__(self, window_s: float, rest_rate_rad_s: float, angle_sd_rad: float) -> None:
         self.window_s = window_s
         self.rest_rate_rad_s = rest_rate_rad_s
         self.angle_sd_rad = angle_sd_rad
         self._angles: deque[tuple[float, float]] = deque()
+        self._last_s = -math.inf
 
     def add(self, t_s: float, angle_rad: float) -> None:
         """A roll angle used by the estimator (s on the input clock, rad)."""
         self._angles.append((t_s, angle_rad))
+        self._last_s = t_s
 
     def probability(self, t_s: float, stepped: bool) -> float:
-        """P(the roll rate over the window ending at ``t_s`` is below the rest rate)."""
+        """P(the roll rate at ``t_s`` is below the rest rate); ``stepped``: the angles are
+        quarter-roll steps."""
+        if stepped:
+            since = t_s - self._last_s
+            return min(1.0, self.rest_rate_rad_s * since / QUARTER_RAD) if since >= 0 else 0.0
         while self._angles and self._angles[0][0] < t_s - self.window_s - 1e-9:
             self._angles.popleft()
-        if stepped:
-            return 0.0 if self._angles else 1.0
         if len(self._angles) < 3:
             return 1.0
         t = np.array([a[0] for a in self._angles])

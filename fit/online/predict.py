@@ -16,9 +16,9 @@ For each particle, at time t:
   variance over the remaining time.
 
 A particle is at rest once its remaining time is 0 and, while a roll rate is being measured,
-its filtered roll rate is below `Tuning.sensor_rest_rate_rad_s`, and from roll angles with the
-probability that they are still (`fit.online.phase.AngleStillness`); a particle past its model
-rest whose data still roll is rolling again (rest is not absorbing).
+its filtered roll rate is below `Tuning.sensor_rest_rate_rad_s`, and otherwise with the
+probability that the roll angles are still (`fit.online.phase.AngleStillness`); a particle
+past its model rest whose data still roll is rolling again (rest is not absorbing).
 """
 
 from __future__ import annotations

@@ -28,7 +28,7 @@ HALF = {"A1": 0.10, "A2": 0.12, "A8": 0.10, "AN": 0.15, "O5": 0.18, "O6": 0.25, 
 # one part fits them only once well past the peak)
 DECLARED = {"S0": (0.2, 0.6)}
 # the phase is right ≥ 95 % of the time more than 50 ms from a change where met: the 0.5 s
-# that rest must lead before it is declared costs 3–5 % on a record of 8–12 s (A8: 94.8 %)
+# that rest must lead before it is declared costs 3–5 % on a record of 8–12 s (A8: 94.6 %)
 PHASE_RIGHT = {k: 0.95 for k in ("A1", "A2", "S1")} | {"A8": 0.94, "O6": 0.85}
 
 
@@ -45,11 +45,19 @@ def _score(test_id: str) -> tuple[Score, list[float]]:
     # at the end of the data the vehicle is at rest (a record of angles may end before rest
     # has led for the 0.5 s it needs to be declared). Digitised angles end 0.5 s after rest,
     # when the angles of the last 0.5 s (`fit.online.phase.AngleStillness`) still hold a
-    # step of the roll: there rest is only the more probable phase (O5: 0.54)
+    # step of the roll: there rest is only the more probable phase (O5: 0.54). Quarter-roll
+    # video alone (AN; A8, whose sensor has failed) says still only as 10 deg/s times the
+    # time since the last step over a quarter roll (0.13 for A8's 1.2 s)
     quarters = None if rec.roll_angle is None else rec.roll_angle.values / (np.pi / 2)
-    digitised = (rec.roll_rate is None and quarters is not None
-                 and not np.allclose(quarters, np.round(quarters), atol=1e-6))
-    assert final.phase_probability[Phase.REST] >= (0.5 if digitised else 0.9)
+    steps = quarters is not None and np.allclose(quarters, np.round(quarters), atol=1e-6)
+    if rec.roll_angle is not None and test_id in ("AN", "A8"):
+        assert steps
+        since = final.t_s - float(rec.roll_angle.t_s[-1])
+        allowed = min(1.0, np.radians(10.0) * since / (np.pi / 2))
+        assert final.phase_probability[Phase.REST] == pytest.approx(allowed, abs=0.03)
+    else:
+        digitised = rec.roll_rate is None and quarters is not None and not steps
+        assert final.phase_probability[Phase.REST] >= (0.5 if digitised else 0.9)
     return s, [final.thetaf_rad / rec.total_roll_rad - 1, final.df_m / rec.rest_distance_m - 1]
 
 

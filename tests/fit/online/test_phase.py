@@ -55,11 +55,22 @@ def test_still_angles_say_rest_and_rolling_ones_do_not() -> None:
     assert _stillness(-30.0, 2.0) < 0.01  # rocking back is motion too
 
 
-def test_stillness_without_evidence_is_one_and_a_quarter_roll_step_is_motion() -> None:
+def test_stillness_without_evidence_is_one() -> None:
     still = AngleStillness(0.5, math.radians(10.0), math.radians(2.0))
     assert still.probability(1.0, stepped=False) == 1.0
     still.add(1.0, math.pi)
     still.add(1.1, math.pi)
     assert still.probability(1.1, stepped=False) == 1.0  # two angles: no slope
-    assert still.probability(1.2, stepped=True) == 0.0  # a step 0.1 s ago: it moved
-    assert still.probability(1.7, stepped=True) == 1.0  # none for 0.5 s: says nothing
+
+
+def test_quarter_roll_steps_say_still_only_as_the_time_without_one_grows() -> None:
+    # no step for Δt s: the mean roll rate is under 90°/Δt, each rate up to it as likely, so
+    # P(under 10 deg/s) = 10·Δt/90: 1/9 after 1 s, certain only after 9 s
+    still = AngleStillness(0.5, math.radians(10.0), math.radians(2.0))
+    still.add(1.0, math.pi)
+    assert still.probability(1.0, stepped=True) == 0.0  # a step now: it moves
+    assert still.probability(2.0, stepped=True) == pytest.approx(1 / 9, rel=1e-9)
+    assert still.probability(5.5, stepped=True) == pytest.approx(0.5, rel=1e-9)
+    assert still.probability(12.0, stepped=True) == 1.0
+    still.add(12.0, 1.5 * math.pi)  # the next step starts it again
+    assert still.probability(12.5, stepped=True) == pytest.approx(0.5 / 9, rel=1e-9)
