@@ -2,12 +2,14 @@
 (`ingest.synth.physics_tests.DEV_SEEDS`; the evaluation split is never used here).
 
 Run: ``.venv/bin/python bench/calibrate_online.py [--n N] [--kind KIND] NAME=V1,V2,... ...``
-with `fit.online.Tuning` fields and the values to try: every combination is run over the
+with `fit.online.Tuning` fields (or ``discrepancy_scale``: a factor on all four discrepancy
+scales, `SCALED`) and the values to try: every combination is run over the
 first N development seeds and summarised (median and lowest 1-σ band coverage of df and θf,
 median 2-σ coverage, the share of tests within 10 % from half-time, the share with rest
-declared more than 0.2 s early, and the estimates with θf 2 σ below the angle measured). The
-defaults in
-`fit.online.config.Tuning` are the combination chosen with it.
+declared more than 0.2 s early, the estimates with θf 2 σ below the angle measured, and the
+median log evidence: the estimator's log marginal likelihood of each record's data), then per
+input kind how many tests' data each combination explains best (the highest evidence). The
+defaults in `fit.online.config.Tuning` are the combination chosen with it.
 """
 
 from __future__ import annotations
@@ -24,6 +26,18 @@ from online_eval import physics_one
 from fit.online import Tuning
 from ingest.synth.physics_tests import DEV_SEEDS, KINDS
 
+SCALED = ("fast_sd_rad_s", "slow_walk_rad_s", "slope_walk_rad_s2", "distance_walk_m")
+"""The discrepancy's scales, which ``discrepancy_scale`` multiplies together."""
+
+
+def tuning_of(changed: dict[str, Any]) -> Tuning:
+    """The default `Tuning` with these fields changed (``discrepancy_scale``: `SCALED`
+    multiplied by it)."""
+    base = Tuning()
+    scale = changed.pop("discrepancy_scale", 1.0)
+    scaled = {name: getattr(base, name) * scale for name in SCALED}
+    return replace(base, **(scaled | changed))
+
 
 def main() -> None:
     """Parse the grid and run it."""
@@ -36,22 +50,25 @@ def main() -> None:
     names, values = [], []
     for item in args.grid:
         name, _, vals = item.partition("=")
-        if name not in Tuning.__dataclass_fields__:
+        if name not in Tuning.__dataclass_fields__ and name != "discrepancy_scale":
             ap.error(f"{name} is not a Tuning field")
         names.append(name)
         values.append([float(v) for v in vals.split(",")])
     kinds = tuple(args.kind or KINDS)
     seeds = list(DEV_SEEDS)[: args.n]
     print("| " + " | ".join(names) + " | kind | 1-σ df, θf (median) | lowest | 2-σ (median) "
-          "| ≤ 10 % from half-time | median worst | rest early | θf 2 σ below |")
-    print("|" + "---|" * (len(names) + 8))
+          "| ≤ 10 % from half-time | median worst | rest early | θf 2 σ below | log evidence |")
+    print("|" + "---|" * (len(names) + 9))
+    evidence: dict[tuple[float, ...], dict[str, list[float]]] = {}
     with ProcessPoolExecutor(args.jobs) as pool:
         for combo in itertools.product(*values):
             changed: dict[str, Any] = dict(zip(names, combo, strict=True))
-            tuning = replace(Tuning(), **changed)
+            tuning = tuning_of(changed)
             jobs = [(seed, kind) for kind in kinds for seed in seeds]
             results = list(pool.map(physics_one, *zip(*jobs, strict=True),
                                     [tuning] * len(jobs)))
+            evidence[combo] = {k: [r.log_evidence for r in results if r.kind == k]
+                               for k in kinds}
             for kind in kinds:
                 s = [r.score for r in results if r.kind == kind]
                 b1 = np.array([[x.band1_df, x.band1_thetaf] for x in s])
@@ -64,7 +81,14 @@ def main() -> None:
                       f"{b1[:, 0].min():.0%}, {b1[:, 1].min():.0%} | "
                       f"{np.median(b2[:, 0]):.0%}, {np.median(b2[:, 1]):.0%} | "
                       f"{np.mean(worst <= 0.10):.0%} | {np.median(worst):.0%} | {early:.0%} | "
-                      f"{sum(x.below_measured for x in s)} |", flush=True)
+                      f"{sum(x.below_measured for x in s)} | "
+                      f"{np.median(evidence[combo][kind]):.0f} |", flush=True)
+    combos = list(evidence)
+    for kind in kinds:
+        best = np.argmax([evidence[c][kind] for c in combos], axis=0)
+        counts = ", ".join(f"{'/'.join(f'{v:g}' for v in c)}: {int(np.sum(best == i))}"
+                           for i, c in enumerate(combos))
+        print(f"{kind}: the highest evidence, tests per combination ({len(best)}): {counts}")
 
 
 if __name__ == "__main__":

@@ -61,6 +61,8 @@ class Result:
     """θf's relative error (signed) at half the rest time."""
     line_half_bias: float
     """The same of the line through the true roll rate since the peak (`line_thetaf`)."""
+    log_evidence: float
+    """The estimator's log marginal likelihood of the record's data, nats."""
     trace: FloatArray
     """At each of `TRACE_AT` (times over the true rest time): θf's and df's errors over
     their SDs, and their relative errors (4 rows)."""
@@ -99,7 +101,7 @@ def physics_one(seed: int, kind: str, tuning: Tuning | None = None) -> Result:
     line = line_thetaf(test, half)
     return Result(rec.test_id, kind, s, thf, span / elapsed,
                   yardstick(test), yardstick(test, hindsight=True), at_half.thetaf_rad / thf - 1,
-                  float("nan") if line is None else line / thf - 1,
+                  float("nan") if line is None else line / thf - 1, est.log_evidence,
                   _trace(est.estimates, run.rest_s, thf, float(run.d_m[-1])))
 
 

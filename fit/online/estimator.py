@@ -111,6 +111,12 @@ class OnlineEstimator:
             return None
         return float(np.dot(self._p.weights, self._p.natural[:, V0]))
 
+    @property
+    def log_evidence(self) -> float:
+        """The log marginal likelihood of the data since roll initiation, nats (0 before;
+        `fit.online.particles.Particles.log_evidence`)."""
+        return 0.0 if self._p is None else self._p.log_evidence
+
     # ----- input ---------------------------------------------------------------------
     def push_roll_rate(self, t_s: float, rate_rad_s: float) -> list[Estimate]:
         """A roll-rate sample (rad/s; either sign convention: the roll direction is found
@@ -193,7 +199,6 @@ class OnlineEstimator:
             return []
         self._accept("roll_rate", t_s)
         self._last_rate_s = t_s
-        out: list[Estimate] = []
         if self._p is None:
             self._pre.add_rate(t_s, rate)
             if self.trip_s is not None and t_s >= self.trip_s:
@@ -202,7 +207,7 @@ class OnlineEstimator:
                 self._start(t_s, theta0=self._pre.angle_rad)
             else:
                 return self._pre_trip(t_s)
-        out += self._until(t_s)
+        out = self._until(t_s)
         self._bin.append((t_s, rate))
         return out
 
@@ -285,9 +290,7 @@ class OnlineEstimator:
         sd = math.sqrt(float(np.dot(w, (filtered - centre) ** 2))
                        + self._disc.innovation_var(RATE_H, self.tuning.rate_noise_rad_s**2))
         self._gate_rate = (centre, self.tuning.gate_sd * sd + self.tuning.rate_jump_rad_s)
-        if self._maybe_resample():
-            return None
-        return st
+        return None if self._maybe_resample() else st
 
     def _observe(self, stream: str, t_s: float, value: float) -> None:
         """Screen and use a roll angle or a position after roll initiation."""

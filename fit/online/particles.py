@@ -13,10 +13,12 @@ positive are jittered in log space.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
 import numpy.typing as npt
+from scipy.special import logsumexp
 
 from fit.model import RolloverParams, Solution, solve
 from fit.model.priors import Priors
@@ -77,12 +79,17 @@ class Particles:
             censored to, after that step (`fit.online.discrepancy.Discrepancy.truncate`; 0
             after a roll angle: a new interval).
         traj: each particle's closed form.
+        log_evidence: the log marginal likelihood of the data so far (nats): the sum over
+            reweightings of the log of the likelihood's weighted mean. How well the model
+            with its discrepancy explains the data, for comparing settings on one record.
     """
 
     def __init__(self, x: FloatArray, disc_dim: int, r_m: float, k_m: float,
                  g_m_s2: float) -> None:
         self._r, self._k, self._g = r_m, k_m, g_m_s2
         self._w: FloatArray | None = None
+        self._log_total = 0.0
+        self.log_evidence = 0.0
         self._natural: FloatArray | None = None
         self.x = x
         self.logw = np.zeros(x.shape[0])
@@ -164,11 +171,18 @@ class Particles:
     def weights(self) -> FloatArray:
         """Normalised weights (read-only; computed once per change of the log weights)."""
         if self._w is None:
-            w = np.exp(self._logw - self._logw.max())
-            w /= w.sum()
-            w.flags.writeable = False
-            self._w = w
+            top = float(self._logw.max())
+            self._set_weights(np.exp(self._logw - top), top)
+        assert self._w is not None
         return self._w
+
+    def _set_weights(self, unnormalised: FloatArray, log_scale: float) -> None:
+        """Cache the weights from exp(logw − ``log_scale``) and log Σ exp(logw)."""
+        total = float(unnormalised.sum())
+        unnormalised /= total
+        unnormalised.flags.writeable = False
+        self._w = unnormalised
+        self._log_total = log_scale + math.log(total)
 
     def ess(self) -> float:
         """Effective sample size."""
@@ -176,13 +190,17 @@ class Particles:
         return float(1.0 / np.sum(w * w))
 
     def reweight(self, loglik: FloatArray) -> None:
-        """Multiply the weights by a likelihood (given as logs). A likelihood that is not
-        finite for every particle, or that no particle explains, leaves the weights alone
-        (the sample was screened; this is a last line of defence)."""
+        """Multiply the weights by a likelihood (given as logs), and add the log of its
+        weighted mean to `log_evidence`. A likelihood that is not finite for every particle,
+        or that no particle explains, leaves the weights alone (the sample was screened;
+        this is a last line of defence)."""
         new = self.logw + loglik
-        top = np.max(new)
+        top = float(np.max(new))
         if np.isfinite(top):
+            before = self._log_total if self._w is not None else float(logsumexp(self.logw))
             self.logw = new - top
+            self._set_weights(np.exp(self.logw), 0.0)
+            self.log_evidence += top + self._log_total - before
 
     def resample(self, rng: np.random.Generator, shrink: float, t_rel: float) -> None:
         """Systematic resampling, then the Liu–West jitter (``shrink`` = a). A jittered

@@ -81,3 +81,23 @@ def test_the_distance_follows_the_roll_the_data_are_ahead_by_once_rolling() -> N
     d = p.distance(late, 1.05)
     assert d[rolling] == pytest.approx(late.d_m[rolling] + 0.4 + 1.05 * 0.2)
     assert d[~rolling] == pytest.approx(late.d_m[~rolling] + 0.4)
+
+
+def test_the_evidence_is_the_sum_of_the_likelihoods_weighted_means() -> None:
+    # each step adds log Σ wᵢ·Lᵢ with the weights before it: 4 equal weights and likelihoods
+    # 1, 2, 3, 6 add log 3; then the weights are 1, 2, 3, 6 over 12, and likelihoods 2, 2, 2,
+    # 0.5 add log((2 + 4 + 6 + 3)/12); resampling adds nothing, and the next step is again
+    # with equal weights
+    p = _draw(4)
+    p.reweight(np.log([1.0, 2.0, 3.0, 6.0]))
+    assert p.log_evidence == pytest.approx(np.log(3.0), rel=1e-12)
+    assert p.weights == pytest.approx(np.array([1, 2, 3, 6]) / 12, rel=1e-12)
+    p.reweight(np.log([2.0, 2.0, 2.0, 0.5]))
+    total = np.log(3.0) + np.log(15.0 / 12.0)
+    assert p.log_evidence == pytest.approx(total, rel=1e-12)
+    p.resample(np.random.default_rng(5), 0.97, 1.0)
+    assert p.log_evidence == pytest.approx(total, rel=1e-12)
+    p.reweight(np.log([1.0, 1.0, 4.0, 2.0]))
+    assert p.log_evidence == pytest.approx(total + np.log(2.0), rel=1e-12)
+    p.reweight(np.array([0.0, np.nan, 0.0, 0.0]))  # not a likelihood: nothing changes
+    assert p.log_evidence == pytest.approx(total + np.log(2.0), rel=1e-12)
