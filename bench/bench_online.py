@@ -6,7 +6,8 @@ the physics evaluation split, per input kind (1 kHz roll rate, quarter-roll vide
 digitised angles; positions with each): the median of the records' real-time factors, and
 over all their pushes that completed an update, the median and 99th percentile of the time of
 that push. Then one rate record made 5, 20 and 60 s long by running its rest on (the sensor's
-noise at rest): the cost per sample and per update. This machine's figures go in the note.
+noise at rest): the cost per sample and per update, and the 60 s record's updates timed by
+when in it they come. This machine's figures go in the note.
 """
 
 from __future__ import annotations
@@ -24,12 +25,13 @@ from ingest.replay import run_record
 from ingest.synth.physics_tests import EVAL_SEEDS, KINDS, physics_record, physics_test
 
 
-def update_times(record: TestRecord) -> tuple[float, list[float]]:
+def update_times(record: TestRecord) -> tuple[float, list[tuple[float, float]]]:
     """Replay ``record`` as `run_record` does, timing each push and tick; returns the
-    real-time factor and the times (s) of the calls that completed an update."""
+    real-time factor and, for the calls that completed an update, their sample's stamp and
+    how long they took (s)."""
     est_holder: list[OnlineEstimator] = []
     original = OnlineEstimator.__init__
-    times: list[float] = []
+    times: list[tuple[float, float]] = []
 
     def timed(method_name: str) -> None:
         method = getattr(OnlineEstimator, method_name)
@@ -38,7 +40,7 @@ def update_times(record: TestRecord) -> tuple[float, list[float]]:
             start = time.perf_counter()
             out = method(self, *args)
             if out:
-                times.append(time.perf_counter() - start)
+                times.append((args[0], time.perf_counter() - start))
             return out
 
         setattr(OnlineEstimator, method_name, wrapper)
@@ -91,7 +93,7 @@ def main() -> None:
         for test in tests:
             factor, t = update_times(physics_record(test, kind))
             factors.append(factor)
-            times += t
+            times += [took for _, took in t]
         ms = 1e3 * np.array(times)
         print(f"{kind:9s}: {statistics.median(factors):5.1f}× real time (median of "
               f"{len(tests)}, lowest {min(factors):.1f}×); a push that completes an update: "
@@ -112,6 +114,14 @@ def main() -> None:
         print(f"{tests[0].test_id}-rate run to {seconds:4.0f} s after roll initiation: "
               f"{n} samples in {took:.2f} s, {1e6 * took / n:.1f} µs per sample, "
               f"{1e3 * took / len(est.estimates):.2f} ms per estimate")
+    # the same 60 s record's updates by when they come (3 runs): the cost does not grow
+    # with history
+    long = at_length(base, 60.0, rng)
+    stamp, took_s = np.array([x for _ in range(3) for x in update_times(long)[1]]).T
+    spans = [(0.0, 5.0), (5.0, 20.0), (20.0, 40.0), (40.0, 60.0)]
+    print("its updates (3 runs), median time of the push that completed one: " + ", ".join(
+        f"{lo:.0f}–{hi:.0f} s {1e3 * np.median(took_s[(stamp >= lo) & (stamp < hi)]):.2f} ms"
+        for lo, hi in spans))
 
 
 if __name__ == "__main__":
