@@ -85,10 +85,14 @@ def main() -> None:
                       f"{np.median(evidence[combo][kind]):.0f} |", flush=True)
     combos = list(evidence)
     for kind in kinds:
-        best = np.argmax([evidence[c][kind] for c in combos], axis=0)
-        counts = ", ".join(f"{'/'.join(f'{v:g}' for v in c)}: {int(np.sum(best == i))}"
-                           for i, c in enumerate(combos))
-        print(f"{kind}: the highest evidence, tests per combination ({len(best)}): {counts}")
+        ev = np.array([evidence[c][kind] for c in combos])
+        best = np.argmax(ev, axis=0)
+        # a setting the likelihood does not see (rest_hold_s, say) leaves every test a tie
+        tied = np.sum(np.isclose(ev, ev.max(axis=0), rtol=0.0, atol=1e-6), axis=0) > 1
+        counts = ", ".join(f"{'/'.join(f'{v:g}' for v in c)}: "
+                           f"{int(np.sum((best == i) & ~tied))}" for i, c in enumerate(combos))
+        print(f"{kind}: the highest evidence, tests per combination ({best.size}): {counts}; "
+              f"tied: {int(tied.sum())}")
 
 
 if __name__ == "__main__":
