@@ -59,7 +59,7 @@ class Tuning:
         rest_rate_rad_s: the roll rate under which the vehicle is still, rad/s (as
             `ingest.events` and the physics truth mark rest): without a live roll rate, a
             particle past its model rest is at rest with the probability that the roll
-            angles say it rolls slower (`fit.online.phase.AngleStillness`: the digitised
+            angles say it rolls slower (`fit.online.angles.RollAngles`: the digitised
             angles of the last `rest_hold_s`, or the time since the last quarter-roll step) ...
         sensor_rest_rate_rad_s: ... and with a roll-rate sensor, while its filtered roll
             rate is under this, rad/s: under `rest_rate_rad_s` by a margin the sensor

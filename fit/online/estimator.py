@@ -25,19 +25,18 @@ from fit.errors import OnlineError, SpeedError
 from fit.model import Phase
 from fit.model.paper import published_tests
 from fit.model.priors import Priors
+from fit.online.angles import RollAngles
 from fit.online.config import OnlineConfig
 from fit.online.discrepancy import ANGLE_H, DIM, RATE_H, Discrepancy, position_h
 from fit.online.estimate import Estimate
 from fit.online.particles import V0, Particles
-from fit.online.phase import QUARTER_RAD, AngleStillness, PhaseLabel
+from fit.online.phase import PhaseLabel
 from fit.online.predict import predict
 from fit.online.screen import Counters, Screen
 from fit.online.trajectory import REST, State
 from fit.online.trip import BeforeTrip
 
 NAN = float("nan")
-STEP_TOLERANCE_RAD = math.radians(0.5)
-"""Roll angles all within this of a multiple of a quarter roll are quarter-roll steps."""
 
 
 class OnlineEstimator:
@@ -62,7 +61,7 @@ class OnlineEstimator:
         self.estimates: list[Estimate] = []
         self.trip_s = config.trip_s
         self.label = PhaseLabel(tu.phase_margin, tu.rest_hold_s)
-        self._still = AngleStillness(tu.rest_hold_s, tu.rest_rate_rad_s, config.angle_error_rad)
+        self._angles = RollAngles(tu.rest_hold_s, tu.rest_rate_rad_s, config.angle_error_rad)
         self._position_h = position_h(config.r_m)
         self._p: Particles | None = None
         self._disc = Discrepancy(tu)
@@ -74,9 +73,7 @@ class OnlineEstimator:
         self._samples = 0
         self._positions = 0
         self._gate_rate = (0.0, math.inf)
-        self._stepped: bool | None = None
         self._last_rate_s = -math.inf
-        self._last_angle: float | None = None
         self._moving = 1.0
 
     # ----- what the node and the commands read ---------------------------------------
@@ -144,7 +141,7 @@ class OnlineEstimator:
             if not self.screen.admit_value("roll_angle", angle_rad, 0.0, 200.0):
                 return out
             self._accept("roll_angle", t_s)
-            self._note_angle(angle_rad)
+            self._angles.note(angle_rad)
             self._pre.angles.append((t_s, angle_rad))
             if self.trip_s is None and angle_rad >= self.tuning.trip_angle_rad:
                 self._start(t_s, theta0=angle_rad)
@@ -318,30 +315,21 @@ class OnlineEstimator:
         if stream == "position":
             self._positions += 1
         else:
-            self._note_angle(value)
-            self._still.add(t_s, value)
+            self._angles.add(t_s, value)
             p.censored = np.zeros_like(p.censored)  # the next interval
         p.reweight(self._disc.update(p.disc, model, value, h, noise))
         self._maybe_resample()
-
-    def _note_angle(self, angle_rad: float) -> None:
-        """Keep whether the roll angles come at quarter-roll steps (video), and the last."""
-        steps = angle_rad / QUARTER_RAD
-        on_step = abs(steps - round(steps)) * QUARTER_RAD <= STEP_TOLERANCE_RAD
-        self._stepped = on_step and self._stepped is not False
-        self._last_angle = angle_rad
 
     def _censor(self, st: State) -> bool:
         """Quarter-roll angles: that the next step has not been seen by now (the model's
         ``st``) is itself an observation: the roll angle is past the last step and short of
         the next, within the angle's errors. Returns whether the particles were resampled."""
-        p = self._p
-        if not self._stepped or self._last_angle is None or p is None:
+        p, span = self._p, self._angles.interval()
+        if span is None or p is None:
             return False
         omega = float(np.dot(p.weights, st.omega_rad_s + p.disc @ RATE_H))
         noise = self.cfg.angle_error_rad**2 + (omega * self.tuning.angle_time_sd_s) ** 2
-        logp, kept = self._disc.truncate(p.disc, st.theta_rad, self._last_angle,
-                                         self._last_angle + QUARTER_RAD, ANGLE_H, noise)
+        logp, kept = self._disc.truncate(p.disc, st.theta_rad, *span, ANGLE_H, noise)
         p.reweight(logp - p.censored)
         p.censored = kept
         return self._maybe_resample()
@@ -381,7 +369,7 @@ class OnlineEstimator:
         rate_live = t_s - self._last_rate_s <= self.tuning.fast_tau_s
         self._p.follow(state)
         # a measured roll rate says whether the vehicle is still; angles, only without one
-        still = 1.0 if rate_live else self._still.probability(t_s, bool(self._stepped))
+        still = 1.0 if rate_live else self._angles.still_probability(t_s)
         pr = predict(self._p, self._disc, state, rel, self.cfg.r_m,
                      self.tuning.sensor_rest_rate_rad_s, self.tuning.decel_factor, rate_live,
                      still)

@@ -17,7 +17,7 @@ For each particle, at time t:
 
 A particle is at rest once its remaining time is 0 and, while a roll rate is being measured,
 its filtered roll rate is below `Tuning.sensor_rest_rate_rad_s`, and otherwise with the
-probability that the roll angles are still (`fit.online.phase.AngleStillness`); a particle
+probability that the roll angles are still (`fit.online.angles.RollAngles`); a particle
 past its model rest whose data still roll is rolling again (rest is not absorbing).
 """
 
@@ -69,7 +69,7 @@ def predict(p: Particles, disc_filter: Discrepancy, st: State, t_rel: float, r_m
     """The predictions at ``t_rel`` s from roll initiation, where the particles' model state
     is ``st`` (see the module docstring); ``rate_live``: a roll rate was measured within the
     last update or so; ``angle_still``: the probability that the recent roll angles are
-    those of a vehicle at rest (`fit.online.phase.AngleStillness`)."""
+    those of a vehicle at rest (`fit.online.angles.RollAngles`)."""
     tr = p.traj
     d = p.disc
     w = p.weights

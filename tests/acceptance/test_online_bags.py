@@ -44,7 +44,7 @@ def _score(test_id: str) -> tuple[Score, list[float]]:
     final = est.estimates[-1]
     # at the end of the data the vehicle is at rest (a record of angles may end before rest
     # has led for the 0.5 s it needs to be declared). Digitised angles end 0.5 s after rest,
-    # when the angles of the last 0.5 s (`fit.online.phase.AngleStillness`) still hold a
+    # when the angles of the last 0.5 s (`fit.online.angles.RollAngles`) still hold a
     # step of the roll: there rest is only the more probable phase (O5: 0.54). Quarter-roll
     # video alone (AN; A8, whose sensor has failed) says still only as 10 deg/s times the
     # time since the last step over a quarter roll (0.13 for A8's 1.2 s)
