@@ -9,6 +9,8 @@ filter; predictions anchored on the measured state; phases as probabilities. The
 - `fit.online.particles`, `fit.online.trajectory`: the state and the sampler;
 - `fit.online.discrepancy`: the noise model and likelihood;
 - `fit.online.predict`, `fit.online.phase`: predictions, phase probabilities, the label;
+- `fit.online.angles`: what roll angles say besides their values (quarter-roll steps, the
+  interval to the next step, stillness);
 - `fit.online.trip`: what the trip needs, before roll initiation;
 - `fit.online.estimator`: `OnlineEstimator`, samples in, `Estimate` (`fit.online.estimate`) out;
 - `fit.online.score`: a run scored against a test's truth (for evaluations).

@@ -10,7 +10,8 @@ roll angle reaches `Tuning.trip_angle_rad`) it draws the particles (`fit.online.
 and from then on every screened sample (`fit.online.screen`) reweights them through the
 discrepancy filter (`fit.online.discrepancy`); roll-rate samples are averaged over each
 update interval first. The predictions and phase probabilities come from the particles
-(`fit.online.predict`), the label from `fit.online.phase`. One mechanism for every input
+(`fit.online.predict`), the label from `fit.online.phase`; quarter-roll steps and stillness
+from the roll angles from `fit.online.angles`. One mechanism for every input
 kind: a stream that is missing, clipped or dead simply adds no likelihood.
 """
 
