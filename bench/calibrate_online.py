@@ -34,9 +34,9 @@ def tuning_of(changed: dict[str, Any]) -> Tuning:
     """The default `Tuning` with these fields changed (``discrepancy_scale``: `SCALED`
     multiplied by it)."""
     base = Tuning()
-    scale = changed.pop("discrepancy_scale", 1.0)
-    scaled = {name: getattr(base, name) * scale for name in SCALED}
-    return replace(base, **(scaled | changed))
+    scale = changed.get("discrepancy_scale", 1.0)
+    fields = {k: v for k, v in changed.items() if k != "discrepancy_scale"}
+    return replace(base, **({name: getattr(base, name) * scale for name in SCALED} | fields))
 
 
 def main() -> None:

@@ -81,11 +81,11 @@ class RollAngles:
     def still_probability(self, t_s: float) -> float:
         """P(the roll rate at ``t_s`` is below the rest rate), from the angles (module
         docstring); 1 when they say nothing."""
+        while self._window and self._window[0][0] < t_s - self.window_s - 1e-9:
+            self._window.popleft()
         if self.stepped:
             since = t_s - self._last_s
             return min(1.0, self.rest_rate_rad_s * since / QUARTER_RAD) if since >= 0 else 0.0
-        while self._window and self._window[0][0] < t_s - self.window_s - 1e-9:
-            self._window.popleft()
         if len(self._window) < 3:
             return 1.0
         t = np.array([a[0] for a in self._window])
