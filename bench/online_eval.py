@@ -266,7 +266,7 @@ def bag_one(path: Path, detect: bool) -> str:
                 else f"{1000 * s.rolling_declared_s:+.0f} ms")
     return (f"| {rec.test_id} | {100 * s.phase_right:.1f} % | {declared} | "
             f"{100 * s.then_df:.0f} %, {100 * s.then_thetaf:.0f} % | "
-            f"{100 * s.worst_half:.0f} % | {100 * s.band1_df:.0f} %, "
+            f"{100 * s.worst_half:.1f} % | {100 * s.band1_df:.0f} %, "
             f"{100 * s.band1_thetaf:.0f} % | {s.below_measured} |")
 
 

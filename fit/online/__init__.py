@@ -8,6 +8,8 @@ filter; predictions anchored on the measured state; phases as probabilities. The
 - `fit.online.screen`: the gates every sample passes (`Counters` of what was skipped);
 - `fit.online.particles`, `fit.online.trajectory`: the state and the sampler;
 - `fit.online.discrepancy`: the noise model and likelihood;
+- `fit.online.filtering`: the particles and the discrepancy filter moved through time and
+  weighted by each sample;
 - `fit.online.predict`, `fit.online.phase`: predictions, phase probabilities, the label;
 - `fit.online.angles`: what roll angles say besides their values (quarter-roll steps, the
   interval to the next step, stillness);

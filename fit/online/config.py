@@ -19,7 +19,12 @@ and no position has been seen, m/s (40 mph; Table 3's trip speeds have median 18
 class Tuning:
     """The estimator's tuned numbers. The discrepancy scales were calibrated once on the
     physics development split (`ingest.synth.physics_tests.DEV_SEEDS`); the sensor numbers
-    are the instruments' stated errors.
+    are the instruments' stated errors. The four scales of the roll-rate and distance
+    discrepancy (`fast_sd_rad_s`, `slow_walk_rad_s`, `slope_walk_rad_s2`,
+    `distance_walk_m`) move together (`bench/calibrate_online.py discrepancy_scale=...`):
+    of the factors 0.7, 0.8, 0.9 and 1 on them, these are the smallest at which every input
+    kind's median 1-σ coverage of df and of θf is at least the nominal 68 % (at 0.7 the
+    roll-rate kind's df fell to 57 %).
 
     Attributes:
         particles: number of weighted parameter sets.
@@ -41,6 +46,10 @@ class Tuning:
             own α2.
         distance_walk_m: the distance discrepancy, a random walk while the vehicle moves (at
             rest it does not walk): its SD after 1 s of motion, m.
+        radius_sd_rel: the SD of how much further than r the CG goes per radian rolled,
+            over r: on the physics development split, from the peak to rest, the median
+            |d/(r·θ) − 1| is 0.09 (a normal SD of 0.14; the median ratio is 0.92). Its mean
+            is 0: the model's own d = r·θ.
         rate_noise_rad_s: the roll-rate sensor's white noise, rad/s per sample.
         angle_sd_rad: the reading error of a roll angle (video, digitised), rad, where the
             data do not state it (`OnlineConfig.angle_sd_rad`).
@@ -85,12 +94,13 @@ class Tuning:
     resample_ess: float = 0.5
     jitter_shrink: float = 0.97
     prior_widen: float = 1.5
-    fast_sd_rad_s: float = 1.5
+    fast_sd_rad_s: float = 1.2
     fast_tau_s: float = 0.3
-    slow_walk_rad_s: float = 0.3
-    slope_walk_rad_s2: float = 0.4
+    slow_walk_rad_s: float = 0.24
+    slope_walk_rad_s2: float = 0.32
     decel_factor: float = 2.0
-    distance_walk_m: float = 0.5
+    distance_walk_m: float = 0.4
+    radius_sd_rel: float = 0.1
     rate_noise_rad_s: float = deg_to_rad(1.0)
     angle_sd_rad: float = deg_to_rad(2.0)
     angle_time_sd_s: float = 0.02

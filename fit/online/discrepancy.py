@@ -13,9 +13,23 @@ motion plus a discrepancy process, linear and Gaussian (state `DIM` = 5):
   (`Tuning.slope_walk_rad_s2` after 1 s): a deceleration that is not the model's constant;
 - ``ANGLE``: the roll-angle discrepancy, the integral of FAST and SLOW;
 - ``DIST``: a distance discrepancy, a random walk while the vehicle moves
-  (`Tuning.distance_walk_m` after 1 s): it does not grow at rest.
+  (`Tuning.distance_walk_m` after 1 s): it does not grow at rest;
+- ``GAIN``: what ANGLE gained since the last update (set to 0 at each, `restart_gain`);
+- ``OFFSET``: the roll angle at roll initiation less its prior mean, a constant
+  (`set_offset_sd`). The model's motion does not depend on it (only its angles, by adding
+  it), so it is filtered here exactly rather than carried by the particles, where the
+  resampling would lose its spread: a roll rate never sees it, roll angles do;
+- ``RADIUS``: how much further (m per radian) than the model's r the vehicle's CG goes per
+  radian it rolls, a constant (prior SD `Tuning.radius_sd_rel` · r): a body that is not a
+  cylinder does not roll on like one. DIST gains RADIUS times the roll while rolling.
 
-A roll-rate sample sees model + FAST + SLOW + noise, a roll angle model + ANGLE + reading error,
+The roll-rate samples between two updates are taken together: their mean is the average roll
+rate over the interval, model + GAIN / interval + noise (`gain_h`), which is what a 1 kHz
+sensor's samples say (their integral is the roll angle, exactly as the data integrate it).
+Taken as a point value of FAST + SLOW at their mean time, they would leave unseen how FAST
+moved within the interval, and the filtered roll angle would stray from the integrated roll
+rate by about 0.03 rad in 6 s; only a sensor too slow to fill the interval is taken so
+(`fit.online.estimator`). A roll angle sees model + ANGLE + OFFSET + reading error,
 a position model + r·ANGLE + DIST + error (`position_h`; ANGLE counted from where the
 particle's model began to roll, `fit.online.particles.Particles.distance`): a roll the data
 are ahead of or behind the model by carries the vehicle r per radian further or less, as the
@@ -44,18 +58,26 @@ from fit.online.config import Tuning
 FloatArray = npt.NDArray[np.float64]
 
 SQRT_2PI = math.sqrt(2 * math.pi)
-DIM = 5
-FAST, SLOW, SLOPE, ANGLE, DIST = range(DIM)
-RATE_H: FloatArray = np.array([1.0, 1.0, 0.0, 0.0, 0.0])
-ANGLE_H: FloatArray = np.array([0.0, 0.0, 0.0, 1.0, 0.0])
-DIST_H: FloatArray = np.array([0.0, 0.0, 0.0, 0.0, 1.0])
+DIM = 8
+FAST, SLOW, SLOPE, ANGLE, DIST, GAIN, OFFSET, RADIUS = range(DIM)
+RATE_H: FloatArray = np.array([1.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0])
+ANGLE_H: FloatArray = np.array([0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 1.0, 0.0])
+DIST_H: FloatArray = np.array([0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0])
 _EYE = np.eye(DIM)
+
+
+def gain_h(interval_s: float) -> FloatArray:
+    """How the mean roll rate of the samples over the last ``interval_s`` (s) sees the
+    discrepancy: GAIN per second of the interval."""
+    h = np.zeros(DIM)
+    h[GAIN] = 1.0 / interval_s
+    return h
 
 
 def position_h(r_m: float) -> FloatArray:
     """How a position sees the discrepancy: DIST plus r (m) per radian of ANGLE (the
     particle's angle discrepancy when its model began to roll goes into the model value)."""
-    return DIST_H + r_m * ANGLE_H
+    return np.asarray(DIST_H + r_m * _EYE[ANGLE])
 
 
 def _conditioned(P: FloatArray, K: FloatArray, H: FloatArray, noise_var: float) -> FloatArray:
@@ -83,9 +105,11 @@ class Discrepancy:
         replaces the last instead of compounding it. None until the first: it is `P`."""
         self._steps: dict[float, tuple[FloatArray, FloatArray]] = {}
 
-    def predict(self, disc: FloatArray, dt: float, moving: float) -> FloatArray:
+    def predict(self, disc: FloatArray, dt: float, moving: float, rolled_rad: float = 0.0
+                ) -> FloatArray:
         """Move the particles' means and the covariance ``dt`` s on, for ``moving`` of which
-        (0–1) the vehicle moves; returns the means."""
+        (0–1) the vehicle moves and over which it rolls ``rolled_rad`` (rad, while rolling:
+        DIST gains RADIUS times it); returns the means."""
         if dt <= 0:
             return disc
         key = round(dt, 7)
@@ -94,6 +118,9 @@ class Discrepancy:
                 self._steps.clear()
             self._steps[key] = self._step(dt)
         F, Q = self._steps[key]
+        if rolled_rad:
+            F = F.copy()
+            F[DIST, RADIUS] = rolled_rad
         walk = self.dist_q * dt * moving
         self.P = F @ self.P @ F.T + Q
         self.P[DIST, DIST] += walk
@@ -104,14 +131,21 @@ class Discrepancy:
 
     def _step(self, dt: float) -> tuple[FloatArray, FloatArray]:
         """The transition and process noise over ``dt`` (DIST's is the caller's)."""
-        phi = math.exp(-dt / self.tau)
+        tau = self.tau
+        phi = math.exp(-dt / tau)
+        decay = -math.expm1(-dt / tau)  # 1 − φ
         F = np.eye(DIM)
         F[FAST, FAST] = phi
         F[SLOW, SLOPE] = dt
-        F[ANGLE, FAST], F[ANGLE, SLOW], F[ANGLE, SLOPE] = self.tau * (1 - phi), dt, dt * dt / 2
+        F[ANGLE, FAST], F[ANGLE, SLOW], F[ANGLE, SLOPE] = tau * decay, dt, dt * dt / 2
+        F[GAIN] = F[ANGLE] - _EYE[ANGLE] + _EYE[GAIN]  # GAIN gains what ANGLE gains
         Q = np.zeros((DIM, DIM))
+        # the AR(1)'s white noise (intensity 2σ²/τ) over dt, in FAST and in its integral ANGLE
+        # (exact): a roll-rate sample, which sees FAST, thereby also sees what ANGLE gained
+        q = 2 * self.fast_var / tau
         Q[FAST, FAST] = self.fast_var * (1 - phi * phi)
-        Q[ANGLE, ANGLE] = self.fast_var * dt**3 / (3 * self.tau)
+        Q[FAST, ANGLE] = Q[ANGLE, FAST] = q * tau * tau * decay * decay / 2
+        Q[ANGLE, ANGLE] = q * tau * tau * (dt - 2 * tau * decay + tau * (1 - phi * phi) / 2)
         # white noise on SLOPE (and on SLOW) through the chain SLOPE → SLOW → ANGLE
         qa, qs = self.slope_q, self.slow_q
         chain = (ANGLE, SLOW, SLOPE)
@@ -119,7 +153,25 @@ class Discrepancy:
                                dt**2 / 2], [dt**3 / 6, dt**2 / 2, dt]])
         block[:2, :2] += qs * np.array([[dt**3 / 3, dt**2 / 2], [dt**2 / 2, dt]])
         Q[np.ix_(chain, chain)] += block
+        Q[GAIN] = Q[ANGLE]
+        Q[:, GAIN] = Q[:, ANGLE]
         return F, Q
+
+    def start(self, offset_sd_rad: float, radius_sd_m: float) -> None:
+        """At roll initiation: the prior SDs of the roll angle then (rad, OFFSET's) and of
+        the distance per radian rolled (m, RADIUS's)."""
+        for i, sd in ((OFFSET, offset_sd_rad), (RADIUS, radius_sd_m)):
+            self.P[i, :] = 0.0
+            self.P[:, i] = 0.0
+            self.P[i, i] = sd**2
+
+    def restart_gain(self, disc: FloatArray) -> None:
+        """At an update: GAIN counts from 0 again (means, in place, and covariance)."""
+        disc[:, GAIN] = 0.0
+        for P in (self.P, self.P_free):
+            if P is not None:
+                P[GAIN, :] = 0.0
+                P[:, GAIN] = 0.0
 
     def innovation_var(self, H: FloatArray, noise_var: float) -> float:
         """The predictive variance of a sample seen through ``H`` with ``noise_var``."""
@@ -174,14 +226,14 @@ class Discrepancy:
         return np.asarray(np.log(mass)), np.log(np.maximum(kept, 1e-300))
 
     def future(self, disc: FloatArray, horizon_s: FloatArray
-               ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+               ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray, FloatArray]:
         """What the discrepancy adds to the roll over each particle's remaining time
         ``horizon_s``: the expected extra roll from the fast part (its decay), and the
         variances of the total roll and of the roll still to come (rad²): today's uncertainty
         of FAST, SLOW (which the remaining roll follows for the horizon) and ANGLE carried
         through, and the integral of the noise still to come (the AR(1), and the random walks
-        of SLOW and SLOPE); and the covariance of DIST with the total roll (m·rad). SLOPE's
-        own uncertainty acts through the deceleration and is the caller's
+        of SLOW and SLOPE); and the covariances of DIST (m·rad) and of RADIUS (m) with the
+        total roll. SLOPE's own uncertainty acts through the deceleration and is the caller's
         (`fit.online.predict`)."""
         T = np.maximum(horizon_s, 0.0)
         e = np.exp(-T / self.tau)
@@ -191,9 +243,12 @@ class Discrepancy:
         T2 = T * T
         T3 = T2 * T
         noise = ou + self.slow_q * T3 / 3 + self.slope_q * T3 * T2 / 20
-        P = self.P  # g·P·g with g = (decay, T, 0, [1], 0) over (FAST, SLOW, SLOPE, ANGLE, DIST)
+        P = self.P  # g·P·g, g = (decay, T, 0, [1, 0, 0, 1]) (FAST, SLOW, SLOPE, [ANGLE, ...])
         var_inc = (decay * decay * P[FAST, FAST] + T * T * P[SLOW, SLOW]
                    + 2 * decay * T * P[FAST, SLOW]) + noise
-        var_total = var_inc + P[ANGLE, ANGLE] + 2 * (decay * P[FAST, ANGLE] + T * P[SLOW, ANGLE])
-        cov_dist = P[DIST, ANGLE] + decay * P[DIST, FAST] + T * P[DIST, SLOW]
-        return np.asarray(extra), np.asarray(var_total), np.asarray(var_inc), cov_dist
+        now = P[ANGLE] + P[OFFSET]  # the total angle now with each component
+        var_total = var_inc + now[ANGLE] + now[OFFSET] + 2 * (decay * now[FAST] + T * now[SLOW])
+        cov_dist = now[DIST] + decay * P[DIST, FAST] + T * P[DIST, SLOW]
+        cov_radius = now[RADIUS] + decay * P[RADIUS, FAST] + T * P[RADIUS, SLOW]
+        return (np.asarray(extra), np.asarray(var_total), np.asarray(var_inc), cov_dist,
+                np.asarray(cov_radius))

@@ -8,11 +8,12 @@ Before roll initiation it keeps what the trip needs: the GPS speed, the roll rat
 angle (the roll rate integrated from a level start). At roll initiation (given, or when the
 roll angle reaches `Tuning.trip_angle_rad`) it draws the particles (`fit.online.particles`)
 and from then on every screened sample (`fit.online.screen`) reweights them through the
-discrepancy filter (`fit.online.discrepancy`); roll-rate samples are averaged over each
-update interval first. The predictions and phase probabilities come from the particles
-(`fit.online.predict`), the label from `fit.online.phase`; quarter-roll steps and stillness
-from the roll angles from `fit.online.angles`. One mechanism for every input
-kind: a stream that is missing, clipped or dead simply adds no likelihood.
+discrepancy filter (`fit.online.filtering`, `fit.online.discrepancy`); the roll-rate samples
+of each update interval are weighed together, as its average roll rate. The predictions and
+phase probabilities come from the particles (`fit.online.predict`), the label from
+`fit.online.phase`; quarter-roll steps and stillness from the roll angles from
+`fit.online.angles`. One mechanism for every input kind: a stream that is missing, clipped
+or dead simply adds no likelihood.
 """
 
 from __future__ import annotations
@@ -28,13 +29,14 @@ from fit.model.paper import published_tests
 from fit.model.priors import Priors
 from fit.online.angles import RollAngles
 from fit.online.config import OnlineConfig
-from fit.online.discrepancy import ANGLE_H, DIM, RATE_H, Discrepancy, position_h
+from fit.online.discrepancy import DIM, Discrepancy
 from fit.online.estimate import Estimate
+from fit.online.filtering import Filter
 from fit.online.particles import V0, Particles
 from fit.online.phase import PhaseLabel
 from fit.online.predict import predict
 from fit.online.screen import Counters, Screen
-from fit.online.trajectory import REST, State
+from fit.online.trajectory import State
 from fit.online.trip import BeforeTrip
 
 NAN = float("nan")
@@ -63,19 +65,14 @@ class OnlineEstimator:
         self.trip_s = config.trip_s
         self.label = PhaseLabel(tu.phase_margin, tu.rest_hold_s)
         self._angles = RollAngles(tu.rest_hold_s, tu.rest_rate_rad_s, config.angle_error_rad)
-        self._position_h = position_h(config.r_m)
-        self._p: Particles | None = None
-        self._disc = Discrepancy(tu)
-        self._t_state = -math.inf
+        self._f: Filter | None = None  # from roll initiation
         self._pre = BeforeTrip(config, self.priors)
         self._bin: list[tuple[float, float]] = []
         self._last_emit = -math.inf
         self._update = 0
         self._samples = 0
         self._positions = 0
-        self._gate_rate = (0.0, math.inf)
         self._last_rate_s = -math.inf
-        self._moving = 1.0
 
     # ----- what the node and the commands read ---------------------------------------
     @property
@@ -97,7 +94,7 @@ class OnlineEstimator:
     def trip_speed_assumed(self) -> bool:
         """True while the trip speed comes from the prior alone (`ASSUMED_V0_M_S`): none
         given, no GPS speed before trip (or none yet), no position since."""
-        if self._p is None:
+        if self._f is None:
             return self.cfg.v0_m_s is None and not self._pre.gps
         return self._pre.v0_from == "prior" and self._positions == 0
 
@@ -105,15 +102,15 @@ class OnlineEstimator:
     def trip_speed_from_positions(self) -> float | None:
         """The trip speed's posterior mean where it comes from positions after roll
         initiation (none given, no GPS before trip), m/s; else None."""
-        if self._pre.v0_from != "prior" or self._positions == 0 or self._p is None:
+        if self._pre.v0_from != "prior" or self._positions == 0 or self._f is None:
             return None
-        return float(np.dot(self._p.weights, self._p.natural[:, V0]))
+        return float(np.dot(self._f.p.weights, self._f.p.natural[:, V0]))
 
     @property
     def log_evidence(self) -> float:
         """The log marginal likelihood of the data since roll initiation, nats (0 before;
         `fit.online.particles.Particles.log_evidence`)."""
-        return 0.0 if self._p is None else self._p.log_evidence
+        return 0.0 if self._f is None else self._f.p.log_evidence
 
     # ----- input ---------------------------------------------------------------------
     def push_roll_rate(self, t_s: float, rate_rad_s: float) -> list[Estimate]:
@@ -124,7 +121,7 @@ class OnlineEstimator:
             return []
         if scr.roll_rate_dead(t_s, rate_rad_s):  # a good stamp: the clock moves on
             scr.commit("roll_rate", t_s)
-            return self._until(t_s) if self._p is not None else self._pre_trip(t_s)
+            return self._until(t_s) if self._f is not None else self._pre_trip(t_s)
         if self._pre.direction == 0:
             scr.commit("roll_rate", t_s)  # held, not skipped: in order from here on
             out: list[Estimate] = []
@@ -138,7 +135,7 @@ class OnlineEstimator:
         if not self.screen.check_time("roll_angle", t_s, angle_rad):
             return []
         out = self._until(t_s)
-        if self._p is None:
+        if self._f is None:
             if not self.screen.admit_value("roll_angle", angle_rad, 0.0, 200.0):
                 return out
             self._accept("roll_angle", t_s)
@@ -155,7 +152,7 @@ class OnlineEstimator:
         if not self.screen.check_time("position", t_s, distance_m):
             return []
         out = self._until(t_s)
-        if self._p is not None:  # before roll initiation: not a distance from the trip point
+        if self._f is not None:  # before roll initiation: not a distance from the trip point
             self._observe("position", t_s, distance_m)
         return out
 
@@ -167,7 +164,7 @@ class OnlineEstimator:
         if not fix:
             self.counters.gps_no_fix += 1
             return
-        if self._p is not None:
+        if self._f is not None:
             return
         gps = self._pre.gps
         centre = statistics.median(v for _, v in gps) if gps else speed_m_s
@@ -183,7 +180,7 @@ class OnlineEstimator:
         if not self.screen.check_time("tick", t_s):
             return []
         self.screen.commit("tick", t_s)
-        return self._until(t_s, through=True) + (self._pre_trip(t_s) if self._p is None
+        return self._until(t_s, through=True) + (self._pre_trip(t_s) if self._f is None
                                                  else [])
 
     # ----- internals -----------------------------------------------------------------
@@ -192,12 +189,12 @@ class OnlineEstimator:
         self._samples += 1
 
     def _rate(self, t_s: float, rate: float) -> list[Estimate]:
-        centre, allowance = self._gate_rate if self._p is not None else self._pre.rate_gate(rate)
+        centre, allowance = self._f.rate_gate if self._f is not None else self._pre.rate_gate(rate)
         if not self.screen.admit_value("roll_rate", rate, centre, allowance):
             return []
         self._accept("roll_rate", t_s)
         self._last_rate_s = t_s
-        if self._p is None:
+        if self._f is None:
             self._pre.add_rate(t_s, rate)
             if self.trip_s is not None and t_s >= self.trip_s:
                 self._start(self.trip_s)
@@ -216,9 +213,9 @@ class OnlineEstimator:
         samples were skipped): the roll-rate samples up to it, then its estimate. An estimate
         thus uses every sample stamped at or before its time. After a gap longer than
         `Tuning.max_gap_s` only the last update time is estimated."""
-        if self._p is None and self.trip_s is not None and t_s >= self.trip_s:
+        if self._f is None and self.trip_s is not None and t_s >= self.trip_s:
             self._start(self.trip_s)
-        if self._p is None or self.trip_s is None:
+        if self._f is None or self.trip_s is None:
             return []
         step = self.cfg.update_s
         late = (int((t_s - self.trip_s) / step + 1e-9) if through
@@ -239,110 +236,38 @@ class OnlineEstimator:
         tu, cfg = self.tuning, self.cfg
         prior = self._pre.prior(trip_s, theta0)
         try:
-            self._p = Particles.draw(tu.particles, prior, self.priors, tu.prior_widen,
-                                     DIM, cfg.r_m, cfg.k_m, cfg.g_m_s2, self._rng)
+            p = Particles.draw(tu.particles, prior, self.priors, tu.prior_widen, DIM, cfg.r_m,
+                               cfg.k_m, cfg.g_m_s2, self._rng)
         except ValueError as exc:
             raise OnlineError(f"online estimator at roll initiation (t = {trip_s:.3f} s): "
                               f"{exc}") from None
-        self._t_state = trip_s
-        self._at(trip_s)
+        disc = Discrepancy(tu)
+        disc.start(prior.theta0_sd, tu.radius_sd_rel * cfg.r_m)
+        self._f = Filter(p, disc, cfg, trip_s, self._rng)
         self._update = 0
         self._bin = [(t, r) for t, r in self._bin if t > trip_s]
         self.label.start(trip_s)
 
-    def _advance(self, t_s: float) -> None:
-        """Move the discrepancy on to ``t_s``: the vehicle moves with the probability that
-        the model is not at rest at the latest state evaluated (at most one update old)."""
-        assert self._p is not None
-        if t_s > self._t_state:
-            self._p.disc = self._disc.predict(self._p.disc, t_s - self._t_state, self._moving)
-            self._t_state = t_s
-
-    def _at(self, t_s: float) -> State:
-        """The particles' model state at ``t_s``; keeps the probability that it moves for
-        `_advance`."""
-        assert self._p is not None and self.trip_s is not None
-        st = self._p.traj.at(t_s - self.trip_s)
-        self._moving = float(np.dot(self._p.weights, st.phase != REST))
-        return st
-
     def _flush(self, t_s: float) -> State | None:
-        """Reweight with the roll-rate samples since the last update (their mean, at their
-        mean time) and move on to the update time ``t_s``; returns the model's state then
-        (None if there were no samples)."""
-        bin_, self._bin = self._bin, []
-        if self._p is None or self.trip_s is None or not bin_:
-            return None
-        p = self._p
-        t = sum(b[0] for b in bin_) / len(bin_)
-        y = sum(b[1] for b in bin_) / len(bin_)
-        st = self._at(t_s)
-        model = st.omega_rad_s - st.alpha_rad_s2 * (t_s - t)  # the model at the mean time
-        self._advance(t)
-        noise = self.tuning.rate_noise_rad_s**2 / len(bin_)
-        p.reweight(self._disc.update(p.disc, model, y, RATE_H, noise))
-        self._advance(t_s)
-        filtered = st.omega_rad_s + p.disc @ RATE_H
-        w = p.weights
-        centre = float(np.dot(w, filtered))
-        sd = math.sqrt(float(np.dot(w, (filtered - centre) ** 2))
-                       + self._disc.innovation_var(RATE_H, self.tuning.rate_noise_rad_s**2))
-        self._gate_rate = (centre, self.tuning.gate_sd * sd + self.tuning.rate_jump_rad_s)
-        return None if self._maybe_resample() else st
+        """The roll-rate samples since the last update, weighed at the update time ``t_s``
+        (`Filter.rate_interval`)."""
+        samples, self._bin = self._bin, []
+        return None if self._f is None else self._f.rate_interval(t_s, samples)
 
     def _observe(self, stream: str, t_s: float, value: float) -> None:
         """Screen and use a roll angle or a position after roll initiation."""
-        assert self._p is not None and self.trip_s is not None
-        tu, p = self.tuning, self._p
-        st = self._at(t_s)
-        self._advance(t_s)
-        w = p.weights
-        if stream == "roll_angle":
-            h, model, jump = ANGLE_H, st.theta_rad, tu.angle_jump_rad
-            omega = float(np.dot(w, st.omega_rad_s))
-            noise = self.cfg.angle_error_rad**2 + (omega * tu.angle_time_sd_s) ** 2
-        else:
-            p.follow(st)
-            h, jump = self._position_h, tu.distance_jump_m
-            model = st.d_m - self.cfg.r_m * p.angle0
-            noise = self.cfg.position_error_m**2
-        pred = model + p.disc @ h
-        centre = float(np.dot(w, pred))
-        sd = math.sqrt(float(np.dot(w, (pred - centre) ** 2))
-                       + self._disc.innovation_var(h, noise))
-        if not self.screen.admit_value(stream, value, centre, tu.gate_sd * sd + jump):
+        assert self._f is not None
+
+        def admit(centre: float, allowance: float) -> bool:
+            return self.screen.admit_value(stream, value, centre, allowance)
+
+        if not self._f.observe(stream, t_s, value, admit):
             return
         self._accept(stream, t_s)
         if stream == "position":
             self._positions += 1
         else:
             self._angles.add(t_s, value)
-            p.censored = np.zeros_like(p.censored)  # the next interval
-        p.reweight(self._disc.update(p.disc, model, value, h, noise))
-        self._maybe_resample()
-
-    def _censor(self, st: State) -> bool:
-        """Quarter-roll angles: that the next step has not been seen by now (the model's
-        ``st``) is itself an observation: the roll angle is past the last step and short of
-        the next, within the angle's errors. Returns whether the particles were resampled."""
-        p, span = self._p, self._angles.interval()
-        if span is None or p is None:
-            return False
-        omega = float(np.dot(p.weights, st.omega_rad_s + p.disc @ RATE_H))
-        noise = self.cfg.angle_error_rad**2 + (omega * self.tuning.angle_time_sd_s) ** 2
-        logp, kept = self._disc.truncate(p.disc, st.theta_rad, *span, ANGLE_H, noise)
-        p.reweight(logp - p.censored)
-        p.censored = kept
-        return self._maybe_resample()
-
-    def _maybe_resample(self) -> bool:
-        """Resample if the weights have degenerated; whether it did."""
-        assert self._p is not None
-        if self._p.ess() >= self.tuning.resample_ess * self._p.x.shape[0]:
-            return False
-        self._p.resample(self._rng, self.tuning.jitter_shrink,
-                         self._t_state - (self.trip_s or 0.0))
-        return True
 
     def _pre_trip(self, t_s: float) -> list[Estimate]:
         """Before roll initiation: an estimate (no prediction) every update interval."""
@@ -360,18 +285,20 @@ class OnlineEstimator:
 
     def _estimate(self, t_s: float, state: State | None = None) -> Estimate:
         """The estimate at update time ``t_s`` (``state``: the model's then, if known)."""
-        assert self._p is not None and self.trip_s is not None
-        self._advance(t_s)
+        f = self._f
+        assert f is not None and self.trip_s is not None
+        f.advance(t_s)
         rel = t_s - self.trip_s
         if state is None:
-            state = self._at(t_s)
-        if self._censor(state):
-            state = self._at(t_s)
+            state = f.at(t_s)
+        span = self._angles.interval()
+        if span is not None and f.censor(state, span):
+            state = f.at(t_s)
         rate_live = t_s - self._last_rate_s <= self.tuning.fast_tau_s
-        self._p.follow(state)
+        f.p.follow(state)
         # a measured roll rate says whether the vehicle is still; angles, only without one
         still = 1.0 if rate_live else self._angles.still_probability(t_s)
-        pr = predict(self._p, self._disc, state, rel, self.cfg.r_m,
+        pr = predict(f.p, f.disc, state, rel, self.cfg.r_m,
                      self.tuning.sensor_rest_rate_rad_s, self.tuning.decel_factor, rate_live,
                      still)
         phase = self.label.update(t_s, pr.phase_probability)

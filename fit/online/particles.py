@@ -22,7 +22,7 @@ from scipy.special import logsumexp
 
 from fit.model import RolloverParams, Solution, solve
 from fit.model.priors import Priors
-from fit.online.discrepancy import ANGLE, DIST, SLOW
+from fit.online.discrepancy import ANGLE, DIST, GAIN, SLOW
 from fit.online.trajectory import ROLLING, State, Trajectories
 
 FloatArray = npt.NDArray[np.float64]
@@ -75,6 +75,8 @@ class Particles:
         angle0: each particle's roll-angle discrepancy when its model began to roll, rad (its
             current one while it is airborne or sliding): a position sees r per radian of
             the angle discrepancy since then (`distance`).
+        theta_then: each particle's model roll angle at the last update, rad (GAIN counts the
+            angle discrepancy gained since, `fit.online.discrepancy`).
         censored: each particle's log probability of the quarter-roll interval it was last
             censored to, after that step (`fit.online.discrepancy.Discrepancy.truncate`; 0
             after a roll angle: a new interval).
@@ -97,6 +99,7 @@ class Particles:
         self.angle0 = np.zeros(x.shape[0])
         self.censored = np.zeros(x.shape[0])
         self.traj = Trajectories.of(self._solve(x)[0])
+        self.theta_then = self.traj.at(0.0).theta_rad.copy()
 
     def follow(self, st: State) -> None:
         """Keep `angle0` for the model state ``st`` now: the angle discrepancy of the
@@ -202,16 +205,19 @@ class Particles:
             self._set_weights(np.exp(self.logw), 0.0)
             self.log_evidence += top + self._log_total - before
 
-    def resample(self, rng: np.random.Generator, shrink: float, t_rel: float) -> None:
+    def resample(self, rng: np.random.Generator, shrink: float, t_rel: float,
+                 then_rel: float | None = None) -> None:
         """Systematic resampling, then the Liu–West jitter (``shrink`` = a). A jittered
         particle keeps its filtered state at ``t_rel`` (s from roll initiation): what its
         model moved is taken into its discrepancy, so the roll angle, roll rate and distance
-        it had filtered from the data stay as they were."""
+        it had filtered from the data stay as they were, and so does the roll angle it gained
+        since the last update at ``then_rel`` (None: at ``t_rel``)."""
         w = self.weights
         n = w.size
         positions = (rng.random() + np.arange(n)) / n
         idx = np.minimum(np.searchsorted(np.cumsum(w), positions), n - 1)
         now = self.traj.at(t_rel)  # the drawn particles' model state, before the jitter
+        then = now.theta_rad if then_rel is None else self.traj.at(then_rel).theta_rad
         x, disc = self.x[idx], self.disc[idx]
         mean = x.mean(axis=0)
         cov = np.cov(x, rowvar=False) + np.eye(x.shape[1]) * 1e-12
@@ -225,12 +231,15 @@ class Particles:
             sol = solve(model_params(x, self._r, self._k, self._g), invalid="mask")
         self.traj = Trajectories.of(sol)
         after = self.traj.at(t_rel)
+        after_then = after.theta_rad if then_rel is None else self.traj.at(then_rel).theta_rad
         disc = disc.copy()
         disc[:, SLOW] += now.omega_rad_s[idx] - after.omega_rad_s
         disc[:, ANGLE] += now.theta_rad[idx] - after.theta_rad
         disc[:, DIST] += now.d_m[idx] - after.d_m  # and ANGLE − angle0 as it was
         self.x, self.disc = x, disc
+        disc[:, GAIN] += (now.theta_rad[idx] - after.theta_rad) - (then[idx] - after_then)
         self.angle0 = self.angle0[idx] + now.theta_rad[idx] - after.theta_rad
+        self.theta_then = np.array(after_then, dtype=float)
         self.censored = self.censored[idx]
         self.logw = np.zeros(n)
 
@@ -246,7 +255,7 @@ def _prior_draws(n: int, trip: TripPrior, priors: Priors, widen: float,
     z = rng.standard_normal((n, 7))
     x[:, V0] = np.log(np.maximum(trip.v0_m_s + trip.v0_sd * z[:, V0], 1.0))
     x[:, OMEGA0] = np.log(np.maximum(trip.omega0_rad_s + trip.omega0_sd * z[:, OMEGA0], 0.05))
-    x[:, THETA0] = trip.theta0_rad + trip.theta0_sd * z[:, THETA0]
+    x[:, THETA0] = trip.theta0_rad  # its spread is the discrepancy's OFFSET
     if trip.t1_s is None:
         x[:, T1] = rng.uniform(*trip.t1_range, n)
     else:

@@ -3,7 +3,7 @@
 For each particle, at time t:
 
 - the motion now is its model state plus its filtered discrepancy (`fit.online.discrepancy`):
-  roll angle θ̂ = θ_model + ANGLE (so it follows the measured angle, or the integrated
+  roll angle θ̂ = θ_model + ANGLE + OFFSET (so it follows the measured angle, or the integrated
   measured roll rate), roll rate ω̂ = ω_model + FAST + SLOW, distance d̂ = d_model + DIST
   + r·(ANGLE since the model began to roll) (`fit.online.particles.Particles.distance`);
 - the remaining motion is the model's closed form started from that state: the slow part of
@@ -29,7 +29,7 @@ import numpy as np
 import numpy.typing as npt
 
 from fit.model import Phase
-from fit.online.discrepancy import ANGLE, DIST, FAST, SLOPE, SLOW, Discrepancy
+from fit.online.discrepancy import ANGLE, DIST, FAST, OFFSET, RADIUS, SLOPE, SLOW, Discrepancy
 from fit.online.particles import FS, H1, H2, Particles
 from fit.online.trajectory import AIRBORNE, REST, ROLLING, SLIDING, State
 
@@ -73,7 +73,7 @@ def predict(p: Particles, disc_filter: Discrepancy, st: State, t_rel: float, r_m
     tr = p.traj
     d = p.disc
     w = p.weights
-    theta_now = st.theta_rad + d[:, ANGLE]
+    theta_now = st.theta_rad + d[:, ANGLE] + d[:, OFFSET]
     omega_now = st.omega_rad_s + d[:, FAST] + d[:, SLOW]
     omega_slow = np.maximum(st.omega_rad_s + d[:, SLOW], 0.0)
     dist_now = p.distance(st, r_m)
@@ -109,15 +109,19 @@ def predict(p: Particles, disc_filter: Discrepancy, st: State, t_rel: float, r_m
     th_roll = 0.5 * w2 * w2 / decel
     var_slope = (0.25 * w2 * w2 * (1 / decels[1] - 1 / decels[2])) ** 2
     remaining_s = dt_air + t_sl + t_roll
-    extra, var_theta, _, cov_dist = disc_filter.future(d, remaining_s)
+    extra, var_theta, _, cov_dist, cov_radius = disc_filter.future(d, remaining_s)
     var_theta = var_theta + var_slope
     extra = np.maximum(extra, -(th_air + th_sl + th_roll))
     roll_left = th_air + th_sl + th_roll + extra
     thetaf = theta_now + roll_left
-    df = dist_now + d_air + d_sl + r_m * (th_roll + extra)
-    # df = model + DIST + r·(ANGLE + the roll still to come) + the rest of the model's way
-    var_df = (disc_filter.P[DIST, DIST] + 2 * r_m * cov_dist + r_m**2 * var_theta
-              + disc_filter.dist_q * remaining_s)
+    rolling_left = th_roll + extra
+    df = dist_now + d_air + d_sl + (r_m + d[:, RADIUS]) * rolling_left
+    # df = model + DIST + r·(ANGLE + the roll still to come) + RADIUS·(the roll still to come
+    # while rolling) + the rest of the model's way
+    cov = disc_filter.P
+    var_df = (cov[DIST, DIST] + 2 * r_m * cov_dist + r_m**2 * var_theta
+              + disc_filter.dist_q * remaining_s + rolling_left**2 * cov[RADIUS, RADIUS]
+              + 2 * rolling_left * (cov[RADIUS, DIST] + r_m * cov_radius))
 
     m_th, v_th = _mean_var(thetaf, w)
     m_d, v_d = _mean_var(df, w)

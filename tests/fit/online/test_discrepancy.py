@@ -6,10 +6,26 @@ import math
 
 import numpy as np
 import pytest
+from scipy.linalg import expm
 from scipy.stats import norm
 
 from fit.online.config import Tuning
-from fit.online.discrepancy import ANGLE, ANGLE_H, DIM, DIST, FAST, RATE_H, SLOPE, Discrepancy
+from fit.online.discrepancy import (
+    ANGLE,
+    ANGLE_H,
+    DIM,
+    DIST,
+    FAST,
+    GAIN,
+    OFFSET,
+    RADIUS,
+    RATE_H,
+    SLOPE,
+    SLOW,
+    Discrepancy,
+    gain_h,
+    position_h,
+)
 
 
 def test_the_fast_part_is_an_ar1_with_its_stationary_variance() -> None:
@@ -69,7 +85,7 @@ def test_the_future_roll_variance_grows_with_the_time_left() -> None:
     f = Discrepancy(Tuning())
     f.predict(np.zeros((1, DIM)), 0.3, 0.0)
     disc = np.zeros((3, DIM))
-    extra, var_total, var_inc, _ = f.future(disc, np.array([0.0, 1.0, 3.0]))
+    extra, var_total, var_inc, _, _ = f.future(disc, np.array([0.0, 1.0, 3.0]))
     assert np.all(extra == 0)
     assert var_inc[0] == pytest.approx(0.0, abs=1e-12)
     assert var_total[0] == pytest.approx(f.P[ANGLE, ANGLE])
@@ -107,3 +123,73 @@ def test_a_censoring_replaces_the_last_instead_of_compounding() -> None:
     f.update(disc, model, 10.25, ANGLE_H, 1e-4)
     assert f.P_free is not None
     assert f.innovation_var(ANGLE_H, 0.0) < 1e-4 and f.P_free[ANGLE, ANGLE] < 1e-4
+
+
+def test_a_step_is_the_exact_discretisation_of_the_continuous_processes() -> None:
+    # Van Loan: FAST an Ornstein–Uhlenbeck process (intensity 2σ²/τ), SLOW and SLOPE random
+    # walks, ANGLE and GAIN the integral of FAST + SLOW
+    tu = Tuning()
+    f = Discrepancy(tu)
+    A = np.zeros((DIM, DIM))
+    A[FAST, FAST] = -1.0 / tu.fast_tau_s
+    A[SLOW, SLOPE] = 1.0
+    A[ANGLE, FAST] = A[ANGLE, SLOW] = A[GAIN, FAST] = A[GAIN, SLOW] = 1.0
+    L = np.zeros((DIM, DIM))
+    L[FAST, FAST] = 2 * tu.fast_sd_rad_s**2 / tu.fast_tau_s
+    L[SLOW, SLOW] = tu.slow_walk_rad_s**2
+    L[SLOPE, SLOPE] = tu.slope_walk_rad_s2**2
+    for dt in (0.001, 0.01, 0.25):
+        E = expm(np.block([[-A, L], [np.zeros((DIM, DIM)), A.T]]) * dt)
+        F_exact = E[DIM:, DIM:].T
+        F, Q = f._step(dt)
+        np.testing.assert_allclose(F, F_exact, atol=1e-12)
+        np.testing.assert_allclose(Q, F_exact @ E[:DIM, DIM:], rtol=1e-6, atol=1e-15)
+
+
+def test_the_samples_average_pins_the_angle_to_the_integrated_roll_rate() -> None:
+    # a staircase roll rate about a model at 0 (steps of 2 rad/s every 0.3 s), 1 kHz samples
+    # with 0.02 rad/s noise, taken 10 at a time as their interval's average: the filtered
+    # angle is the integral of the samples, within what their noise leaves (1e-3 rad in 3 s)
+    tu = Tuning()
+    f = Discrepancy(tu)
+    disc = np.zeros((1, DIM))
+    rng = np.random.default_rng(2)
+    t = np.arange(1, 3001) * 1e-3
+    rate = 2.0 * (np.floor(t / 0.3) % 2) + rng.normal(0.0, 0.02, t.size)
+    for k in range(300):
+        disc = f.predict(disc, 0.01, 1.0)
+        f.update(disc, np.zeros(1), float(rate[10 * k:10 * k + 10].mean()), gain_h(0.01),
+                 0.02**2 / 10)
+        f.restart_gain(disc)
+        assert disc[0, GAIN] == 0.0 and f.P[GAIN, GAIN] == 0.0
+    assert disc[0, ANGLE] == pytest.approx(float(rate.sum()) * 1e-3, abs=1e-3)
+    # what is left: the samples' noise integrated, 0.02 rad/s · √(3 s · 1 ms)
+    assert math.sqrt(f.P[ANGLE, ANGLE]) == pytest.approx(0.02 * math.sqrt(3e-3), rel=0.1)
+
+
+def test_the_trip_angle_is_seen_by_roll_angles_not_by_rates_or_positions() -> None:
+    f = Discrepancy(Tuning())
+    f.start(0.05, 0.1)
+    assert f.P[OFFSET, OFFSET] == pytest.approx(0.05**2)
+    disc = np.zeros((1, DIM))
+    disc = f.predict(disc, 0.1, 1.0)
+    f.update(disc, np.zeros(1), 0.3, RATE_H, 1e-4)
+    f.update(disc, np.zeros(1), 0.2, position_h(1.1), 0.09)
+    assert disc[0, OFFSET] == 0.0 and f.P[OFFSET, OFFSET] == pytest.approx(0.05**2)
+    f.update(disc, np.zeros(1), 0.04, ANGLE_H, 0.01**2)
+    assert 0.0 < disc[0, OFFSET] < 0.04 and f.P[OFFSET, OFFSET] < 0.05**2
+
+
+def test_the_distance_gains_radius_per_radian_rolled() -> None:
+    f = Discrepancy(Tuning())
+    f.start(0.0, 0.1)
+    disc = np.zeros((1, DIM))
+    disc[0, RADIUS] = 0.1
+    before = f.P[DIST, DIST]
+    disc = f.predict(disc, 0.5, 0.0, rolled_rad=4.0)  # at the model's rest, rolling on
+    assert disc[0, DIST] == pytest.approx(0.4)
+    assert f.P[DIST, DIST] == pytest.approx(before + 16 * 0.1**2)
+    assert f.P[DIST, RADIUS] == pytest.approx(4 * 0.1**2)
+    # a position then says how far the vehicle goes per radian
+    f.update(disc, np.zeros(1), 1.0, position_h(1.0), 0.01)
+    assert disc[0, RADIUS] > 0.1 and f.P[RADIUS, RADIUS] < 0.1**2

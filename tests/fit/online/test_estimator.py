@@ -10,7 +10,10 @@ import pytest
 
 from fit.model import Phase, RolloverParams, Solution, history, solve
 from fit.online import Estimate, OnlineConfig, OnlineError, OnlineEstimator, Tuning
+from ingest.events import measured_roll_angle
 from ingest.mcap_record import read_record
+from ingest.replay import run_record
+from ingest.synth.physics_tests import physics_record, physics_test
 
 BAGS = Path(__file__).resolve().parents[3] / "bags"
 
@@ -109,6 +112,48 @@ def test_at_rest_the_total_roll_is_the_integrated_roll_rate(
     for e in rest:
         assert abs(e.thetaf_rad - measured) <= 0.005 * measured
         assert e.thetaf_sd_rad <= 0.01 * measured
+
+
+def test_on_a_tumbling_body_the_roll_angle_is_the_integrated_roll_rate() -> None:
+    # a physics rollover (impacts: a staircase roll rate, seven video positions that the model's
+    # distance misses by metres): the filtered roll angle stays on the integrated sensor
+    # within 0.01 rad (0.6°) all the way, and at rest θf is that total within 0.5 %
+    rec = physics_record(physics_test(1032), "rate")
+    est = run_record(rec)
+    measured = measured_roll_angle(rec)
+    assert rec.roll_initiation is not None
+    after = [e for e in est.estimates if e.t_s > rec.roll_initiation.t_s]
+    t = np.array([e.t_s for e in after]) - rec.roll_initiation.t_s
+    angle = np.array([e.roll_angle_rad for e in after])
+    assert np.max(np.abs(angle - measured(t))) < 0.01
+    total = float(measured(t[-1:])[0])
+    assert after[-1].phase == Phase.REST
+    assert abs(after[-1].thetaf_rad - total) < 0.005 * total
+
+
+def test_the_distance_stays_uncertain_while_the_roll_goes_on_past_the_models_rest() -> None:
+    # the model's roll to rest, then 2 s more (a sensor with 1 deg/s of noise): still, or
+    # creeping on at 1 rad/s (data the particles' models, already at rest, do not make).
+    # Still, df's SD stays as it was; creeping on, the vehicle moves and the distance
+    # discrepancy walks
+    sol = _model_roll()
+    tf = float(sol.tf_s)
+    t = np.arange(0.0, tf, 0.001)
+    w = np.asarray(history(sol, t).omega_rad_s)
+    t_more = np.arange(tf, tf + 2.0, 0.001)
+    noise = np.random.default_rng(3).normal(0.0, np.radians(1.0), t.size + t_more.size)
+    sd = {}
+    for rate in (0.0, 1.0):
+        est = OnlineEstimator(_told())
+        for ti, wi in zip(np.concatenate([t, t_more]).tolist(),
+                          (np.concatenate([w, np.full(t_more.size, rate)]) + noise).tolist(),
+                          strict=True):
+            est.push_roll_rate(ti, wi)
+        then = min(est.estimates, key=lambda e: abs(e.t_s - (tf + 0.3)))
+        sd[rate] = (then.df_sd_m, est.estimates[-1].df_sd_m)
+    assert sd[0.0][1] == pytest.approx(sd[0.0][0], rel=0.05)
+    # by at least the random walk's own 1.7 s (more: the roll still to come is uncertain)
+    assert sd[1.0][1] ** 2 - sd[1.0][0] ** 2 > 1.7 * Tuning().distance_walk_m ** 2
 
 
 def test_rest_is_not_absorbing() -> None:

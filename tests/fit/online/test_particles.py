@@ -9,8 +9,17 @@ import pytest
 from fit.model import Phase, solve
 from fit.model.paper import published_tests
 from fit.model.priors import Priors
-from fit.online.discrepancy import ANGLE, DIM, DIST, FAST, SLOW
-from fit.online.particles import FS, H2, V0, Particles, TripPrior, model_params, natural
+from fit.online.discrepancy import ANGLE, DIM, DIST, FAST, GAIN, SLOW
+from fit.online.particles import (
+    FS,
+    H2,
+    THETA0,
+    V0,
+    Particles,
+    TripPrior,
+    model_params,
+    natural,
+)
 
 TRIP = TripPrior(v0_m_s=18.0, v0_sd=0.4, omega0_rad_s=4.0, omega0_sd=0.2, theta0_rad=1.0,
                  theta0_sd=0.03, t1_s=0.25, t1_sd=0.02, t1_range=(0.03, 0.5))
@@ -30,6 +39,8 @@ def test_draws_are_valid_model_sets_around_the_trip_state() -> None:
     assert np.mean(nat[:, V0]) == pytest.approx(18.0, abs=0.1)
     assert np.all(nat[:, FS] > 0) and np.all(nat[:, H2] > 0)
     assert p.ess() == pytest.approx(800)
+    # the trip angle's spread is the discrepancy filter's (OFFSET), not the particles'
+    assert np.all(p.x[:, THETA0] == TRIP.theta0_rad)
 
 
 def test_resampling_keeps_the_weighted_spread_and_the_filtered_state() -> None:
@@ -38,8 +49,10 @@ def test_resampling_keeps_the_weighted_spread_and_the_filtered_state() -> None:
     p.disc[:, FAST] = rng.normal(0, 0.5, 800)
     p.disc[:, SLOW] = rng.normal(0, 0.2, 800)
     p.disc[:, ANGLE] = rng.normal(0, 0.3, 800)
+    p.disc[:, GAIN] = rng.normal(0, 0.05, 800)
     p.angle0 = rng.normal(0, 0.1, 800)
-    t = 1.2
+    t, then = 1.2, 1.19
+    p.theta_then = p.traj.at(then).theta_rad
     # weight toward high trip speeds, resample
     p.reweight(-0.5 * ((natural(p.x)[:, V0] - 18.3) / 0.2) ** 2)
     w = p.weights
@@ -48,16 +61,19 @@ def test_resampling_keeps_the_weighted_spread_and_the_filtered_state() -> None:
     state = p.traj.at(t)
     filtered = np.stack([state.theta_rad + p.disc[:, ANGLE],
                          state.omega_rad_s + p.disc[:, FAST] + p.disc[:, SLOW],
-                         p.distance(state, 1.05)], axis=1)
+                         p.distance(state, 1.05),
+                         state.theta_rad - p.theta_then + p.disc[:, GAIN]], axis=1)
     idx_before = {tuple(np.round(row, 9)) for row in filtered}
-    p.resample(np.random.default_rng(4), 0.97, t)
+    p.resample(np.random.default_rng(4), 0.97, t, then)
     v0 = natural(p.x)[:, V0]
     assert np.mean(v0) == pytest.approx(mean_before, abs=0.05)
     assert np.std(v0) == pytest.approx(sd_before, rel=0.2)
     after = p.traj.at(t)
     filtered_after = np.stack([after.theta_rad + p.disc[:, ANGLE],
                                after.omega_rad_s + p.disc[:, FAST] + p.disc[:, SLOW],
-                               p.distance(after, 1.05)], axis=1)
+                               p.distance(after, 1.05),
+                               after.theta_rad - p.theta_then + p.disc[:, GAIN]], axis=1)
+    np.testing.assert_allclose(p.theta_then, p.traj.at(then).theta_rad)
     # every jittered particle has the filtered state of the one it was drawn from
     assert {tuple(np.round(row, 9)) for row in filtered_after} <= idx_before
     assert np.all(p.logw == 0)

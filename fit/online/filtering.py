@@ -1,0 +1,160 @@
+"""The particles and their discrepancy filter through time (`Filter`): moved on to each
+sample's time and weighted by it.
+
+The roll-rate samples of an update interval are weighed together, as the interval's average
+roll rate (`fit.online.discrepancy.gain_h`; a sensor too slow to fill the interval, as a point
+value at the samples' mean time). A roll angle or a position is weighed on its own, after the
+caller's screen has judged it against the predictive distribution this module computes; with
+quarter-roll video, the interval the roll angle must lie in between two steps is weighed at
+each update (`Filter.censor`). After each weighting the particles are resampled if their
+weights have degenerated (`Tuning.resample_ess`).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+
+import numpy as np
+
+from fit.online.config import OnlineConfig
+from fit.online.discrepancy import ANGLE_H, RATE_H, Discrepancy, gain_h, position_h
+from fit.online.particles import Particles
+from fit.online.trajectory import REST, ROLLING, State
+
+
+class Filter:
+    """The particles ``p`` and the discrepancy filter ``disc`` from roll initiation at
+    ``trip_s`` (s, input clock) on.
+
+    Attributes:
+        rate_gate: the centre and allowance (rad/s) a roll-rate sample is screened against:
+            the predictive distribution after the last update.
+    """
+
+    def __init__(self, p: Particles, disc: Discrepancy, config: OnlineConfig, trip_s: float,
+                 rng: np.random.Generator) -> None:
+        self.p, self.disc, self.cfg, self.tuning = p, disc, config, config.tuning
+        self.trip_s = trip_s
+        self._rng = rng
+        self._t_state = self._then_s = trip_s  # the state's time; the last update (GAIN's 0)
+        self._moving = 1.0
+        self._rolling_rad_s = 0.0
+        self._position_h = position_h(config.r_m)
+        self.rate_gate = (0.0, math.inf)
+        self.at(trip_s)
+
+    def advance(self, t_s: float) -> None:
+        """Move the discrepancy on to ``t_s``: the vehicle moves with the probability that
+        the model is not at rest, and rolls at the filtered roll rate of the particles
+        rolling, at the latest state evaluated (at most one update old)."""
+        if t_s > self._t_state:
+            dt = t_s - self._t_state
+            self.p.disc = self.disc.predict(self.p.disc, dt, self._moving,
+                                            self._rolling_rad_s * dt)
+            self._t_state = t_s
+
+    def at(self, t_s: float) -> State:
+        """The particles' model state at ``t_s``; keeps the probability that it moves and
+        its roll rate while rolling for `advance`."""
+        st = self.p.traj.at(t_s - self.trip_s)
+        w = self.p.weights
+        filtered = st.omega_rad_s + self.p.disc @ RATE_H
+        # past its model's rest a particle whose filtered roll rate still rolls moves on
+        still = (st.phase == REST) & (np.abs(filtered) < self.tuning.rest_rate_rad_s)
+        self._moving = float(np.dot(w, ~still))
+        omega = np.maximum(filtered, 0.0)
+        self._rolling_rad_s = float(np.dot(w, np.where(st.phase == ROLLING, omega, 0.0)))
+        return st
+
+    def rate_interval(self, t_s: float, samples: list[tuple[float, float]]) -> State | None:
+        """Weigh the roll-rate ``samples`` (stamp s, rad/s) since the last update and move on
+        to the update time ``t_s``; returns the model's state then (None if there were no
+        samples, or the particles were resampled). Samples that cover the interval are its
+        average roll rate (`gain_h`); fewer (a slower sensor, a gap), a point value at their
+        mean time."""
+        p, tu = self.p, self.tuning
+        st = self.at(t_s)
+        if not samples:
+            self.advance(t_s)
+            self._restart_gain(t_s, st)
+            return None
+        n = len(samples)
+        t = sum(s[0] for s in samples) / n
+        y = sum(s[1] for s in samples) / n
+        noise = tu.rate_noise_rad_s**2 / n
+        interval = t_s - self._then_s
+        if n > 1 and (samples[-1][0] - samples[0][0]) * n / (n - 1) >= 0.9 * interval > 0:
+            self.advance(t_s)
+            model = (st.theta_rad - p.theta_then) / interval
+            p.reweight(self.disc.update(p.disc, model, y, gain_h(interval), noise))
+        else:
+            model = st.omega_rad_s - st.alpha_rad_s2 * (t_s - t)  # the model at the mean time
+            self.advance(t)
+            p.reweight(self.disc.update(p.disc, model, y, RATE_H, noise))
+            self.advance(t_s)
+        self._restart_gain(t_s, st)
+        filtered = st.omega_rad_s + p.disc @ RATE_H
+        w = p.weights
+        centre = float(np.dot(w, filtered))
+        sd = math.sqrt(float(np.dot(w, (filtered - centre) ** 2))
+                       + self.disc.innovation_var(RATE_H, tu.rate_noise_rad_s**2))
+        self.rate_gate = (centre, tu.gate_sd * sd + tu.rate_jump_rad_s)
+        return None if self.maybe_resample() else st
+
+    def _restart_gain(self, t_s: float, st: State) -> None:
+        """At the update ``t_s`` (the model's ``st``): GAIN counts from here."""
+        self.disc.restart_gain(self.p.disc)
+        self.p.theta_then = st.theta_rad.copy()
+        self._then_s = t_s
+
+    def observe(self, stream: str, t_s: float, value: float,
+                admit: Callable[[float, float], bool]) -> bool:
+        """Weigh a roll angle (rad) or a position (m) at ``t_s`` if ``admit(centre,
+        allowance)`` (the screen, given the predictive distribution's centre and the gate
+        about it) lets it in; returns whether it did."""
+        tu, p = self.tuning, self.p
+        st = self.at(t_s)
+        self.advance(t_s)
+        w = p.weights
+        if stream == "roll_angle":
+            h, model, jump = ANGLE_H, st.theta_rad, tu.angle_jump_rad
+            omega = float(np.dot(w, st.omega_rad_s))
+            noise = self.cfg.angle_error_rad**2 + (omega * tu.angle_time_sd_s) ** 2
+        else:
+            p.follow(st)
+            h, jump = self._position_h, tu.distance_jump_m
+            model = st.d_m - self.cfg.r_m * p.angle0
+            noise = self.cfg.position_error_m**2
+        pred = model + p.disc @ h
+        centre = float(np.dot(w, pred))
+        sd = math.sqrt(float(np.dot(w, (pred - centre) ** 2))
+                       + self.disc.innovation_var(h, noise))
+        if not admit(centre, tu.gate_sd * sd + jump):
+            return False
+        if stream == "roll_angle":
+            p.censored = np.zeros_like(p.censored)  # the next interval
+        p.reweight(self.disc.update(p.disc, model, value, h, noise))
+        self.maybe_resample()
+        return True
+
+    def censor(self, st: State, span: tuple[float, float]) -> bool:
+        """Quarter-roll angles: that the next step has not been seen by now (the model's
+        ``st``) is itself an observation: the roll angle lies in ``span`` (rad: past the last
+        step, short of the next), within the angles' errors. Returns whether the particles
+        were resampled."""
+        p = self.p
+        omega = float(np.dot(p.weights, st.omega_rad_s + p.disc @ RATE_H))
+        noise = self.cfg.angle_error_rad**2 + (omega * self.tuning.angle_time_sd_s) ** 2
+        logp, kept = self.disc.truncate(p.disc, st.theta_rad, *span, ANGLE_H, noise)
+        p.reweight(logp - p.censored)
+        p.censored = kept
+        return self.maybe_resample()
+
+    def maybe_resample(self) -> bool:
+        """Resample if the weights have degenerated; whether it did."""
+        if self.p.ess() >= self.tuning.resample_ess * self.p.x.shape[0]:
+            return False
+        self.p.resample(self._rng, self.tuning.jitter_shrink, self._t_state - self.trip_s,
+                        self._then_s - self.trip_s)
+        return True

@@ -1,0 +1,89 @@
+"""fit.online.filtering: the particles and the discrepancy filter moved through time and
+weighted by each sample."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from fit.model.paper import published_tests
+from fit.model.priors import Priors
+from fit.online import OnlineConfig, Tuning
+from fit.online.discrepancy import ANGLE, DIM, GAIN, Discrepancy
+from fit.online.filtering import Filter
+from fit.online.particles import Particles, TripPrior
+
+TRIP = TripPrior(v0_m_s=18.0, v0_sd=0.4, omega0_rad_s=4.0, omega0_sd=0.2, theta0_rad=1.0,
+                 theta0_sd=0.03, t1_s=0.25, t1_sd=0.02, t1_range=(0.03, 0.5))
+
+
+def _filter(seed: int = 1) -> Filter:
+    cfg = OnlineConfig(r_m=1.05, k_m=0.66)
+    tu = Tuning()
+    p = Particles.draw(400, TRIP, Priors.from_tests(published_tests(), "pavement"), 1.5, DIM,
+                       cfg.r_m, cfg.k_m, cfg.g_m_s2, np.random.default_rng(seed))
+    disc = Discrepancy(tu)
+    disc.start(TRIP.theta0_sd, tu.radius_sd_rel * cfg.r_m)
+    return Filter(p, disc, cfg, 0.0, np.random.default_rng(seed + 1))
+
+
+def _angles(f: Filter, t_s: float) -> np.ndarray:
+    return np.asarray(f.at(t_s).theta_rad + f.p.disc[:, ANGLE])
+
+
+def test_an_intervals_samples_are_its_average_roll_rate() -> None:
+    # 1 kHz samples of a roll rate stepping between 2 and 6 rad/s from one interval to the
+    # next: every particle's filtered angle gains what the interval's samples integrate to
+    # (20 or 60 mrad), whatever its own model did, and GAIN is back to 0 at each update
+    f = _filter()
+    for k in range(1, 21):
+        rate = 2.0 if k % 2 else 6.0
+        before = _angles(f, (k - 1) * 0.01)
+        samples = [((k - 1) * 0.01 + i * 0.001, rate) for i in range(1, 11)]
+        f.rate_interval(k * 0.01, samples)
+        gained = _angles(f, k * 0.01) - before
+        np.testing.assert_allclose(gained, rate * 0.01, atol=1e-4)
+        assert np.all(f.p.disc[:, GAIN] == 0.0)
+    # the next samples are screened about the filtered roll rate
+    centre, allowance = f.rate_gate
+    assert 2.0 < centre < 10.0 and Tuning().rate_jump_rad_s < allowance < np.inf
+
+
+def test_a_slow_sensors_sample_is_a_point_value() -> None:
+    # one sample per interval cannot say what the rate averaged over it: it is taken at its
+    # time, and still moves the filtered roll rate toward it
+    f = _filter()
+    st = f.at(0.01)
+    model = float(np.dot(f.p.weights, st.omega_rad_s))
+    f.rate_interval(0.01, [(0.01, model + 1.0)])
+    centre, _ = f.rate_gate
+    assert model + 0.5 < centre < model + 1.0 + 1e-6
+
+
+def test_a_sample_the_screen_refuses_leaves_the_state_as_it_was() -> None:
+    f = _filter()
+    disc, logw = f.p.disc.copy(), f.p.logw.copy()
+    seen: list[tuple[float, float]] = []
+
+    def refuse(centre: float, allowance: float) -> bool:
+        seen.append((centre, allowance))
+        return False
+
+    assert not f.observe("position", 0.1, 500.0, refuse)
+    assert len(seen) == 1 and abs(seen[0][0] - 500.0) > seen[0][1]
+    np.testing.assert_array_equal(f.p.logw, logw)
+    np.testing.assert_array_equal(f.p.disc, disc)
+    # one it lets in moves the filtered angle toward it
+    before = float(np.dot(f.p.weights, _angles(f, 0.1)))
+    assert f.observe("roll_angle", 0.1, before + 0.05, lambda c, a: True)
+    assert float(np.dot(f.p.weights, _angles(f, 0.1))) > before + 0.01
+
+
+def test_the_interval_to_the_next_step_holds_the_angle_in_it() -> None:
+    f = _filter()
+    st = f.at(0.3)
+    f.advance(0.3)
+    angle = float(np.dot(f.p.weights, _angles(f, 0.3)))
+    span = (angle - 0.2, angle - 0.1)  # the data say the roll is behind the particles
+    f.censor(st, span)
+    after = float(np.dot(f.p.weights, _angles(f, 0.3)))
+    assert span[0] - 0.02 < after < span[1] + 0.02
