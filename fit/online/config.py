@@ -24,7 +24,7 @@ class Tuning:
     `distance_walk_m`) move together (`bench/calibrate_online.py discrepancy_scale=...`):
     of the factors 0.7, 0.8, 0.9 and 1 on them, these are the smallest at which every input
     kind's median 1-σ coverage of df and of θf is at least the nominal 68 % (at 0.7 the
-    roll-rate kind's df fell to 57 %).
+    roll-rate kind's df and θf bands held 62 % and 65 %, the video kind's θf 67 %).
 
     Attributes:
         particles: number of weighted parameter sets.

@@ -236,8 +236,8 @@ class Particles:
         disc[:, SLOW] += now.omega_rad_s[idx] - after.omega_rad_s
         disc[:, ANGLE] += now.theta_rad[idx] - after.theta_rad
         disc[:, DIST] += now.d_m[idx] - after.d_m  # and ANGLE − angle0 as it was
-        self.x, self.disc = x, disc
         disc[:, GAIN] += (now.theta_rad[idx] - after.theta_rad) - (then[idx] - after_then)
+        self.x, self.disc = x, disc
         self.angle0 = self.angle0[idx] + now.theta_rad[idx] - after.theta_rad
         self.theta_then = np.array(after_then, dtype=float)
         self.censored = self.censored[idx]

@@ -11,7 +11,8 @@ For each particle, at time t:
   decays with its correlation time; airborne until t1, sliding until v = ω·r, rolling at the
   particle's α2 until the roll rate reaches 0;
 - so θf = θ̂ + remaining roll ≥ θ̂: never below the angle measured so far; df = d̂ +
-  remaining distance; tf = t + remaining time;
+  remaining distance (the rolling part of it r + RADIUS per radian); tf = t + remaining
+  time;
 - the spread of θf and df is the particles' weighted spread plus the discrepancy's own
   variance over the remaining time.
 
