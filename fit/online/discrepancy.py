@@ -3,7 +3,7 @@
 A rigid vehicle does not decelerate smoothly: its roll rate is a staircase (flat in flight,
 stepping at each impact) about the model's straight lines, and its deceleration changes over
 the roll. Residuals are therefore not white. Each particle's data are modelled as its model
-motion plus a discrepancy process, linear and Gaussian (state `DIM` = 5):
+motion plus a discrepancy process, linear and Gaussian (state `DIM` = 8):
 
 - ``FAST``: an AR(1) (Ornstein–Uhlenbeck) roll-rate discrepancy, stationary SD
   `Tuning.fast_sd_rad_s`, correlation time `Tuning.fast_tau_s`: the staircase;
@@ -16,7 +16,7 @@ motion plus a discrepancy process, linear and Gaussian (state `DIM` = 5):
   (`Tuning.distance_walk_m` after 1 s): it does not grow at rest;
 - ``GAIN``: what ANGLE gained since the last update (set to 0 at each, `restart_gain`);
 - ``OFFSET``: the roll angle at roll initiation less its prior mean, a constant
-  (`set_offset_sd`). The model's motion does not depend on it (only its angles, by adding
+  (`Discrepancy.start`). The model's motion does not depend on it (only its angles, by adding
   it), so it is filtered here exactly rather than carried by the particles, where the
   resampling would lose its spread: a roll rate never sees it, roll angles do;
 - ``RADIUS``: how much further (m per radian) than the model's r the vehicle's CG goes per
@@ -29,7 +29,7 @@ sensor's samples say (their integral is the roll angle, exactly as the data inte
 Taken as a point value of FAST + SLOW at their mean time, they would leave unseen how FAST
 moved within the interval, and the filtered roll angle would stray from the integrated roll
 rate by about 0.03 rad in 6 s; only a sensor too slow to fill the interval is taken so
-(`fit.online.estimator`). A roll angle sees model + ANGLE + OFFSET + reading error,
+(`fit.online.filtering`). A roll angle sees model + ANGLE + OFFSET + reading error,
 a position model + r·ANGLE + DIST + error (`position_h`; ANGLE counted from where the
 particle's model began to roll, `fit.online.particles.Particles.distance`): a roll the data
 are ahead of or behind the model by carries the vehicle r per radian further or less, as the
