@@ -22,6 +22,11 @@ from fit.online.discrepancy import ANGLE_H, RATE_H, Discrepancy, gain_h, positio
 from fit.online.particles import Particles
 from fit.online.trajectory import REST, ROLLING, State
 
+COVERED = 0.85
+"""Roll-rate samples whose span (each taken to stand for its share of it: n samples, n spacings)
+is at least this fraction of the update interval are the interval's average roll rate: a 1 kHz
+sensor with one of its ten samples dropped still is, one at 100 Hz (a sample per 10 ms) is not."""
+
 
 class Filter:
     """The particles ``p`` and the discrepancy filter ``disc`` from roll initiation at
@@ -70,9 +75,9 @@ class Filter:
     def rate_interval(self, t_s: float, samples: list[tuple[float, float]]) -> State | None:
         """Weigh the roll-rate ``samples`` (stamp s, rad/s) since the last update and move on
         to the update time ``t_s``; returns the model's state then (None if there were no
-        samples, or the particles were resampled). Samples that cover the interval are its
-        average roll rate (`gain_h`); fewer (a slower sensor, a gap), a point value at their
-        mean time."""
+        samples, or the particles were resampled). Samples that cover the interval
+        (`COVERED`) are its average roll rate (`gain_h`); fewer (a slower sensor, a gap), a
+        point value at their mean time."""
         p, tu = self.p, self.tuning
         st = self.at(t_s)
         if not samples:
@@ -84,7 +89,7 @@ class Filter:
         y = sum(s[1] for s in samples) / n
         noise = tu.rate_noise_rad_s**2 / n
         interval = t_s - self._then_s
-        if n > 1 and (samples[-1][0] - samples[0][0]) * n / (n - 1) >= 0.9 * interval > 0:
+        if n > 1 and (samples[-1][0] - samples[0][0]) * n / (n - 1) >= COVERED * interval > 0:
             self.advance(t_s)
             model = (st.theta_rad - p.theta_then) / interval
             p.reweight(self.disc.update(p.disc, model, y, gain_h(interval), noise))

@@ -33,12 +33,14 @@ def _angles(f: Filter, t_s: float) -> np.ndarray:
 def test_an_intervals_samples_are_its_average_roll_rate() -> None:
     # 1 kHz samples of a roll rate stepping between 2 and 6 rad/s from one interval to the
     # next: every particle's filtered angle gains what the interval's samples integrate to
-    # (20 or 60 mrad), whatever its own model did, and GAIN is back to 0 at each update
+    # (20 or 60 mrad), whatever its own model did, and GAIN is back to 0 at each update;
+    # every third interval has lost its first sample, and is still an average (`COVERED`)
     f = _filter()
     for k in range(1, 21):
         rate = 2.0 if k % 2 else 6.0
         before = _angles(f, (k - 1) * 0.01)
-        samples = [((k - 1) * 0.01 + i * 0.001, rate) for i in range(1, 11)]
+        first = 2 if k % 3 == 0 else 1
+        samples = [((k - 1) * 0.01 + i * 0.001, rate) for i in range(first, 11)]
         f.rate_interval(k * 0.01, samples)
         gained = _angles(f, k * 0.01) - before
         np.testing.assert_allclose(gained, rate * 0.01, atol=1e-4)
