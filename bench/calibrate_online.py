@@ -1,5 +1,6 @@
 """The calibration of the estimator's discrepancy scales on the physics development split
-(`ingest.synth.physics_tests.DEV_SEEDS`; the evaluation split is never used here).
+(`ingest.synth.physics_tests.DEV_SEEDS`; with ``--check``, `CHECK_SEEDS`, to see whether a
+choice made on it holds on tests it was not made on; the evaluation split is never used here).
 
 Run: ``.venv/bin/python bench/calibrate_online.py [--n N] [--kind KIND] NAME=V1,V2,... ...``
 with `fit.online.Tuning` fields (or ``discrepancy_scale``: a factor on all four discrepancy
@@ -24,7 +25,7 @@ import numpy as np
 from online_eval import physics_one
 
 from fit.online import Tuning
-from ingest.synth.physics_tests import DEV_SEEDS, KINDS
+from ingest.synth.physics_tests import CHECK_SEEDS, DEV_SEEDS, KINDS
 
 SCALED = ("fast_sd_rad_s", "slow_walk_rad_s", "slope_walk_rad_s2", "distance_walk_m")
 """The discrepancy's scales, which ``discrepancy_scale`` multiplies together."""
@@ -44,6 +45,9 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("grid", nargs="+", metavar="NAME=V1,V2", help="a Tuning field and values")
     ap.add_argument("--n", type=int, default=20, help="development seeds (default 20)")
+    ap.add_argument("--check", action="store_true",
+                    help=f"on the check seeds ({CHECK_SEEDS.start}-{CHECK_SEEDS.stop - 1}: "
+                    "tests a choice made on the development split was not made on) instead")
     ap.add_argument("--kind", choices=KINDS, action="append", help="input kinds (default all)")
     ap.add_argument("--jobs", type=int, default=2)
     args = ap.parse_args()
@@ -55,7 +59,7 @@ def main() -> None:
         names.append(name)
         values.append([float(v) for v in vals.split(",")])
     kinds = tuple(args.kind or KINDS)
-    seeds = list(DEV_SEEDS)[: args.n]
+    seeds = list(CHECK_SEEDS if args.check else DEV_SEEDS)[: args.n]
     print("| " + " | ".join(names) + " | kind | 1-σ df, θf (median) | lowest | 2-σ (median) "
           "| ≤ 10 % from half-time | median worst | rest early | θf 2 σ below | log evidence |")
     print("|" + "---|" * (len(names) + 9))

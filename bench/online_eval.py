@@ -2,7 +2,8 @@
 source: not made from the model the estimator assumes) and the 12 records in bags/.
 
 Run: ``.venv/bin/python bench/online_eval.py --physics eval`` (the evaluation split, the
-numbers we report), ``--physics dev`` (the development split, to calibrate on), ``--bags``
+numbers we report), ``--physics dev`` (the development split, to calibrate on),
+``--physics check`` (seeds a development choice was not made on, to check it), ``--bags``
 (the 12 bags: it reads the generator's truth for the true phase times), ``--kind`` to take one
 input kind, ``--n`` to take the first N seeds of a split, ``--jobs`` worker processes,
 ``--figure PNG`` to draw the bands' coverage and the errors over the roll (`figure`).
@@ -34,9 +35,8 @@ from ingest.mcap_record import read_record
 from ingest.record import TestRecord
 from ingest.replay import run_record
 from ingest.synth.physics_tests import (
-    DEV_SEEDS,
-    EVAL_SEEDS,
     KINDS,
+    SPLITS,
     PhysicsTest,
     physics_record,
     physics_test,
@@ -229,7 +229,7 @@ def figure(results: list[Result], kinds: tuple[str, ...], title: str, path: Path
 def physics(split: str, kinds: tuple[str, ...], n: int | None, jobs: int,
             figure_path: Path | None = None) -> None:
     """Evaluate one split of the physics tests (and draw `figure` at ``figure_path``)."""
-    seeds = list(EVAL_SEEDS if split == "eval" else DEV_SEEDS)[:n]
+    seeds = list(SPLITS[split])[:n]
     jobs_list = [(seed, kind) for kind in kinds for seed in seeds]
     with ProcessPoolExecutor(jobs) as pool:
         results = list(pool.map(physics_one, *zip(*jobs_list, strict=True)))
@@ -283,8 +283,11 @@ def main() -> None:
     """Parse the arguments and evaluate."""
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     what = ap.add_mutually_exclusive_group()
-    what.add_argument("--physics", choices=("dev", "eval"),
-                      help="a split of the physics tests")
+    seeds = {name: f"{r.start}-{r.stop - 1}" for name, r in SPLITS.items()}
+    what.add_argument("--physics", choices=tuple(SPLITS),
+                      help=f"a split of the physics tests (dev: seeds {seeds['dev']}, to "
+                      f"develop on; check: {seeds['check']}, to check a choice made on dev; "
+                      f"eval: {seeds['eval']}, the numbers reported)")
     what.add_argument("--bags", action="store_true", help="the 12 records in bags/ (default)")
     ap.add_argument("--kind", choices=KINDS, help="one input kind (default: all)")
     ap.add_argument("--n", type=int, help="the first N seeds of the split")

@@ -10,8 +10,9 @@ way. Roll initiation, first contact and the trip state are given in the records,
 test's video analysis would give them; the truth (first contact, peak, rest, df, θf) goes
 to a separate file that nothing estimating reads.
 
-The splits: `DEV_SEEDS` to develop and calibrate on, `EVAL_SEEDS` for the numbers we report,
-fixed before any of their results were looked at.
+The splits: `DEV_SEEDS` to develop and calibrate on, `CHECK_SEEDS` to check a choice made on
+them against tests it was not made on, `EVAL_SEEDS` for the numbers we report, fixed before
+any of their results were looked at (`SPLITS`).
 """
 
 from __future__ import annotations
@@ -45,6 +46,9 @@ KINDS = ("rate", "video", "digitised")
 6 video positions; digitised roll angles (0.1 s, 2° reading error) and positions."""
 DEV_SEEDS = range(1000, 1040)
 EVAL_SEEDS = range(2000, 2040)
+CHECK_SEEDS = range(3000, 3040)
+SPLITS = {"dev": DEV_SEEDS, "check": CHECK_SEEDS, "eval": EVAL_SEEDS}
+"""The splits by name."""
 MIN_ROLLS = 1.0
 """A drawn case is kept if the vehicle rolls at least this much after roll initiation (else
 the next draw of the same seed's generator): Table 3's tests roll 1.6–7 times."""

@@ -12,7 +12,14 @@ import pytest
 from fit.model.units import deg_to_rad
 from ingest.mcap_record import read_record
 from ingest.synth.physics import STILL_RATE_RAD_S, STILL_SPEED_M_S
-from ingest.synth.physics_tests import DEV_SEEDS, EVAL_SEEDS, KINDS, physics_record, physics_test
+from ingest.synth.physics_tests import (
+    CHECK_SEEDS,
+    DEV_SEEDS,
+    EVAL_SEEDS,
+    KINDS,
+    physics_record,
+    physics_test,
+)
 from rollover_ros.cli import main
 
 
@@ -36,7 +43,8 @@ def test_the_rest_position_is_the_one_measured_on_the_ground() -> None:
 
 def test_the_splits_do_not_overlap() -> None:
     assert not set(DEV_SEEDS) & set(EVAL_SEEDS)
-    assert len(DEV_SEEDS) == len(EVAL_SEEDS) == 40
+    assert not (set(DEV_SEEDS) | set(EVAL_SEEDS)) & set(CHECK_SEEDS)
+    assert len(DEV_SEEDS) == len(EVAL_SEEDS) == len(CHECK_SEEDS) == 40
 
 
 @pytest.mark.parametrize("seed", [1000, 1005, 2003])
