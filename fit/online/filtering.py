@@ -124,8 +124,7 @@ class Filter:
         w = p.weights
         if stream == "roll_angle":
             h, model, jump = ANGLE_H, st.theta_rad, tu.angle_jump_rad
-            omega = float(np.dot(w, st.omega_rad_s))
-            noise = self.cfg.angle_error_rad**2 + (omega * tu.angle_time_sd_s) ** 2
+            noise = self._angle_noise(float(np.dot(w, st.omega_rad_s)))
         else:
             p.follow(st)
             h, jump = self._position_h, tu.distance_jump_m
@@ -143,14 +142,18 @@ class Filter:
         self.maybe_resample()
         return True
 
+    def _angle_noise(self, omega_rad_s: float) -> float:
+        """A roll angle's error variance, rad²: its reading error, and the roll rate
+        ``omega_rad_s`` times its timing error (`Tuning.angle_time_sd_s`)."""
+        return self.cfg.angle_error_rad**2 + (omega_rad_s * self.tuning.angle_time_sd_s) ** 2
+
     def censor(self, st: State, span: tuple[float, float]) -> bool:
         """Quarter-roll angles: that the next step has not been seen by now (the model's
         ``st``) is itself an observation: the roll angle lies in ``span`` (rad: past the last
         step, short of the next), within the angles' errors. Returns whether the particles
         were resampled."""
         p = self.p
-        omega = float(np.dot(p.weights, st.omega_rad_s + p.disc @ RATE_H))
-        noise = self.cfg.angle_error_rad**2 + (omega * self.tuning.angle_time_sd_s) ** 2
+        noise = self._angle_noise(float(np.dot(p.weights, st.omega_rad_s + p.disc @ RATE_H)))
         logp, kept = self.disc.truncate(p.disc, st.theta_rad, *span, ANGLE_H, noise)
         p.reweight(logp - p.censored)
         p.censored = kept

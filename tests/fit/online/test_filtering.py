@@ -5,22 +5,16 @@ from __future__ import annotations
 
 import numpy as np
 
-from fit.model.paper import published_tests
-from fit.model.priors import Priors
 from fit.online import OnlineConfig, Tuning
-from fit.online.discrepancy import ANGLE, DIM, GAIN, Discrepancy
+from fit.online.discrepancy import ANGLE, GAIN, Discrepancy
 from fit.online.filtering import Filter
-from fit.online.particles import Particles, TripPrior
-
-TRIP = TripPrior(v0_m_s=18.0, v0_sd=0.4, omega0_rad_s=4.0, omega0_sd=0.2, theta0_rad=1.0,
-                 theta0_sd=0.03, t1_s=0.25, t1_sd=0.02, t1_range=(0.03, 0.5))
+from tests.fit.online.helpers import G_M_S2, K_M, R_M, TRIP, draw
 
 
 def _filter(seed: int = 1) -> Filter:
-    cfg = OnlineConfig(r_m=1.05, k_m=0.66)
+    cfg = OnlineConfig(r_m=R_M, k_m=K_M, g_m_s2=G_M_S2)
     tu = Tuning()
-    p = Particles.draw(400, TRIP, Priors.from_tests(published_tests(), "pavement"), 1.5, DIM,
-                       cfg.r_m, cfg.k_m, cfg.g_m_s2, np.random.default_rng(seed))
+    p = draw(400, seed)
     disc = Discrepancy(tu)
     disc.start(TRIP.theta0_sd, tu.radius_sd_rel * cfg.r_m)
     return Filter(p, disc, cfg, 0.0, np.random.default_rng(seed + 1))

@@ -7,33 +7,21 @@ import numpy as np
 import pytest
 
 from fit.model import Phase, solve
-from fit.model.paper import published_tests
-from fit.model.priors import Priors
-from fit.online.discrepancy import ANGLE, DIM, DIST, FAST, GAIN, SLOW
+from fit.online.discrepancy import ANGLE, DIST, FAST, GAIN, SLOW
 from fit.online.particles import (
     FS,
     H2,
     THETA0,
     V0,
-    Particles,
-    TripPrior,
     model_params,
     natural,
 )
-
-TRIP = TripPrior(v0_m_s=18.0, v0_sd=0.4, omega0_rad_s=4.0, omega0_sd=0.2, theta0_rad=1.0,
-                 theta0_sd=0.03, t1_s=0.25, t1_sd=0.02, t1_range=(0.03, 0.5))
-
-
-def _draw(n: int = 800, seed: int = 1) -> Particles:
-    priors = Priors.from_tests(published_tests(), "pavement")
-    return Particles.draw(n, TRIP, priors, 1.5, DIM, 1.05, 0.66, 9.80665,
-                          np.random.default_rng(seed))
+from tests.fit.online.helpers import G_M_S2, K_M, R_M, TRIP, draw
 
 
 def test_draws_are_valid_model_sets_around_the_trip_state() -> None:
-    p = _draw()
-    sol = solve(model_params(p.x, 1.05, 0.66, 9.80665), invalid="mask")
+    p = draw()
+    sol = solve(model_params(p.x, R_M, K_M, G_M_S2), invalid="mask")
     assert np.all(sol.valid) and np.all(sol.t2_s > sol.t1_s)
     nat = natural(p.x)
     assert np.mean(nat[:, V0]) == pytest.approx(18.0, abs=0.1)
@@ -44,7 +32,7 @@ def test_draws_are_valid_model_sets_around_the_trip_state() -> None:
 
 
 def test_resampling_keeps_the_weighted_spread_and_the_filtered_state() -> None:
-    p = _draw()
+    p = draw()
     rng = np.random.default_rng(3)
     p.disc[:, FAST] = rng.normal(0, 0.5, 800)
     p.disc[:, SLOW] = rng.normal(0, 0.2, 800)
@@ -61,7 +49,7 @@ def test_resampling_keeps_the_weighted_spread_and_the_filtered_state() -> None:
     state = p.traj.at(t)
     filtered = np.stack([state.theta_rad + p.disc[:, ANGLE],
                          state.omega_rad_s + p.disc[:, FAST] + p.disc[:, SLOW],
-                         p.distance(state, 1.05),
+                         p.distance(state, R_M),
                          state.theta_rad - p.theta_then + p.disc[:, GAIN]], axis=1)
     idx_before = {tuple(np.round(row, 9)) for row in filtered}
     p.resample(np.random.default_rng(4), 0.97, t, then)
@@ -71,7 +59,7 @@ def test_resampling_keeps_the_weighted_spread_and_the_filtered_state() -> None:
     after = p.traj.at(t)
     filtered_after = np.stack([after.theta_rad + p.disc[:, ANGLE],
                                after.omega_rad_s + p.disc[:, FAST] + p.disc[:, SLOW],
-                               p.distance(after, 1.05),
+                               p.distance(after, R_M),
                                after.theta_rad - p.theta_then + p.disc[:, GAIN]], axis=1)
     np.testing.assert_allclose(p.theta_then, p.traj.at(then).theta_rad)
     # every jittered particle has the filtered state of the one it was drawn from
@@ -82,20 +70,20 @@ def test_resampling_keeps_the_weighted_spread_and_the_filtered_state() -> None:
 def test_the_distance_follows_the_roll_the_data_are_ahead_by_once_rolling() -> None:
     # the data 0.3 rad ahead of every model while airborne: no distance for it; 0.2 rad more
     # by 3 s: a rolling particle is r·0.2 further, one still sliding is not
-    p = _draw()
+    p = draw()
     p.disc[:, DIST] = 0.4
     p.disc[:, ANGLE] = 0.3
     early = p.traj.at(0.1)
     assert np.all(early.phase == Phase.AIRBORNE)
     p.follow(early)
-    assert p.distance(early, 1.05) == pytest.approx(early.d_m + 0.4)
+    assert p.distance(early, R_M) == pytest.approx(early.d_m + 0.4)
     p.disc[:, ANGLE] = 0.5
     late = p.traj.at(3.0)
     p.follow(late)
     rolling = late.phase >= Phase.ROLLING
     assert 0 < rolling.sum() < rolling.size
-    d = p.distance(late, 1.05)
-    assert d[rolling] == pytest.approx(late.d_m[rolling] + 0.4 + 1.05 * 0.2)
+    d = p.distance(late, R_M)
+    assert d[rolling] == pytest.approx(late.d_m[rolling] + 0.4 + R_M * 0.2)
     assert d[~rolling] == pytest.approx(late.d_m[~rolling] + 0.4)
 
 
@@ -104,7 +92,7 @@ def test_the_evidence_is_the_sum_of_the_likelihoods_weighted_means() -> None:
     # 1, 2, 3, 6 add log 3; then the weights are 1, 2, 3, 6 over 12, and likelihoods 2, 2, 2,
     # 0.5 add log((2 + 4 + 6 + 3)/12); resampling adds nothing, and the next step is again
     # with equal weights
-    p = _draw(4)
+    p = draw(4)
     p.reweight(np.log([1.0, 2.0, 3.0, 6.0]))
     assert p.log_evidence == pytest.approx(np.log(3.0), rel=1e-12)
     assert p.weights == pytest.approx(np.array([1, 2, 3, 6]) / 12, rel=1e-12)
