@@ -11,6 +11,12 @@ declared more than 0.2 s early, the estimates with θf 2 σ below the angle meas
 median log evidence: the estimator's log marginal likelihood of each record's data), then per
 input kind how many tests' data each combination explains best (the highest evidence). The
 defaults in `fit.online.config.Tuning` are the combination chosen with it.
+
+The estimator is a particle filter: its numbers on one test vary with the seed its particles
+are drawn with, and the lowest band of 40 tests by up to 20 points. ``--estimator-seeds K``
+runs every test with seeds 0 to K − 1 and scores each test by its mean over them (the band
+coverages, the share of runs within 10 %, declaring rest early, the log evidence), so that
+a difference between settings is not the particles' luck.
 """
 
 from __future__ import annotations
@@ -49,6 +55,9 @@ def main() -> None:
                     help=f"on the check seeds ({CHECK_SEEDS.start}-{CHECK_SEEDS.stop - 1}: "
                     "tests a choice made on the development split was not made on) instead")
     ap.add_argument("--kind", choices=KINDS, action="append", help="input kinds (default all)")
+    ap.add_argument("--estimator-seeds", type=int, default=1, metavar="K",
+                    help="run each test with the estimator's seeds 0 to K-1 and score it by "
+                    "the mean (default 1: seed 0)")
     ap.add_argument("--jobs", type=int, default=2)
     args = ap.parse_args()
     names, values = [], []
@@ -68,25 +77,29 @@ def main() -> None:
         for combo in itertools.product(*values):
             changed: dict[str, Any] = dict(zip(names, combo, strict=True))
             tuning = tuning_of(changed)
-            jobs = [(seed, kind) for kind in kinds for seed in seeds]
-            results = list(pool.map(physics_one, *zip(*jobs, strict=True),
-                                    [tuning] * len(jobs)))
-            evidence[combo] = {k: [r.log_evidence for r in results if r.kind == k]
-                               for k in kinds}
+            k = args.estimator_seeds
+            jobs = [(seed, kind, e) for kind in kinds for seed in seeds for e in range(k)]
+            seed_list, kind_list, est_list = zip(*jobs, strict=True)
+            results = list(pool.map(physics_one, seed_list, kind_list, [tuning] * len(jobs),
+                                    est_list))
+            evidence[combo] = {}
             for kind in kinds:
-                s = [r.score for r in results if r.kind == kind]
-                b1 = np.array([[x.band1_df, x.band1_thetaf] for x in s])
-                b2 = np.array([[x.band2_df, x.band2_thetaf] for x in s])
-                worst = np.array([x.worst_half for x in s])
-                early = np.mean([x.rest_declared_s is not None and x.rest_declared_s < -0.2
-                                 for x in s])
+                runs = [r for r in results if r.kind == kind]  # K runs per test, in order
+                t = np.array([[x.score.band1_df, x.score.band1_thetaf, x.score.band2_df,
+                               x.score.band2_thetaf, x.score.worst_half <= 0.10,
+                               x.score.worst_half, x.score.rest_declared_s is not None
+                               and x.score.rest_declared_s < -0.2, x.score.below_measured,
+                               x.log_evidence] for x in runs]).reshape(len(seeds), k, 9)
+                per_test = t.mean(axis=1)
+                evidence[combo][kind] = list(per_test[:, 8])
+                b1, b2 = per_test[:, :2], per_test[:, 2:4]
                 print("| " + " | ".join(f"{c:g}" for c in combo) + f" | {kind} | "
                       f"{np.median(b1[:, 0]):.0%}, {np.median(b1[:, 1]):.0%} | "
                       f"{b1[:, 0].min():.0%}, {b1[:, 1].min():.0%} | "
                       f"{np.median(b2[:, 0]):.0%}, {np.median(b2[:, 1]):.0%} | "
-                      f"{np.mean(worst <= 0.10):.0%} | {np.median(worst):.0%} | {early:.0%} | "
-                      f"{sum(x.below_measured for x in s)} | "
-                      f"{np.median(evidence[combo][kind]):.0f} |", flush=True)
+                      f"{per_test[:, 4].mean():.0%} | {np.median(per_test[:, 5]):.0%} | "
+                      f"{per_test[:, 6].mean():.0%} | {int(t[:, :, 7].sum())} | "
+                      f"{np.median(per_test[:, 8]):.0f} |", flush=True)
     combos = list(evidence)
     for kind in kinds:
         ev = np.array([evidence[c][kind] for c in combos])

@@ -83,13 +83,14 @@ HEADER = ("| test | worst df error from half-time | worst θf error | 1-σ band 
           "angle reached | speed |\n|---|---|---|---|---|---|---|---|---|")
 
 
-def physics_one(seed: int, kind: str, tuning: Tuning | None = None) -> Result:
+def physics_one(seed: int, kind: str, tuning: Tuning | None = None,
+                estimator_seed: int = 0) -> Result:
     """Run and score one physics test of one input kind (with the default tuning, or
-    ``tuning``)."""
+    ``tuning``; the estimator's particles drawn with ``estimator_seed``)."""
     test = physics_test(seed)
     rec = physics_record(test, kind)
     start = time.perf_counter()
-    est = run_record(rec, tuning=tuning)
+    est = run_record(rec, tuning=tuning, seed=estimator_seed)
     elapsed = time.perf_counter() - start
     span = est.estimates[-1].t_s - est.estimates[0].t_s
     run = test.run
@@ -227,12 +228,14 @@ def figure(results: list[Result], kinds: tuple[str, ...], title: str, path: Path
 
 
 def physics(split: str, kinds: tuple[str, ...], n: int | None, jobs: int,
-            figure_path: Path | None = None) -> None:
-    """Evaluate one split of the physics tests (and draw `figure` at ``figure_path``)."""
+            figure_path: Path | None = None, estimator_seed: int = 0) -> None:
+    """Evaluate one split of the physics tests (and draw `figure` at ``figure_path``), the
+    estimator's particles drawn with ``estimator_seed``."""
     seeds = list(SPLITS[split])[:n]
     jobs_list = [(seed, kind) for kind in kinds for seed in seeds]
     with ProcessPoolExecutor(jobs) as pool:
-        results = list(pool.map(physics_one, *zip(*jobs_list, strict=True)))
+        results = list(pool.map(physics_one, *zip(*jobs_list, strict=True),
+                                [None] * len(jobs_list), [estimator_seed] * len(jobs_list)))
     for kind in kinds:
         mine = [r for r in results if r.kind == kind]
         print(f"\n{kind}, {split} split (seeds {seeds[0]}–{seeds[-1]}):\n\n{HEADER}")
@@ -293,13 +296,17 @@ def main() -> None:
     ap.add_argument("--n", type=int, help="the first N seeds of the split")
     ap.add_argument("--detect-events", action="store_true",
                     help="bags: do not tell the estimator the trip, contact and speed")
+    ap.add_argument("--estimator-seed", type=int, default=0, metavar="S",
+                    help="physics: the seed of the estimator's particles (default 0, as "
+                    "run_record and the node draw them); another shows how much of a number "
+                    "is the particles' luck")
     ap.add_argument("--jobs", type=int, default=2, help="worker processes (default 2)")
     ap.add_argument("--figure", type=Path, metavar="PNG",
                     help="physics: draw the bands' coverage and the errors over the roll")
     args = ap.parse_args()
     if args.physics:
         physics(args.physics, (args.kind,) if args.kind else KINDS, args.n, args.jobs,
-                args.figure)
+                args.figure, args.estimator_seed)
     else:
         bags(args.detect_events, args.jobs)
 

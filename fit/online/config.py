@@ -41,9 +41,15 @@ class Tuning:
             rad/s.
         slope_walk_rad_s2: the roll-acceleration offset's random walk: its SD after 1 s,
             rad/s² (a deceleration that is not constant).
-        decel_factor: the deceleration the remaining roll is predicted with, α2 less the
-            filtered offset of the roll acceleration, is within this factor of the particle's
-            own α2.
+        decel_factor: the deceleration the remaining roll is predicted with, the model's
+            deceleration now less the filtered offset of the roll acceleration, is within
+            this factor of the model's.
+        shape_median, shape_sd_log: the prior of the rolling phase's shape q
+            (`fit.online.trajectory`: the roll rate falls as (1 − τ/T)^q; the paper's
+            constant deceleration is q = 1), log-normal: its median and the SD of log q.
+            From the physics development split (`bench/rolling_shape.py`): the q of a power
+            law fitted in hindsight to each test's true roll rate from the peak to rest,
+            0.30–1.06 (one test of 40 at 1 or more).
         distance_walk_m: the distance discrepancy, a random walk while the vehicle moves (at
             rest it does not walk): its SD after 1 s of motion, m.
         radius_sd_rel: the SD of how much further than r the CG goes per radian rolled,
@@ -99,6 +105,8 @@ class Tuning:
     slow_walk_rad_s: float = 0.24
     slope_walk_rad_s2: float = 0.32
     decel_factor: float = 2.0
+    shape_median: float = 0.62
+    shape_sd_log: float = 0.28
     distance_walk_m: float = 0.4
     radius_sd_rel: float = 0.1
     rate_noise_rad_s: float = deg_to_rad(1.0)

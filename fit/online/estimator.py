@@ -237,7 +237,8 @@ class OnlineEstimator:
         prior = self._pre.prior(trip_s, theta0)
         try:
             p = Particles.draw(tu.particles, prior, self.priors, tu.prior_widen, DIM, cfg.r_m,
-                               cfg.k_m, cfg.g_m_s2, self._rng)
+                               cfg.k_m, cfg.g_m_s2, self._rng,
+                               (tu.shape_median, tu.shape_sd_log))
         except ValueError as exc:
             raise OnlineError(f"online estimator at roll initiation (t = {trip_s:.3f} s): "
                               f"{exc}") from None

@@ -2,7 +2,8 @@
 priors, resampled and rejuvenated.
 
 Each particle is one parameter set of the pseudo-cylindrical model — the trip state (v0, ω0,
-θ0), the first-contact time t1, f_s, h1/r, h2/r — and so one whole motion, in closed form
+θ0), the first-contact time t1, f_s, h1/r, h2/r, and the shape q of the rolling phase's
+roll rate (`fit.online.trajectory`) — and so one whole motion, in closed form
 (`fit.online.trajectory`). Sequential importance sampling: the weights are multiplied by the
 likelihood of each new sample (`fit.online.discrepancy`); when the effective sample size
 falls below `Tuning.resample_ess`, the particles are resampled (systematic) and rejuvenated by
@@ -27,11 +28,11 @@ from fit.online.trajectory import ROLLING, State, Trajectories
 
 FloatArray = npt.NDArray[np.float64]
 
-NAMES = ("v0", "omega0", "theta0", "t1", "f_s", "h1_r", "h2_r")
+NAMES = ("v0", "omega0", "theta0", "t1", "f_s", "h1_r", "h2_r", "q")
 """The columns of `Particles.x`: v0 (log m/s), ω0 (log rad/s), θ0 (rad), t1 (s from trip),
-f_s (log), h1/r, h2/r (log)."""
-_LOG = np.array([True, True, False, False, True, False, True])
-V0, OMEGA0, THETA0, T1, FS, H1, H2 = range(7)
+f_s (log), h1/r, h2/r (log), the rolling phase's shape q (log; `fit.online.trajectory`)."""
+_LOG = np.array([True, True, False, False, True, False, True, True])
+V0, OMEGA0, THETA0, T1, FS, H1, H2, SHAPE = range(8)
 
 
 @dataclass(frozen=True)
@@ -58,7 +59,8 @@ def natural(x: FloatArray) -> FloatArray:
 
 
 def model_params(x: FloatArray, r_m: float, k_m: float, g_m_s2: float) -> RolloverParams:
-    """The model's parameter sets of particles ``x`` (N × 7)."""
+    """The model's parameter sets of particles ``x`` (N × 8; the shape q is not the closed
+    form's: `trajectories`)."""
     n = natural(x)
     return RolloverParams(r_m=r_m, k_m=k_m, v0_m_s=n[:, V0], omega0_rad_s=n[:, OMEGA0],
                           theta0_rad=n[:, THETA0], t1_s=n[:, T1], f_s=n[:, FS],
@@ -69,7 +71,7 @@ class Particles:
     """N weighted parameter sets and what the likelihood keeps per particle.
 
     Attributes:
-        x: the parameters, N × 7 (`NAMES`).
+        x: the parameters, N × 8 (`NAMES`).
         logw: log weights (normalised to a maximum of 0).
         disc: the discrepancy's filtered mean per particle, N × `fit.online.discrepancy.DIM`.
         angle0: each particle's roll-angle discrepancy when its model began to roll, rad (its
@@ -98,7 +100,7 @@ class Particles:
         self.disc = np.zeros((x.shape[0], disc_dim))
         self.angle0 = np.zeros(x.shape[0])
         self.censored = np.zeros(x.shape[0])
-        self.traj = Trajectories.of(self._solve(x)[0])
+        self.traj = trajectories(self._solve(x)[0], x)
         self.theta_then = self.traj.at(0.0).theta_rad.copy()
 
     def follow(self, st: State) -> None:
@@ -114,8 +116,11 @@ class Particles:
 
     @classmethod
     def draw(cls, n: int, trip: TripPrior, priors: Priors, widen: float, disc_dim: int,
-             r_m: float, k_m: float, g_m_s2: float, rng: np.random.Generator) -> Particles:
-        """``n`` sets from the priors, each valid for the model (invalid draws redrawn).
+             r_m: float, k_m: float, g_m_s2: float, rng: np.random.Generator,
+             shape: tuple[float, float] = (1.0, 0.0)) -> Particles:
+        """``n`` sets from the priors, each valid for the model (invalid draws redrawn); the
+        rolling shape q log-normal with median and SD of log q ``shape`` (the default: the
+        paper's constant deceleration).
 
         Raises:
             ValueError: no valid set in 20 rounds of draws (the priors contradict the model).
@@ -123,7 +128,7 @@ class Particles:
         kept: list[FloatArray] = []
         have = 0
         for _ in range(20):
-            x = _prior_draws(2 * n, trip, priors, widen, rng)
+            x = _prior_draws(2 * n, trip, priors, widen, shape, rng)
             sol = solve(model_params(x, r_m, k_m, g_m_s2), invalid="mask")
             good = x[np.asarray(sol.valid) & _ordered(sol)]
             kept.append(good)
@@ -143,7 +148,7 @@ class Particles:
 
     @property
     def x(self) -> FloatArray:
-        """The parameters, N × 7 (`NAMES`)."""
+        """The parameters, N × 8 (`NAMES`)."""
         return self._x
 
     @x.setter
@@ -229,7 +234,7 @@ class Particles:
         x = np.where(ok[:, None], moved, x)
         if not ok.all():
             sol = solve(model_params(x, self._r, self._k, self._g), invalid="mask")
-        self.traj = Trajectories.of(sol)
+        self.traj = trajectories(sol, x)
         after = self.traj.at(t_rel)
         after_then = after.theta_rad if then_rel is None else self.traj.at(then_rel).theta_rad
         disc = disc.copy()
@@ -244,15 +249,23 @@ class Particles:
         self.logw = np.zeros(n)
 
 
+def trajectories(sol: Solution, x: FloatArray) -> Trajectories:
+    """The closed forms of particles ``x`` solved as ``sol``, with their rolling shapes."""
+    return Trajectories.of(sol, np.exp(x[:, SHAPE]))
+
+
 def _ordered(sol: Solution) -> npt.NDArray[np.bool_]:
     """Sets whose phases are in order with some sliding (t1 < t2 < tf)."""
     return np.asarray((sol.t2_s > sol.t1_s) & (sol.tf_s > sol.t2_s), dtype=bool)
 
 
 def _prior_draws(n: int, trip: TripPrior, priors: Priors, widen: float,
-                 rng: np.random.Generator) -> FloatArray:
-    x = np.empty((n, 7))
-    z = rng.standard_normal((n, 7))
+                 shape: tuple[float, float], rng: np.random.Generator) -> FloatArray:
+    x = np.empty((n, len(NAMES)))
+    z = np.zeros((n, len(NAMES)))
+    z[:, :SHAPE] = rng.standard_normal((n, SHAPE))
+    if shape[1] > 0:
+        z[:, SHAPE] = rng.standard_normal(n)
     x[:, V0] = np.log(np.maximum(trip.v0_m_s + trip.v0_sd * z[:, V0], 1.0))
     x[:, OMEGA0] = np.log(np.maximum(trip.omega0_rad_s + trip.omega0_sd * z[:, OMEGA0], 0.05))
     x[:, THETA0] = trip.theta0_rad  # its spread is the discrepancy's OFFSET
@@ -264,4 +277,5 @@ def _prior_draws(n: int, trip: TripPrior, priors: Priors, widen: float,
     x[:, H1] = priors.h1_over_r.mean + widen * priors.h1_over_r.sd * z[:, H1]
     h2 = priors.h2_over_r.mean + widen * priors.h2_over_r.sd * z[:, H2]
     x[:, H2] = np.log(np.maximum(h2, 0.05))
+    x[:, SHAPE] = math.log(shape[0]) + shape[1] * z[:, SHAPE]
     return x

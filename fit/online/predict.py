@@ -9,7 +9,8 @@ For each particle, at time t:
 - the remaining motion is the model's closed form started from that state: the slow part of
   the roll-rate discrepancy persists (the roll goes on at ω_model + SLOW), the fast part
   decays with its correlation time; airborne until t1, sliding until v = ω·r, rolling at the
-  particle's α2 until the roll rate reaches 0;
+  particle's shape q (`fit.online.trajectory`) from the roll rate and its model's deceleration
+  D now until the roll rate reaches 0: q·ω/D later, after a roll of q/(q + 1)·ω²/D;
 - so θf = θ̂ + remaining roll ≥ θ̂: never below the angle measured so far; df = d̂ +
   remaining distance (the rolling part of it r + RADIUS per radian); tf = t + remaining
   time;
@@ -95,10 +96,12 @@ def predict(p: Particles, disc_filter: Discrepancy, st: State, t_rel: float, r_m
     th_sl = omega_slow * t_sl + 0.5 * alpha1 * t_sl**2
     d_sl = st.v_m_s * t_sl + 0.5 * tr.a1 * t_sl**2
     w2 = np.maximum(np.where(sliding, omega_slow + alpha1 * t_sl, omega_slow), 0.0)
-    # rolling until ω = 0: at α2, less the filtered offset of the roll acceleration where
-    # rolling now (bounded); what that offset's uncertainty does to the remaining roll, from
-    # the remaining roll at the offset ± its SD (bounded the same way)
-    own = np.maximum(-tr.alpha2, 1e-6)
+    # rolling until ω = 0: at the model's deceleration, less the filtered offset of the roll
+    # acceleration where rolling now (bounded); what that offset's uncertainty does to the
+    # remaining roll, from the remaining roll at the offset ± its SD (bounded the same way)
+    # the model's deceleration now where rolling, else its shape's at the start of rolling
+    start = tr.q * tr.w2 / (tr.tf - tr.t2)
+    own = np.maximum(np.where(st.phase == ROLLING, -st.alpha_rad_s2, start), 1e-6)
     bound = np.log(decel_factor)
     slope_sd = np.sqrt(disc_filter.P[SLOPE, SLOPE])
 
@@ -106,9 +109,12 @@ def predict(p: Particles, disc_filter: Discrepancy, st: State, t_rel: float, r_m
     offsets = d[:, SLOPE] + np.array([[0.0], [-slope_sd], [slope_sd]])
     decels = np.where(sliding, own, own * np.exp(np.clip(-offsets / own, -bound, bound)))
     decel = decels[0]
-    t_roll = w2 / decel
-    th_roll = 0.5 * w2 * w2 / decel
-    var_slope = (0.25 * w2 * w2 * (1 / decels[1] - 1 / decels[2])) ** 2
+    # at shape q from a roll rate w2 and a deceleration D: the rest comes after q·w2/D, the
+    # roll to it is q/(q + 1)·w2²/D (fit.online.trajectory)
+    t_roll = tr.q * w2 / decel
+    per_decel = tr.q / (tr.q + 1) * w2 * w2
+    th_roll = per_decel / decel
+    var_slope = (0.5 * per_decel * (1 / decels[1] - 1 / decels[2])) ** 2
     remaining_s = dt_air + t_sl + t_roll
     extra, var_theta, _, cov_dist, cov_radius = disc_filter.future(d, remaining_s)
     var_theta = var_theta + var_slope

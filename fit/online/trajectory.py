@@ -3,6 +3,14 @@
 `fit.model.history` evaluates many times for many sets; the estimator needs one time for
 every particle at each update, which this does in a few array operations from the closed
 form (`fit.model.solve`), one sliding segment.
+
+The rolling phase has one more parameter than the paper's, its shape q: the roll rate falls
+from ω2 at t2 to 0 at the model's rest tf as ω2·(1 − τ/T)^q (τ = t − t2, T = tf − t2, the
+paper's rolling time). q = 1 is the paper's constant deceleration α2 = −ω2/T; q < 1 a
+deceleration that grows as the roll slows (q = ½: the kinetic energy falls linearly in
+time), as a body that must lift its CG over each corner does; so the roll to rest is
+ω2·T/(q + 1) (the paper's ω2²/(2·|α2|) at q = 1). The CG goes r per radian, as in the
+paper (d − d2 = r·(θ − θ2), v = ω·r).
 """
 
 from __future__ import annotations
@@ -56,35 +64,58 @@ class Trajectories:
     thf: FloatArray
     w2: FloatArray
     v2: FloatArray
+    q: FloatArray
+    """The rolling phase's shape (module docstring)."""
 
     @classmethod
-    def of(cls, sol: Solution) -> Trajectories:
-        """From a solution of shape (N,), every set valid, one sliding segment."""
+    def of(cls, sol: Solution, q: FloatArray | None = None) -> Trajectories:
+        """From a solution of shape (N,), every set valid, one sliding segment, and the
+        rolling phase's shapes ``q`` (None: 1, the paper's)."""
+        shape = np.ones_like(sol.tf_s) if q is None else np.asarray(q, dtype=float)
+        roll = sol.omega2_rad_s * (sol.tf_s - sol.t2_s) / (shape + 1)  # to rest, rad
+        per_rad = sol.v2_m_s / np.maximum(sol.omega2_rad_s, 1e-12)  # r
         return cls(
             t1=sol.t1_s, t2=sol.t2_s, tf=sol.tf_s, v0=sol.v0_m_s, w0=sol.omega0_rad_s,
             th0=sol.theta0_rad, a1=sol.a1_m_s2, alpha1=sol.alpha1_rad_s2[..., 0],
-            a2=sol.a2_m_s2, alpha2=sol.alpha2_rad_s2, d1=sol.d1_m, d2=sol.d2_m, df=sol.df_m,
-            th1=sol.theta1_rad, th2=sol.theta2_rad, thf=sol.thetaf_rad, w2=sol.omega2_rad_s,
-            v2=sol.v2_m_s)
+            a2=sol.a2_m_s2, alpha2=sol.alpha2_rad_s2, d1=sol.d1_m, d2=sol.d2_m,
+            df=sol.d2_m + per_rad * roll, th1=sol.theta1_rad, th2=sol.theta2_rad,
+            thf=sol.theta2_rad + roll, w2=sol.omega2_rad_s, v2=sol.v2_m_s, q=shape)
 
     def at(self, t_s: float) -> State:
         """Each particle's state at ``t_s`` from roll initiation (≥ 0)."""
         air = t_s < self.t1
         slide = ~air & (t_s < self.t2)
         rest = t_s >= self.tf
-        s = np.where(air, t_s, np.where(slide, t_s - self.t1, t_s - self.t2))
-        s = np.where(rest, 0.0, s)
-        w_base = np.where(air | slide, self.w0, self.w2)
-        alpha = np.where(air, 0.0, np.where(slide, self.alpha1, self.alpha2))
-        th_base = np.where(air, self.th0, np.where(slide, self.th1, self.th2))
-        v_base = np.where(air | slide, self.v0, self.v2)
-        acc = np.where(air, 0.0, np.where(slide, self.a1, self.a2))
-        d_base = np.where(air, 0.0, np.where(slide, self.d1, self.d2))
+        roll = ~air & ~slide & ~rest
+        s = np.where(air, t_s, np.where(slide, t_s - self.t1, 0.0))
+        w_base = np.where(air | slide, self.w0, 0.0)
+        alpha = np.where(air, 0.0, np.where(slide, self.alpha1, 0.0))
+        th_base = np.where(air, self.th0, self.th1)
+        v_base = np.where(air | slide, self.v0, 0.0)
+        acc = np.where(air, 0.0, np.where(slide, self.a1, 0.0))
+        d_base = np.where(air, 0.0, self.d1)
         half = 0.5 * s * s
-        omega = np.where(rest, 0.0, w_base + alpha * s)
-        theta = np.where(rest, self.thf, th_base + w_base * s + alpha * half)
-        v = np.where(rest, 0.0, v_base + acc * s)
-        d = np.where(rest, self.df, d_base + v_base * s + acc * half)
+        omega = w_base + alpha * s
+        theta = th_base + w_base * s + alpha * half
+        v = v_base + acc * s
+        d = d_base + v_base * s + acc * half
+        if roll.any():  # ω2·u^q, u = 1 − τ/T (module docstring)
+            span = self.tf - self.t2  # T
+            u = np.clip(1.0 - (t_s - self.t2) / span, 1e-9, 1.0)
+            uq = u**self.q
+            gone = self.w2 * span / (self.q + 1) * (1.0 - uq * u)
+            omega = np.where(roll, self.w2 * uq, omega)
+            # the deceleration, held finite in the last 1 % of the rolling time (q < 1)
+            alpha = np.where(roll, -self.q * self.w2 / span * np.maximum(u, 0.01) ** (self.q - 1),
+                             alpha)
+            theta = np.where(roll, self.th2 + gone, theta)
+            per_rad = self.v2 / np.maximum(self.w2, 1e-12)
+            v = np.where(roll, per_rad * self.w2 * uq, v)
+            d = np.where(roll, self.d2 + per_rad * gone, d)
+        omega = np.where(rest, 0.0, omega)
+        theta = np.where(rest, self.thf, theta)
+        v = np.where(rest, 0.0, v)
+        d = np.where(rest, self.df, d)
         phase = np.full(self.t1.shape, ROLLING, dtype=np.int8)
         phase[air] = AIRBORNE
         phase[slide] = SLIDING

@@ -262,7 +262,8 @@ def test_a_vehicle_creeping_on_an_edge_is_not_at_rest() -> None:
 def test_a_stated_position_error_is_the_one_used() -> None:
     # the model's roll read as angles every 0.1 s to 2 s, then one position 1 m ahead of the
     # model's: told it is good to 0.05 m, the distance estimate moves nearly all the way to
-    # it; told 1 m, under half; told nothing, as told the 0.3 m taken where none is stated
+    # it (the share of the way from the estimate without it); told 1 m, under half; told
+    # nothing, as told the 0.3 m taken where none is stated
     sol = _model_roll()
     t = np.round(np.arange(0.1, 2.05, 0.1), 3)
     theta = np.asarray(history(sol, t).theta_rad)
@@ -276,7 +277,7 @@ def test_a_stated_position_error_is_the_one_used() -> None:
                 est.push_position(2.0, d_ahead)
             est.tick(2.0)
             at.append(_by_time(est.estimates)[2.0].distance_m)
-        return at[1] - at[0]
+        return (at[1] - at[0]) / (d_ahead - at[0])
 
     tight, loose, default = moved(0.05), moved(1.0), moved(None)
     assert 0.8 < tight <= 1.0 and 0.0 < loose < 0.6 and loose < default < tight

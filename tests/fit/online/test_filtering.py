@@ -5,9 +5,11 @@ from __future__ import annotations
 
 import numpy as np
 
+from fit.model import RolloverParams, solve
 from fit.online import OnlineConfig, Tuning
 from fit.online.discrepancy import ANGLE, GAIN, Discrepancy
 from fit.online.filtering import Filter
+from fit.online.trajectory import Trajectories
 from tests.fit.online.helpers import G_M_S2, K_M, R_M, TRIP, draw
 
 
@@ -83,3 +85,37 @@ def test_the_interval_to_the_next_step_holds_the_angle_in_it() -> None:
     f.censor(st, span)
     after = float(np.dot(f.p.weights, _angles(f, 0.3)))
     assert span[0] - 0.02 < after < span[1] + 0.02
+
+
+def _shape_after_rolling(q_true: float) -> tuple[float, float]:
+    """The particles' weighted mean of the rolling shape q after 1 kHz roll rates of a
+    model roll of shape ``q_true`` up to 70 % of its rolling time, and its prior mean."""
+    cfg = OnlineConfig(r_m=R_M, k_m=K_M, g_m_s2=G_M_S2)
+    tu = Tuning()
+    p = draw(400, 5, shape=(tu.shape_median, tu.shape_sd_log))
+    prior = float(np.mean(p.traj.q))
+    disc = Discrepancy(tu)
+    disc.start(TRIP.theta0_sd, tu.radius_sd_rel * cfg.r_m)
+    f = Filter(p, disc, cfg, 0.0, np.random.default_rng(6))
+    one = np.ones(1)
+    sol = solve(RolloverParams(r_m=R_M, k_m=K_M, v0_m_s=18.0 * one, omega0_rad_s=4.0 * one,
+                               theta0_rad=1.0 * one, t1_s=0.25 * one, f_s=0.9 * one,
+                               h1_m=0.4 * one, h2_m=0.45 * one, g_m_s2=G_M_S2))
+    truth = Trajectories.of(sol, q_true * one)
+    end = float(sol.t2_s[0] + 0.7 * (sol.tf_s[0] - sol.t2_s[0]))
+    for k in range(1, int(end / 0.01)):
+        times = (k - 1) * 0.01 + 0.001 * np.arange(1, 11)
+        f.rate_interval(k * 0.01, [(t, float(truth.at(t).omega_rad_s[0])) for t in times])
+    return float(np.dot(f.p.weights, f.p.traj.q)), prior
+
+
+def test_the_roll_rates_weigh_the_rolling_shape() -> None:
+    # the same roll with the paper's constant deceleration (q = 1) and with a roll rate that
+    # holds up, then falls ever faster (q = 0.45): by 70 % of the rolling time the particles'
+    # shapes have moved apart, each toward its roll's. Only a little (0.63 and 0.69 from a
+    # prior mean of 0.65): before the end a power law of another q and another rolling time,
+    # with the discrepancy's deceleration walk, follows the roll rate nearly as well
+    steep, prior = _shape_after_rolling(0.45)
+    straight, _ = _shape_after_rolling(1.0)
+    assert steep < prior < straight
+    assert straight - steep > 0.04
