@@ -15,6 +15,7 @@ paper (d − d2 = r·(θ − θ2), v = ω·r).
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -66,58 +67,63 @@ class Trajectories:
     v2: FloatArray
     q: FloatArray
     """The rolling phase's shape (module docstring)."""
+    span: FloatArray
+    """The rolling time T = tf − t2, s."""
+    per_rad: FloatArray
+    """The distance per radian rolled, v2/ω2 (r), m."""
 
     @classmethod
     def of(cls, sol: Solution, q: FloatArray | None = None) -> Trajectories:
         """From a solution of shape (N,), every set valid, one sliding segment, and the
         rolling phase's shapes ``q`` (None: 1, the paper's)."""
         shape = np.ones_like(sol.tf_s) if q is None else np.asarray(q, dtype=float)
-        roll = sol.omega2_rad_s * (sol.tf_s - sol.t2_s) / (shape + 1)  # to rest, rad
-        per_rad = sol.v2_m_s / np.maximum(sol.omega2_rad_s, 1e-12)  # r
+        span = sol.tf_s - sol.t2_s
+        roll = sol.omega2_rad_s * span / (shape + 1)  # to rest, rad
+        per_rad = sol.v2_m_s / np.maximum(sol.omega2_rad_s, 1e-12)
         return cls(
             t1=sol.t1_s, t2=sol.t2_s, tf=sol.tf_s, v0=sol.v0_m_s, w0=sol.omega0_rad_s,
             th0=sol.theta0_rad, a1=sol.a1_m_s2, alpha1=sol.alpha1_rad_s2[..., 0],
             a2=sol.a2_m_s2, alpha2=sol.alpha2_rad_s2, d1=sol.d1_m, d2=sol.d2_m,
             df=sol.d2_m + per_rad * roll, th1=sol.theta1_rad, th2=sol.theta2_rad,
-            thf=sol.theta2_rad + roll, w2=sol.omega2_rad_s, v2=sol.v2_m_s, q=shape)
+            thf=sol.theta2_rad + roll, w2=sol.omega2_rad_s, v2=sol.v2_m_s, q=shape, span=span,
+            per_rad=per_rad)
 
     def at(self, t_s: float) -> State:
         """Each particle's state at ``t_s`` from roll initiation (≥ 0)."""
         air = t_s < self.t1
         slide = ~air & (t_s < self.t2)
         rest = t_s >= self.tf
-        roll = ~air & ~slide & ~rest
-        s = np.where(air, t_s, np.where(slide, t_s - self.t1, 0.0))
-        w_base = np.where(air | slide, self.w0, 0.0)
-        alpha = np.where(air, 0.0, np.where(slide, self.alpha1, 0.0))
+        # airborne and sliding (constant accelerations) for every particle, then the rolling
+        # and resting ones overwritten
+        s = np.where(air, t_s, t_s - self.t1)
+        alpha = np.where(air, 0.0, self.alpha1)
+        acc = np.where(air, 0.0, self.a1)
         th_base = np.where(air, self.th0, self.th1)
-        v_base = np.where(air | slide, self.v0, 0.0)
-        acc = np.where(air, 0.0, np.where(slide, self.a1, 0.0))
         d_base = np.where(air, 0.0, self.d1)
         half = 0.5 * s * s
-        omega = w_base + alpha * s
-        theta = th_base + w_base * s + alpha * half
-        v = v_base + acc * s
-        d = d_base + v_base * s + acc * half
-        if roll.any():  # ω2·u^q, u = 1 − τ/T (module docstring)
-            span = self.tf - self.t2  # T
-            u = np.clip(1.0 - (t_s - self.t2) / span, 1e-9, 1.0)
-            uq = u**self.q
-            gone = self.w2 * span / (self.q + 1) * (1.0 - uq * u)
-            omega = np.where(roll, self.w2 * uq, omega)
+        omega = self.w0 + alpha * s
+        theta = th_base + self.w0 * s + alpha * half
+        v = self.v0 + acc * s
+        d = d_base + self.v0 * s + acc * half
+        roll = np.flatnonzero(~(air | slide | rest))
+        if roll.size:  # ω2·u^q, u = 1 − τ/T (module docstring)
+            q, w2, span, per_rad = self.q[roll], self.w2[roll], self.span[roll], self.per_rad[roll]
+            u = np.clip(1.0 - (t_s - self.t2[roll]) / span, 1e-9, 1.0)
+            log_u = np.log(u)
+            uq = np.exp(q * log_u)
+            gone = w2 * span / (q + 1) * (1.0 - uq * u)
+            omega[roll] = w2 * uq
             # the deceleration, held finite in the last 1 % of the rolling time (q < 1)
-            alpha = np.where(roll, -self.q * self.w2 / span * np.maximum(u, 0.01) ** (self.q - 1),
-                             alpha)
-            theta = np.where(roll, self.th2 + gone, theta)
-            per_rad = self.v2 / np.maximum(self.w2, 1e-12)
-            v = np.where(roll, per_rad * self.w2 * uq, v)
-            d = np.where(roll, self.d2 + per_rad * gone, d)
-        omega = np.where(rest, 0.0, omega)
-        theta = np.where(rest, self.thf, theta)
-        v = np.where(rest, 0.0, v)
-        d = np.where(rest, self.df, d)
+            alpha[roll] = -q * w2 / span * np.exp((q - 1) * np.maximum(log_u, math.log(0.01)))
+            theta[roll] = self.th2[roll] + gone
+            v[roll] = per_rad * omega[roll]
+            d[roll] = self.d2[roll] + per_rad * gone
+        if rest.any():
+            omega[rest] = alpha[rest] = v[rest] = 0.0
+            theta[rest] = self.thf[rest]
+            d[rest] = self.df[rest]
         phase = np.full(self.t1.shape, ROLLING, dtype=np.int8)
         phase[air] = AIRBORNE
         phase[slide] = SLIDING
         phase[rest] = REST
-        return State(theta, omega, d, v, np.where(rest, 0.0, alpha), phase)
+        return State(theta, omega, d, v, alpha, phase)
