@@ -2,12 +2,12 @@
 priors, resampled and rejuvenated.
 
 Each particle is one parameter set of the pseudo-cylindrical model — the trip state (v0, ω0,
-θ0), the first-contact time t1, f_s, h1/r, h2/r, and the shape q of the rolling phase's
-roll rate (`fit.online.trajectory`) — and so one whole motion, in closed form
-(`fit.online.trajectory`). Sequential importance sampling: the weights are multiplied by the
-likelihood of each new sample (`fit.online.discrepancy`); when the effective sample size
-falls below `Tuning.resample_ess`, the particles are resampled (systematic) and rejuvenated by
-a Liu–West kernel (shrink toward the mean by a, jitter by √(1 − a²) of the weighted
+θ0), the first-contact time t1, f_s, h1/r, h2/r, and the shape q of the rolling phase's roll
+rate — and so one whole motion, in closed form (`fit.online.trajectory`). Sequential
+importance sampling: the weights are multiplied by the likelihood of each new sample
+(`fit.online.discrepancy`); when the effective sample size falls below
+`Tuning.resample_ess`, the particles are resampled (systematic) and rejuvenated by a
+Liu–West kernel (shrink toward the mean by a, jitter by √(1 − a²) of the weighted
 covariance; a jittered set outside the model keeps its old values). Parameters that must be
 positive are jittered in log space.
 """

@@ -96,11 +96,11 @@ def predict(p: Particles, disc_filter: Discrepancy, st: State, t_rel: float, r_m
     th_sl = omega_slow * t_sl + 0.5 * alpha1 * t_sl**2
     d_sl = st.v_m_s * t_sl + 0.5 * tr.a1 * t_sl**2
     w2 = np.maximum(np.where(sliding, omega_slow + alpha1 * t_sl, omega_slow), 0.0)
-    # rolling until ω = 0: at the model's deceleration, less the filtered offset of the roll
-    # acceleration where rolling now (bounded); what that offset's uncertainty does to the
-    # remaining roll, from the remaining roll at the offset ± its SD (bounded the same way)
-    # the model's deceleration now where rolling, else its shape's at the start of rolling
-    start = tr.q * tr.w2 / (tr.tf - tr.t2)
+    # rolling until ω = 0: at the model's deceleration (now where rolling, else its shape's at
+    # the start of rolling), less the filtered offset of the roll acceleration where rolling
+    # now (bounded); what that offset's uncertainty does to the remaining roll, from the
+    # remaining roll at the offset ± its SD (bounded the same way)
+    start = tr.q * tr.w2 / tr.span
     own = np.maximum(np.where(st.phase == ROLLING, -st.alpha_rad_s2, start), 1e-6)
     bound = np.log(decel_factor)
     slope_sd = np.sqrt(disc_filter.P[SLOPE, SLOPE])

@@ -55,8 +55,6 @@ class Trajectories:
     th0: FloatArray
     a1: FloatArray
     alpha1: FloatArray
-    a2: FloatArray
-    alpha2: FloatArray
     d1: FloatArray
     d2: FloatArray
     df: FloatArray
@@ -83,10 +81,9 @@ class Trajectories:
         return cls(
             t1=sol.t1_s, t2=sol.t2_s, tf=sol.tf_s, v0=sol.v0_m_s, w0=sol.omega0_rad_s,
             th0=sol.theta0_rad, a1=sol.a1_m_s2, alpha1=sol.alpha1_rad_s2[..., 0],
-            a2=sol.a2_m_s2, alpha2=sol.alpha2_rad_s2, d1=sol.d1_m, d2=sol.d2_m,
-            df=sol.d2_m + per_rad * roll, th1=sol.theta1_rad, th2=sol.theta2_rad,
-            thf=sol.theta2_rad + roll, w2=sol.omega2_rad_s, v2=sol.v2_m_s, q=shape, span=span,
-            per_rad=per_rad)
+            d1=sol.d1_m, d2=sol.d2_m, df=sol.d2_m + per_rad * roll, th1=sol.theta1_rad,
+            th2=sol.theta2_rad, thf=sol.theta2_rad + roll, w2=sol.omega2_rad_s, v2=sol.v2_m_s,
+            q=shape, span=span, per_rad=per_rad)
 
     def at(self, t_s: float) -> State:
         """Each particle's state at ``t_s`` from roll initiation (≥ 0)."""
