@@ -3,7 +3,7 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -134,6 +134,27 @@ class Tuning:
     max_gap_s: float = 2.0
     stuck_s: float = 0.05
     trip_angle_rad: float = deg_to_rad(45.0)
+
+
+ROLLING_SHAPES = ("physics", "paper")
+"""The priors of the rolling phase's shape a user can choose (`rolling_shape`)."""
+
+
+def rolling_shape(name: str, tuning: Tuning | None = None) -> Tuning:
+    """``tuning`` (default `Tuning()`) with the rolling shape's prior ``name``: "physics",
+    its own (`Tuning.shape_median`, `shape_sd_log`: the rigid-body rollovers'), or "paper",
+    the paper's constant deceleration (q = 1 for every particle).
+
+    Raises:
+        OnlineError: another name.
+    """
+    base = Tuning() if tuning is None else tuning
+    if name == "physics":
+        return base
+    if name == "paper":
+        return replace(base, shape_median=1.0, shape_sd_log=0.0)
+    raise OnlineError(f"online estimator: rolling shape {name!r} is not one of "
+                      f"{', '.join(ROLLING_SHAPES)}")
 
 
 @dataclass(frozen=True)

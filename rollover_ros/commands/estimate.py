@@ -51,6 +51,11 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
                    help="do not give the estimator the record's trip, contact and speed")
     p.add_argument("--update-s", type=number_in(0.001, 1.0, " s"), default=0.01,
                    help="time between estimates, s (0.001–1; default 0.01: 100 Hz)")
+    p.add_argument("--rolling-shape", choices=("physics", "paper"), default="physics",
+                   help="the prior of how the roll rate falls from the peak to rest: physics "
+                        "(default; fitted to rigid-body rollovers, whose roll rate holds up "
+                        "and then falls ever faster) or paper (the paper's constant "
+                        "deceleration); docs/online.md")
     live = p.add_argument_group(
         "live view", "Play the test at its own pace and serve it to Foxglove (Open connection "
         "> Foxglove WebSocket > ws://127.0.0.1:PORT; layout: docs/foxglove_layout.json): roll "
@@ -69,7 +74,7 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
 def run(args: argparse.Namespace) -> int:
     """Estimate and write. Raises RolloverError for bad input."""
     from fit.model.units import m_s_to_mph
-    from fit.online import ASSUMED_V0_M_S
+    from fit.online import ASSUMED_V0_M_S, rolling_shape
     from ingest.errors import IngestError
     from ingest.readers import read_inputs
     from ingest.replay import run_record
@@ -87,6 +92,7 @@ def run(args: argparse.Namespace) -> int:
         with _progress(record, view is None) as observe:
             estimator = run_record(record, use_given_events=not args.detect_events,
                                    update_s=args.update_s,
+                                   tuning=rolling_shape(args.rolling_shape),
                                    observe=observe if view is None else view[1])
     finally:
         if view is not None:
@@ -110,7 +116,7 @@ def run(args: argparse.Namespace) -> int:
 
         write_estimates(record, estimates, args.output)
     if args.json:
-        print(_json(record, estimates, estimator, elapsed))
+        print(_json(record, estimates, estimator, elapsed, args.rolling_shape))
     else:
         _print_summary(record, estimates, estimator, elapsed)
     if args.output is not None:
@@ -190,9 +196,10 @@ def _print_summary(record: Any, estimates: Any, estimator: Any, elapsed: float) 
               " rolls")
 
 
-def _json(record: Any, estimates: Any, estimator: Any, elapsed: float) -> str:
-    """The run as strict JSON (SI): every phase change with its prediction and probability,
-    the last prediction, the measured values, the samples skipped."""
+def _json(record: Any, estimates: Any, estimator: Any, elapsed: float, shape: str) -> str:
+    """The run as strict JSON (SI): the rolling shape's prior ``shape``, every phase change
+    with its prediction and probability, the last prediction, the measured values, the
+    samples skipped."""
     from fit.model import Phase
     from fit.present.json_out import dumps, rollover_version
 
@@ -209,6 +216,7 @@ def _json(record: Any, estimates: Any, estimator: Any, elapsed: float) -> str:
         "rollover_version": rollover_version(), "test_id": record.test_id,
         "synthetic": record.synthetic, "estimates": len(estimates),
         "data_span_s": estimates[-1].t_s - estimates[0].t_s, "compute_s": elapsed,
+        "rolling_shape": shape,
         "phase_changes": changes,
         "last": {"t_s": final.t_s, "df_m": final.df_m, "df_sd_m": final.df_sd_m,
                  "thetaf_rad": final.thetaf_rad, "thetaf_sd_rad": final.thetaf_sd_rad},

@@ -20,10 +20,11 @@ from ingest.replay import run_record
 BAGS = Path(__file__).resolve().parents[2] / "bags"
 ALL = ("A1", "A2", "A8", "AN", "O5", "O6", "S0", "S1", "S2", "S3", "S4", "T6")
 # the largest error of df or θf from half-time: 10 % where met. These records are made with
-# the paper's constant deceleration, and the rolling shape's prior (physics bodies, median
-# q 0.62) puts their rolls' ends early until the data have weighed it: A1 (10.0 %), A8
-# (10.8 %), AN (12.8 %: quarter-roll video, sliding 2.5 s), S1 (11.7 %) miss it, as do O5,
-# O6 (digitised angles) and S4 (h2/r 0.57, far above the prior)
+# the paper's constant deceleration, and with the rolling shape's prior (physics bodies,
+# median q 0.62) a roll at the deceleration the data show ends too soon until the data have
+# weighed the shapes: A1 (10.0 %), A8 (10.8 %), AN (12.8 %: quarter-roll video, sliding
+# 2.5 s), S1 (11.7 %) miss it, as do O5, O6 (digitised angles) and S4 (h2/r 0.57, far above
+# the prior)
 HALF = {"A1": 0.11, "A2": 0.10, "A8": 0.12, "AN": 0.15, "O5": 0.23, "O6": 0.38, "S0": 0.10,
         "S1": 0.13, "S2": 0.10, "S3": 0.10, "S4": 0.47, "T6": 0.10}
 # rolling declared within 150 ms of the true peak but for S0 (two sliding parts: the model's

@@ -233,3 +233,26 @@ def test_long_commands_show_progress_on_a_terminal_only(tmp_path: Path) -> None:
                            str(bags / "S1.mcap"), "-o", str(tmp_path / "e.mcap")],
                           capture_output=True, text=True, timeout=120)
     assert done.returncode == 0 and "estimating" not in done.stderr
+
+
+def test_estimate_takes_the_rolling_shape_asked_for(capsys: pytest.CaptureFixture[str],
+                                                     tmp_path: Path) -> None:
+    # S3 is made with the paper's constant deceleration: with that prior θf is near the
+    # measured total when rolling is declared; with the physics bodies' (the default) it is
+    # higher (the paper's rolling time at q < 1 rolls further); at rest both give the
+    # measured total
+    s3 = str(Path(__file__).resolve().parents[2] / "bags" / "S3.mcap")
+    then, last = {}, {}
+    for shape in ("physics", "paper"):
+        status, out, _ = run(capsys, "estimate", s3, "-o", str(tmp_path / f"{shape}.mcap"),
+                             "--json", "--rolling-shape", shape)
+        data = json.loads(out)
+        assert status == 0 and data["rolling_shape"] == shape
+        rolling = next(c for c in data["phase_changes"] if c["phase"] == "rolling")
+        then[shape] = rolling["thetaf_rad"] / data["measured"]["thetaf_rad"] - 1
+        last[shape] = data["last"]["thetaf_rad"] / data["measured"]["thetaf_rad"] - 1
+    assert abs(then["paper"]) < 0.15 and then["physics"] > then["paper"] + 0.1
+    assert abs(last["physics"]) < 0.01 and abs(last["paper"]) < 0.01
+    with pytest.raises(SystemExit) as info:  # a shape it does not know: argparse's usage
+        main(["estimate", s3, "-o", str(tmp_path / "x.mcap"), "--rolling-shape", "cylinder"])
+    assert info.value.code == 2 and "invalid choice: 'cylinder'" in capsys.readouterr().err

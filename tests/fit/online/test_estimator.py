@@ -282,3 +282,14 @@ def test_a_stated_position_error_is_the_one_used() -> None:
     tight, loose, default = moved(0.05), moved(1.0), moved(None)
     assert 0.8 < tight <= 1.0 and 0.0 < loose < 0.6 and loose < default < tight
     assert default == pytest.approx(moved(Tuning().position_sd_m), abs=1e-12)
+
+
+def test_the_rolling_shapes_a_user_can_choose() -> None:
+    from fit.online import ROLLING_SHAPES, rolling_shape
+
+    assert rolling_shape("physics") == Tuning()
+    paper = rolling_shape("paper", replace(Tuning(), particles=200))
+    assert (paper.shape_median, paper.shape_sd_log, paper.particles) == (1.0, 0.0, 200)
+    assert set(ROLLING_SHAPES) == {"physics", "paper"}
+    with pytest.raises(OnlineError, match="rolling shape 'cylinder' is not one of physics"):
+        rolling_shape("cylinder")
