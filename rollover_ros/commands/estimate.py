@@ -51,6 +51,8 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
                    help="do not give the estimator the record's trip, contact and speed")
     p.add_argument("--update-s", type=number_in(0.001, 1.0, " s"), default=0.01,
                    help="time between estimates, s (0.001–1; default 0.01: 100 Hz)")
+    # fit.online.ROLLING_SHAPES, written out: the parser is built without importing numpy
+    # (tests/rollover_ros/test_cli.py runs every one of them through this option)
     p.add_argument("--rolling-shape", choices=("physics", "paper"), default="physics",
                    help="the prior of how the roll rate falls from the peak to rest: physics "
                         "(default; fitted to rigid-body rollovers, whose roll rate holds up "

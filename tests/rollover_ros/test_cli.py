@@ -241,9 +241,11 @@ def test_estimate_takes_the_rolling_shape_asked_for(capsys: pytest.CaptureFixtur
     # measured total when rolling is declared; with the physics bodies' (the default) it is
     # higher (the paper's rolling time at q < 1 rolls further); at rest both give the
     # measured total
+    from fit.online import ROLLING_SHAPES
+
     s3 = str(Path(__file__).resolve().parents[2] / "bags" / "S3.mcap")
     then, last = {}, {}
-    for shape in ("physics", "paper"):
+    for shape in ROLLING_SHAPES:  # every one the estimator has, through the command line
         status, out, _ = run(capsys, "estimate", s3, "-o", str(tmp_path / f"{shape}.mcap"),
                              "--json", "--rolling-shape", shape)
         data = json.loads(out)
