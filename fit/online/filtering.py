@@ -20,7 +20,7 @@ import numpy as np
 from fit.online.config import OnlineConfig
 from fit.online.discrepancy import ANGLE_H, RATE_H, Discrepancy, gain_h, position_h
 from fit.online.particles import Particles
-from fit.online.trajectory import REST, ROLLING, State
+from fit.online.trajectory import REST, ROLLING, State, Trajectories
 
 COVERED = 0.85
 """Roll-rate samples whose span (each taken to stand for its share of it: n samples, n spacings)
@@ -47,6 +47,9 @@ class Filter:
         self._rolling_rad_s = 0.0
         self._position_h = position_h(config.r_m)
         self.rate_gate = (0.0, math.inf)
+        self._state: tuple[float, Trajectories, State] | None = None
+        """The last model state evaluated: its time, the particles' trajectories then, the
+        state (the trajectories change only when the particles are resampled)."""
         self.at(trip_s)
 
     def advance(self, t_s: float) -> None:
@@ -62,7 +65,12 @@ class Filter:
     def at(self, t_s: float) -> State:
         """The particles' model state at ``t_s``; keeps the probability that it moves and
         its roll rate while rolling for `advance`."""
-        st = self.p.traj.at(t_s - self.trip_s)
+        last = self._state
+        if last is not None and last[0] == t_s and last[1] is self.p.traj:
+            st = last[2]
+        else:
+            st = self.p.traj.at(t_s - self.trip_s)
+            self._state = (t_s, self.p.traj, st)
         w = self.p.weights
         filtered = st.omega_rad_s + self.p.disc @ RATE_H
         # past its model's rest a particle whose filtered roll rate still rolls moves on
