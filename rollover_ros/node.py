@@ -32,7 +32,14 @@ from sensor_msgs.msg import Imu, NavSatFix
 
 from fit.errors import RolloverError
 from fit.model.units import deg_to_rad
-from fit.online import ASSUMED_V0_M_S, Estimate, OnlineConfig, OnlineEstimator
+from fit.online import (
+    ASSUMED_V0_M_S,
+    ROLLING_SHAPES,
+    Estimate,
+    OnlineConfig,
+    OnlineEstimator,
+    rolling_shape,
+)
 from ingest.can_decode import frame_decoder
 from ingest.replay import STREAMS, Observer
 from ingest.signal_map import SignalMap, load_signal_map
@@ -84,6 +91,9 @@ class RolloverNode(Node):
             description="python-can interface to read directly (e.g. socketcan, virtual)"))
         p("can_channel", "", ParameterDescriptor(description="python-can channel"))
         p("stale_s", 0.5, _range(0.01, 60.0, "no roll rate for this long: stale, s"))
+        p("rolling_shape", ROLLING_SHAPES[0], ParameterDescriptor(
+            description="the rolling phase's shape prior: physics (the rigid-body rollovers') "
+            "or paper (constant deceleration)"))
         self.add_on_set_parameters_callback(self._check)
         for name, value in overrides.items():
             result = self.set_parameters([Parameter(name, value=self._typed(name, value))])[0]
@@ -139,7 +149,8 @@ class RolloverNode(Node):
                else f"CAN frames {gp('can_topic').value} ignored (no dbc parameter)")
         bus = (f", CAN bus {gp('can_interface').value} {gp('can_channel').value}"
                if gp("can_interface").value else "")
-        log.info(f"vehicle {vehicle}, surface {gp('surface').value}; roll rate "
+        log.info(f"vehicle {vehicle}, surface {gp('surface').value}, rolling shape "
+                 f"{gp('rolling_shape').value}; roll rate "
                  f"{gp('roll_rate_topic').value} (Imu), {can}{bus}; GPS {gp('fix_topic').value}"
                  f", {gp('twist_topic').value}")
         if defaults:
@@ -153,6 +164,9 @@ class RolloverNode(Node):
             if prm.name == "surface" and prm.value not in SURFACES:
                 return SetParametersResult(successful=False,
                                            reason=f"surface must be one of {SURFACES}")
+            if prm.name == "rolling_shape" and prm.value not in ROLLING_SHAPES:
+                return SetParametersResult(successful=False,
+                                           reason=f"rolling_shape must be one of {ROLLING_SHAPES}")
             if prm.name == "dbc" and prm.value:
                 try:
                     load_signal_map(None, prm.value)
@@ -205,7 +219,8 @@ class RolloverNode(Node):
             first_contact_s=self._opt("first_contact_s"), v0_m_s=self._opt("trip_speed_m_s"),
             omega0_rad_s=self._opt("trip_roll_rate_rad_s"),
             theta0_rad=self._opt("trip_roll_angle_rad"),
-            clip_rad_s=deg_to_rad(clip) if clip > 0 else None))
+            clip_rad_s=deg_to_rad(clip) if clip > 0 else None,
+            tuning=rolling_shape(str(gp("rolling_shape").value))))
 
     def _load_map(self) -> SignalMap | None:
         dbc, smap = self.get_parameter("dbc").value, self.get_parameter("signal_map").value

@@ -225,6 +225,21 @@ def test_parameters_take_their_declared_type_and_unknown_ones_are_named(
         RolloverNode(r_m="abc")
     with pytest.raises(RolloverError, match="out of range"):
         RolloverNode(r_m=9)
+    with pytest.raises(RolloverError, match="rolling_shape must be one of"):
+        RolloverNode(rolling_shape="flat")
+
+
+def test_the_rolling_shape_parameter_sets_the_estimators_prior(ros_env: dict[str, str]) -> None:
+    from fit.online import ROLLING_SHAPES, rolling_shape
+    from rollover_ros.node import RolloverNode
+
+    for name in ROLLING_SHAPES:
+        node = RolloverNode(rolling_shape=name)
+        try:
+            assert node._estimator.tuning == rolling_shape(name)
+        finally:
+            node.destroy_node()
+    assert rolling_shape("paper") != rolling_shape("physics")
 
 
 def _launch_command(overrides: dict[str, str]) -> list[str]:
