@@ -242,6 +242,25 @@ def test_the_rolling_shape_parameter_sets_the_estimators_prior(ros_env: dict[str
     assert rolling_shape("paper") != rolling_shape("physics")
 
 
+def test_the_node_help_names_every_parameter(ros_env: dict[str, str]) -> None:
+    import re
+
+    from rollover_ros.commands.ros_cmd import NODE_DESCRIPTION
+    from rollover_ros.node import RolloverNode
+
+    listed = re.search(r"\(parameters: (.*?)\)\.", NODE_DESCRIPTION, re.S)
+    assert listed is not None
+    named = {part.strip() for part in listed.group(1).split(",")}
+    node = RolloverNode()
+    try:
+        # less rclpy's own
+        declared = set(node.list_parameters([], 1).names) - {
+            "use_sim_time", "start_type_description_service"}
+    finally:
+        node.destroy_node()
+    assert named == declared
+
+
 def _launch_command(overrides: dict[str, str]) -> list[str]:
     """rollover_ros/launch/rollover.launch.py's command line with its launch arguments set
     (defaults, then ``overrides``), through stand-ins for the launch package's classes (no
