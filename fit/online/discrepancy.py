@@ -239,15 +239,18 @@ class Discrepancy:
         e = np.exp(-T / self.tau)
         decay = self.tau * (1 - e)
         extra = decay * disc[:, FAST]
-        ou = self.fast_var * self.tau**2 * (2 * T / self.tau - 3 + 4 * e - e * e)
-        T2 = T * T
-        T3 = T2 * T
-        noise = ou + self.slow_q * T3 / 3 + self.slope_q * T3 * T2 / 20
         P = self.P  # g·P·g, g = (decay, T, 0, [1, 0, 0, 1]) (FAST, SLOW, SLOPE, [ANGLE, ...])
-        var_inc = (decay * decay * P[FAST, FAST] + T * T * P[SLOW, SLOW]
-                   + 2 * decay * T * P[FAST, SLOW]) + noise
         now = P[ANGLE] + P[OFFSET]  # the total angle now with each component
-        var_total = var_inc + now[ANGLE] + now[OFFSET] + 2 * (decay * now[FAST] + T * now[SLOW])
+        tau2 = self.tau**2
+        # the increment's variance: today's FAST and SLOW carried through, and the noise to
+        # come (the AR(1)'s, fast_var·τ²·(2T/τ − 3 + 4e − e²); the random walks' of SLOW,
+        # slow_q·T³/3, and of SLOPE, slope_q·T⁵/20), in Horner form in decay and in T
+        var_inc = (decay * (decay * P[FAST, FAST] + 2 * T * P[FAST, SLOW])
+                   + T * (T * (P[SLOW, SLOW] + T * (self.slow_q / 3
+                                                   + T * T * (self.slope_q / 20))))
+                   + self.fast_var * tau2 * (2 * T / self.tau - 3 + e * (4 - e)))
+        var_total = var_inc + (now[ANGLE] + now[OFFSET]) + 2 * (decay * now[FAST]
+                                                                 + T * now[SLOW])
         cov_dist = now[DIST] + decay * P[DIST, FAST] + T * P[DIST, SLOW]
         cov_radius = now[RADIUS] + decay * P[RADIUS, FAST] + T * P[RADIUS, SLOW]
         return (np.asarray(extra), np.asarray(var_total), np.asarray(var_inc), cov_dist,

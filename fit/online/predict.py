@@ -81,21 +81,28 @@ def predict(p: Particles, disc_filter: Discrepancy, st: State, t_rel: float, r_m
     dist_now = p.distance(st, r_m)
     air = st.phase == AIRBORNE
     slide = st.phase == SLIDING
-    # airborne: to first contact at the model's rates
-    dt_air = np.where(air, tr.t1 - t_rel, 0.0)
-    th_air = omega_slow * dt_air
-    d_air = st.v_m_s * dt_air
-    # sliding until v = ω·r (closing at α1·r + f_s·g > 0 for a valid set), at α1 plus the
-    # filtered offset while sliding now
     sliding = air | slide
-    alpha1 = np.where(slide, tr.alpha1 + d[:, SLOPE], tr.alpha1)
-    closing = np.maximum(alpha1 * r_m - tr.a1, 1e-6)
-    t_sl = np.where(sliding, np.maximum(st.v_m_s - omega_slow * r_m, 0.0) / closing, 0.0)
-    t_sl = np.where(sliding & (alpha1 < 0),  # the roll would stop while sliding
-                    np.minimum(t_sl, omega_slow / np.maximum(-alpha1, 1e-9)), t_sl)
-    th_sl = omega_slow * t_sl + 0.5 * alpha1 * t_sl**2
-    d_sl = st.v_m_s * t_sl + 0.5 * tr.a1 * t_sl**2
-    w2 = np.maximum(np.where(sliding, omega_slow + alpha1 * t_sl, omega_slow), 0.0)
+    # the particles not rolling yet (every other rolls on from its roll rate now): airborne
+    # to first contact at the model's rates, then sliding until v = ω·r (closing at
+    # α1·r + f_s·g > 0 for a valid set), at α1 plus the filtered offset while sliding now
+    dt_air, th_air, d_air = np.zeros_like(w), np.zeros_like(w), np.zeros_like(w)
+    t_sl, th_sl, d_sl = np.zeros_like(w), np.zeros_like(w), np.zeros_like(w)
+    w2 = omega_slow.copy()
+    pre = np.flatnonzero(sliding)
+    if pre.size:
+        w_pre, v_pre, a1 = omega_slow[pre], st.v_m_s[pre], tr.a1[pre]
+        dt = np.where(air[pre], tr.t1[pre] - t_rel, 0.0)
+        alpha1 = np.where(slide[pre], tr.alpha1[pre] + d[pre, SLOPE], tr.alpha1[pre])
+        closing = np.maximum(alpha1 * r_m - a1, 1e-6)
+        t = np.maximum(v_pre - w_pre * r_m, 0.0) / closing
+        t = np.where(alpha1 < 0,  # the roll would stop while sliding
+                     np.minimum(t, w_pre / np.maximum(-alpha1, 1e-9)), t)
+        dt_air[pre], th_air[pre], d_air[pre] = dt, w_pre * dt, v_pre * dt
+        t_sl[pre] = t
+        th_sl[pre] = w_pre * t + 0.5 * alpha1 * t**2
+        d_sl[pre] = v_pre * t + 0.5 * a1 * t**2
+        w2[pre] = w_pre + alpha1 * t
+    w2 = np.maximum(w2, 0.0)
     # rolling until ω = 0: at the model's deceleration (now where rolling, else its shape's at
     # the start of rolling), less the filtered offset of the roll acceleration where rolling
     # now (bounded); what that offset's uncertainty does to the remaining roll, from the
