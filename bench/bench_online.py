@@ -1,13 +1,15 @@
 """Benchmark of the streaming estimator: speed against real time per input kind, the time of
 one update (median, p99), and how the cost per sample grows with the record's length.
 
-Run: ``.venv/bin/python bench/bench_online.py [--n N]``. On the first N (default 10) seeds of
-the physics evaluation split, per input kind (1 kHz roll rate, quarter-roll video angles,
-digitised angles; positions with each): the median of the records' real-time factors, and
-over all their pushes that completed an update, the median and 99th percentile of the time of
-that push. Then one rate record made 5, 20 and 60 s long by running its rest on (the sensor's
-noise at rest): the cost per sample and per update, and the 60 s record's updates timed by
-when in it they come. This machine's figures go in the note.
+Run: ``.venv/bin/python bench/bench_online.py [--n N] [--repeat K]``. On the first N (default
+10) seeds of the physics evaluation split, per input kind (1 kHz roll rate, quarter-roll video
+angles, digitised angles; positions with each), each record run K times (default 3): the
+median over the records of each one's fastest run's real-time factor (as `timeit` takes the
+fastest: this machine's other load only slows a run, and it moves a run's speed by up to 2×)
+and of its slowest run's, and over all the pushes that completed an update, the median and
+99th percentile of the time of that push. Then one rate record made 5, 20 and 60 s long by
+running its rest on (the sensor's noise at rest): the cost per sample and per update, and the
+60 s record's updates timed by when in it they come. This machine's figures go in the note.
 """
 
 from __future__ import annotations
@@ -85,18 +87,27 @@ def main() -> None:
     """Time the kinds, then the lengths."""
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--n", type=int, default=10, help="evaluation seeds (default 10)")
+    ap.add_argument("--repeat", type=int, default=3, metavar="K",
+                    help="runs of each record (default 3)")
     args = ap.parse_args()
     run_record(physics_record(physics_test(EVAL_SEEDS[0]), "rate"))  # warm-up: imports
     tests = [physics_test(seed) for seed in list(EVAL_SEEDS)[: args.n]]
     for kind in KINDS:
-        factors, times = [], []
+        fastest, slowest, times = [], [], []
         for test in tests:
-            factor, t = update_times(physics_record(test, kind))
-            factors.append(factor)
-            times += [took for _, took in t]
+            record = physics_record(test, kind)
+            factors = []
+            for _ in range(args.repeat):
+                factor, t = update_times(record)
+                factors.append(factor)
+                times += [took for _, took in t]
+            fastest.append(max(factors))
+            slowest.append(min(factors))
         ms = 1e3 * np.array(times)
-        print(f"{kind:9s}: {statistics.median(factors):5.1f}× real time (median of "
-              f"{len(tests)}, lowest {min(factors):.1f}×); a push that completes an update: "
+        print(f"{kind:9s}: {statistics.median(fastest):5.1f}× real time (median of "
+              f"{len(tests)} records' fastest of {args.repeat} runs, lowest "
+              f"{min(fastest):.1f}×; of their slowest runs {statistics.median(slowest):.1f}×); "
+              "a push that completes an update: "
               f"median {np.median(ms):.2f} ms, p99 {np.percentile(ms, 99):.2f} ms, max "
               f"{ms.max():.2f} ms ({ms.size} updates)")
     rng = np.random.default_rng(0)
