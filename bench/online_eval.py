@@ -5,14 +5,17 @@ Run: ``.venv/bin/python bench/online_eval.py --physics eval`` (the evaluation sp
 numbers we report), ``--physics dev`` (the development split, to calibrate on),
 ``--physics check`` (seeds a development choice was not made on, to check it), ``--bags``
 (the 12 bags: it reads the generator's truth for the true phase times), ``--kind`` to take one
-input kind, ``--n`` to take the first N seeds of a split, ``--jobs`` worker processes,
+input kind, ``--n`` to take the first N seeds of a split, ``--rolling-shape paper`` to give
+the estimator the paper's constant deceleration (the bags' own) instead of the physics
+bodies' shape prior, ``--jobs`` worker processes,
 ``--figure PNG`` to draw the bands' coverage and the errors over the roll (`figure`).
 
 Prints a row per test and a summary per input kind against the criteria: the worst error of
 df and θf from half-time, how often the 1-σ and 2-σ bands hold the final values, θf at rest,
 when rest is declared against the true rest, estimates whose θf is 2 SDs below the angle
-measured by then, the speed against real time, and θf's signed error at half-time against
-the yardstick line's.
+measured by then, the speed against real time, θf's signed error at half-time against
+the yardstick line's, and the yardsticks: what a line (`yardstick`) and the rolling shape
+(`shape_yardstick`) fitted to the true roll rate so far can say.
 """
 
 from __future__ import annotations
@@ -26,9 +29,10 @@ from pathlib import Path
 
 import numpy as np
 import numpy.typing as npt
+from scipy.optimize import curve_fit
 
 from fit.model.units import rad_to_rolls
-from fit.online import Estimate, OnlineEstimator, Tuning
+from fit.online import ROLLING_SHAPES, Estimate, OnlineEstimator, Tuning, rolling_shape
 from fit.online.score import Score, score
 from ingest.events import measured_roll_angle
 from ingest.mcap_record import read_record
@@ -61,6 +65,10 @@ class Result:
     """θf's relative error (signed) at half the rest time."""
     line_half_bias: float
     """The same of the line through the true roll rate since the peak (`line_thetaf`)."""
+    shape_yardstick: float
+    """`shape_yardstick`: the power law at the prior's q fitted to the roll so far."""
+    shape_hindsight: float
+    """The same with the law fitted in hindsight, q free."""
     log_evidence: float
     """The estimator's log marginal likelihood of the record's data, nats."""
     trace: FloatArray
@@ -102,7 +110,9 @@ def physics_one(seed: int, kind: str, tuning: Tuning | None = None,
     line = line_thetaf(test, half)
     return Result(rec.test_id, kind, s, thf, span / elapsed,
                   yardstick(test), yardstick(test, hindsight=True), at_half.thetaf_rad / thf - 1,
-                  float("nan") if line is None else line / thf - 1, est.log_evidence,
+                  float("nan") if line is None else line / thf - 1,
+                  shape_yardstick(test, (tuning or Tuning()).shape_median),
+                  shape_yardstick(test, 1.0, hindsight=True), est.log_evidence,
                   _trace(est.estimates, run.rest_s, thf, float(run.d_m[-1])))
 
 
@@ -156,6 +166,50 @@ def yardstick(test: PhysicsTest, hindsight: bool = False) -> float:
     return worst
 
 
+def _shape_fit(test: PhysicsTest, t_s: float, q: float | None) -> tuple[float, float, float]:
+    """ω2 (rad/s), T (s) and q of the power law ω2·(1 − τ/T)^q (`fit.online.trajectory`, τ
+    from the peak) fitted by least squares to the true roll rate (no noise, every tenth
+    engine step) from the peak to ``t_s``, at the given ``q`` (None: q fitted too)."""
+    run = test.run
+    span = (run.t_s >= test.peak_s) & (run.t_s <= t_s)
+    tau = run.t_s[span][::10] - test.peak_s
+    omega = run.omega_rad_s[span][::10]
+
+    def law(x: FloatArray, w2: float, span_s: float, shape: float) -> FloatArray:
+        return np.asarray(w2 * np.clip(1 - x / span_s, 0.0, None) ** shape)
+
+    start = (float(omega[:5].mean()), max(1.5 * float(tau[-1]), 0.5))
+    if q is None:
+        params, _ = curve_fit(law, tau, omega, p0=(*start, 1.0),
+                              bounds=([0.0, 0.1, 0.1], [100.0, 60.0, 4.0]))
+        return float(params[0]), float(params[1]), float(params[2])
+    fixed = q
+    at_q, _ = curve_fit(lambda x, a, b: law(x, a, b, fixed), tau, omega, p0=start,
+                        bounds=([0.0, 0.1], [100.0, 60.0]))
+    return float(at_q[0]), float(at_q[1]), fixed
+
+
+def shape_yardstick(test: PhysicsTest, q: float, hindsight: bool = False) -> float:
+    """What the rolling shape can say from the roll so far: every 0.1 s from half the rest
+    time on, θf = the true angle then + the roll to the end of the power law at ``q`` fitted
+    to the true roll rate from the peak to then (`_shape_fit`; ω2·T/(q + 1)·(1 − τ/T)^(q +
+    1)); the largest relative error of θf. The noise, the sampling and the model's other
+    unknowns are left out. ``hindsight``: the law with q free fitted once, from the peak to
+    rest (`bench/rolling_shape.py`'s), instead."""
+    run = test.run
+    whole = _shape_fit(test, run.rest_s, None) if hindsight else None
+    worst = 0.0
+    for t in np.arange(0.5 * run.rest_s, run.rest_s, 0.1):
+        if np.count_nonzero((run.t_s >= test.peak_s) & (run.t_s <= t)) < 200:
+            continue
+        w2, span_s, shape = whole if whole is not None else _shape_fit(test, float(t), q)
+        left = max(1 - (t - test.peak_s) / span_s, 0.0)
+        thf = run.theta_rad[int(np.searchsorted(run.t_s, t))] + (
+            w2 * span_s / (shape + 1) * left ** (shape + 1))
+        worst = max(worst, abs(thf / run.theta_rad[-1] - 1))
+    return worst
+
+
 def summary(kind: str, results: list[Result]) -> str:
     """The criteria over the tests of one input kind."""
     s = [r.score for r in results]
@@ -172,21 +226,27 @@ def summary(kind: str, results: list[Result]) -> str:
     below = sum(x.below_measured for x in s)
     speed = np.median([r.real_time for r in results])
     rest_rule = "1 % of the total" if kind == "rate" else "a quarter roll"
+    thetaf_only = np.mean([x.worst_half_thetaf <= 0.10 for x in s])
     line = np.mean([r.yardstick <= 0.10 for r in results])
+    shape = np.mean([r.shape_yardstick <= 0.10 for r in results])
+    shape_known = np.mean([r.shape_hindsight <= 0.10 for r in results])
     known = np.mean([r.hindsight <= 0.10 for r in results])
     bias = np.median([r.half_bias for r in results])
     line_bias = np.nanmedian([r.line_half_bias for r in results])
     return (f"**{kind}** ({n} tests): worst error of df and θf from half-time ≤ 10 % in "
-            f"{worst:.0%}; 1-σ bands hold (median) df {np.median(b1[:, 0]):.0%}, θf "
-            f"{np.median(b1[:, 1]):.0%} (lowest {b1[:, 0].min():.0%}, {b1[:, 1].min():.0%}); "
+            f"{worst:.0%} (θf alone {thetaf_only:.0%}); 1-σ bands hold (median) df "
+            f"{np.median(b1[:, 0]):.0%}, θf {np.median(b1[:, 1]):.0%} (lowest "
+            f"{b1[:, 0].min():.0%}, {b1[:, 1].min():.0%}); "
             f"2-σ (median) {np.median(b2[:, 0]):.0%}, {np.median(b2[:, 1]):.0%}; θf at rest "
             f"within {rest_rule} in {at_rest:.0%}; rest declared more than 0.2 s before the "
             f"true rest in {early:.0%}, not before the data end in {never:.0%}; estimates with "
             f"θf 2 σ below the angle measured: {below}; speed (median) {speed:.0f}× real time. "
             f"Yardstick: a line through the true roll rate since the peak puts θf within 10 % "
             f"from half-time in {line:.0%}; the line through the whole roll, in hindsight, in "
-            f"{known:.0%}. At half-time θf is off by {bias:+.0%} (median; the line since the "
-            f"peak: {line_bias:+.0%})")
+            f"{known:.0%}; the rolling shape at the prior's q fitted to the true roll rate so "
+            f"far, in {shape:.0%} (fitted in hindsight, q free: {shape_known:.0%}). At "
+            f"half-time θf is off by {bias:+.0%} (median; the line "
+            f"since the peak: {line_bias:+.0%})")
 
 
 def figure(results: list[Result], kinds: tuple[str, ...], title: str, path: Path) -> None:
@@ -228,14 +288,17 @@ def figure(results: list[Result], kinds: tuple[str, ...], title: str, path: Path
 
 
 def physics(split: str, kinds: tuple[str, ...], n: int | None, jobs: int,
-            figure_path: Path | None = None, estimator_seed: int = 0) -> None:
+            figure_path: Path | None = None, estimator_seed: int = 0,
+            shape: str = ROLLING_SHAPES[0]) -> None:
     """Evaluate one split of the physics tests (and draw `figure` at ``figure_path``), the
-    estimator's particles drawn with ``estimator_seed``."""
+    estimator's particles drawn with ``estimator_seed``, the rolling shape's prior
+    ``shape``."""
     seeds = list(SPLITS[split])[:n]
     jobs_list = [(seed, kind) for kind in kinds for seed in seeds]
     with ProcessPoolExecutor(jobs) as pool:
         results = list(pool.map(physics_one, *zip(*jobs_list, strict=True),
-                                [None] * len(jobs_list), [estimator_seed] * len(jobs_list)))
+                                [rolling_shape(shape)] * len(jobs_list),
+                                [estimator_seed] * len(jobs_list)))
     for kind in kinds:
         mine = [r for r in results if r.kind == kind]
         print(f"\n{kind}, {split} split (seeds {seeds[0]}–{seeds[-1]}):\n\n{HEADER}")
@@ -254,14 +317,15 @@ BAG_HEADER = ("| test | phase right | rolling declared − true peak | df, θf e
               "reached |\n|---|---|---|---|---|---|---|")
 
 
-def bag_one(path: Path, detect: bool) -> str:
-    """Run and score one bag."""
+def bag_one(path: Path, detect: bool, shape: str = ROLLING_SHAPES[0]) -> str:
+    """Run and score one bag (with the rolling shape's prior ``shape``,
+    `fit.online.rolling_shape`)."""
     rec = read_record(path)
     truth = json.loads((BAGS / "truth" / f"{rec.test_id}.json").read_text())["model"]
     assert rec.roll_initiation is not None
     assert rec.rest_distance_m is not None and rec.total_roll_rad is not None
     t0 = rec.roll_initiation.t_s
-    est = run_record(rec, use_given_events=not detect)
+    est = run_record(rec, use_given_events=not detect, tuning=rolling_shape(shape))
     times = (truth["t1_s"], truth["t2_s"], truth["tf_s"])
     s = score(est.estimates, t0, rec.rest_distance_m, rec.total_roll_rad, truth["tf_s"],
               measured_roll_angle(rec), times, truth["t2_s"], angle_error(rec, est))
@@ -273,11 +337,11 @@ def bag_one(path: Path, detect: bool) -> str:
             f"{100 * s.band1_thetaf:.0f} % | {s.below_measured} |")
 
 
-def bags(detect: bool, jobs: int) -> None:
-    """Evaluate every record in bags/."""
+def bags(detect: bool, jobs: int, shape: str = ROLLING_SHAPES[0]) -> None:
+    """Evaluate every record in bags/ (with the rolling shape's prior ``shape``)."""
     paths = sorted(BAGS.glob("*.mcap"))
     with ProcessPoolExecutor(jobs) as pool:
-        rows = list(pool.map(bag_one, paths, [detect] * len(paths)))
+        rows = list(pool.map(bag_one, paths, [detect] * len(paths), [shape] * len(paths)))
     print(BAG_HEADER)
     print("\n".join(rows))
 
@@ -300,15 +364,19 @@ def main() -> None:
                     help="physics: the seed of the estimator's particles (default 0, as "
                     "run_record and the node draw them); another shows how much of a number "
                     "is the particles' luck")
+    ap.add_argument("--rolling-shape", choices=ROLLING_SHAPES, default=ROLLING_SHAPES[0],
+                    help="the rolling shape's prior (fit.online.rolling_shape; default "
+                    f"{ROLLING_SHAPES[0]}): paper gives every particle the paper's constant "
+                    "deceleration, the bags' own")
     ap.add_argument("--jobs", type=int, default=2, help="worker processes (default 2)")
     ap.add_argument("--figure", type=Path, metavar="PNG",
                     help="physics: draw the bands' coverage and the errors over the roll")
     args = ap.parse_args()
     if args.physics:
         physics(args.physics, (args.kind,) if args.kind else KINDS, args.n, args.jobs,
-                args.figure, args.estimator_seed)
+                args.figure, args.estimator_seed, args.rolling_shape)
     else:
-        bags(args.detect_events, args.jobs)
+        bags(args.detect_events, args.jobs, args.rolling_shape)
 
 
 if __name__ == "__main__":
