@@ -398,5 +398,6 @@ def test_the_node_says_what_it_uses_and_warns_of_defaults(ros_env: dict[str, str
     time.sleep(4.0)
     node.terminate()
     out = node.communicate(timeout=10)[0].decode()
-    assert "vehicle r = 1.200 m, k = 0.700 m, surface pavement; roll rate /roll_rate" in out
+    assert ("vehicle r = 1.200 m, k = 0.700 m, surface pavement, rolling shape physics; roll "
+            "rate /roll_rate") in out
     assert "default surface (not given)" in out and "default r_m" not in out
