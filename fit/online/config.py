@@ -17,14 +17,17 @@ and no position has been seen, m/s (40 mph; Table 3's trip speeds have median 18
 
 @dataclass(frozen=True)
 class Tuning:
-    """The estimator's tuned numbers. The discrepancy scales were calibrated once on the
-    physics development split (`ingest.synth.physics_tests.DEV_SEEDS`); the sensor numbers
-    are the instruments' stated errors. The four scales of the roll-rate and distance
-    discrepancy (`fast_sd_rad_s`, `slow_walk_rad_s`, `slope_walk_rad_s2`,
-    `distance_walk_m`) move together (`bench/calibrate_online.py discrepancy_scale=...`):
-    of the factors 0.7, 0.8, 0.9 and 1 on them, these are the smallest at which every input
-    kind's median 1-σ coverage of df and of θf is at least the nominal 68 % (at 0.7 the
-    roll-rate kind's df and θf bands held 62 % and 65 %, the video kind's θf 67 %).
+    """The estimator's tuned numbers. The likelihood power and the discrepancy scales were
+    calibrated once on the physics development split (`ingest.synth.physics_tests.DEV_SEEDS`,
+    each test's mean over three particle seeds: `bench/calibrate_online.py
+    --estimator-seeds 3`); the sensor numbers are the instruments' stated errors. The four
+    scales of the roll-rate and distance discrepancy (`fast_sd_rad_s`, `slow_walk_rad_s`,
+    `slope_walk_rad_s2`, `distance_walk_m`) move together (`discrepancy_scale=...`). The
+    rule: of the powers 1, 0.5 and 0.25, the largest, and then of the factors 0.75, 0.875
+    and 1 on the scales, the smallest, at which every input kind's median 1-σ coverage of
+    df and of θf is at least the nominal 68 % and its lowest (one test's) at least 30 %. At
+    power 1 the roll-rate and digitised kinds' lowest bands held 11 % and 26 %; at factor
+    0.75 the roll-rate kind's lowest held 8 %.
 
     Attributes:
         particles: number of weighted parameter sets.
@@ -32,6 +35,14 @@ class Tuning:
         jitter_shrink: Liu–West shrinkage a of the rejuvenation kernel (0 < a < 1): the
             particles are pulled toward their mean by a and jittered by √(1 − a²) of their
             spread, which keeps the spread the posterior had.
+        likelihood_power: the power η (0 < η ≤ 1) each sample's likelihood is raised to in
+            the particles' weights (a tempered, or generalised Bayesian, update; the
+            discrepancy filter's own means take the full sample): the model and its
+            discrepancy are an approximation of a rigid body's roll, and at η = 1 the
+            weights follow the roll's short-term structure (its staircase) further than
+            where the roll ends warrants. At 0.5 (with the scales at 0.875 of those the
+            power 1 had) the development split's share within 10 % from half-time went from
+            39 %, 28 % and 55 % to 44 %, 32 % and 53 % (rate, video, digitised).
         prior_widen: the Table 3 priors of f_s, h1/r and h2/r with their SDs times this (the
             12 tests are a small sample of vehicles and surfaces).
         fast_sd_rad_s: stationary SD of the fast roll-rate discrepancy (an AR(1) process: the
@@ -99,15 +110,16 @@ class Tuning:
     particles: int = 600
     resample_ess: float = 0.5
     jitter_shrink: float = 0.97
+    likelihood_power: float = 0.5
     prior_widen: float = 1.5
-    fast_sd_rad_s: float = 1.2
+    fast_sd_rad_s: float = 1.05
     fast_tau_s: float = 0.3
-    slow_walk_rad_s: float = 0.24
-    slope_walk_rad_s2: float = 0.32
+    slow_walk_rad_s: float = 0.21
+    slope_walk_rad_s2: float = 0.28
     decel_factor: float = 2.0
     shape_median: float = 0.62
     shape_sd_log: float = 0.28
-    distance_walk_m: float = 0.4
+    distance_walk_m: float = 0.35
     radius_sd_rel: float = 0.1
     rate_noise_rad_s: float = deg_to_rad(1.0)
     angle_sd_rad: float = deg_to_rad(2.0)
@@ -180,8 +192,8 @@ class OnlineConfig:
         tuning: the tuned numbers.
 
     Raises:
-        OnlineError: r_m, k_m, update_s or a stated error not a positive number, or fewer
-            than 100 particles.
+        OnlineError: r_m, k_m, update_s or a stated error not a positive number, fewer
+            than 100 particles, or a likelihood power outside (0, 1].
     """
 
     r_m: float
@@ -207,6 +219,9 @@ class OnlineConfig:
             if value is not None and not (np.isfinite(value) and value > 0):
                 raise OnlineError(f"online estimator: {name} must be a positive number, got "
                                   f"{value}")
+        if not 0.0 < self.tuning.likelihood_power <= 1.0:
+            raise OnlineError(f"online estimator: likelihood_power must be in (0, 1], got "
+                              f"{self.tuning.likelihood_power}")
         if self.tuning.particles < 100:
             raise OnlineError(f"online estimator: at least 100 particles, got "
                               f"{self.tuning.particles}")

@@ -37,7 +37,8 @@ model's rolling does (d = r·θ), and DIST is what the distance strays from that
 bounces, what the sliding phase left). Given a particle's parameters the discrepancy is a Kalman
 filter; its covariance is the same for every particle (the same dynamics and the same
 samples), so only its mean is kept per particle (Rao–Blackwellisation) and the particle's
-weight is multiplied by the filter's predictive density of each sample.
+weight is multiplied by the filter's predictive density of each sample (raised to
+`Tuning.likelihood_power`: a tempered update).
 
 The scales are calibrated once, on the physics development split (`bench/calibrate_online.py`),
 for the predictions' bands: how far the roll's remaining deceleration strays from the

@@ -100,11 +100,12 @@ class Filter:
         if n > 1 and (samples[-1][0] - samples[0][0]) * n / (n - 1) >= COVERED * interval > 0:
             self.advance(t_s)
             model = (st.theta_rad - p.theta_then) / interval
-            p.reweight(self.disc.update(p.disc, model, y, gain_h(interval), noise))
+            p.reweight(self.disc.update(p.disc, model, y, gain_h(interval), noise),
+                       tu.likelihood_power)
         else:
             model = st.omega_rad_s - st.alpha_rad_s2 * (t_s - t)  # the model at the mean time
             self.advance(t)
-            p.reweight(self.disc.update(p.disc, model, y, RATE_H, noise))
+            p.reweight(self.disc.update(p.disc, model, y, RATE_H, noise), tu.likelihood_power)
             self.advance(t_s)
         self._restart_gain(t_s, st)
         filtered = st.omega_rad_s + p.disc @ RATE_H
@@ -146,7 +147,7 @@ class Filter:
             return False
         if stream == "roll_angle":
             p.censored = np.zeros_like(p.censored)  # the next interval
-        p.reweight(self.disc.update(p.disc, model, value, h, noise))
+        p.reweight(self.disc.update(p.disc, model, value, h, noise), tu.likelihood_power)
         self.maybe_resample()
         return True
 
@@ -163,7 +164,7 @@ class Filter:
         p = self.p
         noise = self._angle_noise(float(np.dot(p.weights, st.omega_rad_s + p.disc @ RATE_H)))
         logp, kept = self.disc.truncate(p.disc, st.theta_rad, *span, ANGLE_H, noise)
-        p.reweight(logp - p.censored)
+        p.reweight(logp - p.censored, self.tuning.likelihood_power)
         p.censored = kept
         return self.maybe_resample()
 

@@ -5,7 +5,7 @@ Each particle is one parameter set of the pseudo-cylindrical model — the trip 
 θ0), the first-contact time t1, f_s, h1/r, h2/r, and the shape q of the rolling phase's roll
 rate — and so one whole motion, in closed form (`fit.online.trajectory`). Sequential
 importance sampling: the weights are multiplied by the likelihood of each new sample
-(`fit.online.discrepancy`); when the effective sample size falls below
+(`fit.online.discrepancy`), raised to `Tuning.likelihood_power` (a tempered update); when the effective sample size falls below
 `Tuning.resample_ess`, the particles are resampled (systematic) and rejuvenated by a
 Liu–West kernel (shrink toward the mean by a, jitter by √(1 − a²) of the weighted
 covariance; a jittered set outside the model keeps its old values). Parameters that must be
@@ -197,18 +197,23 @@ class Particles:
         w = self.weights
         return float(1.0 / np.sum(w * w))
 
-    def reweight(self, loglik: FloatArray) -> None:
-        """Multiply the weights by a likelihood (given as logs), and add the log of its
-        weighted mean to `log_evidence`. A likelihood that is not finite for every particle,
-        or that no particle explains, leaves the weights alone (the sample was screened;
-        this is a last line of defence)."""
-        new = self.logw + loglik
+    def reweight(self, loglik: FloatArray, power: float = 1.0) -> None:
+        """Multiply the weights by a likelihood (given as logs) raised to ``power`` (0 <
+        power ≤ 1: a tempered update, `fit.online.config.Tuning.likelihood_power`), and add
+        the log of the likelihood's weighted mean (untempered) to `log_evidence`. A
+        likelihood that is not finite for every particle, or that no particle explains,
+        leaves the weights alone (the sample was screened; this is a last line of
+        defence)."""
+        new = self.logw + (loglik if power == 1.0 else power * loglik)
         top = float(np.max(new))
         if np.isfinite(top):
             before = self._log_total if self._w is not None else float(logsumexp(self.logw))
+            if power != 1.0:
+                peak = float(np.max(loglik))
+                gained = peak + math.log(float(np.dot(self.weights, np.exp(loglik - peak))))
             self.logw = new - top
             self._set_weights(np.exp(self.logw), 0.0)
-            self.log_evidence += top + self._log_total - before
+            self.log_evidence += top + self._log_total - before if power == 1.0 else gained
 
     def resample(self, rng: np.random.Generator, shrink: float, t_rel: float,
                  then_rel: float | None = None) -> None:

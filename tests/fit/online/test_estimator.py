@@ -190,7 +190,9 @@ def test_before_roll_initiation_there_is_no_prediction() -> None:
 
 @pytest.mark.parametrize("bad", [{"update_s": 0.0}, {"update_s": float("nan")}, {"r_m": -1.0},
                                  {"tuning": Tuning(particles=10)}, {"position_sd_m": 0.0},
-                                 {"angle_sd_rad": float("nan")}])
+                                 {"angle_sd_rad": float("nan")},
+                                 {"tuning": Tuning(likelihood_power=0.0)},
+                                 {"tuning": Tuning(likelihood_power=1.5)}])
 def test_a_config_out_of_range_is_refused(bad: dict[str, object]) -> None:
     with pytest.raises(OnlineError, match="online estimator: "):
         OnlineConfig(**{"r_m": 1.0, "k_m": 0.7, **bad})  # type: ignore[arg-type]

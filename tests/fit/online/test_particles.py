@@ -105,3 +105,16 @@ def test_the_evidence_is_the_sum_of_the_likelihoods_weighted_means() -> None:
     assert p.log_evidence == pytest.approx(total + np.log(2.0), rel=1e-12)
     p.reweight(np.array([0.0, np.nan, 0.0, 0.0]))  # not a likelihood: nothing changes
     assert p.log_evidence == pytest.approx(total + np.log(2.0), rel=1e-12)
+
+
+def test_a_tempered_update_weighs_by_the_likelihood_to_its_power_and_counts_it_in_full() -> None:
+    # at power ½ likelihoods 1, 4, 9, 16 weigh the (equal) particles 1, 2, 3, 4 over 10; the
+    # evidence gains the untempered weighted mean, log((1 + 4 + 9 + 16)/4), and then with the
+    # tempered weights log Σ wᵢ·Lᵢ of the next likelihoods 4, 1, 1, 1: (4 + 2 + 3 + 4)/10
+    p = draw(4)
+    p.reweight(np.log([1.0, 4.0, 9.0, 16.0]), 0.5)
+    assert p.weights == pytest.approx(np.array([1, 2, 3, 4]) / 10, rel=1e-12)
+    assert p.log_evidence == pytest.approx(np.log(30.0 / 4.0), rel=1e-12)
+    p.reweight(np.log([4.0, 1.0, 1.0, 1.0]), 0.5)
+    assert p.log_evidence == pytest.approx(np.log(30.0 / 4.0) + np.log(13.0 / 10.0), rel=1e-12)
+    assert p.weights == pytest.approx(np.array([2, 2, 3, 4]) / 11, rel=1e-12)
