@@ -5,11 +5,11 @@ Each particle is one parameter set of the pseudo-cylindrical model — the trip 
 θ0), the first-contact time t1, f_s, h1/r, h2/r, and the shape q of the rolling phase's roll
 rate — and so one whole motion, in closed form (`fit.online.trajectory`). Sequential
 importance sampling: the weights are multiplied by the likelihood of each new sample
-(`fit.online.discrepancy`), raised to `Tuning.likelihood_power` (a tempered update); when the effective sample size falls below
-`Tuning.resample_ess`, the particles are resampled (systematic) and rejuvenated by a
-Liu–West kernel (shrink toward the mean by a, jitter by √(1 − a²) of the weighted
-covariance; a jittered set outside the model keeps its old values). Parameters that must be
-positive are jittered in log space.
+(`fit.online.discrepancy`), raised to `Tuning.likelihood_power` (a tempered update); when
+the effective sample size falls below `Tuning.resample_ess`, the particles are resampled
+(systematic) and rejuvenated by a Liu–West kernel (shrink toward the mean by a, jitter by
+√(1 − a²) of the weighted covariance; a jittered set outside the model keeps its old
+values). Parameters that must be positive are jittered in log space.
 """
 
 from __future__ import annotations
