@@ -29,6 +29,7 @@ from pathlib import Path
 
 import numpy as np
 import numpy.typing as npt
+from rolling_shape import fitted_law, power_law
 from scipy.optimize import curve_fit
 
 from fit.model.units import rad_to_rolls
@@ -112,7 +113,7 @@ def physics_one(seed: int, kind: str, tuning: Tuning | None = None,
                   yardstick(test), yardstick(test, hindsight=True), at_half.thetaf_rad / thf - 1,
                   float("nan") if line is None else line / thf - 1,
                   shape_yardstick(test, (tuning or Tuning()).shape_median),
-                  shape_yardstick(test, 1.0, hindsight=True), est.log_evidence,
+                  shape_yardstick(test, None), est.log_evidence,
                   _trace(est.estimates, run.rest_s, thf, float(run.d_m[-1])))
 
 
@@ -166,43 +167,38 @@ def yardstick(test: PhysicsTest, hindsight: bool = False) -> float:
     return worst
 
 
-def _shape_fit(test: PhysicsTest, t_s: float, q: float | None) -> tuple[float, float, float]:
-    """ω2 (rad/s), T (s) and q of the power law ω2·(1 − τ/T)^q (`fit.online.trajectory`, τ
-    from the peak) fitted by least squares to the true roll rate (no noise, every tenth
-    engine step) from the peak to ``t_s``, at the given ``q`` (None: q fitted too)."""
+def _shape_fit(test: PhysicsTest, t_s: float, q: float) -> tuple[float, float]:
+    """ω2 (rad/s) and T (s) of the power law ω2·(1 − τ/T)^q (`rolling_shape.power_law`, τ
+    from the peak) at ``q``, fitted by least squares to the true roll rate (no noise, every
+    tenth engine step) from the peak to ``t_s``."""
     run = test.run
     span = (run.t_s >= test.peak_s) & (run.t_s <= t_s)
     tau = run.t_s[span][::10] - test.peak_s
     omega = run.omega_rad_s[span][::10]
-
-    def law(x: FloatArray, w2: float, span_s: float, shape: float) -> FloatArray:
-        return np.asarray(w2 * np.clip(1 - x / span_s, 0.0, None) ** shape)
-
-    start = (float(omega[:5].mean()), max(1.5 * float(tau[-1]), 0.5))
-    if q is None:
-        params, _ = curve_fit(law, tau, omega, p0=(*start, 1.0),
-                              bounds=([0.0, 0.1, 0.1], [100.0, 60.0, 4.0]))
-        return float(params[0]), float(params[1]), float(params[2])
-    fixed = q
-    at_q, _ = curve_fit(lambda x, a, b: law(x, a, b, fixed), tau, omega, p0=start,
+    at_q, _ = curve_fit(lambda x, w2, span_s: power_law(x, w2, span_s, q), tau, omega,
+                        p0=(float(omega[:5].mean()), max(1.5 * float(tau[-1]), 0.5)),
                         bounds=([0.0, 0.1], [100.0, 60.0]))
-    return float(at_q[0]), float(at_q[1]), fixed
+    return float(at_q[0]), float(at_q[1])
 
 
-def shape_yardstick(test: PhysicsTest, q: float, hindsight: bool = False) -> float:
+def shape_yardstick(test: PhysicsTest, q: float | None) -> float:
     """What the rolling shape can say from the roll so far: every 0.1 s from half the rest
     time on, θf = the true angle then + the roll to the end of the power law at ``q`` fitted
     to the true roll rate from the peak to then (`_shape_fit`; ω2·T/(q + 1)·(1 − τ/T)^(q +
     1)); the largest relative error of θf. The noise, the sampling and the model's other
-    unknowns are left out. ``hindsight``: the law with q free fitted once, from the peak to
-    rest (`bench/rolling_shape.py`'s), instead."""
+    unknowns are left out. ``q`` None: in hindsight, the law with q free fitted once from
+    the peak to rest (`rolling_shape.fitted_law`, the fit the shape's prior comes from)."""
     run = test.run
-    whole = _shape_fit(test, run.rest_s, None) if hindsight else None
+    whole = fitted_law(test) if q is None else None
     worst = 0.0
     for t in np.arange(0.5 * run.rest_s, run.rest_s, 0.1):
         if np.count_nonzero((run.t_s >= test.peak_s) & (run.t_s <= t)) < 200:
             continue
-        w2, span_s, shape = whole if whole is not None else _shape_fit(test, float(t), q)
+        if whole is not None:
+            w2, span_s, shape = whole
+        else:
+            assert q is not None
+            (w2, span_s), shape = _shape_fit(test, float(t), q), q
         left = max(1 - (t - test.peak_s) / span_s, 0.0)
         thf = run.theta_rad[int(np.searchsorted(run.t_s, t))] + (
             w2 * span_s / (shape + 1) * left ** (shape + 1))

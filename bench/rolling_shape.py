@@ -18,24 +18,32 @@ import argparse
 import numpy as np
 from scipy.optimize import curve_fit
 
-from ingest.synth.physics_tests import CHECK_SEEDS, DEV_SEEDS, physics_test
+from ingest.synth.physics_tests import CHECK_SEEDS, DEV_SEEDS, PhysicsTest, physics_test
 
 
-def fitted_shape(seed: int) -> float:
-    """The q of the least-squares power law through one test's true roll rate from the peak
-    to rest."""
-    test = physics_test(seed)
+def power_law(x: np.ndarray, w2: float, span_s: float, q: float) -> np.ndarray:
+    """The rolling shape's roll rate ω2·(1 − τ/T)^q at times ``x`` = τ from the peak (rad/s;
+    0 past T = ``span_s``)."""
+    return np.asarray(w2 * np.clip(1 - x / span_s, 0.0, None) ** q)
+
+
+def fitted_law(test: PhysicsTest) -> tuple[float, float, float]:
+    """ω2 (rad/s), T (s) and q of the least-squares power law through one test's true roll
+    rate from the peak to rest."""
     run = test.run
     span = (run.t_s >= test.peak_s) & (run.t_s <= run.rest_s)
     tau = run.t_s[span] - test.peak_s
     omega = run.omega_rad_s[span]
+    (w2, span_s, q), _ = curve_fit(power_law, tau, omega,
+                                   p0=(float(omega[:50].mean()), float(tau[-1]), 1.0),
+                                   bounds=([0.0, 0.1, 0.1], [100.0, 30.0, 4.0]), maxfev=5000)
+    return float(w2), float(span_s), float(q)
 
-    def law(x: np.ndarray, w2: float, span_s: float, q: float) -> np.ndarray:
-        return np.asarray(w2 * np.clip(1 - x / span_s, 0.0, None) ** q)
 
-    (_, _, q), _ = curve_fit(law, tau, omega, p0=(float(omega[:50].mean()), float(tau[-1]), 1.0),
-                             bounds=([0.0, 0.1, 0.1], [100.0, 30.0, 4.0]), maxfev=5000)
-    return float(q)
+def fitted_shape(seed: int) -> float:
+    """The q of the least-squares power law through one test's true roll rate from the peak
+    to rest (`fitted_law`)."""
+    return fitted_law(physics_test(seed))[2]
 
 
 def main() -> None:
