@@ -7,15 +7,17 @@ numbers we report), ``--physics dev`` (the development split, to calibrate on),
 (the 12 bags: it reads the generator's truth for the true phase times), ``--kind`` to take one
 input kind, ``--n`` to take the first N seeds of a split, ``--rolling-shape paper`` to give
 the estimator the paper's constant deceleration (the bags' own) instead of the physics
-bodies' shape prior, ``--jobs`` worker processes,
+bodies' shape prior, ``--set NAME=V`` to change a `fit.online.Tuning` field, ``--jobs``
+worker processes,
 ``--figure PNG`` to draw the bands' coverage and the errors over the roll (`figure`).
 
 Prints a row per test and a summary per input kind against the criteria: the worst error of
 df and θf from half-time, how often the 1-σ and 2-σ bands hold the final values, θf at rest,
 when rest is declared against the true rest, estimates whose θf is 2 SDs below the angle
 measured by then, the speed against real time, θf's signed error at half-time against
-the yardstick line's, and the yardsticks: what a line (`yardstick`) and the rolling shape
-(`shape_yardstick`) fitted to the true roll rate so far can say.
+the yardstick line's, the yardsticks: what a line (`yardstick`) and the rolling shape
+(`shape_yardstick`) fitted to the true roll rate so far can say, and how the bands hold by
+stretch of the roll (`stage_calibration`).
 """
 
 from __future__ import annotations
@@ -24,8 +26,9 @@ import argparse
 import json
 import time
 from concurrent.futures import ProcessPoolExecutor
-from dataclasses import dataclass
+from dataclasses import dataclass, fields, replace
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import numpy.typing as npt
@@ -167,17 +170,21 @@ def yardstick(test: PhysicsTest, hindsight: bool = False) -> float:
     return worst
 
 
-def _shape_fit(test: PhysicsTest, t_s: float, q: float) -> tuple[float, float]:
+def _shape_fit(test: PhysicsTest, t_s: float, q: float) -> tuple[float, float] | None:
     """ω2 (rad/s) and T (s) of the power law ω2·(1 − τ/T)^q (`rolling_shape.power_law`, τ
     from the peak) at ``q``, fitted by least squares to the true roll rate (no noise, every
-    tenth engine step) from the peak to ``t_s``."""
+    tenth engine step) from the peak to ``t_s``; None where the fit does not converge."""
     run = test.run
     span = (run.t_s >= test.peak_s) & (run.t_s <= t_s)
     tau = run.t_s[span][::10] - test.peak_s
     omega = run.omega_rad_s[span][::10]
-    at_q, _ = curve_fit(lambda x, w2, span_s: power_law(x, w2, span_s, q), tau, omega,
-                        p0=(float(omega[:5].mean()), max(1.5 * float(tau[-1]), 0.5)),
-                        bounds=([0.0, 0.1], [100.0, 60.0]))
+    start = (float(np.clip(omega[:5].mean(), 0.01, 99.0)),
+             float(np.clip(1.5 * tau[-1], 0.5, 59.0)))
+    try:
+        at_q, _ = curve_fit(lambda x, w2, span_s: power_law(x, w2, span_s, q), tau, omega,
+                            p0=start, bounds=([0.0, 0.1], [100.0, 60.0]), maxfev=5000)
+    except RuntimeError:
+        return None
     return float(at_q[0]), float(at_q[1])
 
 
@@ -187,7 +194,8 @@ def shape_yardstick(test: PhysicsTest, q: float | None) -> float:
     to the true roll rate from the peak to then (`_shape_fit`; ω2·T/(q + 1)·(1 − τ/T)^(q +
     1)); the largest relative error of θf. The noise, the sampling and the model's other
     unknowns are left out. ``q`` None: in hindsight, the law with q free fitted once from
-    the peak to rest (`rolling_shape.fitted_law`, the fit the shape's prior comes from)."""
+    the peak to rest (`rolling_shape.fitted_law`, the fit the shape's prior comes from).
+    Moments whose fit does not converge are left out."""
     run = test.run
     whole = fitted_law(test) if q is None else None
     worst = 0.0
@@ -198,7 +206,10 @@ def shape_yardstick(test: PhysicsTest, q: float | None) -> float:
             w2, span_s, shape = whole
         else:
             assert q is not None
-            (w2, span_s), shape = _shape_fit(test, float(t), q), q
+            fitted = _shape_fit(test, float(t), q)
+            if fitted is None:
+                continue
+            (w2, span_s), shape = fitted, q
         left = max(1 - (t - test.peak_s) / span_s, 0.0)
         thf = run.theta_rad[int(np.searchsorted(run.t_s, t))] + (
             w2 * span_s / (shape + 1) * left ** (shape + 1))
@@ -229,6 +240,8 @@ def summary(kind: str, results: list[Result]) -> str:
     known = np.mean([r.hindsight <= 0.10 for r in results])
     bias = np.median([r.half_bias for r in results])
     line_bias = np.nanmedian([r.line_half_bias for r in results])
+    stages = "; ".join(f"{lo:.0%}–{hi:.0%}: {a:.0%}, {b:.0%} and {c:.1%}, {d:.1%}"
+                       for lo, hi, (a, b, c, d) in stage_calibration(results))
     return (f"**{kind}** ({n} tests): worst error of df and θf from half-time ≤ 10 % in "
             f"{worst:.0%} (θf alone {thetaf_only:.0%}); 1-σ bands hold (median) df "
             f"{np.median(b1[:, 0]):.0%}, θf {np.median(b1[:, 1]):.0%} (lowest "
@@ -242,7 +255,26 @@ def summary(kind: str, results: list[Result]) -> str:
             f"{known:.0%}; the rolling shape at the prior's q fitted to the true roll rate so "
             f"far, in {shape:.0%} (fitted in hindsight, q free: {shape_known:.0%}). At "
             f"half-time θf is off by {bias:+.0%} (median; the line "
-            f"since the peak: {line_bias:+.0%})")
+            f"since the peak: {line_bias:+.0%}). Estimates whose df, θf error is within 1 SD, "
+            f"and beyond 3 SDs, by time over the true rest time: {stages}")
+
+
+STAGES = ((0.1, 0.5), (0.5, 0.8), (0.8, 1.0), (1.0, 1.2))
+"""Stretches of the roll, as fractions of the true rest time (`stage_calibration`)."""
+
+
+def stage_calibration(results: list[Result]
+                      ) -> list[tuple[float, float, tuple[float, float, float, float]]]:
+    """For each of `STAGES`, over the tests' traced estimates in it (`Result.trace`): the
+    share whose df error and whose θf error are within 1 SD, and beyond 3 SDs."""
+    out = []
+    for lo, hi in STAGES:
+        at = (lo <= TRACE_AT) & (hi > TRACE_AT)
+        z_df = np.abs(np.concatenate([r.trace[1, at] for r in results]))
+        z_th = np.abs(np.concatenate([r.trace[0, at] for r in results]))
+        out.append((lo, hi, (float(np.mean(z_df <= 1)), float(np.mean(z_th <= 1)),
+                             float(np.mean(z_df > 3)), float(np.mean(z_th > 3)))))
+    return out
 
 
 def figure(results: list[Result], kinds: tuple[str, ...], title: str, path: Path) -> None:
@@ -285,15 +317,16 @@ def figure(results: list[Result], kinds: tuple[str, ...], title: str, path: Path
 
 def physics(split: str, kinds: tuple[str, ...], n: int | None, jobs: int,
             figure_path: Path | None = None, estimator_seed: int = 0,
-            shape: str = ROLLING_SHAPES[0]) -> None:
+            shape: str = ROLLING_SHAPES[0], changed: dict[str, Any] | None = None) -> None:
     """Evaluate one split of the physics tests (and draw `figure` at ``figure_path``), the
     estimator's particles drawn with ``estimator_seed``, the rolling shape's prior
-    ``shape``."""
+    ``shape``, the `Tuning` fields in ``changed`` set."""
     seeds = list(SPLITS[split])[:n]
     jobs_list = [(seed, kind) for kind in kinds for seed in seeds]
+    tuning = replace(rolling_shape(shape), **(changed or {}))
     with ProcessPoolExecutor(jobs) as pool:
         results = list(pool.map(physics_one, *zip(*jobs_list, strict=True),
-                                [rolling_shape(shape)] * len(jobs_list),
+                                [tuning] * len(jobs_list),
                                 [estimator_seed] * len(jobs_list)))
     for kind in kinds:
         mine = [r for r in results if r.kind == kind]
@@ -364,13 +397,27 @@ def main() -> None:
                     help="the rolling shape's prior (fit.online.rolling_shape; default "
                     f"{ROLLING_SHAPES[0]}): paper gives every particle the paper's constant "
                     "deceleration, the bags' own")
+    ap.add_argument("--set", action="append", default=[], metavar="NAME=V",
+                    help="physics: a fit.online.Tuning field set to V (repeatable), to see "
+                    "what a tuned number does")
     ap.add_argument("--jobs", type=int, default=2, help="worker processes (default 2)")
     ap.add_argument("--figure", type=Path, metavar="PNG",
                     help="physics: draw the bands' coverage and the errors over the roll")
     args = ap.parse_args()
+    changed: dict[str, Any] = {}
+    for item in args.set:
+        name, _, value = item.partition("=")
+        numbers = {f.name for f in fields(Tuning)
+                   if isinstance(getattr(Tuning(), f.name), int | float)}
+        if name not in numbers or not value:
+            ap.error(f"--set {item}: not NAME=V with NAME a number of fit.online.Tuning")
+        try:
+            changed[name] = type(getattr(Tuning(), name))(value)
+        except ValueError:
+            ap.error(f"--set {item}: {value!r} is not a number")
     if args.physics:
         physics(args.physics, (args.kind,) if args.kind else KINDS, args.n, args.jobs,
-                args.figure, args.estimator_seed, args.rolling_shape)
+                args.figure, args.estimator_seed, args.rolling_shape, changed)
     else:
         bags(args.detect_events, args.jobs, args.rolling_shape)
 

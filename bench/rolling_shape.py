@@ -1,5 +1,6 @@
-"""The rolling phase's shape q on the physics development split: the prior of
-`fit.online.Tuning.shape_median` and `shape_sd_log`.
+"""The rolling phase's shape q and the settling after it on the physics development split:
+the prior of `fit.online.Tuning.shape_median` and `shape_sd_log`, and `settle_sd_rad`,
+`settle_sd_m`.
 
 For each test, the true roll rate (the engine's, every step, no noise) from the peak to
 rest is fitted in hindsight by least squares with ω2·(1 − τ/T)^q (τ from the peak;
@@ -7,6 +8,10 @@ rest is fitted in hindsight by least squares with ω2·(1 − τ/T)^q (τ from t
 energy that falls linearly in time. The prior is the fitted q's median and the SD of log q
 (half the distance between its 16th and 84th percentiles). The evaluation split is never
 used here; ``--check`` fits the check split instead, to see whether the prior holds there.
+
+The settling (`settling`): from the first time after the peak the true roll rate is under
+the rest rate (`fit.online.Tuning.rest_rate_rad_s`) to rest, how far the roll angle and the
+CG still go; the tuning's numbers are their root mean squares.
 
 Run: ``.venv/bin/python bench/rolling_shape.py [--check] [--n N]``.
 """
@@ -18,6 +23,8 @@ import argparse
 import numpy as np
 from scipy.optimize import curve_fit
 
+from fit.model.units import rad_to_rolls
+from fit.online import Tuning
 from ingest.synth.physics_tests import CHECK_SEEDS, DEV_SEEDS, PhysicsTest, physics_test
 
 
@@ -40,26 +47,39 @@ def fitted_law(test: PhysicsTest) -> tuple[float, float, float]:
     return float(w2), float(span_s), float(q)
 
 
-def fitted_shape(seed: int) -> float:
-    """The q of the least-squares power law through one test's true roll rate from the peak
-    to rest (`fitted_law`)."""
-    return fitted_law(physics_test(seed))[2]
+def settling(test: PhysicsTest) -> tuple[float, float, float]:
+    """The roll angle (rad) and CG distance (m) one test's vehicle still goes (signed), and
+    the time it takes (s), from the first time after the peak its true roll rate is under
+    the rest rate to rest."""
+    run = test.run
+    slow = (run.t_s >= test.peak_s) & (np.abs(run.omega_rad_s) < Tuning().rest_rate_rad_s)
+    i = int(np.flatnonzero(slow)[0])
+    return (float(run.theta_rad[-1] - run.theta_rad[i]), float(run.d_m[-1] - run.d_m[i]),
+            float(run.rest_s - run.t_s[i]))
 
 
 def main() -> None:
-    """Fit every test of the split and print the prior."""
+    """Fit every test of the split and print the shape's prior and the settling."""
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--check", action="store_true", help="the check split instead")
     ap.add_argument("--n", type=int, help="the first N seeds")
     args = ap.parse_args()
     seeds = list(CHECK_SEEDS if args.check else DEV_SEEDS)[: args.n]
-    q = np.array([fitted_shape(s) for s in seeds])
+    tests = [physics_test(s) for s in seeds]
+    q = np.array([fitted_law(t)[2] for t in tests])
     lo, mid, hi = np.percentile(np.log(q), [16, 50, 84])
     print(f"{'check' if args.check else 'development'} split, {len(q)} tests "
           f"(seeds {seeds[0]}-{seeds[-1]}): fitted q from {q.min():.2f} to {q.max():.2f}, "
           f"10-90 % {np.percentile(q, 10):.2f}-{np.percentile(q, 90):.2f}, "
           f"{np.mean(q >= 1):.0%} at least 1 (the paper's)")
     print(f"prior: shape_median = {np.exp(mid):.2f}, shape_sd_log = {(hi - lo) / 2:.2f}")
+    theta, dist, took = np.array([settling(t) for t in tests]).T
+    print(f"settling: the roll angle goes {rad_to_rolls(np.median(theta)):+.3f} roll (median; "
+          f"{np.count_nonzero(theta < 0)} of {len(tests)} tests rock back), the CG "
+          f"{np.median(dist):+.2f} m, in {np.median(took):.2f} s; "
+          f"settle_sd_rad = {np.sqrt(np.mean(theta**2)):.2f} "
+          f"({rad_to_rolls(np.sqrt(np.mean(theta**2))):.3f} roll), "
+          f"settle_sd_m = {np.sqrt(np.mean(dist**2)):.2f}")
 
 
 if __name__ == "__main__":

@@ -25,9 +25,9 @@ class Tuning:
     `slope_walk_rad_s2`, `distance_walk_m`) move together (`discrepancy_scale=...`). The
     rule: of the powers 1, 0.5 and 0.25, the largest, and then of the factors 0.75, 0.875
     and 1 on the scales, the smallest, at which every input kind's median 1-σ coverage of
-    df and of θf is at least the nominal 68 % and its lowest (one test's) at least 30 %. At
-    power 1 the roll-rate and digitised kinds' lowest bands held 11 % and 26 %; at factor
-    0.75 the roll-rate kind's lowest held 8 %.
+    df and of θf is at least the nominal 68 % and its lowest (one test's) at least 30 %, with
+    the settling (`settle_sd_rad`, `settle_sd_m`) in the bands. At power 1 the roll-rate
+    kind's lowest df band held 11 %; at factor 0.75, 8 %.
 
     Attributes:
         particles: number of weighted parameter sets.
@@ -60,13 +60,22 @@ class Tuning:
             constant deceleration is q = 1), log-normal: its median and the SD of log q.
             From the physics development split (`bench/rolling_shape.py`): the q of a power
             law fitted in hindsight to each test's true roll rate from the peak to rest,
-            0.30–1.06 (one test of 40 at 1 or more).
+            0.21–1.06 (one test of 40 at 1 or more).
         distance_walk_m: the distance discrepancy, a random walk while the vehicle moves (at
             rest it does not walk): its SD after 1 s of motion, m.
         radius_sd_rel: the SD of how much further than r the CG goes per radian rolled,
             over r: on the physics development split, from the peak to rest, the median
             |d/(r·θ) − 1| is 0.09 (a normal SD of 0.14; the median ratio is 0.92). Its mean
             is 0: the model's own d = r·θ.
+        settle_sd_rad, settle_sd_m: the settling after the roll: a vehicle whose roll rate
+            has fallen to the rest rate mostly rocks back onto the face it came from, or
+            creeps, before it is still; on the physics development split the roll angle
+            and CG distance change from the first time after the peak the roll rate is
+            under `rest_rate_rad_s` to rest by 0.046 roll and 0.39 m (root mean square;
+            `bench/rolling_shape.py`), which the model, at rest when its roll rate is 0,
+            does not predict. Until rest is declared, θf's and df's variances have these
+            squared added (a zero-mean term: θf stays at or above the angle measured), rad
+            and m.
         rate_noise_rad_s: the roll-rate sensor's white noise, rad/s per sample.
         angle_sd_rad: the reading error of a roll angle (video, digitised), rad, where the
             data do not state it (`OnlineConfig.angle_sd_rad`).
@@ -121,6 +130,8 @@ class Tuning:
     shape_sd_log: float = 0.28
     distance_walk_m: float = 0.35
     radius_sd_rel: float = 0.1
+    settle_sd_rad: float = 0.29
+    settle_sd_m: float = 0.39
     rate_noise_rad_s: float = deg_to_rad(1.0)
     angle_sd_rad: float = deg_to_rad(2.0)
     angle_time_sd_s: float = 0.02
@@ -222,6 +233,11 @@ class OnlineConfig:
         if not 0.0 < self.tuning.likelihood_power <= 1.0:
             raise OnlineError(f"online estimator: likelihood_power must be in (0, 1], got "
                               f"{self.tuning.likelihood_power}")
+        for name in ("settle_sd_rad", "settle_sd_m"):
+            value = getattr(self.tuning, name)
+            if not (np.isfinite(value) and value >= 0):
+                raise OnlineError(f"online estimator: {name} must be a number ≥ 0, got "
+                                  f"{value}")
         if self.tuning.particles < 100:
             raise OnlineError(f"online estimator: at least 100 particles, got "
                               f"{self.tuning.particles}")

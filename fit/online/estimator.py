@@ -303,12 +303,17 @@ class OnlineEstimator:
                      self.tuning.sensor_rest_rate_rad_s, self.tuning.decel_factor, rate_live,
                      still)
         phase = self.label.update(t_s, pr.phase_probability)
+        # until rest is declared, the settling the model does not predict (Tuning.settle_*)
+        settle = phase != Phase.REST
+        df_sd = math.hypot(pr.df_sd_m, self.tuning.settle_sd_m) if settle else pr.df_sd_m
+        thetaf_sd = (math.hypot(pr.thetaf_sd_rad, self.tuning.settle_sd_rad) if settle
+                     else pr.thetaf_sd_rad)
         contact = self.cfg.first_contact_s
         if contact is None and Phase.SLIDING in self.label.first_s:
             contact = self.trip_s + pr.t1_s
         est = Estimate(
-            t_s=t_s, phase=phase, df_m=pr.df_m, df_sd_m=pr.df_sd_m, thetaf_rad=pr.thetaf_rad,
-            thetaf_sd_rad=pr.thetaf_sd_rad, tf_s=self.trip_s + pr.tf_s, tf_sd_s=pr.tf_sd_s,
+            t_s=t_s, phase=phase, df_m=pr.df_m, df_sd_m=df_sd, thetaf_rad=pr.thetaf_rad,
+            thetaf_sd_rad=thetaf_sd, tf_s=self.trip_s + pr.tf_s, tf_sd_s=pr.tf_sd_s,
             speed_m_s=pr.v_m_s, distance_m=pr.d_m, roll_rate_rad_s=pr.omega_rad_s,
             roll_angle_rad=pr.theta_rad, f_s=pr.f_s, h1_m=pr.h1_m, h2_m=pr.h2_m,
             trip_s=self.trip_s, first_contact_s=contact,

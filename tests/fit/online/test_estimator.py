@@ -114,6 +114,32 @@ def test_at_rest_the_total_roll_is_the_integrated_roll_rate(
         assert e.thetaf_sd_rad <= 0.01 * measured
 
 
+def test_until_rest_is_declared_the_bands_hold_the_settling(
+        clean: tuple[OnlineConfig, np.ndarray, np.ndarray, OnlineEstimator]) -> None:
+    # the same run without the settling term: every estimate is the same but for θf's and
+    # df's SDs, which before rest have the settling's SDs added in quadrature (to 1e-9 rel)
+    # and at rest are the same
+    cfg, t, w, ref = clean
+    bare = _run(replace(cfg, tuning=replace(cfg.tuning, settle_sd_rad=0.0, settle_sd_m=0.0)),
+                t, w)
+    tun = cfg.tuning
+    assert len(bare.estimates) == len(ref.estimates)
+    moving = at_rest = 0
+    for a, b in zip(ref.estimates, bare.estimates, strict=True):
+        assert (a.t_s, a.phase, a.thetaf_rad, a.df_m) == (b.t_s, b.phase, b.thetaf_rad, b.df_m)
+        if a.trip_s is None or a.t_s < a.trip_s:
+            continue
+        if a.phase == Phase.REST:
+            at_rest += 1
+            assert (a.thetaf_sd_rad, a.df_sd_m) == (b.thetaf_sd_rad, b.df_sd_m)
+        else:
+            moving += 1
+            assert a.thetaf_sd_rad == pytest.approx(
+                np.hypot(b.thetaf_sd_rad, tun.settle_sd_rad), rel=1e-9)
+            assert a.df_sd_m == pytest.approx(np.hypot(b.df_sd_m, tun.settle_sd_m), rel=1e-9)
+    assert moving > 100 and at_rest > 50
+
+
 def test_on_a_tumbling_body_the_roll_angle_is_the_integrated_roll_rate() -> None:
     # a physics rollover (impacts: a staircase roll rate, seven video positions that the model's
     # distance misses by metres): the filtered roll angle stays on the integrated sensor
@@ -192,7 +218,9 @@ def test_before_roll_initiation_there_is_no_prediction() -> None:
                                  {"tuning": Tuning(particles=10)}, {"position_sd_m": 0.0},
                                  {"angle_sd_rad": float("nan")},
                                  {"tuning": Tuning(likelihood_power=0.0)},
-                                 {"tuning": Tuning(likelihood_power=1.5)}])
+                                 {"tuning": Tuning(likelihood_power=1.5)},
+                                 {"tuning": Tuning(settle_sd_rad=-0.1)},
+                                 {"tuning": Tuning(settle_sd_m=float("inf"))}])
 def test_a_config_out_of_range_is_refused(bad: dict[str, object]) -> None:
     with pytest.raises(OnlineError, match="online estimator: "):
         OnlineConfig(**{"r_m": 1.0, "k_m": 0.7, **bad})  # type: ignore[arg-type]
