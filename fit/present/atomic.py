@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import os
-import tempfile
+import secrets
 from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
@@ -13,23 +13,24 @@ from pathlib import Path
 def atomic_output(path: str | os.PathLike[str]) -> Iterator[Path]:
     """Yield a temporary path beside ``path``; rename it onto ``path`` if the block succeeds,
     delete it if the block raises. Readers see the old file or the new one, never a part.
+    The temporary file's name is chosen before it is made, so that a signal at any moment
+    (its handler raising here) leaves nothing behind; it gets the mode a plain open gives
+    (0666 less the umask).
 
     Raises:
         OSError: the folder does not exist or is not writable (nothing is left behind).
     """
     target = Path(path)
+    tmp = target.parent / f".{target.name}.{secrets.token_hex(8)}.tmp"
     try:
-        fd, name = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.parent)
-    except OSError as exc:  # named for the output asked for, not the temporary file
+        fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666)
+    except OSError as exc:  # nothing made; named for the output asked for, not the temporary
         raise OSError(exc.errno, exc.strerror, str(target)) from None
-    os.close(fd)
-    tmp = Path(name)
+    except BaseException:  # a signal as the file was made
+        tmp.unlink(missing_ok=True)
+        raise
     try:
-        # mkstemp makes the file private (0600); give it the mode a plain open would (0666
-        # less the umask), so the output is as readable as any other file the user writes
-        mask = os.umask(0)
-        os.umask(mask)
-        os.chmod(tmp, 0o666 & ~mask)
+        os.close(fd)
         yield tmp
         os.replace(tmp, target)
     except BaseException:

@@ -17,7 +17,8 @@ from tests.terminal import as_in_a_terminal
 
 
 def test_an_output_gets_the_mode_the_umask_gives(tmp_path: Path) -> None:
-    # tempfile.mkstemp makes files 0600: a figure or record others could not read
+    # a temporary file made 0600 (as tempfile.mkstemp makes them) would be a figure or
+    # record others could not read
     old = os.umask(0o022)
     try:
         write_text_atomic(tmp_path / "a.txt", "x")
@@ -36,6 +37,21 @@ def test_a_failed_write_leaves_nothing(tmp_path: Path) -> None:
         raise RuntimeError("stop")
     assert (tmp_path / "c.txt").read_text() == "old"
     assert sorted(p.name for p in tmp_path.iterdir()) == ["c.txt"]
+
+
+def test_a_signal_just_after_the_temporary_file_is_made_leaves_nothing(
+        tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    # the first moment a handler can raise once the file exists: the call after os.open
+    def interrupted(fd: int) -> None:
+        real_close(fd)
+        raise KeyboardInterrupt
+
+    real_close = os.close
+    monkeypatch.setattr(os, "close", interrupted)
+    with pytest.raises(KeyboardInterrupt), atomic_output(tmp_path / "e.txt"):
+        pytest.fail("the block ran")
+    monkeypatch.undo()
+    assert not list(tmp_path.iterdir())
 
 
 def test_a_missing_folder_is_named_not_the_temporary_file(tmp_path: Path) -> None:
