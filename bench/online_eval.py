@@ -404,15 +404,16 @@ def main() -> None:
     ap.add_argument("--figure", type=Path, metavar="PNG",
                     help="physics: draw the bands' coverage and the errors over the roll")
     args = ap.parse_args()
+    default = Tuning()
+    numbers = {f.name: type(getattr(default, f.name)) for f in fields(Tuning)
+               if isinstance(getattr(default, f.name), int | float)}
     changed: dict[str, Any] = {}
     for item in args.set:
         name, _, value = item.partition("=")
-        numbers = {f.name for f in fields(Tuning)
-                   if isinstance(getattr(Tuning(), f.name), int | float)}
         if name not in numbers or not value:
             ap.error(f"--set {item}: not NAME=V with NAME a number of fit.online.Tuning")
         try:
-            changed[name] = type(getattr(Tuning(), name))(value)
+            changed[name] = numbers[name](value)
         except ValueError:
             ap.error(f"--set {item}: {value!r} is not a number")
     if args.physics:
