@@ -87,6 +87,17 @@ def _conditioned(P: FloatArray, K: FloatArray, H: FloatArray, noise_var: float) 
     return np.asarray(IKH @ P @ IKH.T + (K[:, None] * K) * noise_var)
 
 
+def _interval(bounds: FloatArray, mu: FloatArray, s: float
+              ) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """Of normals N(``mu``, ``s``²) and the interval ``bounds`` ([[lower], [upper]]): the
+    probability inside it (at least 1e-300) and the standard normal density at its lower and
+    upper ends."""
+    z = (bounds - mu) / s
+    cdf = ndtr(z)
+    pdf = np.exp(-0.5 * z * z) / SQRT_2PI
+    return np.maximum(cdf[1] - cdf[0], 1e-300), pdf[0], pdf[1]
+
+
 class Discrepancy:
     """The discrepancy filter's covariance (common to the particles) and its steps, which
     move the particles' means (N × `DIM`)."""
@@ -206,24 +217,24 @@ class Discrepancy:
         S = self.innovation_var(H, noise_var)
         s = math.sqrt(S)
         mu = model_value + disc @ H
-        a, b = (lower - mu) / s, (upper - mu) / s
-        mass = np.maximum(ndtr(b) - ndtr(a), 1e-300)
-        pa, pb = np.exp(-0.5 * a * a) / SQRT_2PI, np.exp(-0.5 * b * b) / SQRT_2PI
+        bounds = np.array([[lower], [upper]])
+        mass, pa, pb = _interval(bounds, mu, s)
         K = self.P @ H / S
         disc += np.outer(s * (pa - pb) / mass, K)
         if self.P_free is None:
             self.P_free = self.P.copy()
         S_free = float(H @ self.P_free @ H) + noise_var
         s_free = math.sqrt(S_free)
+        inside, pa, pb = _interval(bounds, mu, s_free)
         a, b = (lower - mu) / s_free, (upper - mu) / s_free
-        inside = np.maximum(ndtr(b) - ndtr(a), 1e-300)
-        pa, pb = np.exp(-0.5 * a * a) / SQRT_2PI, np.exp(-0.5 * b * b) / SQRT_2PI
-        factor = np.clip(1 + (a * pa - b * pb) / inside - ((pa - pb) / inside) ** 2, 0.0, 1.0)
+        factor = np.minimum(np.maximum(1 + (a * pa - b * pb) / inside
+                                       - ((pa - pb) / inside) ** 2, 0.0), 1.0)
         K_free = self.P_free @ H / S_free
         self.P = self.P_free - np.outer(K_free, K_free) * S_free * (1.0 - float(factor.mean()))
         s_after = math.sqrt(self.innovation_var(H, noise_var))
         mu = model_value + disc @ H
-        kept = ndtr((upper - mu) / s_after) - ndtr((lower - mu) / s_after)
+        cdf = ndtr((bounds - mu) / s_after)
+        kept = cdf[1] - cdf[0]
         return np.asarray(np.log(mass)), np.log(np.maximum(kept, 1e-300))
 
     def future(self, disc: FloatArray, horizon_s: FloatArray

@@ -25,6 +25,7 @@ past its model rest whose data still roll is rolling again (rest is not absorbin
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -33,9 +34,11 @@ import numpy.typing as npt
 from fit.model import Phase
 from fit.online.discrepancy import ANGLE, DIST, FAST, OFFSET, RADIUS, SLOPE, SLOW, Discrepancy
 from fit.online.particles import FS, H1, H2, Particles
-from fit.online.trajectory import AIRBORNE, REST, ROLLING, SLIDING, State
+from fit.online.trajectory import AIRBORNE, REST, ROLLING, SLIDING, State, Trajectories
 
 FloatArray = npt.NDArray[np.float64]
+Part = FloatArray | float
+"""A per-particle quantity, or a scalar where it is the same for all."""
 
 
 @dataclass(frozen=True)
@@ -60,9 +63,35 @@ class Prediction:
     """P(pre-trip) (always 0 after trip), P(airborne), P(sliding), P(rolling), P(rest)."""
 
 
-def _mean_var(x: FloatArray, w: FloatArray) -> tuple[float, float]:
-    m = float(np.dot(w, x))
-    return m, float(np.dot(w, (x - m) ** 2))
+def _to_rolling(tr: Trajectories, st: State, d: FloatArray, omega_slow: FloatArray,
+                t_rel: float, r_m: float) -> tuple[FloatArray, Part, Part, Part, Part, Part, Part]:
+    """The particles not rolling yet (every other rolls on from its roll rate now): airborne
+    to first contact at the model's rates, then sliding until v = ω·r (closing at α1·r +
+    f_s·g > 0 for a valid set), at α1 plus the filtered offset while sliding now. Returns
+    the roll rate at the start of the rolling still to come (rad/s; the slow roll rate now
+    where rolling), and the time (s), roll (rad) and distance (m) to first contact, then
+    sliding (0 where none is left: scalars where no particle has any)."""
+    air = st.phase == AIRBORNE
+    slide = st.phase == SLIDING
+    pre = np.flatnonzero(air | slide)
+    if not pre.size:
+        return omega_slow, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+    dt_air, th_air, d_air = (np.zeros_like(omega_slow) for _ in range(3))
+    t_sl, th_sl, d_sl = (np.zeros_like(omega_slow) for _ in range(3))
+    w2 = omega_slow.copy()
+    w_pre, v_pre, a1 = omega_slow[pre], st.v_m_s[pre], tr.a1[pre]
+    dt = np.where(air[pre], tr.t1[pre] - t_rel, 0.0)
+    alpha1 = np.where(slide[pre], tr.alpha1[pre] + d[pre, SLOPE], tr.alpha1[pre])
+    closing = np.maximum(alpha1 * r_m - a1, 1e-6)
+    t = np.maximum(v_pre - w_pre * r_m, 0.0) / closing
+    t = np.where(alpha1 < 0,  # the roll would stop while sliding
+                 np.minimum(t, w_pre / np.maximum(-alpha1, 1e-9)), t)
+    dt_air[pre], th_air[pre], d_air[pre] = dt, w_pre * dt, v_pre * dt
+    t_sl[pre] = t
+    th_sl[pre] = w_pre * t + 0.5 * alpha1 * t**2
+    d_sl[pre] = v_pre * t + 0.5 * a1 * t**2
+    w2[pre] = w_pre + alpha1 * t
+    return np.maximum(w2, 0.0), dt_air, th_air, d_air, t_sl, th_sl, d_sl
 
 
 def predict(p: Particles, disc_filter: Discrepancy, st: State, t_rel: float, r_m: float,
@@ -79,47 +108,27 @@ def predict(p: Particles, disc_filter: Discrepancy, st: State, t_rel: float, r_m
     omega_now = st.omega_rad_s + d[:, FAST] + d[:, SLOW]
     omega_slow = np.maximum(st.omega_rad_s + d[:, SLOW], 0.0)
     dist_now = p.distance(st, r_m)
-    air = st.phase == AIRBORNE
-    slide = st.phase == SLIDING
-    sliding = air | slide
-    # the particles not rolling yet (every other rolls on from its roll rate now): airborne
-    # to first contact at the model's rates, then sliding until v = ω·r (closing at
-    # α1·r + f_s·g > 0 for a valid set), at α1 plus the filtered offset while sliding now
-    dt_air, th_air, d_air = np.zeros_like(w), np.zeros_like(w), np.zeros_like(w)
-    t_sl, th_sl, d_sl = np.zeros_like(w), np.zeros_like(w), np.zeros_like(w)
-    w2 = omega_slow.copy()
-    pre = np.flatnonzero(sliding)
-    if pre.size:
-        w_pre, v_pre, a1 = omega_slow[pre], st.v_m_s[pre], tr.a1[pre]
-        dt = np.where(air[pre], tr.t1[pre] - t_rel, 0.0)
-        alpha1 = np.where(slide[pre], tr.alpha1[pre] + d[pre, SLOPE], tr.alpha1[pre])
-        closing = np.maximum(alpha1 * r_m - a1, 1e-6)
-        t = np.maximum(v_pre - w_pre * r_m, 0.0) / closing
-        t = np.where(alpha1 < 0,  # the roll would stop while sliding
-                     np.minimum(t, w_pre / np.maximum(-alpha1, 1e-9)), t)
-        dt_air[pre], th_air[pre], d_air[pre] = dt, w_pre * dt, v_pre * dt
-        t_sl[pre] = t
-        th_sl[pre] = w_pre * t + 0.5 * alpha1 * t**2
-        d_sl[pre] = v_pre * t + 0.5 * a1 * t**2
-        w2[pre] = w_pre + alpha1 * t
-    w2 = np.maximum(w2, 0.0)
+    sliding = st.phase < ROLLING  # airborne or sliding
+    w2, dt_air, th_air, d_air, t_sl, th_sl, d_sl = _to_rolling(tr, st, d, omega_slow, t_rel,
+                                                              r_m)
     # rolling until ω = 0: at the model's deceleration (now where rolling, else its shape's at
     # the start of rolling), less the filtered offset of the roll acceleration where rolling
     # now (bounded); what that offset's uncertainty does to the remaining roll, from the
     # remaining roll at the offset ± its SD (bounded the same way)
-    start = tr.q * tr.w2 / tr.span
-    own = np.maximum(np.where(st.phase == ROLLING, -st.alpha_rad_s2, start), 1e-6)
+    own = np.maximum(np.where(st.phase == ROLLING, -st.alpha_rad_s2, -tr.decel_peak), 1e-6)
     bound = np.log(decel_factor)
     slope_sd = np.sqrt(disc_filter.P[SLOPE, SLOPE])
 
     # at the offset, the offset − its SD, the offset + its SD (rows)
     offsets = d[:, SLOPE] + np.array([[0.0], [-slope_sd], [slope_sd]])
-    decels = np.where(sliding, own, own * np.exp(np.clip(-offsets / own, -bound, bound)))
+    decels = own * np.exp(np.minimum(np.maximum(-offsets / own, -bound), bound))
+    if sliding.any():
+        decels = np.where(sliding, own, decels)
     decel = decels[0]
     # at shape q from a roll rate w2 and a deceleration D: the rest comes after q·w2/D, the
     # roll to it is q/(q + 1)·w2²/D (fit.online.trajectory)
     t_roll = tr.q * w2 / decel
-    per_decel = tr.q / (tr.q + 1) * w2 * w2
+    per_decel = tr.roll_share * w2 * w2
     th_roll = per_decel / decel
     var_slope = (0.5 * per_decel * (1 / decels[1] - 1 / decels[2])) ** 2
     remaining_s = dt_air + t_sl + t_roll
@@ -137,26 +146,27 @@ def predict(p: Particles, disc_filter: Discrepancy, st: State, t_rel: float, r_m
               + disc_filter.dist_q * remaining_s + rolling_left**2 * cov[RADIUS, RADIUS]
               + 2 * rolling_left * (cov[RADIUS, DIST] + r_m * cov_radius))
 
-    m_th, v_th = _mean_var(thetaf, w)
-    m_d, v_d = _mean_var(df, w)
-    m_t, v_t = _mean_var(remaining_s, w)
+    nat = p.natural
+    # the weighted means in one product: θf, df, the remaining time (whose spreads count),
+    # the discrepancy's variances of θf and df, then the state now and the parameters
+    rows = np.stack((thetaf, df, remaining_s, var_theta, var_df, theta_now, omega_now,
+                     dist_now, st.v_m_s, nat[:, FS], nat[:, H1], nat[:, H2], tr.t1))
+    mean = rows @ w
+    spread = ((rows[:3] - mean[:3, None]) ** 2) @ w
     still = (remaining_s <= 0.0) | (st.phase == REST)
     at_rest = still & ((np.abs(omega_now) < rest_rate_rad_s) if rate_live else True)
-    phase = np.where(at_rest, REST, np.where(air, AIRBORNE,
-                                             np.where(slide, SLIDING, ROLLING)))
+    # not at rest: the model's phase now, a particle past its model's rest rolling
+    phase = np.where(at_rest, REST, np.minimum(st.phase, ROLLING))
     probs = np.bincount(phase, weights=w, minlength=5)[:5]
     moving = probs[Phase.REST] * (1.0 - angle_still)  # at its model's rest, the angles roll
     probs[Phase.REST] -= moving
     probs[Phase.ROLLING] += moving
-    nat = p.natural
+    m = [float(x) for x in mean]
     return Prediction(
-        thetaf_rad=m_th, thetaf_sd_rad=float(np.sqrt(v_th + np.dot(w, var_theta))),
-        df_m=m_d, df_sd_m=float(np.sqrt(v_d + np.dot(w, var_df))),
-        tf_s=t_rel + m_t, tf_sd_s=float(np.sqrt(v_t)),
-        theta_rad=float(np.dot(w, theta_now)), omega_rad_s=float(np.dot(w, omega_now)),
-        d_m=float(np.dot(w, dist_now)), v_m_s=float(np.dot(w, st.v_m_s)),
-        f_s=float(np.dot(w, nat[:, FS])), h1_m=float(np.dot(w, nat[:, H1])) * r_m,
-        h2_m=float(np.dot(w, nat[:, H2])) * r_m,
-        t1_s=float(np.dot(w, tr.t1)),
+        thetaf_rad=m[0], thetaf_sd_rad=math.sqrt(float(spread[0]) + m[3]),
+        df_m=m[1], df_sd_m=math.sqrt(float(spread[1]) + m[4]),
+        tf_s=t_rel + m[2], tf_sd_s=math.sqrt(float(spread[2])),
+        theta_rad=m[5], omega_rad_s=m[6], d_m=m[7], v_m_s=m[8],
+        f_s=m[9], h1_m=m[10] * r_m, h2_m=m[11] * r_m, t1_s=m[12],
         phase_probability=(0.0, float(probs[1]), float(probs[2]), float(probs[3]),
                            float(probs[4])))

@@ -24,6 +24,8 @@ import numpy.typing as npt
 from fit.model import Phase, Solution
 
 FloatArray = npt.NDArray[np.float64]
+LOG_1_PERCENT = math.log(0.01)
+_NO_PHASE = np.zeros(0, dtype=np.int8)
 AIRBORNE, SLIDING, ROLLING, REST = (int(p) for p in (Phase.AIRBORNE, Phase.SLIDING,
                                                       Phase.ROLLING, Phase.REST))
 """The phases as plain ints, as `State.phase` holds them (comparing an array with an IntEnum
@@ -69,6 +71,12 @@ class Trajectories:
     """The rolling time T = tf − t2, s."""
     per_rad: FloatArray
     """The distance per radian rolled, v2/ω2 (r), m."""
+    roll: FloatArray
+    """The roll from the peak to rest, ω2·T/(q + 1), rad."""
+    decel_peak: FloatArray
+    """−q·ω2/T: the roll acceleration at the peak, rad/s²."""
+    roll_share: FloatArray
+    """q/(q + 1): the roll to rest over ω²/D from a roll rate ω at deceleration D."""
 
     @classmethod
     def of(cls, sol: Solution, q: FloatArray | None = None) -> Trajectories:
@@ -83,44 +91,63 @@ class Trajectories:
             th0=sol.theta0_rad, a1=sol.a1_m_s2, alpha1=sol.alpha1_rad_s2[..., 0],
             d1=sol.d1_m, d2=sol.d2_m, df=sol.d2_m + per_rad * roll, th1=sol.theta1_rad,
             th2=sol.theta2_rad, thf=sol.theta2_rad + roll, w2=sol.omega2_rad_s, v2=sol.v2_m_s,
-            q=shape, span=span, per_rad=per_rad)
+            q=shape, span=span, per_rad=per_rad, roll=roll,
+            decel_peak=-shape * sol.omega2_rad_s / span, roll_share=shape / (shape + 1))
 
     def at(self, t_s: float) -> State:
         """Each particle's state at ``t_s`` from roll initiation (≥ 0)."""
         air = t_s < self.t1
         slide = ~air & (t_s < self.t2)
         rest = t_s >= self.tf
-        # airborne and sliding (constant accelerations) for every particle, then the rolling
-        # and resting ones overwritten
-        s = np.where(air, t_s, t_s - self.t1)
-        alpha = np.where(air, 0.0, self.alpha1)
-        acc = np.where(air, 0.0, self.a1)
-        th_base = np.where(air, self.th0, self.th1)
-        d_base = np.where(air, 0.0, self.d1)
-        half = 0.5 * s * s
-        omega = self.w0 + alpha * s
-        theta = th_base + self.w0 * s + alpha * half
-        v = self.v0 + acc * s
-        d = d_base + self.v0 * s + acc * half
-        roll = np.flatnonzero(~(air | slide | rest))
-        if roll.size:  # ω2·u^q, u = 1 − τ/T (module docstring)
-            q, w2, span, per_rad = self.q[roll], self.w2[roll], self.span[roll], self.per_rad[roll]
-            u = np.clip(1.0 - (t_s - self.t2[roll]) / span, 1e-9, 1.0)
-            log_u = np.log(u)
-            uq = np.exp(q * log_u)
-            gone = w2 * span / (q + 1) * (1.0 - uq * u)
-            omega[roll] = w2 * uq
-            # the deceleration, held finite in the last 1 % of the rolling time (q < 1)
-            alpha[roll] = -q * w2 / span * np.exp((q - 1) * np.maximum(log_u, math.log(0.01)))
-            theta[roll] = self.th2[roll] + gone
-            v[roll] = per_rad * omega[roll]
-            d[roll] = self.d2[roll] + per_rad * gone
-        if rest.any():
-            omega[rest] = alpha[rest] = v[rest] = 0.0
-            theta[rest] = self.thf[rest]
-            d[rest] = self.df[rest]
+        before = air | slide
+        if not (before.any() or rest.any()):  # every particle rolls: no other phase's values
+            return self._rolling(t_s, np.full(self.t1.shape, ROLLING, dtype=np.int8))
+        if rest.all():
+            zero = np.zeros_like(self.t1)
+            return State(self.thf.copy(), zero, self.df.copy(), zero.copy(), zero.copy(),
+                         np.full(self.t1.shape, REST, dtype=np.int8))
+        theta, omega, d, v, alpha = (np.empty_like(self.t1) for _ in range(5))
+        pre = np.flatnonzero(before)
+        if pre.size:  # airborne, then sliding: constant accelerations
+            up = air[pre]
+            s = np.where(up, t_s, t_s - self.t1[pre])
+            acc_roll = np.where(up, 0.0, self.alpha1[pre])
+            acc = np.where(up, 0.0, self.a1[pre])
+            w0, v0 = self.w0[pre], self.v0[pre]
+            half = 0.5 * s * s
+            omega[pre] = w0 + acc_roll * s
+            theta[pre] = np.where(up, self.th0[pre], self.th1[pre]) + w0 * s + acc_roll * half
+            v[pre] = v0 + acc * s
+            d[pre] = np.where(up, 0.0, self.d1[pre]) + v0 * s + acc * half
+            alpha[pre] = acc_roll
+        roll = np.flatnonzero(~(before | rest))
+        if roll.size:
+            part = self._rolling(t_s, None, roll)
+            theta[roll], omega[roll], d[roll] = part.theta_rad, part.omega_rad_s, part.d_m
+            v[roll], alpha[roll] = part.v_m_s, part.alpha_rad_s2
+        omega[rest] = alpha[rest] = v[rest] = 0.0
+        theta[rest] = self.thf[rest]
+        d[rest] = self.df[rest]
         phase = np.full(self.t1.shape, ROLLING, dtype=np.int8)
         phase[air] = AIRBORNE
         phase[slide] = SLIDING
         phase[rest] = REST
         return State(theta, omega, d, v, alpha, phase)
+
+    def _rolling(self, t_s: float, phase: npt.NDArray[np.int8] | None,
+                 which: npt.NDArray[np.intp] | None = None) -> State:
+        """The rolling phase's state at ``t_s`` of the particles ``which`` (None: all):
+        ω2·u^q, u = 1 − τ/T (module docstring); ``phase``, the phases to return with it."""
+        def pick(a: FloatArray) -> FloatArray:
+            return a if which is None else a[which]
+
+        q, w2, span, per_rad = pick(self.q), pick(self.w2), pick(self.span), pick(self.per_rad)
+        u = np.minimum(np.maximum(1.0 - (t_s - pick(self.t2)) / span, 1e-9), 1.0)
+        log_u = np.log(u)
+        uq = np.exp(q * log_u)
+        gone = pick(self.roll) * (1.0 - uq * u)
+        omega = w2 * uq
+        # the deceleration, held finite in the last 1 % of the rolling time (q < 1)
+        alpha = pick(self.decel_peak) * np.exp((q - 1) * np.maximum(log_u, LOG_1_PERCENT))
+        return State(pick(self.th2) + gone, omega, pick(self.d2) + per_rad * gone,
+                     per_rad * omega, alpha, phase if phase is not None else _NO_PHASE)

@@ -69,3 +69,31 @@ def test_a_rolling_shape_q_falls_as_a_power_to_the_models_rest(q: float) -> None
     assert tr.df[0] - tr.d2[0] == pytest.approx(1.05 * (tr.thf[0] - tr.th2[0]))
     for x in (0.1, 0.5 * (0.25 + t2), t2 + 0.3 * (tf - t2), tf + 0.1):
         assert np.array_equal(tr.at(x).phase, paper.at(x).phase)
+
+
+def test_a_particle_has_the_same_state_alone_as_among_others_in_other_phases() -> None:
+    # a set of one particle is in one phase (all rolling, all at rest: the short ways);
+    # among others in other phases its state is the same, bit for bit
+    n = 60
+    rng = np.random.default_rng(11)
+    sol = solve(RolloverParams(r_m=1.05, k_m=0.66, v0_m_s=rng.uniform(15, 22, n),
+                               omega0_rad_s=rng.uniform(2, 5, n), theta0_rad=np.full(n, 1.0),
+                               t1_s=rng.uniform(0.05, 0.4, n), f_s=np.full(n, 0.9),
+                               h1_m=np.full(n, 0.4), h2_m=np.full(n, 0.45)))
+    q = rng.uniform(0.3, 1.2, n)
+    together = Trajectories.of(sol, q)
+    fields = ("theta_rad", "omega_rad_s", "d_m", "v_m_s", "alpha_rad_s2", "phase")
+    seen: set[int] = set()
+    for t in np.linspace(0.0, float(sol.tf_s.max()) + 0.5, 40):
+        whole = together.at(float(t))
+        seen.update(int(x) for x in whole.phase)
+        for i in range(0, n, 7):
+            one = solve(RolloverParams(
+                r_m=1.05, k_m=0.66, v0_m_s=sol.v0_m_s[i:i + 1],
+                omega0_rad_s=sol.omega0_rad_s[i:i + 1], theta0_rad=sol.theta0_rad[i:i + 1],
+                t1_s=sol.t1_s[i:i + 1], f_s=np.full(1, 0.9), h1_m=np.full(1, 0.4),
+                h2_m=np.full(1, 0.45)))
+            alone = Trajectories.of(one, q[i:i + 1]).at(float(t))
+            for name in fields:
+                assert getattr(alone, name)[0] == getattr(whole, name)[i], (t, i, name)
+    assert seen == {1, 2, 3, 4}
