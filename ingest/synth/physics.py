@@ -147,8 +147,24 @@ class Run:
     impacts_s: FloatArray
 
 
-def simulate(case: Case, rng: np.random.Generator) -> Run:
-    """Run one case to rest. Raises ValueError if the vehicle never touches the ground."""
+@dataclass(frozen=True)
+class Branch:
+    """Another future of a run from ``t_s`` (s) on (`ingest.synth.physics_tests.other_future`):
+    the contacts that begin from then draw their friction from ``rng``, and the roll rate and
+    the sideways speed then are each multiplied by 1 + ``perturb_rel``·N(0, 1) (drawn from
+    ``rng``; 0: the state as it was)."""
+
+    t_s: float
+    rng: np.random.Generator
+    perturb_rel: float = 0.0
+
+
+def simulate(case: Case, rng: np.random.Generator, branch: Branch | None = None) -> Run:
+    """Run one case to rest; ``branch``: another future from a time on (`Branch`).
+
+    Raises:
+        ValueError: the vehicle never touches the ground.
+    """
     space = pymunk.Space()
     space.gravity = (0.0, -G_STANDARD_M_S2)
     space.iterations = 30
@@ -168,7 +184,8 @@ def simulate(case: Case, rng: np.random.Generator) -> Run:
     clock = [0.0]
 
     def begin(arbiter: pymunk.Arbiter, _space: pymunk.Space, _data: object) -> None:
-        arbiter.friction = case.friction * float(np.exp(rng.normal(0.0, FRICTION_SCATTER)))
+        draw = branch.rng if branch is not None and clock[0] >= branch.t_s else rng
+        arbiter.friction = case.friction * float(np.exp(draw.normal(0.0, FRICTION_SCATTER)))
         touching[0] += 1
         contacts.append(clock[0])
 
@@ -190,6 +207,10 @@ def simulate(case: Case, rng: np.random.Generator) -> Run:
         still_since = (still_since if still_since is not None else t) if still else None
         if still_since is not None and t - still_since > SETTLE_S:
             break
+        if branch is not None and branch.perturb_rel and 0 <= t - branch.t_s < dt:
+            spin, speed = 1 + branch.perturb_rel * branch.rng.standard_normal(2)
+            body.angular_velocity *= spin
+            body.velocity = (body.velocity.x * speed, body.velocity.y)
         if touching[0] > 0 and case.soil_drag_per_s > 0:
             drag = -case.mass_kg * case.soil_drag_per_s * body.velocity.x
             body.apply_force_at_world_point((drag, 0.0), (body.position.x, 0.0))

@@ -19,7 +19,7 @@ from __future__ import annotations
 
 import json
 import shutil
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Any
@@ -34,7 +34,7 @@ from ingest.record import Channel, RollInitiation, TestRecord
 from ingest.synth import instruments as ins
 from ingest.synth import writers as wr
 from ingest.synth.motion import Motion
-from ingest.synth.physics import Case, Run, draw_case, motion, simulate
+from ingest.synth.physics import Branch, Case, Run, draw_case, motion, simulate
 
 GENERATOR = "rollover synth --physics"
 GENERATOR_VERSION = "3"
@@ -92,12 +92,7 @@ class PhysicsTest:
 def physics_test(seed: int) -> PhysicsTest:
     """The physics test of ``seed`` (deterministic)."""
     rng = np.random.default_rng(seed)
-    while True:
-        case = draw_case(rng)
-        run = simulate(case, rng)
-        rolled = float(run.theta_rad[-1] - run.theta_rad[0]) / (2 * np.pi)
-        if rolled >= MIN_ROLLS and run.rest_s <= MAX_REST_S:
-            break
+    case, run, _ = _accepted_run(rng)
     m = motion(run)
     rate = ins.roll_rate_sensor(m, rng)
     lsb = deg_to_rad(0.1)
@@ -112,6 +107,33 @@ def physics_test(seed: int) -> PhysicsTest:
         digitised_angles=ins.digitized(m, rng, "roll_angle", 0.1, deg_to_rad(2.0)),
         digitised_positions=ins.digitized(m, rng, "distance", 0.25, 0.1),
         gps=gps, gps_fix=fix, peak_s=peak)
+
+
+def _accepted_run(rng: np.random.Generator) -> tuple[Case, Run, Mapping[str, Any]]:
+    """The first case drawn from ``rng`` whose run rolls at least `MIN_ROLLS` and rests by
+    `MAX_REST_S`; its run; and the generator's state just before that run."""
+    while True:
+        case = draw_case(rng)
+        state = rng.bit_generator.state
+        run = simulate(case, rng)
+        rolled = float(run.theta_rad[-1] - run.theta_rad[0]) / (2 * np.pi)
+        if rolled >= MIN_ROLLS and run.rest_s <= MAX_REST_S:
+            return case, run, state
+
+
+def other_future(seed: int, from_s: float, future: int, perturb_rel: float = 0.0) -> Run:
+    """The run of ``seed``'s test with the same case and the same motion up to ``from_s`` s
+    after roll initiation, and from then on other draws of the friction scatter between
+    contacts (`ingest.synth.physics.FRICTION_SCATTER`; ``future`` numbers them), with the
+    roll rate and the sideways speed then each off by a relative ``perturb_rel`` (SD): what
+    the rest of the roll could as well have been, given everything about the vehicle and
+    (to that much) its state then. Its rest may come after `MAX_REST_S`."""
+    rng = np.random.default_rng(seed)
+    case, _, state = _accepted_run(rng)
+    again = np.random.default_rng(seed)
+    again.bit_generator.state = state
+    return simulate(case, again, Branch(from_s, np.random.default_rng((seed, future)),
+                                        perturb_rel))
 
 
 def _trip(test: PhysicsTest) -> RollInitiation:

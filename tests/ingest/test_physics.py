@@ -17,6 +17,7 @@ from ingest.synth.physics_tests import (
     DEV_SEEDS,
     EVAL_SEEDS,
     KINDS,
+    other_future,
     physics_record,
     physics_test,
 )
@@ -131,3 +132,25 @@ def test_synth_physics_writes_files_our_ingest_reads_back(tmp_path: Path) -> Non
         assert rec.distance.values == pytest.approx(mem.distance.values, abs=0.01)
         assert rec.distance.error_sd == pytest.approx(mem.distance.error_sd, rel=1e-4)
     assert main(["synth", "--physics", "--n", "0", "--out", str(tmp_path)]) == 1
+
+
+def test_another_future_is_the_same_run_until_it_branches_and_then_its_own() -> None:
+    test = physics_test(1001)
+    run = test.run
+    half = 0.5 * run.rest_s
+    before = run.t_s < half
+    same = other_future(1001, half, 0)
+    assert np.array_equal(same.theta_rad[: before.sum()], run.theta_rad[before])
+    assert np.array_equal(same.d_m[: before.sum()], run.d_m[before])
+    # from then on other friction draws (a rolling vehicle barely slips: the end moves
+    # little), and with the state perturbed by 5 % a roll of its own
+    after = ~before
+    n = min(len(same.t_s), len(run.t_s))
+    assert not np.array_equal(same.omega_rad_s[:n][after[:n]], run.omega_rad_s[:n][after[:n]])
+    bumped = other_future(1001, half, 0, perturb_rel=0.05)
+    assert np.array_equal(bumped.theta_rad[: before.sum()], run.theta_rad[before])
+    i = int(before.sum())
+    step = bumped.omega_rad_s[i + 1] / run.omega_rad_s[i + 1] - 1
+    assert 0.001 < abs(step) < 0.25
+    # the test's own run is not changed by the branching machinery
+    assert np.array_equal(physics_test(1001).run.theta_rad, run.theta_rad)
