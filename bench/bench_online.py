@@ -9,7 +9,11 @@ fastest: this machine's other load only slows a run, and it moves a run's speed 
 and of its slowest run's, and over all the pushes that completed an update, the median and
 99th percentile of the time of that push. Then one rate record made 5, 20 and 60 s long by
 running its rest on (the sensor's noise at rest): the cost per sample and per update, and the
-60 s record's updates timed by when in it they come. This machine's figures go in the note.
+60 s record's updates timed by when in it they come. A fixed reference workload
+(`reference_ms`) is timed between the records and before and after all the runs: this
+machine's speed drifts by up to 2× within a run, and a kind's speed compares between runs
+and days only with the reference measured alongside it. This machine's figures go in the
+note.
 """
 
 from __future__ import annotations
@@ -20,6 +24,7 @@ import time
 from dataclasses import replace
 
 import numpy as np
+from scipy.special import ndtr
 
 from fit.online.estimator import OnlineEstimator
 from ingest.record import Channel, TestRecord
@@ -83,6 +88,22 @@ def at_length(record: TestRecord, seconds: float, rng: np.random.Generator) -> T
                                              rate.unit, rate.source))
 
 
+def reference_ms(repeat: int = 50) -> float:
+    """This machine's speed now: the median time (ms) of a fixed workload shaped like one
+    update — array arithmetic, exponentials, normal probabilities and weighted sums on 600
+    values, 20 times over — so that runs on days of different speed can be compared."""
+    x = np.random.default_rng(1).standard_normal(600)
+    w = np.full(600, 1 / 600)
+    took = []
+    for _ in range(repeat):
+        start = time.perf_counter()
+        for _ in range(20):
+            y = np.exp(-0.5 * x * x) * ndtr(x) + 0.3 * x - np.maximum(x, 0.1) / 1.7
+            float(np.dot(w, y))
+        took.append(time.perf_counter() - start)
+    return 1e3 * statistics.median(took)
+
+
 def main() -> None:
     """Time the kinds, then the lengths."""
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
@@ -91,9 +112,10 @@ def main() -> None:
                     help="runs of each record (default 3)")
     args = ap.parse_args()
     run_record(physics_record(physics_test(EVAL_SEEDS[0]), "rate"))  # warm-up: imports
+    before = reference_ms()  # the machine's speed (it drifts: also between the records)
     tests = [physics_test(seed) for seed in list(EVAL_SEEDS)[: args.n]]
     for kind in KINDS:
-        fastest, slowest, times = [], [], []
+        fastest, slowest, times, refs = [], [], [], []
         for test in tests:
             record = physics_record(test, kind)
             factors = []
@@ -103,13 +125,15 @@ def main() -> None:
                 times += [took for _, took in t]
             fastest.append(max(factors))
             slowest.append(min(factors))
+            refs.append(reference_ms(10))
         ms = 1e3 * np.array(times)
         print(f"{kind:9s}: {statistics.median(fastest):5.1f}× real time (median of "
               f"{len(tests)} records' fastest of {args.repeat} runs, lowest "
               f"{min(fastest):.1f}×; of their slowest runs {statistics.median(slowest):.1f}×); "
               "a push that completes an update: "
               f"median {np.median(ms):.2f} ms, p99 {np.percentile(ms, 99):.2f} ms, max "
-              f"{ms.max():.2f} ms ({ms.size} updates)")
+              f"{ms.max():.2f} ms ({ms.size} updates); the reference workload between the "
+              f"records: median {statistics.median(refs):.2f} ms")
     rng = np.random.default_rng(0)
     base = physics_record(tests[0], "rate")
     for seconds in (5.0, 20.0, 60.0):
@@ -133,6 +157,8 @@ def main() -> None:
     print("its updates (3 runs), median time of the push that completed one: " + ", ".join(
         f"{lo:.0f}–{hi:.0f} s {1e3 * np.median(took_s[(stamp >= lo) & (stamp < hi)]):.2f} ms"
         for lo, hi in spans))
+    print(f"this machine's speed: the reference workload (`reference_ms`) took {before:.2f} ms "
+          f"before these runs and {reference_ms():.2f} ms after them")
 
 
 if __name__ == "__main__":

@@ -81,7 +81,7 @@ def main() -> None:
              else "the same state then")
     print(f"\n{args.split} split, {len(seeds)} tests, {args.futures} other futures each from half"
           f" the rest time ({state}): θf and df both within 10 % of their test's median future in "
-          f"{np.mean(shares):.0%} of the futures (the realised runs: {np.mean(realised):.0%}); "
+          f"{np.mean(shares):.1%} of the futures (the realised runs: {np.mean(realised):.0%}); "
           f"tests where every future is: {np.mean(np.array(shares) == 1):.0%}")
 
 

@@ -25,7 +25,6 @@ from fit.model import Phase, Solution
 
 FloatArray = npt.NDArray[np.float64]
 LOG_1_PERCENT = math.log(0.01)
-_NO_PHASE = np.zeros(0, dtype=np.int8)
 AIRBORNE, SLIDING, ROLLING, REST = (int(p) for p in (Phase.AIRBORNE, Phase.SLIDING,
                                                       Phase.ROLLING, Phase.REST))
 """The phases as plain ints, as `State.phase` holds them (comparing an array with an IntEnum
@@ -101,7 +100,7 @@ class Trajectories:
         rest = t_s >= self.tf
         before = air | slide
         if not (before.any() or rest.any()):  # every particle rolls: no other phase's values
-            return self._rolling(t_s, np.full(self.t1.shape, ROLLING, dtype=np.int8))
+            return State(*self._rolling(t_s), np.full(self.t1.shape, ROLLING, dtype=np.int8))
         if rest.all():
             zero = np.zeros_like(self.t1)
             return State(self.thf.copy(), zero, self.df.copy(), zero.copy(), zero.copy(),
@@ -122,9 +121,7 @@ class Trajectories:
             alpha[pre] = acc_roll
         roll = np.flatnonzero(~(before | rest))
         if roll.size:
-            part = self._rolling(t_s, None, roll)
-            theta[roll], omega[roll], d[roll] = part.theta_rad, part.omega_rad_s, part.d_m
-            v[roll], alpha[roll] = part.v_m_s, part.alpha_rad_s2
+            theta[roll], omega[roll], d[roll], v[roll], alpha[roll] = self._rolling(t_s, roll)
         omega[rest] = alpha[rest] = v[rest] = 0.0
         theta[rest] = self.thf[rest]
         d[rest] = self.df[rest]
@@ -134,10 +131,10 @@ class Trajectories:
         phase[rest] = REST
         return State(theta, omega, d, v, alpha, phase)
 
-    def _rolling(self, t_s: float, phase: npt.NDArray[np.int8] | None,
-                 which: npt.NDArray[np.intp] | None = None) -> State:
-        """The rolling phase's state at ``t_s`` of the particles ``which`` (None: all):
-        ω2·u^q, u = 1 − τ/T (module docstring); ``phase``, the phases to return with it."""
+    def _rolling(self, t_s: float, which: npt.NDArray[np.intp] | None = None
+                 ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray, FloatArray]:
+        """The rolling phase's θ, ω, d, v and α at ``t_s`` of the particles ``which`` (None:
+        all): ω2·u^q, u = 1 − τ/T (module docstring)."""
         def pick(a: FloatArray) -> FloatArray:
             return a if which is None else a[which]
 
@@ -149,5 +146,5 @@ class Trajectories:
         omega = w2 * uq
         # the deceleration, held finite in the last 1 % of the rolling time (q < 1)
         alpha = pick(self.decel_peak) * np.exp((q - 1) * np.maximum(log_u, LOG_1_PERCENT))
-        return State(pick(self.th2) + gone, omega, pick(self.d2) + per_rad * gone,
-                     per_rad * omega, alpha, phase if phase is not None else _NO_PHASE)
+        return (pick(self.th2) + gone, omega, pick(self.d2) + per_rad * gone, per_rad * omega,
+                alpha)
