@@ -46,6 +46,10 @@ SETTLE_S = 0.3
 """After a client's first subscription, how long its others have to arrive, s."""
 LINGER_S = 1.0
 """After the last message, how long the server stays up for it to reach the clients, s."""
+BACKLOG_MESSAGES = 65536
+"""The messages the server holds for a client that reads more slowly than they come (about a
+minute of a 1 kHz roll rate with its estimates); past that the oldest are dropped
+(foxglove-sdk's ``message_backlog_size``; its default, 1024, is about one second of it)."""
 
 
 def _schema(**props: str) -> dict[str, Any]:
@@ -91,7 +95,8 @@ class LiveView:
 
         try:
             self._server = foxglove.start_server(name=name, host=HOST, port=port,
-                                                 server_listener=_Listener())
+                                                 server_listener=_Listener(),
+                                                 message_backlog_size=BACKLOG_MESSAGES)
         except Exception as exc:  # foxglove-sdk's FoxgloveError: the port is taken
             raise IngestError(f"cannot serve Foxglove on {HOST}:{port}: {exc}") from None
         self.port: int = int(self._server.port)

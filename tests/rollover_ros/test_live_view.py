@@ -140,8 +140,10 @@ def test_the_node_serves_the_live_view_to_foxglove(monkeypatch: pytest.MonkeyPat
                                   "/rollover/estimate", "/rollover/events", "/diagnostics"))))
         client.start()
         time.sleep(2.0)  # subscribed, and the node matched on ROS 2
+        # at twice real time (2 kHz): the node with its live view keeps up on a loaded 2-core
+        # machine (its capacity is bench/bench_node.py's to measure, not this test's)
         replay = subprocess.run([*CLI, "replay", str(bag), "--topic", "/roll_rate", "--rate",
-                                 "4"], cwd=ROOT, env=dict(os.environ), capture_output=True,
+                                 "2"], cwd=ROOT, env=dict(os.environ), capture_output=True,
                                 text=True, timeout=120)
         assert replay.returncode == 0, replay.stderr
         time.sleep(1.0)
