@@ -23,11 +23,12 @@ Run: ``.venv/bin/python bench/predictability.py [--split dev|check|eval] [--n N]
 from __future__ import annotations
 
 import argparse
+import sys
 from concurrent.futures import ProcessPoolExecutor
 
 import numpy as np
 
-from fit.model.units import rad_to_rolls
+from fit.model.units import m_to_ft, rad_to_rolls
 from ingest.synth.physics_tests import (
     CHECK_SEEDS,
     DEV_SEEDS,
@@ -61,7 +62,13 @@ def main() -> None:
                     "relative SD in the other futures (default 0: the same state)")
     ap.add_argument("--jobs", type=int, default=2, help="worker processes")
     args = ap.parse_args()
+    if args.futures < 1 or (args.n is not None and args.n < 1) or args.jobs < 1:
+        ap.error("--futures, --n and --jobs take a positive number")
+    if not 0.0 <= args.perturb < 1.0:
+        ap.error(f"--perturb {args.perturb}: a relative SD from 0 up to 1")
     seeds = list(SPLITS[args.split])[: args.n]
+    print(f"{len(seeds)} tests × {args.futures + 1} runs on {args.jobs} workers …",
+          file=sys.stderr, flush=True)
     with ProcessPoolExecutor(args.jobs) as pool:
         out = list(pool.map(futures, seeds, [args.futures] * len(seeds),
                             [args.perturb] * len(seeds)))
@@ -76,7 +83,7 @@ def main() -> None:
         lo_th, hi_th = np.percentile(thf, [10, 90]) / m_th - 1
         lo_d, hi_d = np.percentile(df, [10, 90]) / m_d - 1
         print(f"| P{seed} | {half:.2f} s | {rad_to_rolls(m_th):.2f} | {lo_th:+.0%} to {hi_th:+.0%}"
-              f" | {m_d / 0.3048:.0f} | {lo_d:+.0%} to {hi_d:+.0%} | {within.mean():.0%} |")
+              f" | {m_to_ft(m_d):.0f} | {lo_d:+.0%} to {hi_d:+.0%} | {within.mean():.0%} |")
     state = (f"the roll rate and speed then off by {args.perturb:.1%} (SD)" if args.perturb
              else "the same state then")
     print(f"\n{args.split} split, {len(seeds)} tests, {args.futures} other futures each from half"
