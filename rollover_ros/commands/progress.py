@@ -28,7 +28,8 @@ def progress(total: int, what: str, unit: str = " tests") -> Iterator[Step]:
               disable=not progress_shown()) as bar:
         def step(name: str, failed: bool = False) -> None:
             failures[0] += failed
-            bar.set_postfix_str(f"{name}; {failures[0]} failed" if failures[0] else name,
-                                refresh=False)
             bar.update(1)
+            # drawn at every step: tqdm draws an update only 0.1 s after the last, and a
+            # bar that ends sooner is cleared without the name ever shown
+            bar.set_postfix_str(f"{name}; {failures[0]} failed" if failures[0] else name)
         yield step
