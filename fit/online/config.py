@@ -100,7 +100,9 @@ class Tuning:
             rate is under this, rad/s: under `rest_rate_rad_s` by a margin the sensor
             resolves (0.3 deg/s per update), so that a vehicle creeping or balancing on an
             edge at 7–10 deg/s before it rocks back is not at rest (calibrated on the
-            development split).
+            development split); and the line through the roll rates of the last
+            `rest_hold_s`, carried `rest_hold_s` on, must be under it too
+            (`fit.online.rate_still`).
         phase_margin: the published phase changes when another phase's probability exceeds
             the current one's by this much ...
         rest_hold_s: ... and to rest only once it has done so for this long, s (as

@@ -12,8 +12,9 @@ discrepancy filter (`fit.online.filtering`, `fit.online.discrepancy`); the roll-
 of each update interval are weighed together, as its average roll rate. The predictions and
 phase probabilities come from the particles (`fit.online.predict`), the label from
 `fit.online.phase`; quarter-roll steps and stillness from the roll angles from
-`fit.online.angles`. One mechanism for every input kind: a stream that is missing, clipped
-or dead simply adds no likelihood.
+`fit.online.angles`, and whether a roll rate's trend keeps the vehicle still from
+`fit.online.rate_still`. One mechanism for every input kind: a stream that is missing,
+clipped or dead simply adds no likelihood.
 """
 
 from __future__ import annotations
@@ -35,6 +36,7 @@ from fit.online.filtering import Filter
 from fit.online.particles import V0, Particles
 from fit.online.phase import PhaseLabel
 from fit.online.predict import predict
+from fit.online.rate_still import RateStillness
 from fit.online.screen import Counters, Screen
 from fit.online.trajectory import State
 from fit.online.trip import BeforeTrip
@@ -65,6 +67,8 @@ class OnlineEstimator:
         self.trip_s = config.trip_s
         self.label = PhaseLabel(tu.phase_margin, tu.rest_hold_s)
         self._angles = RollAngles(tu.rest_hold_s, tu.rest_rate_rad_s, config.angle_error_rad)
+        self._rate_still = RateStillness(tu.rest_hold_s, tu.rest_hold_s,
+                                         tu.sensor_rest_rate_rad_s)
         self._f: Filter | None = None  # from roll initiation
         self._pre = BeforeTrip(config, self.priors)
         self._bin: list[tuple[float, float]] = []
@@ -253,7 +257,10 @@ class OnlineEstimator:
         """The roll-rate samples since the last update, weighed at the update time ``t_s``
         (`Filter.rate_interval`)."""
         samples, self._bin = self._bin, []
-        return None if self._f is None else self._f.rate_interval(t_s, samples)
+        if self._f is None:
+            return None
+        self._rate_still.add(t_s, samples)
+        return self._f.rate_interval(t_s, samples)
 
     def _observe(self, stream: str, t_s: float, value: float) -> None:
         """Screen and use a roll angle or a position after roll initiation."""
@@ -302,7 +309,14 @@ class OnlineEstimator:
         pr = predict(f.p, f.disc, state, rel, self.cfg.r_m,
                      self.tuning.sensor_rest_rate_rad_s, self.tuning.decel_factor, rate_live,
                      still)
-        phase = self.label.update(t_s, pr.phase_probability)
+        # with a roll rate, rest is declared once the particles have been at rest for the
+        # hold and the roll rate's trend keeps the vehicle still (fit.online.rate_still)
+        probs = pr.phase_probability
+        if rate_live and probs[Phase.REST] > 0:
+            moving = probs[Phase.REST] * (1.0 - self._rate_still.still_probability(t_s))
+            probs = (probs[0], probs[1], probs[2], probs[3] + moving,  # rolling (by Phase)
+                     probs[4] - moving)  # rest
+        phase = self.label.update(t_s, probs, held=pr.phase_probability)
         # until rest is declared, the settling the model does not predict (Tuning.settle_*)
         settle = phase != Phase.REST
         df_sd = math.hypot(pr.df_sd_m, self.tuning.settle_sd_m) if settle else pr.df_sd_m
@@ -317,6 +331,6 @@ class OnlineEstimator:
             speed_m_s=pr.v_m_s, distance_m=pr.d_m, roll_rate_rad_s=pr.omega_rad_s,
             roll_angle_rad=pr.theta_rad, f_s=pr.f_s, h1_m=pr.h1_m, h2_m=pr.h2_m,
             trip_s=self.trip_s, first_contact_s=contact,
-            peak_s=self.label.first_s.get(Phase.ROLLING), phase_probability=pr.phase_probability)
+            peak_s=self.label.first_s.get(Phase.ROLLING), phase_probability=probs)
         self.estimates.append(est)
         return est

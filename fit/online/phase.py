@@ -4,8 +4,12 @@ The particles give each phase a probability (`fit.online.predict.Prediction`); t
 changes only when another phase's probability exceeds the current one's by
 `Tuning.phase_margin`, so that the label does not flicker where two phases are about equally
 likely; rest, in addition, only once it has led so for `Tuning.rest_hold_s` (a rocking
-vehicle's roll rate passes through zero without it being at rest). Any phase may follow any
-other: a roll that resumes after rest was declared takes the label back to rolling.
+vehicle's roll rate passes through zero without it being at rest). With a roll rate the hold
+is timed by the particles' probabilities and rest declared by those that also weigh the roll
+rate's trend (`fit.online.rate_still`): a vehicle whose trend says it moves on is not
+declared at rest, and one that has stopped is declared when the hold ends, as without the
+trend. Any phase may follow any other: a roll that resumes after rest was declared takes the
+label back to rolling.
 """
 
 from __future__ import annotations
@@ -23,22 +27,34 @@ class PhaseLabel:
         self.rest_hold_s = rest_hold_s
         self.phase = Phase.PRE_TRIP
         self.first_s: dict[Phase, float] = {}
-        self._leading: tuple[Phase, float] | None = None
+        self._rest_since: float | None = None
 
-    def update(self, t_s: float, probability: Sequence[float]) -> Phase:
-        """The label after an update with these probabilities (indexed by `Phase`)."""
+    def update(self, t_s: float, probability: Sequence[float],
+               held: Sequence[float] | None = None) -> Phase:
+        """The label after an update with these probabilities (indexed by `Phase`);
+        ``held``: the probabilities whose lead of rest the hold times, where not these
+        (rest is then declared once they have led for the hold and these lead)."""
+        held = probability if held is None else held
+        if not self._leads(held, Phase.REST):
+            self._rest_since = None
+        elif self._rest_since is None:
+            self._rest_since = t_s
         best = Phase(max(range(len(probability)), key=lambda i: probability[i]))
-        current = probability[self.phase] if self.phase < len(probability) else 0.0
-        if best == self.phase or probability[best] - current <= self.margin:
-            self._leading = None
+        if not self._leads(probability, best):
             return self.phase
-        if self._leading is None or self._leading[0] != best:
-            self._leading = (best, t_s)
-        if best != Phase.REST or t_s - self._leading[1] >= self.rest_hold_s - 1e-9:
+        if best != Phase.REST or (self._rest_since is not None and
+                                  t_s - self._rest_since >= self.rest_hold_s - 1e-9):
             self.phase = best
             self.first_s.setdefault(best, t_s)
-            self._leading = None
+            self._rest_since = None
         return self.phase
+
+    def _leads(self, probability: Sequence[float], phase: Phase) -> bool:
+        """``phase`` is the most probable, not the label, and more probable than the label by
+        more than the margin."""
+        current = probability[self.phase] if self.phase < len(probability) else 0.0
+        return (phase != self.phase and probability[phase] == max(probability)
+                and probability[phase] - current > self.margin)
 
     def start(self, t_s: float) -> None:
         """Roll initiation: the label leaves pre-trip for airborne."""

@@ -289,6 +289,27 @@ def test_a_vehicle_creeping_on_an_edge_is_not_at_rest() -> None:
     assert tf + 1.3 + 0.5 - 0.02 <= first_rest <= tf + 1.3 + 0.7
 
 
+def test_a_vehicle_rocking_back_through_zero_is_not_at_rest() -> None:
+    # the model's roll to rest, then, instead of stopping, a rock back at 10 deg/s² for
+    # 0.9 s (the roll rate under the sensor's 7 deg/s rest rate for the first 0.7 s, longer
+    # than the hold), landing again by 1.2 s, then still: rest is declared only after it
+    sol = _model_roll()
+    tf = float(sol.tf_s)
+    t = np.arange(0.0, tf + 3.0, 0.001)
+    w = np.asarray(history(sol, np.minimum(t, tf)).omega_rad_s)
+    tau = t - tf
+    w = np.where((tau >= 0) & (tau < 0.9), np.radians(-10.0) * tau, w)
+    w = np.where((tau >= 0.9) & (tau < 1.2), np.radians(-9.0) * (1.2 - tau) / 0.3, w)
+    w = w + np.random.default_rng(6).normal(0.0, np.radians(1.0), t.size)
+    est = OnlineEstimator(_told())
+    for ti, wi in zip(t.tolist(), w.tolist(), strict=True):
+        est.push_roll_rate(ti, wi)
+    first_rest = next(e.t_s for e in est.estimates if e.phase == Phase.REST)
+    assert tf + 1.2 <= first_rest <= tf + 1.2 + 0.7
+    rest = next(e for e in est.estimates if e.phase == Phase.REST)
+    assert sum(rest.phase_probability) == pytest.approx(1.0, abs=1e-12)
+
+
 def test_a_stated_position_error_is_the_one_used() -> None:
     # the model's roll read as angles every 0.1 s to 2 s, then one position 1 m ahead of the
     # model's: told it is good to 0.05 m, the distance estimate moves nearly all the way to
