@@ -12,10 +12,9 @@ samples of the last ``window_s`` and gives the probability that the line's value
 ``horizon_s`` on is within ± the rest rate, for the line's uncertainty there (from its
 residual scatter: the sensor's noise and whatever the vehicle's rocking adds). The samples
 are kept as sums per update interval, and the window's as running sums, so an update costs
-the same at any sample rate and window. The
-estimator lets it hold back only the declaration of rest, not the hold's start
-(`fit.online.phase.PhaseLabel`), so that a vehicle which has stopped is declared at rest as
-soon as without it.
+the same at any sample rate and window. The estimator lets it hold back only the declaration
+of rest, not the hold's start (`fit.online.phase.PhaseLabel`), so that a vehicle which has
+stopped is declared at rest as soon as without it.
 """
 
 from __future__ import annotations
