@@ -6,7 +6,8 @@ default, below every θ0 of the paper's Table 3, 0.13-0.25 rolls), from the roll
 the roll rate integrated from the start of the data (the vehicle level at the start).
 The peak roll rate is the largest CFC 60 filtered roll rate (raw where the rate is too low for
 the filter); rest is the first time after the peak the roll rate stays below `rest_rate_rad_s`
-for `rest_hold_s`, else the time the roll angle or distance reaches its final value.
+for `rest_hold_s` and its trend over that time does not carry it above (`_still_start`), else
+the time the roll angle or distance reaches its final value.
 """
 
 from __future__ import annotations
@@ -18,6 +19,7 @@ import numpy as np
 import numpy.typing as npt
 
 from fit.model.units import deg_to_rad
+from fit.online.rate_still import line_still_probability
 from ingest.cfc import cfc_filter
 from ingest.errors import IngestError
 from ingest.record import Channel, SampleFlag, TestRecord
@@ -134,11 +136,12 @@ def detect_events(record: TestRecord, options: EventOptions = EventOptions()) ->
             # (a rolling count by cumulative sums: linear in the samples, any hold)
             count = np.concatenate([[0], np.cumsum(quiet, dtype=np.int64)])
             quiet_from = (count[hold:] - count[:-hold]) == hold
-            start = np.flatnonzero(quiet_from[i + 1:])
-            if start.size:
-                rest_t = float(rate.t_s[i + 1 + start[0]])
+            start = _still_start(rate.t_s, smooth, i + 1 + np.flatnonzero(quiet_from[i + 1:]),
+                                 hold, options)
+            if start is not None:
+                rest_t = float(rate.t_s[start])
                 rest_src = (f"roll rate below {np.degrees(options.rest_rate_rad_s):.0f} deg/s "
-                            f"for {options.rest_hold_s:g} s")
+                            f"for {options.rest_hold_s:g} s, its trend too")
     for ch, tol, what in ((record.roll_angle, options.settle_angle_rad, "roll angle"),
                           (record.distance, options.settle_distance_m, "distance")):
         if rest_t is None and ch is not None and ch.usable.sum() >= 2:
@@ -150,6 +153,42 @@ def detect_events(record: TestRecord, options: EventOptions = EventOptions()) ->
                   first_contact_s=record.first_contact_s, peak_roll_rate_s=peak_t,
                   peak_roll_rate_rad_s=peak_v, peak_note=peak_note, rest_s=rest_t,
                   rest_source=rest_src)
+
+
+CHUNK_SAMPLES = 1 << 19
+"""At most this many samples (candidate starts × the hold) judged at once: about 4 MB an
+array."""
+
+
+def _still_start(t: FloatArray, rate: FloatArray, starts: npt.NDArray[np.intp], hold: int,
+                 options: EventOptions) -> int | None:
+    """The first of ``starts`` (sample indices from which the roll rate stays under the rest
+    rate for ``hold`` samples) whose trend keeps the vehicle still: the line through those
+    samples, carried the hold on from the last, more likely than not under the rest rate
+    (`fit.online.rate_still.line_still_probability`, as the streaming estimator judges it).
+    A vehicle that rocks back through a roll rate of 0, which gravity carries on, is not at
+    rest though its roll rate stays under the rest rate for longer than the hold."""
+    if starts.size == 0 or hold < 3:
+        return int(starts[0]) if starts.size else None
+    t_win = np.lib.stride_tricks.sliding_window_view(t, hold)
+    w_win = np.lib.stride_tricks.sliding_window_view(rate, hold)
+    lo, rows = 0, 16  # most records are still at the first start: few rows first
+    while lo < starts.size:
+        idx = starts[lo:lo + rows]
+        lo += idx.size
+        rows = min(2 * rows, max(1, CHUNK_SAMPLES // hold))
+        u = t_win[idx] - t_win[idx, -1:]  # about the hold's last sample
+        w = w_win[idx]
+        mean_u, mean_w = u.mean(axis=1), w.mean(axis=1)
+        uc, wc = u - mean_u[:, None], w - mean_w[:, None]
+        sxx = np.maximum((uc * uc).sum(axis=1), 1e-300)
+        p = line_still_probability(hold, mean_u, mean_w, sxx, (uc * wc).sum(axis=1),
+                                   (wc * wc).sum(axis=1), options.rest_hold_s,
+                                   options.rest_rate_rad_s)
+        still = np.flatnonzero(np.asarray(p) >= 0.5)
+        if still.size:
+            return int(idx[still[0]])
+    return None
 
 
 def measured_roll_angle(rec: TestRecord) -> Callable[[FloatArray], FloatArray]:

@@ -106,7 +106,8 @@ class Tuning:
         phase_margin: the published phase changes when another phase's probability exceeds
             the current one's by this much ...
         rest_hold_s: ... and to rest only once it has done so for this long, s (as
-            `ingest.events` marks rest: the roll rate below 10 deg/s for 0.5 s).
+            `ingest.events` marks rest: the roll rate below 10 deg/s for 0.5 s, and its
+            trend then, `fit.online.rate_still`).
         gate_sd: a sample more than this many predictive SDs ...
         rate_jump_rad_s, angle_jump_rad, distance_jump_m, speed_jump_m_s: ... plus this much
             from the predicted value is an outlier (the largest change an impact makes).

@@ -19,12 +19,15 @@ stopped is declared at rest as soon as without it.
 
 from __future__ import annotations
 
-import math
 from collections import deque
 from collections.abc import Sequence
 
+import numpy as np
+import numpy.typing as npt
 from scipy.special import ndtr
 
+Values = npt.NDArray[np.float64] | float
+"""A number, or an array of them."""
 _Sums = tuple[int, float, float, float, float, float]
 """Of some samples (u: their time less a reference, s; ω, rad/s): n, Σu, Σω, Σu², Σuω, Σω²."""
 ZERO: _Sums = (0, 0.0, 0.0, 0.0, 0.0, 0.0)
@@ -44,6 +47,25 @@ def _shifted(sums: _Sums, off_s: float) -> _Sums:
     n, su, sw, suu, suw, sww = sums
     return (n, su + n * off_s, sw, suu + 2 * off_s * su + n * off_s * off_s, suw + off_s * sw,
             sww)
+
+
+def line_still_probability(n: Values, mean_u: Values, mean_w: Values, sxx: Values,
+                           sxw: Values, sww: Values, horizon_s: float,
+                           rest_rate_rad_s: float) -> Values:
+    """P(a least-squares line through n roll rates w (rad/s) at times u (s, about the moment
+    asked; ``mean_u``, ``mean_w`` their means, ``sxx`` = Σ(u − ū)², ``sxw`` = Σ(u − ū)(w −
+    w̄), ``sww`` = Σ(w − w̄)²) is within ± ``rest_rate_rad_s`` ``horizon_s`` after that
+    moment), for the line's uncertainty there: the SD of its value from the residual scatter.
+    Elementwise on arrays; n ≥ 3 and sxx > 0."""
+    slope = sxw / sxx
+    sse = np.maximum(sww - slope * sxw, 0.0)
+    ahead = horizon_s - mean_u
+    value = mean_w + slope * ahead
+    sd = np.sqrt(sse / (n - 2) * (1.0 / n + ahead * ahead / sxx))
+    inside = np.abs(value) < rest_rate_rad_s
+    safe = np.where(sd > 0, sd, 1.0)
+    p = ndtr((rest_rate_rad_s - value) / safe) - ndtr((-rest_rate_rad_s - value) / safe)
+    return np.where(sd > 0, p, inside.astype(float))
 
 
 class RateStillness:
@@ -102,8 +124,9 @@ class RateStillness:
 
     def still_probability(self, t_s: float) -> float:
         """P(the line through the roll rates of the last ``window_s`` before ``t_s`` is
-        within ± the rest rate ``horizon_s`` after it); 1 where they are fewer than 3 or
-        have no spread in time. Lets go of the older samples, as `add` does."""
+        within ± the rest rate ``horizon_s`` after it, `line_still_probability`); 1 where
+        they are fewer than 3 or have no spread in time. Lets go of the older samples, as
+        `add` does."""
         self._drop(t_s)
         n, su, sw, suu, suw, sww = _shifted(self._total, self._ref_s - t_s)
         if n < 3 or not self._bins:
@@ -112,12 +135,6 @@ class RateStillness:
         sxx = suu - n * mu * mu
         if sxx <= 1e-12:
             return 1.0
-        slope = (suw - n * mu * mw) / sxx
-        sse = max(sww - n * mw * mw - slope * slope * sxx, 0.0)
-        ahead = self.horizon_s - mu
-        value = mw + slope * ahead
-        sd = math.sqrt(sse / (n - 2) * (1.0 / n + ahead * ahead / sxx))
-        lim = self.rest_rate_rad_s
-        if sd <= 0:
-            return 1.0 if abs(value) < lim else 0.0
-        return float(ndtr((lim - value) / sd) - ndtr((-lim - value) / sd))
+        return float(line_still_probability(n, mu, mw, sxx, suw - n * mu * mw,
+                                            sww - n * mw * mw, self.horizon_s,
+                                            self.rest_rate_rad_s))

@@ -1,4 +1,4 @@
-"""ingest.events: the running integral of the roll rate, the roll angle measured by a time."""
+"""ingest.events: the running integral of the roll rate, the roll angle measured by a time, rest."""
 
 from __future__ import annotations
 
@@ -36,3 +36,29 @@ def test_the_measured_roll_angle_is_the_latest_reading() -> None:
                            roll_rate=rate)
     np.testing.assert_allclose(measured_roll_angle(with_rate)(np.array([0.0, 0.5, 1.0])),
                                [0.3, 1.3, 2.3], rtol=1e-12)
+
+
+def _rest_of(w_deg_s: np.ndarray, t: np.ndarray) -> float | None:
+    """The rest `detect_events` finds in a 1 kHz roll rate (deg/s, 1 deg/s of noise)."""
+    from ingest.events import detect_events
+
+    noisy = np.radians(w_deg_s + np.random.default_rng(9).normal(0.0, 1.0, t.size))
+    rec = TestRecord("X", roll_initiation=RollInitiation(0.0, roll_angle_rad=0.3),
+                     roll_rate=Channel(t, noisy, "rad/s", "sensor"))
+    return detect_events(rec).rest_s
+
+
+def test_rest_is_where_the_roll_rate_stays_low_and_does_not_trend_away() -> None:
+    # a roll decelerating at 200 deg/s² from 300 deg/s to 0 at 1.5 s: at rest from 1.45 s,
+    # when it falls under 10 deg/s. The same roll rocking back instead, through 0 at
+    # 15 deg/s² for 0.9 s (under 10 deg/s for 1.1 s, longer than the hold), then landing,
+    # under 10 deg/s again from 2.478 s and still by 2.7 s: at rest only once the rock is
+    # over (without the trend, at 1.45 s)
+    t = np.round(np.arange(0.0, 5.0, 0.001), 6)
+    stop = np.maximum(300.0 - 200.0 * t, 0.0)
+    assert abs((_rest_of(stop, t) or 0.0) - 1.45) < 0.01
+    tau = t - 1.5
+    rock = np.where((tau >= 0) & (tau < 0.9), -15.0 * tau, stop)
+    rock = np.where((tau >= 0.9) & (tau < 1.2), -13.5 * (1.2 - tau) / 0.3, rock)
+    rest = _rest_of(rock, t)
+    assert rest is not None and 2.47 <= rest <= 2.6

@@ -94,3 +94,19 @@ def test_over_a_long_record_the_running_sums_stay_the_windows() -> None:
     want = fresh.still_probability(60.0)
     assert 0.01 < want < 0.99
     assert _fed(t, w).still_probability(60.0) == pytest.approx(want, abs=1e-9)
+
+
+def test_the_probability_is_elementwise_on_arrays() -> None:
+    from fit.online.rate_still import line_still_probability
+
+    # n, ū (s), w̄ (rad/s), Σ(u − ū)², Σ(u − ū)(w − w̄), Σ(w − w̄)²
+    cols = np.array([[50, -0.25, 0.05, 0.52, 0.02, 0.01], [500, -0.2, 0.11, 10.0, -0.3, 2.0],
+                     [10, -0.3, -0.05, 0.01, 0.0, 0.0], [10, -0.3, -0.2, 0.01, 0.0, 0.0]]).T
+    one = [float(line_still_probability(float(n), float(mu), float(mw), float(sxx),
+                                        float(sxw), float(sww), 0.5, LIM))
+           for n, mu, mw, sxx, sxw, sww in cols.T]
+    many = line_still_probability(cols[0], cols[1], cols[2], cols[3], cols[4], cols[5], 0.5,
+                                  LIM)
+    np.testing.assert_allclose(np.asarray(many), one, rtol=0, atol=1e-15)
+    # no scatter: the line's value alone decides (−2.9 deg/s is under 7 deg/s, −11.5 not)
+    assert one[2:] == [1.0, 0.0]
