@@ -14,7 +14,8 @@ residual scatter: the sensor's noise and whatever the vehicle's rocking adds). T
 are kept as sums per update interval, and the window's as running sums, so an update costs
 the same at any sample rate and window. The estimator lets it hold back only the declaration
 of rest, not the hold's start (`fit.online.phase.PhaseLabel`), so that a vehicle which has
-stopped is declared at rest as soon as without it.
+stopped is declared at rest as soon as without it. `line_still_probability` is the same
+judgement on arrays, which `ingest.events` makes of a whole record's candidate rests.
 """
 
 from __future__ import annotations
