@@ -29,15 +29,7 @@ from concurrent.futures import ProcessPoolExecutor
 import numpy as np
 
 from fit.model.units import m_to_ft, rad_to_rolls
-from ingest.synth.physics_tests import (
-    CHECK_SEEDS,
-    DEV_SEEDS,
-    EVAL_SEEDS,
-    other_future,
-    physics_test,
-)
-
-SPLITS = {"dev": DEV_SEEDS, "check": CHECK_SEEDS, "eval": EVAL_SEEDS}
+from ingest.synth.physics_tests import SPLITS, other_future, physics_test
 
 
 def futures(seed: int, k: int, perturb_rel: float) -> tuple[float, np.ndarray, np.ndarray]:

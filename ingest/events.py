@@ -168,8 +168,10 @@ def _still_start(t: FloatArray, rate: FloatArray, starts: npt.NDArray[np.intp], 
     (`fit.online.rate_still.line_still_probability`, as the streaming estimator judges it).
     A vehicle that rocks back through a roll rate of 0, which gravity carries on, is not at
     rest though its roll rate stays under the rest rate for longer than the hold."""
-    if starts.size == 0 or hold < 3:
-        return int(starts[0]) if starts.size else None
+    if starts.size == 0:
+        return None
+    if hold < 3:  # too few samples for a line: the roll rate alone
+        return int(starts[0])
     t_win = np.lib.stride_tricks.sliding_window_view(t, hold)
     w_win = np.lib.stride_tricks.sliding_window_view(rate, hold)
     lo, rows = 0, 16  # most records are still at the first start: few rows first

@@ -90,12 +90,11 @@ def _conditioned(P: FloatArray, K: FloatArray, H: FloatArray, noise_var: float) 
 def _interval(bounds: FloatArray, mu: FloatArray, s: float
               ) -> tuple[FloatArray, FloatArray, FloatArray]:
     """Of normals N(``mu``, ``s``²) and the interval ``bounds`` ([[lower], [upper]]): the
-    probability inside it (at least 1e-300) and the standard normal density at its lower and
-    upper ends."""
+    probability inside it (at least 1e-300), the standard normal density at its lower and
+    upper ends ([[lower], [upper]]), and those ends standardised (likewise)."""
     z = (bounds - mu) / s
     cdf = ndtr(z)
-    pdf = np.exp(-0.5 * z * z) / SQRT_2PI
-    return np.maximum(cdf[1] - cdf[0], 1e-300), pdf[0], pdf[1]
+    return np.maximum(cdf[1] - cdf[0], 1e-300), np.exp(-0.5 * z * z) / SQRT_2PI, z
 
 
 class Discrepancy:
@@ -218,15 +217,14 @@ class Discrepancy:
         s = math.sqrt(S)
         mu = model_value + disc @ H
         bounds = np.array([[lower], [upper]])
-        mass, pa, pb = _interval(bounds, mu, s)
+        mass, (pa, pb), _ = _interval(bounds, mu, s)
         K = self.P @ H / S
         disc += np.outer(s * (pa - pb) / mass, K)
         if self.P_free is None:
             self.P_free = self.P.copy()
         S_free = float(H @ self.P_free @ H) + noise_var
         s_free = math.sqrt(S_free)
-        inside, pa, pb = _interval(bounds, mu, s_free)
-        a, b = (lower - mu) / s_free, (upper - mu) / s_free
+        inside, (pa, pb), (a, b) = _interval(bounds, mu, s_free)
         factor = np.minimum(np.maximum(1 + (a * pa - b * pb) / inside
                                        - ((pa - pb) / inside) ** 2, 0.0), 1.0)
         K_free = self.P_free @ H / S_free
