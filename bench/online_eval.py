@@ -114,7 +114,7 @@ def physics_one(seed: int, kind: str, tuning: Tuning | None = None,
                   yardstick(test), yardstick(test, hindsight=True), at_half.thetaf_rad / thf - 1,
                   float("nan") if line is None else line / thf - 1,
                   shape_yardstick(test, (tuning or Tuning()).shape_median),
-                  shape_yardstick(test, None), est.log_evidence,
+                  shape_yardstick(test, None, hindsight=True), est.log_evidence,
                   _trace(est.estimates, run.rest_s, thf, float(run.d_m[-1])))
 
 

@@ -11,7 +11,8 @@ used here; ``--check`` fits the check split instead, to see whether the prior ho
 
 The settling (`settling`): from the first time after the peak the true roll rate is under
 the rest rate (`fit.online.Tuning.rest_rate_rad_s`) to rest, how far the roll angle and the
-CG still go; the tuning's numbers are their root mean squares.
+CG still go; the tuning's numbers are their root mean squares. Where the vehicle comes to
+rest (`rest_face`): on a face (a whole number of quarter rolls from upright) or off one.
 
 Run: ``.venv/bin/python bench/rolling_shape.py [--check] [--n N]``.
 """
@@ -58,6 +59,17 @@ def settling(test: PhysicsTest) -> tuple[float, float, float]:
             float(run.rest_s - run.t_s[i]))
 
 
+def rest_face(test: PhysicsTest) -> tuple[float, float]:
+    """Where one test's vehicle comes to rest: its final roll angle's distance from the
+    nearest whole quarter roll, and from the quarter roll nearest the farthest angle it
+    reached (rad, signed)."""
+    quarter = np.pi / 2
+    final = float(test.run.theta_rad[-1])
+    farthest = float(test.run.theta_rad.max())
+    return (final - quarter * round(final / quarter),
+            final - quarter * round(farthest / quarter))
+
+
 def main() -> None:
     """Fit every test of the split and print the shape's prior and the settling."""
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
@@ -80,6 +92,14 @@ def main() -> None:
           f"settle_sd_rad = {np.sqrt(np.mean(theta**2)):.2f} "
           f"({rad_to_rolls(np.sqrt(np.mean(theta**2))):.3f} roll), "
           f"settle_sd_m = {np.sqrt(np.mean(dist**2)):.2f}")
+    off, from_farthest = np.abs(np.array([rest_face(t) for t in tests])).T
+    face = off <= np.radians(0.5)
+    others = (f"; the others {np.degrees(off[~face]).min():.0f}-"
+              f"{np.degrees(off[~face]).max():.0f} deg off one" if not face.all() else "")
+    print(f"at rest: {np.count_nonzero(face)} of {len(tests)} tests within 0.5 deg of a whole "
+          f"quarter roll (a face: wheels, side, roof), "
+          f"{np.count_nonzero(face & (from_farthest <= np.radians(0.5)))} of them on the one "
+          f"nearest the farthest angle reached{others}")
 
 
 if __name__ == "__main__":
