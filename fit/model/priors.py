@@ -6,10 +6,14 @@ trip-speed reconstruction (`fit.inference.speed`) and the streaming estimator (`
 - h1/r, h2/r: normal, truncated to > 0, fitted to all tests (S0 left out of h1/r: its two
   values describe a split sliding phase); the paper found them surface-independent;
 - ω0, θ0, t1: log-normal, fitted to all tests.
+
+Each keeps the number of tests it was fitted to, for the posterior predictive of a new
+vehicle (`predictive_deviates`) that the streaming estimator draws from.
 """
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
@@ -28,18 +32,33 @@ def surface_of(test: PublishedTest) -> str:
     return first_surface(test.surface)
 
 
+def predictive_deviates(n_fitted: int, rng: np.random.Generator, size: int) -> FloatArray:
+    """Draws of a new value's deviation from the mean of ``n_fitted`` normal samples, in
+    units of their sample SD: the posterior predictive of the normal model with unknown
+    mean and variance (the reference prior), a Student t with n − 1 degrees of freedom times
+    √(1 + 1/n). What a sample of n tests says of the next vehicle: its mean and spread are
+    themselves estimates, so the next value lies further out, and more often far out, than
+    the sample's own spread says (n = 12: an SD 1.15 times the sample's; n = 6: 1.39
+    times). A standard normal where ``n_fitted`` is under 3 (not a sample)."""
+    if n_fitted < 3:
+        return rng.standard_normal(size)
+    return np.asarray(rng.standard_t(n_fitted - 1, size) * math.sqrt(1.0 + 1.0 / n_fitted))
+
+
 @dataclass(frozen=True)
 class LogNormal:
-    """A log-normal prior: the mean and SD of log(x)."""
+    """A log-normal prior: the mean and SD of log(x), and how many values they were fitted
+    to (0: not fitted to a sample)."""
 
     mu: float
     sigma: float
+    n: int = 0
 
     @classmethod
     def fit(cls, values: Sequence[float]) -> LogNormal:
         """Fitted to positive values (sample SD, n − 1)."""
         logs = np.log(np.asarray(values, dtype=np.float64))
-        return cls(float(logs.mean()), float(logs.std(ddof=1)))
+        return cls(float(logs.mean()), float(logs.std(ddof=1)), len(logs))
 
     def draw(self, rng: np.random.Generator, n: int) -> FloatArray:
         """n draws."""
@@ -54,16 +73,18 @@ class LogNormal:
 
 @dataclass(frozen=True)
 class Normal:
-    """A normal prior truncated to positive values."""
+    """A normal prior truncated to positive values, and how many values it was fitted to
+    (0: not fitted to a sample)."""
 
     mean: float
     sd: float
+    n: int = 0
 
     @classmethod
     def fit(cls, values: Sequence[float]) -> Normal:
         """Fitted to values (sample SD, n − 1)."""
         arr = np.asarray(values, dtype=np.float64)
-        return cls(float(arr.mean()), float(arr.std(ddof=1)))
+        return cls(float(arr.mean()), float(arr.std(ddof=1)), len(arr))
 
     def draw(self, rng: np.random.Generator, n: int) -> FloatArray:
         """n draws, redrawn where not positive."""

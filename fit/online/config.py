@@ -26,12 +26,19 @@ class Tuning:
     rule: of the powers 1, 0.5 and 0.25, the largest, and then of the factors 0.75, 0.875
     and 1 on the scales, the smallest, at which every input kind's median 1-σ coverage of
     df and of θf is at least the nominal 68 % and its lowest (one test's) at least 30 %, with
-    the settling (`settle_sd_rad`, `settle_sd_m`) in the bands. At power 1 the roll-rate
-    kind's lowest df band held 11 %; at factor 0.75, 8 %.
+    the settling (`settle_sd_rad`, `settle_sd_m`) in the bands. At power 1 the video and
+    digitised kinds' lowest θf bands held 26 % and 27 %; at factor 0.75, 19 % and 29 %.
 
     Attributes:
         particles: number of weighted parameter sets.
         resample_ess: resample when the effective sample size falls below this fraction.
+        update_ess_floor: no single update may take the effective sample size below this
+            fraction of what it was: where a sample's likelihood would, its power is
+            lowered to the largest that does not (adaptive tempering). A rigid body's roll
+            rate steps by up to 5 rad/s at an impact within one update, ten or more SDs of
+            the discrepancy's one-step prediction, and at full weight one such step would
+            hand the whole set to the few parameter sets whose model happens to rise or
+            fall fastest there (at first contact, the prior's highest f_s).
         jitter_shrink: Liu–West shrinkage a of the rejuvenation kernel (0 < a < 1): the
             particles are pulled toward their mean by a and jittered by √(1 − a²) of their
             spread, which keeps the spread the posterior had.
@@ -40,11 +47,13 @@ class Tuning:
             discrepancy filter's own means take the full sample): the model and its
             discrepancy are an approximation of a rigid body's roll, and at η = 1 the
             weights follow the roll's short-term structure (its staircase) further than
-            where the roll ends warrants. At 0.5 (with the scales at 0.875 of those the
-            power 1 had) the development split's share within 10 % from half-time went from
-            39 %, 28 % and 55 % to 44 %, 32 % and 53 % (rate, video, digitised).
-        prior_widen: the Table 3 priors of f_s, h1/r and h2/r with their SDs times this (the
-            12 tests are a small sample of vehicles and surfaces).
+            where the roll ends warrants: at 1 the video and digitised kinds' lowest θf
+            bands hold 26 % and 27 % of the time on the development split, at 0.5 36 % and
+            32 % (docs/online.md).
+        prior_widen: f_s, h1/r and h2/r are drawn from the Table 3 sample's posterior
+            predictive (`fit.model.priors.predictive_deviates`: a Student t with n − 1
+            degrees of freedom, n = 6 tests per surface for f_s, 11 for h1/r, 12 for h2/r),
+            its scale times this.
         fast_sd_rad_s: stationary SD of the fast roll-rate discrepancy (an AR(1) process: the
             impact staircase about the model's line), rad/s.
         fast_tau_s: its correlation time, s.
@@ -121,9 +130,10 @@ class Tuning:
 
     particles: int = 600
     resample_ess: float = 0.5
+    update_ess_floor: float = 0.5
     jitter_shrink: float = 0.97
     likelihood_power: float = 0.5
-    prior_widen: float = 1.5
+    prior_widen: float = 1.0
     fast_sd_rad_s: float = 1.05
     fast_tau_s: float = 0.3
     slow_walk_rad_s: float = 0.21
@@ -241,6 +251,9 @@ class OnlineConfig:
             if not (np.isfinite(value) and value >= 0):
                 raise OnlineError(f"online estimator: {name} must be a number ≥ 0, got "
                                   f"{value}")
+        if not 0.0 <= self.tuning.update_ess_floor < 1.0:
+            raise OnlineError(f"online estimator: update_ess_floor must be in [0, 1), got "
+                              f"{self.tuning.update_ess_floor}")
         if self.tuning.particles < 100:
             raise OnlineError(f"online estimator: at least 100 particles, got "
                               f"{self.tuning.particles}")

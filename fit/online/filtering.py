@@ -101,11 +101,12 @@ class Filter:
             self.advance(t_s)
             model = (st.theta_rad - p.theta_then) / interval
             p.reweight(self.disc.update(p.disc, model, y, gain_h(interval), noise),
-                       tu.likelihood_power)
+                       tu.likelihood_power, tu.update_ess_floor)
         else:
             model = st.omega_rad_s - st.alpha_rad_s2 * (t_s - t)  # the model at the mean time
             self.advance(t)
-            p.reweight(self.disc.update(p.disc, model, y, RATE_H, noise), tu.likelihood_power)
+            p.reweight(self.disc.update(p.disc, model, y, RATE_H, noise), tu.likelihood_power,
+                       tu.update_ess_floor)
             self.advance(t_s)
         self._restart_gain(t_s, st)
         filtered = st.omega_rad_s + p.disc @ RATE_H
@@ -147,7 +148,8 @@ class Filter:
             return False
         if stream == "roll_angle":
             p.censored = np.zeros_like(p.censored)  # the next interval
-        p.reweight(self.disc.update(p.disc, model, value, h, noise), tu.likelihood_power)
+        p.reweight(self.disc.update(p.disc, model, value, h, noise), tu.likelihood_power,
+                   tu.update_ess_floor)
         self.maybe_resample()
         return True
 
@@ -164,7 +166,8 @@ class Filter:
         p = self.p
         noise = self._angle_noise(float(np.dot(p.weights, st.omega_rad_s + p.disc @ RATE_H)))
         logp, kept = self.disc.truncate(p.disc, st.theta_rad, *span, ANGLE_H, noise)
-        p.reweight(logp - p.censored, self.tuning.likelihood_power)
+        p.reweight(logp - p.censored, self.tuning.likelihood_power,
+                   self.tuning.update_ess_floor)
         p.censored = kept
         return self.maybe_resample()
 

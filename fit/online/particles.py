@@ -2,10 +2,13 @@
 priors, resampled and rejuvenated.
 
 Each particle is one parameter set of the pseudo-cylindrical model — the trip state (v0, ω0,
-θ0), the first-contact time t1, f_s, h1/r, h2/r, and the shape q of the rolling phase's roll
-rate — and so one whole motion, in closed form (`fit.online.trajectory`). Sequential
-importance sampling: the weights are multiplied by the likelihood of each new sample
-(`fit.online.discrepancy`), raised to `Tuning.likelihood_power` (a tempered update); when
+θ0), the first-contact time t1, f_s, h1/r, h2/r (from Table 3's posterior predictive,
+`fit.model.priors.predictive_deviates`), and the shape q of the rolling phase's roll rate —
+and so one whole motion, in closed form (`fit.online.trajectory`). Sequential importance
+sampling: the weights are multiplied by the likelihood of each new sample
+(`fit.online.discrepancy`), raised to `Tuning.likelihood_power` (a tempered update), or to
+less where that would take the effective sample size below `Tuning.update_ess_floor` of
+what it was (`Particles.reweight`); when
 the effective sample size falls below `Tuning.resample_ess`, the particles are resampled
 (systematic) and rejuvenated by a Liu–West kernel (shrink toward the mean by a, jitter by
 √(1 − a²) of the weighted covariance; a jittered set outside the model keeps its old
@@ -22,7 +25,7 @@ import numpy.typing as npt
 from scipy.special import logsumexp
 
 from fit.model import RolloverParams, Solution, solve
-from fit.model.priors import Priors
+from fit.model.priors import Priors, predictive_deviates
 from fit.online.discrepancy import ANGLE, DIST, GAIN, SLOW
 from fit.online.trajectory import ROLLING, State, Trajectories
 
@@ -197,13 +200,18 @@ class Particles:
         w = self.weights
         return float(1.0 / np.sum(w * w))
 
-    def reweight(self, loglik: FloatArray, power: float = 1.0) -> None:
+    def reweight(self, loglik: FloatArray, power: float = 1.0, ess_floor: float = 0.0
+                 ) -> None:
         """Multiply the weights by a likelihood (given as logs) raised to ``power`` (0 <
         power ≤ 1: a tempered update, `fit.online.config.Tuning.likelihood_power`), and add
-        the log of the likelihood's weighted mean (untempered) to `log_evidence`. A
-        likelihood that is not finite for every particle, or that no particle explains,
-        leaves the weights alone (the sample was screened; this is a last line of
-        defence)."""
+        the log of the likelihood's weighted mean (untempered) to `log_evidence`. Where the
+        likelihood at that power would take the effective sample size below ``ess_floor``
+        times what it was, the power is lowered to the largest that keeps it there
+        (adaptive tempering, `_capped_power`). A likelihood that is not finite for every
+        particle, or that no particle explains, leaves the weights alone (the sample was
+        screened; this is a last line of defence)."""
+        if ess_floor > 0.0 and np.all(np.isfinite(loglik)):
+            power = self._capped_power(loglik, power, ess_floor)
         new = self.logw + (loglik if power == 1.0 else power * loglik)
         top = float(np.max(new))
         if np.isfinite(top):
@@ -214,6 +222,35 @@ class Particles:
             self.logw = new - top
             self._set_weights(np.exp(self.logw), 0.0)
             self.log_evidence += top + self._log_total - before if power == 1.0 else gained
+
+    def _capped_power(self, loglik: FloatArray, power: float, floor: float) -> float:
+        """The largest power up to ``power`` at which the likelihood ``loglik`` (logs) leaves
+        the effective sample size at least ``floor`` times what it is (the ESS falls as the
+        power rises: the power is divided by 16 until it does, then bisected between that
+        and 16 times it, to 1/64 of it; 0 below 10⁻¹² of ``power``)."""
+        logw = self.logw
+        target = floor * self.ess()
+
+        def ess_at(eta: float) -> float:
+            lw = logw + eta * loglik
+            x = np.exp(lw - lw.max())
+            return float(x.sum() ** 2 / np.dot(x, x))
+
+        if ess_at(power) >= target:
+            return power
+        lo = power
+        while ess_at(lo) < target:
+            lo /= 16.0
+            if lo < power * 1e-12:
+                return 0.0
+        hi = lo * 16.0
+        for _ in range(10):
+            mid = 0.5 * (lo + hi)
+            if ess_at(mid) >= target:
+                lo = mid
+            else:
+                hi = mid
+        return lo
 
     def resample(self, rng: np.random.Generator, shrink: float, t_rel: float,
                  then_rel: float | None = None) -> None:
@@ -268,7 +305,10 @@ def _prior_draws(n: int, trip: TripPrior, priors: Priors, widen: float,
                  shape: tuple[float, float], rng: np.random.Generator) -> FloatArray:
     x = np.empty((n, len(NAMES)))
     z = np.zeros((n, len(NAMES)))
-    z[:, :SHAPE] = rng.standard_normal((n, SHAPE))
+    z[:, :FS] = rng.standard_normal((n, FS))
+    # a new vehicle's f_s, h1/r and h2/r: the Table 3 sample's posterior predictive
+    for col, prior in ((FS, priors.f_s), (H1, priors.h1_over_r), (H2, priors.h2_over_r)):
+        z[:, col] = predictive_deviates(prior.n, rng, n)
     if shape[1] > 0:
         z[:, SHAPE] = rng.standard_normal(n)
     x[:, V0] = np.log(np.maximum(trip.v0_m_s + trip.v0_sd * z[:, V0], 1.0))

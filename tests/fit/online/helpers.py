@@ -16,8 +16,8 @@ R_M, K_M, G_M_S2 = 1.05, 0.66, 9.80665
 
 
 def draw(n: int = 800, seed: int = 1, shape: tuple[float, float] = (1.0, 0.0)) -> Particles:
-    """``n`` particles for `TRIP` on pavement (Table 3's priors, SDs × 1.5; the rolling
-    shape's prior ``shape``, `Particles.draw`)."""
+    """``n`` particles for `TRIP` on pavement (Table 3's posterior predictive, its scales ×
+    1.5; the rolling shape's prior ``shape``, `Particles.draw`)."""
     priors = Priors.from_tests(published_tests(), "pavement")
     return Particles.draw(n, TRIP, priors, 1.5, DIM, R_M, K_M, G_M_S2,
                           np.random.default_rng(seed), shape)

@@ -67,6 +67,28 @@ def test_resampling_keeps_the_weighted_spread_and_the_filtered_state() -> None:
     assert np.all(p.logw == 0)
 
 
+def test_one_update_may_not_take_the_ess_below_its_floor() -> None:
+    # a likelihood that singles out a few particles (a 10-SD step that only the fastest
+    # models come near): at full power it leaves the ESS near 1; capped, at half of what it
+    # was, with the power lowered to the largest that does so
+    p = draw()
+    fs = natural(p.x)[:, FS]
+    loglik = -0.5 * ((fs - np.quantile(fs, 0.99)) / 0.01) ** 2
+    free = draw()
+    free.reweight(loglik, 1.0)
+    assert free.ess() < 20
+    p.reweight(loglik, 1.0, 0.5)
+    assert 400 <= p.ess() <= 410
+    # a likelihood that keeps the ESS above the floor is taken at its power
+    mild = draw()
+    mild.reweight(-0.5 * ((fs - 1.0) / 2.0) ** 2, 0.5, 0.5)
+    unc = draw()
+    unc.reweight(-0.5 * ((fs - 1.0) / 2.0) ** 2, 0.5)
+    np.testing.assert_allclose(mild.weights, unc.weights)
+    # and the evidence is the untempered likelihood's, whatever the power
+    assert p.log_evidence == pytest.approx(free.log_evidence)
+
+
 def test_the_distance_follows_the_roll_the_data_are_ahead_by_once_rolling() -> None:
     # the data 0.3 rad ahead of every model while airborne: no distance for it; 0.2 rad more
     # by 3 s: a rolling particle is r·0.2 further, one still sliding is not
