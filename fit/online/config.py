@@ -38,7 +38,8 @@ class Tuning:
             rate steps by up to 5 rad/s at an impact within one update, ten or more SDs of
             the discrepancy's one-step prediction, and at full weight one such step would
             hand the whole set to the few parameter sets whose model happens to rise or
-            fall fastest there (at first contact, the prior's highest f_s).
+            fall fastest there (at first contact, the prior's highest f_s). Half, as for
+            resampling; not calibrated.
         jitter_shrink: Liu–West shrinkage a of the rejuvenation kernel (0 < a < 1): the
             particles are pulled toward their mean by a and jittered by √(1 − a²) of their
             spread, which keeps the spread the posterior had.
