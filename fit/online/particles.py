@@ -210,34 +210,38 @@ class Particles:
         (adaptive tempering, `_capped_power`). A likelihood that is not finite for every
         particle, or that no particle explains, leaves the weights alone (the sample was
         screened; this is a last line of defence)."""
-        if ess_floor > 0.0 and np.all(np.isfinite(loglik)):
-            power = self._capped_power(loglik, power, ess_floor)
         new = self.logw + (loglik if power == 1.0 else power * loglik)
         top = float(np.max(new))
         if np.isfinite(top):
+            kept = np.exp(new - top)
+            if ess_floor > 0.0 and np.all(np.isfinite(loglik)):
+                target = ess_floor * self.ess()
+                if float(kept.sum() ** 2 / np.dot(kept, kept)) < target:
+                    power = self._capped_power(loglik, power, target)
+                    new = self.logw + power * loglik
+                    top = float(np.max(new))
+                    kept = np.exp(new - top)
             before = self._log_total if self._w is not None else float(logsumexp(self.logw))
             if power != 1.0:
                 peak = float(np.max(loglik))
                 gained = peak + math.log(float(np.dot(self.weights, np.exp(loglik - peak))))
             self.logw = new - top
-            self._set_weights(np.exp(self.logw), 0.0)
+            self._set_weights(kept, 0.0)
             self.log_evidence += top + self._log_total - before if power == 1.0 else gained
 
-    def _capped_power(self, loglik: FloatArray, power: float, floor: float) -> float:
-        """The largest power up to ``power`` at which the likelihood ``loglik`` (logs) leaves
-        the effective sample size at least ``floor`` times what it is (the ESS falls as the
-        power rises: the power is divided by 16 until it does, then bisected between that
-        and 16 times it, to 1/64 of it; 0 below 10⁻¹² of ``power``)."""
+    def _capped_power(self, loglik: FloatArray, power: float, target: float) -> float:
+        """The largest power under ``power`` at which the likelihood ``loglik`` (logs) leaves
+        the effective sample size at least ``target``, where ``power`` itself does not (the
+        ESS falls as the power rises: the power is divided by 16 until it does, then
+        bisected between that and 16 times it, to 1/64 of it; 0 below 10⁻¹² of
+        ``power``)."""
         logw = self.logw
-        target = floor * self.ess()
 
         def ess_at(eta: float) -> float:
             lw = logw + eta * loglik
             x = np.exp(lw - lw.max())
             return float(x.sum() ** 2 / np.dot(x, x))
 
-        if ess_at(power) >= target:
-            return power
         lo = power
         while ess_at(lo) < target:
             lo /= 16.0
