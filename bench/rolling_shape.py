@@ -94,12 +94,13 @@ def main() -> None:
           f"settle_sd_m = {np.sqrt(np.mean(dist**2)):.2f}")
     off, from_farthest = np.abs(np.array([rest_face(t) for t in tests])).T
     face = off <= np.radians(0.5)
+    on_it = face & (from_farthest <= np.radians(0.5))
     others = (f"; the others {np.degrees(off[~face]).min():.0f}-"
               f"{np.degrees(off[~face]).max():.0f} deg off one" if not face.all() else "")
     print(f"at rest: {np.count_nonzero(face)} of {len(tests)} tests within 0.5 deg of a whole "
           f"quarter roll (a face: wheels, side, roof), "
-          f"{np.count_nonzero(face & (from_farthest <= np.radians(0.5)))} of them on the one "
-          f"nearest the farthest angle reached{others}")
+          f"{np.count_nonzero(on_it)} of them on the one nearest the farthest angle "
+          f"reached{others}; rest_on_face = {np.mean(on_it):.3f}")
 
 
 if __name__ == "__main__":

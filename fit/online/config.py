@@ -86,6 +86,13 @@ class Tuning:
             does not predict. Until rest is declared, θf's and df's variances have these
             squared added (a zero-mean term: θf stays at or above the angle measured), rad
             and m.
+        rest_on_face: the share of vehicles that come to rest on a face (a whole number of
+            quarter rolls from upright: wheels, side, roof), the one nearest the farthest
+            angle they reached: 33 of 40 on the physics development split, the others
+            leaning 11–42° off one (`bench/rolling_shape.py`). Quarter-roll video angles
+            cannot tell the angles within a quarter roll apart, so with them (and no live
+            roll rate) θf is a mixture (`fit.online.predict`): with this probability each
+            particle's face, else its end of roll.
         rate_noise_rad_s: the roll-rate sensor's white noise, rad/s per sample.
         angle_sd_rad: the reading error of a roll angle (video, digitised), rad, where the
             data do not state it (`OnlineConfig.angle_sd_rad`).
@@ -146,6 +153,7 @@ class Tuning:
     radius_sd_rel: float = 0.1
     settle_sd_rad: float = 0.29
     settle_sd_m: float = 0.39
+    rest_on_face: float = 0.825
     rate_noise_rad_s: float = deg_to_rad(1.0)
     angle_sd_rad: float = deg_to_rad(2.0)
     angle_time_sd_s: float = 0.02
@@ -252,6 +260,9 @@ class OnlineConfig:
             if not (np.isfinite(value) and value >= 0):
                 raise OnlineError(f"online estimator: {name} must be a number ≥ 0, got "
                                   f"{value}")
+        if not 0.0 <= self.tuning.rest_on_face <= 1.0:
+            raise OnlineError(f"online estimator: rest_on_face must be in [0, 1], got "
+                              f"{self.tuning.rest_on_face}")
         if not 0.0 <= self.tuning.update_ess_floor < 1.0:
             raise OnlineError(f"online estimator: update_ess_floor must be in [0, 1), got "
                               f"{self.tuning.update_ess_floor}")

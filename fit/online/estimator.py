@@ -306,9 +306,12 @@ class OnlineEstimator:
         f.p.follow(state)
         # a measured roll rate says whether the vehicle is still; angles, only without one
         still = 1.0 if rate_live else self._angles.still_probability(t_s)
+        last = self._angles.last_rad
+        face = ((last, self.tuning.rest_on_face)
+                if self._angles.stepped and last is not None and not rate_live else None)
         pr = predict(f.p, f.disc, state, rel, self.cfg.r_m,
                      self.tuning.sensor_rest_rate_rad_s, self.tuning.decel_factor, rate_live,
-                     still)
+                     still, face)
         # with a roll rate, rest is declared once the particles have been at rest for the
         # hold and the roll rate's trend keeps the vehicle still (fit.online.rate_still)
         probs = pr.phase_probability

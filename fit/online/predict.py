@@ -15,7 +15,13 @@ For each particle, at time t:
   remaining distance (the rolling part of it r + RADIUS per radian); tf = t + remaining
   time;
 - the spread of θf and df is the particles' weighted spread plus the discrepancy's own
-  variance over the remaining time.
+  variance over the remaining time;
+- with quarter-roll steps (and no live roll rate), which cannot tell the angles within a
+  quarter roll apart, θf is a mixture: with probability `Tuning.rest_on_face` the face a
+  vehicle comes to rest on, else the end of roll. A particle still rolling rests on the
+  face nearest its end of roll (its farthest angle), never below the last step; one at its
+  model's rest, on the last step (had it fallen onto the next face, it would have crossed
+  that step).
 
 A particle is at rest once its remaining time is 0 and, while a roll rate is being measured,
 its filtered roll rate is below `Tuning.sensor_rest_rate_rad_s`, and otherwise with the
@@ -32,6 +38,7 @@ import numpy as np
 import numpy.typing as npt
 
 from fit.model import Phase
+from fit.online.angles import QUARTER_RAD
 from fit.online.discrepancy import ANGLE, DIST, FAST, OFFSET, RADIUS, SLOPE, SLOW, Discrepancy
 from fit.online.particles import FS, H1, H2, Particles
 from fit.online.trajectory import AIRBORNE, REST, ROLLING, SLIDING, State, Trajectories
@@ -96,11 +103,13 @@ def _to_rolling(tr: Trajectories, st: State, d: FloatArray, omega_slow: FloatArr
 
 def predict(p: Particles, disc_filter: Discrepancy, st: State, t_rel: float, r_m: float,
             rest_rate_rad_s: float, decel_factor: float, rate_live: bool,
-            angle_still: float = 1.0) -> Prediction:
+            angle_still: float = 1.0, face: tuple[float, float] | None = None
+            ) -> Prediction:
     """The predictions at ``t_rel`` s from roll initiation, where the particles' model state
     is ``st`` (see the module docstring); ``rate_live``: a roll rate was measured within the
     last update or so; ``angle_still``: the probability that the recent roll angles are
-    those of a vehicle at rest (`fit.online.angles.RollAngles`)."""
+    those of a vehicle at rest (`fit.online.angles.RollAngles`); ``face``: with quarter-roll
+    steps, the last step (rad) and the probability that the vehicle rests on a face."""
     tr = p.traj
     d = p.disc
     w = p.weights
@@ -145,15 +154,23 @@ def predict(p: Particles, disc_filter: Discrepancy, st: State, t_rel: float, r_m
     var_df = (cov[DIST, DIST] + 2 * r_m * cov_dist + r_m**2 * var_theta
               + disc_filter.dist_q * remaining_s + rolling_left**2 * cov[RADIUS, RADIUS]
               + 2 * rolling_left * (cov[RADIUS, DIST] + r_m * cov_radius))
+    still = (remaining_s <= 0.0) | (st.phase == REST)
+    var_thetaf = var_theta
+    if face is not None:
+        last_rad, on_face = face
+        nearest = QUARTER_RAD * np.round(thetaf / QUARTER_RAD)
+        faces = np.where(still, last_rad, np.maximum(nearest, last_rad))
+        # the mixture's mean, and its variance about that within each particle
+        var_thetaf = var_theta + on_face * (1.0 - on_face) * (thetaf - faces) ** 2
+        thetaf = thetaf - on_face * (thetaf - faces)
 
     nat = p.natural
     # the weighted means in one product: θf, df, the remaining time (whose spreads count),
     # the discrepancy's variances of θf and df, then the state now and the parameters
-    rows = np.stack((thetaf, df, remaining_s, var_theta, var_df, theta_now, omega_now,
+    rows = np.stack((thetaf, df, remaining_s, var_thetaf, var_df, theta_now, omega_now,
                      dist_now, st.v_m_s, nat[:, FS], nat[:, H1], nat[:, H2], tr.t1))
     mean = rows @ w
     spread = ((rows[:3] - mean[:3, None]) ** 2) @ w
-    still = (remaining_s <= 0.0) | (st.phase == REST)
     at_rest = still & ((np.abs(omega_now) < rest_rate_rad_s) if rate_live else True)
     # not at rest: the model's phase now, a particle past its model's rest rolling
     phase = np.where(at_rest, REST, np.minimum(st.phase, ROLLING))

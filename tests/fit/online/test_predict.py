@@ -31,3 +31,35 @@ def test_without_a_discrepancy_the_predictions_are_the_models_rest(
         assert pr.df_m == pytest.approx(float(np.dot(w, tr.df)), rel=1e-5)
         assert pr.tf_s == pytest.approx(float(np.dot(w, np.maximum(tr.tf, t))), rel=1e-5)
     assert seen == {AIRBORNE, SLIDING, ROLLING, REST}
+
+
+def test_with_quarter_roll_steps_theta_f_is_a_mixture_of_faces_and_the_end_of_roll() -> None:
+    p = draw(400, seed=3)
+    tr, w = p.traj, p.weights
+    quarter = np.pi / 2
+    disc = Discrepancy(Tuning())
+    # every particle at its model's rest: the vehicle lies on the last step crossed
+    late = tr.at(60.0)
+    assert (late.phase == REST).all()
+    last = quarter * np.floor(float(tr.thf.min()) / quarter)
+    plain = predict(p, disc, late, 60.0, R_M, 0.1, 2.0, rate_live=False)
+    on = predict(p, disc, late, 60.0, R_M, 0.1, 2.0, rate_live=False, face=(last, 1.0))
+    assert on.thetaf_rad == pytest.approx(last, abs=1e-9)
+    mixed = predict(p, disc, late, 60.0, R_M, 0.1, 2.0, rate_live=False, face=(last, 0.8))
+    assert mixed.thetaf_rad == pytest.approx(0.8 * last + 0.2 * plain.thetaf_rad, rel=1e-9)
+    # the mixture's variance: the particles' spread about its mean plus, within each
+    # particle, 0.8·0.2·(end of roll − face)²
+    var = (float(np.dot(w, (0.8 * last + 0.2 * tr.thf - mixed.thetaf_rad) ** 2))
+           + 0.16 * float(np.dot(w, (tr.thf - last) ** 2))
+           + plain.thetaf_sd_rad**2 - float(np.dot(w, (tr.thf - plain.thetaf_rad) ** 2)))
+    assert mixed.thetaf_sd_rad == pytest.approx(np.sqrt(var), rel=1e-6)
+    # still rolling: the face nearest each end of roll, never below the last step
+    st = tr.at(1.5)
+    rolling = st.phase == ROLLING
+    assert rolling.any() and not (st.phase == REST).any()
+    low = quarter * np.floor(float(np.percentile(tr.thf, 50)) / quarter)
+    on = predict(p, disc, st, 1.5, R_M, 0.1, 2.0, rate_live=False, face=(low, 1.0))
+    ends = predict(p, disc, st, 1.5, R_M, 0.1, 2.0, rate_live=False)
+    assert ends.thetaf_rad == pytest.approx(float(np.dot(w, tr.thf)), rel=1e-5)
+    faces = np.maximum(quarter * np.round(tr.thf / quarter), low)
+    assert on.thetaf_rad == pytest.approx(float(np.dot(w, faces)), rel=1e-4)
