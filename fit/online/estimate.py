@@ -12,8 +12,9 @@ class Estimate:
     """One update (SI; times on the input clock).
 
     ``df_m`` is the predicted rest distance from the trip point, ``thetaf_rad`` the predicted
-    total roll angle, ``tf_s`` the predicted time of rest; ``*_sd`` their standard deviations
-    (NaN before roll initiation). ``speed_m_s``, ``distance_m``, ``roll_rate_rad_s``,
+    total roll angle, ``tf_s`` the predicted time of rest (each the particles' weighted median,
+    `fit.online.predict`); ``*_sd`` their standard deviations (NaN before roll
+    initiation). ``speed_m_s``, ``distance_m``, ``roll_rate_rad_s``,
     ``roll_angle_rad`` the filtered state now; ``f_s``, ``h1_m``, ``h2_m`` the parameters'
     posterior means; ``phase_probability`` P(pre-trip), P(airborne), P(sliding), P(rolling),
     P(rest).

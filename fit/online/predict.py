@@ -14,8 +14,10 @@ For each particle, at time t:
 - so θf = θ̂ + remaining roll ≥ θ̂: never below the angle measured so far; df = d̂ +
   remaining distance (the rolling part of it r + RADIUS per radian); tf = t + remaining
   time;
-- the spread of θf and df is the particles' weighted spread plus the discrepancy's own
-  variance over the remaining time;
+- θf, df and tf are the particles' weighted medians, their SDs the particles' weighted
+  spread plus the discrepancy's own variance over the remaining time: the remaining roll
+  goes as 1/deceleration, so the particles' predictions are skewed high, and their mean
+  sits above most of them;
 - with quarter-roll steps (and no live roll rate), which cannot tell the angles within a
   quarter roll apart, θf is a mixture: with probability `Tuning.rest_on_face` the face a
   vehicle comes to rest on, else the end of roll. A particle still rolling rests on the
@@ -101,6 +103,14 @@ def _to_rolling(tr: Trajectories, st: State, d: FloatArray, omega_slow: FloatArr
     return np.maximum(w2, 0.0), dt_air, th_air, d_air, t_sl, th_sl, d_sl
 
 
+def _weighted_median(values: FloatArray, weights: FloatArray) -> float:
+    """The smallest value at which the weights (summing to 1) of the values at or below it
+    reach half."""
+    order = np.argsort(values)
+    cum = np.cumsum(weights[order])
+    return float(values[order][min(int(np.searchsorted(cum, 0.5 * cum[-1])), values.size - 1)])
+
+
 def predict(p: Particles, disc_filter: Discrepancy, st: State, t_rel: float, r_m: float,
             rest_rate_rad_s: float, decel_factor: float, rate_live: bool,
             angle_still: float = 1.0, face: tuple[float, float] | None = None
@@ -179,6 +189,10 @@ def predict(p: Particles, disc_filter: Discrepancy, st: State, t_rel: float, r_m
     probs[Phase.REST] -= moving
     probs[Phase.ROLLING] += moving
     m = [float(x) for x in mean]
+    # the published θf, df and rest time are the particles' weighted medians (their SDs are
+    # the distribution's, about its mean): the remaining roll goes as 1/deceleration, so the
+    # particles' spread is skewed high, and the mean sits above most of them
+    m[:3] = [_weighted_median(row, w) for row in rows[:3]]
     return Prediction(
         thetaf_rad=m[0], thetaf_sd_rad=math.sqrt(float(spread[0]) + m[3]),
         df_m=m[1], df_sd_m=math.sqrt(float(spread[1]) + m[4]),

@@ -13,6 +13,15 @@ from fit.online.trajectory import AIRBORNE, REST, ROLLING, SLIDING
 from .helpers import R_M, draw
 
 
+def is_weighted_median(x: float, values: np.ndarray, weights: np.ndarray,
+                       rel: float = 0.0) -> bool:
+    """Whether ``x`` is a weighted median of ``values`` (to ``rel``): the weights of the
+    values below it are at most half, of those at or below it at least half."""
+    below = float(weights[values < x * (1 - rel)].sum())
+    upto = float(weights[values <= x * (1 + rel)].sum())
+    return below <= 0.5 + 1e-12 and upto >= 0.5 - 1e-12
+
+
 @pytest.mark.parametrize("shape", [(1.0, 0.0), (0.7, 0.4)])
 def test_without_a_discrepancy_the_predictions_are_the_models_rest(
         shape: tuple[float, float]) -> None:
@@ -25,11 +34,15 @@ def test_without_a_discrepancy_the_predictions_are_the_models_rest(
         seen |= set(np.unique(st.phase).tolist())
         pr = predict(p, Discrepancy(Tuning()), st, t, R_M, 0.1, 2.0, rate_live=False)
         w = p.weights
-        # within 1e-5: in the last 1 % of a particle's rolling time its deceleration is held
-        # finite (fit.online.trajectory), which leaves it a little more roll
-        assert pr.thetaf_rad == pytest.approx(float(np.dot(w, tr.thf)), rel=1e-5)
-        assert pr.df_m == pytest.approx(float(np.dot(w, tr.df)), rel=1e-5)
-        assert pr.tf_s == pytest.approx(float(np.dot(w, np.maximum(tr.tf, t))), rel=1e-5)
+        # the particles' weighted medians, within 1e-5: in the last 1 % of a particle's
+        # rolling time its deceleration is held finite (fit.online.trajectory), which leaves
+        # it a little more roll
+        assert is_weighted_median(pr.thetaf_rad, tr.thf, w, rel=1e-5)
+        assert is_weighted_median(pr.df_m, tr.df, w, rel=1e-5)
+        assert is_weighted_median(pr.tf_s, np.maximum(tr.tf, t), w, rel=1e-5)
+        # the SDs are the distribution's, about its mean, which the skew puts higher
+        assert pr.thetaf_sd_rad >= np.sqrt(float(np.dot(w, (tr.thf - np.dot(w, tr.thf)) ** 2)))
+    assert float(np.dot(w, tr.thf)) > pr.thetaf_rad
     assert seen == {AIRBORNE, SLIDING, ROLLING, REST}
 
 
@@ -49,9 +62,10 @@ def test_with_quarter_roll_steps_theta_f_is_a_mixture_of_faces_and_the_end_of_ro
     assert mixed.thetaf_rad == pytest.approx(0.8 * last + 0.2 * plain.thetaf_rad, rel=1e-9)
     # the mixture's variance: the particles' spread about its mean plus, within each
     # particle, 0.8·0.2·(end of roll − face)²
-    var = (float(np.dot(w, (0.8 * last + 0.2 * tr.thf - mixed.thetaf_rad) ** 2))
+    ends = float(np.dot(w, tr.thf))
+    var = (float(np.dot(w, (0.2 * (tr.thf - ends)) ** 2))
            + 0.16 * float(np.dot(w, (tr.thf - last) ** 2))
-           + plain.thetaf_sd_rad**2 - float(np.dot(w, (tr.thf - plain.thetaf_rad) ** 2)))
+           + plain.thetaf_sd_rad**2 - float(np.dot(w, (tr.thf - ends) ** 2)))
     assert mixed.thetaf_sd_rad == pytest.approx(np.sqrt(var), rel=1e-6)
     # still rolling: the face nearest each end of roll, never below the last step
     st = tr.at(1.5)
@@ -59,7 +73,6 @@ def test_with_quarter_roll_steps_theta_f_is_a_mixture_of_faces_and_the_end_of_ro
     assert rolling.any() and not (st.phase == REST).any()
     low = quarter * np.floor(float(np.percentile(tr.thf, 50)) / quarter)
     on = predict(p, disc, st, 1.5, R_M, 0.1, 2.0, rate_live=False, face=(low, 1.0))
-    ends = predict(p, disc, st, 1.5, R_M, 0.1, 2.0, rate_live=False)
-    assert ends.thetaf_rad == pytest.approx(float(np.dot(w, tr.thf)), rel=1e-5)
     faces = np.maximum(quarter * np.round(tr.thf / quarter), low)
-    assert on.thetaf_rad == pytest.approx(float(np.dot(w, faces)), rel=1e-4)
+    assert is_weighted_median(on.thetaf_rad, faces, w, rel=1e-9)
+    assert on.thetaf_rad == pytest.approx(quarter * round(on.thetaf_rad / quarter), abs=1e-9)
