@@ -26,8 +26,9 @@ class Tuning:
     rule: of the powers 1, 0.5 and 0.25, the largest, and then of the factors 0.75, 0.875
     and 1 on the scales, the smallest, at which every input kind's median 1-σ coverage of
     df and of θf is at least the nominal 68 % and its lowest (one test's) at least 30 %, with
-    the settling (`settle_sd_rad`, `settle_sd_m`) in the bands. At power 1 the digitised
-    kind's lowest θf band held 27 %; at factor 0.75, 29 %.
+    the settling (`settle_sd_rad`, `settle_sd_m`) in the bands, on the development split
+    and then on the check split (`CHECK_SEEDS`). At power 1 the digitised kind's lowest θf
+    band held 29 %; at factor 0.75 the check split's video θf band 26 %.
 
     Attributes:
         particles: number of weighted parameter sets.
@@ -49,7 +50,7 @@ class Tuning:
             discrepancy are an approximation of a rigid body's roll, and at η = 1 the
             weights follow the roll's short-term structure (its staircase) further than
             where the roll ends warrants: at 1 the digitised kind's lowest θf band holds
-            27 % of the time on the development split, at 0.5 32 % (docs/online.md).
+            29 % of the time on the development split, at 0.5 33 % (docs/online.md).
         prior_widen: f_s, h1/r and h2/r are drawn from the Table 3 sample's posterior
             predictive (`fit.model.priors.predictive_deviates`: a Student t with n − 1
             degrees of freedom, n = 6 tests per surface for f_s, 11 for h1/r, 12 for h2/r),

@@ -104,8 +104,8 @@ def _to_rolling(tr: Trajectories, st: State, d: FloatArray, omega_slow: FloatArr
 
 
 def _weighted_median(values: FloatArray, weights: FloatArray) -> float:
-    """The smallest value at which the weights (summing to 1) of the values at or below it
-    reach half."""
+    """The smallest value at which the weights of the values at or below it reach half of
+    all."""
     order = np.argsort(values)
     cum = np.cumsum(weights[order])
     return float(values[order][min(int(np.searchsorted(cum, 0.5 * cum[-1])), values.size - 1)])
