@@ -8,7 +8,8 @@ For each particle, at time t:
   + r·(ANGLE since the model began to roll) (`fit.online.particles.Particles.distance`);
 - the remaining motion is the model's closed form started from that state: the slow part of
   the roll-rate discrepancy persists (the roll goes on at ω_model + SLOW), the fast part
-  decays with its correlation time; airborne until t1, sliding until v = ω·r, rolling at the
+  decays with its correlation time; airborne until t1, sliding until v = ω·r (where the roll
+  stops first, on at the sliding deceleration until the vehicle stops), rolling at the
   particle's shape q (`fit.online.trajectory`) from the roll rate and its model's deceleration
   D now until the roll rate reaches 0: q·ω/D later, after a roll of q/(q + 1)·ω²/D;
 - so θf = θ̂ + remaining roll ≥ θ̂: never below the angle measured so far; df = d̂ +
@@ -76,7 +77,8 @@ def _to_rolling(tr: Trajectories, st: State, d: FloatArray, omega_slow: FloatArr
                 t_rel: float, r_m: float) -> tuple[FloatArray, Part, Part, Part, Part, Part, Part]:
     """The particles not rolling yet (every other rolls on from its roll rate now): airborne
     to first contact at the model's rates, then sliding until v = ω·r (closing at α1·r +
-    f_s·g > 0 for a valid set), at α1 plus the filtered offset while sliding now. Returns
+    f_s·g > 0 for a valid set), at α1 plus the filtered offset while sliding now; where that
+    stops the roll first, the vehicle slides on at a1 until it stops too. Returns
     the roll rate at the start of the rolling still to come (rad/s; the slow roll rate now
     where rolling), and the time (s), roll (rad) and distance (m) to first contact, then
     sliding (0 where none is left: scalars where no particle has any)."""
@@ -93,13 +95,18 @@ def _to_rolling(tr: Trajectories, st: State, d: FloatArray, omega_slow: FloatArr
     alpha1 = np.where(slide[pre], tr.alpha1[pre] + d[pre, SLOPE], tr.alpha1[pre])
     closing = np.maximum(alpha1 * r_m - a1, 1e-6)
     t = np.maximum(v_pre - w_pre * r_m, 0.0) / closing
-    t = np.where(alpha1 < 0,  # the roll would stop while sliding
-                 np.minimum(t, w_pre / np.maximum(-alpha1, 1e-9)), t)
+    t_stop = np.where(alpha1 < 0, w_pre / np.maximum(-alpha1, 1e-9), np.inf)
+    stops = t_stop < t  # the roll stops while sliding ...
+    t = np.minimum(t, t_stop)
     dt_air[pre], th_air[pre], d_air[pre] = dt, w_pre * dt, v_pre * dt
-    t_sl[pre] = t
     th_sl[pre] = w_pre * t + 0.5 * alpha1 * t**2
     d_sl[pre] = v_pre * t + 0.5 * a1 * t**2
     w2[pre] = w_pre + alpha1 * t
+    # ... and the vehicle slides on at a1 until it stops too
+    v_end = np.where(stops, np.maximum(v_pre + a1 * t, 0.0), 0.0)
+    decel = np.maximum(-a1, 1e-6)
+    t_sl[pre] = t + v_end / decel
+    d_sl[pre] = d_sl[pre] + 0.5 * v_end**2 / decel
     return np.maximum(w2, 0.0), dt_air, th_air, d_air, t_sl, th_sl, d_sl
 
 

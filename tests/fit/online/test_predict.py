@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 from fit.online import Tuning
-from fit.online.discrepancy import Discrepancy
-from fit.online.predict import predict
+from fit.online.discrepancy import DIM, SLOPE, Discrepancy
+from fit.online.predict import _to_rolling, predict
 from fit.online.trajectory import AIRBORNE, REST, ROLLING, SLIDING
 
 from .helpers import R_M, draw
@@ -76,3 +76,21 @@ def test_with_quarter_roll_steps_theta_f_is_a_mixture_of_faces_and_the_end_of_ro
     faces = np.maximum(quarter * np.round(tr.thf / quarter), low)
     assert is_weighted_median(on.thetaf_rad, faces, w, rel=1e-9)
     assert on.thetaf_rad == pytest.approx(quarter * round(on.thetaf_rad / quarter), abs=1e-9)
+
+
+def test_a_vehicle_whose_roll_stops_while_sliding_slides_on_to_rest() -> None:
+    p = draw(400, seed=3)
+    tr = p.traj
+    st = tr.at(0.4)
+    sliding = st.phase == SLIDING
+    assert sliding.sum() > 50
+    # a roll acceleration offset that stops every roll within a few hundredths of a second
+    d = np.zeros((tr.a1.size, DIM))
+    d[:, SLOPE] = -200.0
+    w2, _, _, _, t_sl, _, d_sl = _to_rolling(tr, st, d, st.omega_rad_s, 0.4, R_M)
+    v, a1 = st.v_m_s[sliding], tr.a1[sliding]
+    assert (a1 < 0).all()
+    # from v to rest at a1, whenever the roll stopped on the way
+    assert np.asarray(d_sl)[sliding] == pytest.approx(v**2 / (-2 * a1), rel=1e-9)
+    assert np.asarray(t_sl)[sliding] == pytest.approx(v / -a1, rel=1e-9)
+    assert np.asarray(w2)[sliding] == pytest.approx(0.0, abs=1e-9)
