@@ -23,6 +23,7 @@ import math
 import statistics
 
 import numpy as np
+from scipy.special import ndtr
 
 from fit.errors import OnlineError, SpeedError
 from fit.model import Phase
@@ -35,7 +36,7 @@ from fit.online.estimate import Estimate
 from fit.online.filtering import Filter
 from fit.online.particles import V0, Particles
 from fit.online.phase import PhaseLabel
-from fit.online.predict import predict
+from fit.online.predict import Prediction, predict
 from fit.online.rate_still import RateStillness
 from fit.online.screen import Counters, Screen
 from fit.online.trajectory import State
@@ -77,6 +78,9 @@ class OnlineEstimator:
         self._samples = 0
         self._positions = 0
         self._last_rate_s = -math.inf
+        # the last updates at which the roll rate was over the rest rate with probability
+        # 0.84, 0.5 and 0.16
+        self._moving_s: list[float] | None = None
 
     # ----- what the node and the commands read ---------------------------------------
     @property
@@ -291,6 +295,26 @@ class OnlineEstimator:
         self.estimates.append(est)
         return [est]
 
+    def _rest_time(self, t_s: float, pr: Prediction, phase: Phase) -> tuple[float, float]:
+        """The predicted time of rest and its SD (s, input clock). At rest it is when the
+        vehicle came to rest, as `ingest.events` marks it in a record: the last update at
+        which the filtered roll rate was over the rest rate with probability 0.5 (for its
+        SD), its SD half the time between the last at which it was so with probability 0.84
+        and with 0.16, and the update interval's own (its width over √12); before, the
+        particles' prediction."""
+        assert self.trip_s is not None
+        over = float(ndtr((abs(pr.omega_rad_s) - self.tuning.rest_rate_rad_s)
+                          / max(pr.omega_sd_rad_s, 1e-9)))
+        if self._moving_s is None:
+            self._moving_s = [t_s, t_s, t_s]
+        for i, level in enumerate((0.84, 0.5, 0.16)):
+            if over >= level:
+                self._moving_s[i] = t_s
+        if phase != Phase.REST:
+            return self.trip_s + pr.tf_s, pr.tf_sd_s
+        surely, median, maybe = self._moving_s
+        return median, math.hypot(0.5 * (maybe - surely), self.cfg.update_s / math.sqrt(12))
+
     def _estimate(self, t_s: float, state: State | None = None) -> Estimate:
         """The estimate at update time ``t_s`` (``state``: the model's then, if known)."""
         f = self._f
@@ -320,6 +344,7 @@ class OnlineEstimator:
             probs = (probs[0], probs[1], probs[2], probs[3] + moving,  # rolling (by Phase)
                      probs[4] - moving)  # rest
         phase = self.label.update(t_s, probs, held=pr.phase_probability)
+        tf_s, tf_sd_s = self._rest_time(t_s, pr, phase)
         # until rest is declared, the settling the model does not predict (Tuning.settle_*)
         settle = phase != Phase.REST
         df_sd = math.hypot(pr.df_sd_m, self.tuning.settle_sd_m) if settle else pr.df_sd_m
@@ -330,7 +355,7 @@ class OnlineEstimator:
             contact = self.trip_s + pr.t1_s
         est = Estimate(
             t_s=t_s, phase=phase, df_m=pr.df_m, df_sd_m=df_sd, thetaf_rad=pr.thetaf_rad,
-            thetaf_sd_rad=thetaf_sd, tf_s=self.trip_s + pr.tf_s, tf_sd_s=pr.tf_sd_s,
+            thetaf_sd_rad=thetaf_sd, tf_s=tf_s, tf_sd_s=tf_sd_s,
             speed_m_s=pr.v_m_s, distance_m=pr.d_m, roll_rate_rad_s=pr.omega_rad_s,
             roll_angle_rad=pr.theta_rad, f_s=pr.f_s, h1_m=pr.h1_m, h2_m=pr.h2_m,
             trip_s=self.trip_s, first_contact_s=contact,

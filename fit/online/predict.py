@@ -63,6 +63,7 @@ class Prediction:
     tf_sd_s: float
     theta_rad: float
     omega_rad_s: float
+    omega_sd_rad_s: float
     d_m: float
     v_m_s: float
     f_s: float
@@ -188,6 +189,8 @@ def predict(p: Particles, disc_filter: Discrepancy, st: State, t_rel: float, r_m
                      dist_now, st.v_m_s, nat[:, FS], nat[:, H1], nat[:, H2], tr.t1))
     mean = rows @ w
     spread = ((rows[:3] - mean[:3, None]) ** 2) @ w
+    omega_var = (float(((omega_now - mean[6]) ** 2) @ w) + cov[FAST, FAST]
+                 + 2 * cov[FAST, SLOW] + cov[SLOW, SLOW])
     at_rest = still & ((np.abs(omega_now) < rest_rate_rad_s) if rate_live else True)
     # not at rest: the model's phase now, a particle past its model's rest rolling
     phase = np.where(at_rest, REST, np.minimum(st.phase, ROLLING))
@@ -204,7 +207,8 @@ def predict(p: Particles, disc_filter: Discrepancy, st: State, t_rel: float, r_m
         thetaf_rad=m[0], thetaf_sd_rad=math.sqrt(float(spread[0]) + m[3]),
         df_m=m[1], df_sd_m=math.sqrt(float(spread[1]) + m[4]),
         tf_s=t_rel + m[2], tf_sd_s=math.sqrt(float(spread[2])),
-        theta_rad=m[5], omega_rad_s=m[6], d_m=m[7], v_m_s=m[8],
+        theta_rad=m[5], omega_rad_s=m[6], omega_sd_rad_s=math.sqrt(omega_var), d_m=m[7],
+        v_m_s=m[8],
         f_s=m[9], h1_m=m[10] * r_m, h2_m=m[11] * r_m, t1_s=m[12],
         phase_probability=(0.0, float(probs[1]), float(probs[2]), float(probs[3]),
                            float(probs[4])))

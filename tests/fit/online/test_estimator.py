@@ -114,6 +114,23 @@ def test_at_rest_the_total_roll_is_the_integrated_roll_rate(
         assert e.thetaf_sd_rad <= 0.01 * measured
 
 
+def test_at_rest_the_rest_time_is_when_the_roll_rate_fell_under_the_rest_rate(
+        clean: tuple[OnlineConfig, np.ndarray, np.ndarray, OnlineEstimator]) -> None:
+    # as ingest.events marks rest: the last moment over 10 deg/s (here the last sensor
+    # sample over it, to within two updates of 10 ms), the same at every update at rest,
+    # and at least the 0.5 s hold before rest was declared; before rest, later than now
+    cfg, t, w, ref = clean
+    rest = [e for e in ref.estimates if e.phase == Phase.REST]
+    assert len(rest) > 50
+    last_over = float(t[np.abs(w) >= cfg.tuning.rest_rate_rad_s][-1])
+    assert {e.tf_s for e in rest} == {rest[0].tf_s}
+    assert rest[0].tf_s == pytest.approx(last_over, abs=0.02)
+    assert rest[0].tf_s <= rest[0].t_s - cfg.tuning.rest_hold_s
+    assert all(0.0 < e.tf_sd_s < 0.2 for e in rest)
+    rolling = [e for e in ref.estimates if e.phase == Phase.ROLLING]
+    assert all(e.tf_s >= e.t_s for e in rolling)
+
+
 def test_until_rest_is_declared_the_bands_hold_the_settling(
         clean: tuple[OnlineConfig, np.ndarray, np.ndarray, OnlineEstimator]) -> None:
     # the same run without the settling term: every estimate is the same but for θf's and
