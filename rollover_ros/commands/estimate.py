@@ -182,7 +182,9 @@ def _print_summary(record: Any, estimates: Any, estimator: Any, elapsed: float) 
             print("  " + phase_line(est.t_s - ref, est.phase, est.df_m, est.df_sd_m,
                                     est.thetaf_rad, est.thetaf_sd_rad)
                   + (f"  (P {est.phase_probability[est.phase]:.2f})"
-                     if est.phase != Phase.PRE_TRIP else ""))
+                     if est.phase != Phase.PRE_TRIP else "")
+                  + (f"  still since {est.tf_s - ref:+.2f} ± {est.tf_sd_s:.2f} s"
+                     if est.phase == Phase.REST else ""))
             last_phase = est.phase
     skipped = estimator.counters
     if skipped.total():
@@ -221,6 +223,7 @@ def _json(record: Any, estimates: Any, estimator: Any, elapsed: float, shape: st
         "rolling_shape": shape,
         "phase_changes": changes,
         "last": {"t_s": final.t_s, "df_m": final.df_m, "df_sd_m": final.df_sd_m,
-                 "thetaf_rad": final.thetaf_rad, "thetaf_sd_rad": final.thetaf_sd_rad},
+                 "thetaf_rad": final.thetaf_rad, "thetaf_sd_rad": final.thetaf_sd_rad,
+                 "tf_s": final.tf_s, "tf_sd_s": final.tf_sd_s},
         "measured": {"df_m": record.rest_distance_m, "thetaf_rad": record.total_roll_rad},
         "skipped": {k: v for k, v in vars(estimator.counters).items() if k != "resync"}})

@@ -253,6 +253,10 @@ def test_estimate_takes_the_rolling_shape_asked_for(capsys: pytest.CaptureFixtur
         rolling = next(c for c in data["phase_changes"] if c["phase"] == "rolling")
         then[shape] = rolling["thetaf_rad"] / data["measured"]["thetaf_rad"] - 1
         last[shape] = data["last"]["thetaf_rad"] / data["measured"]["thetaf_rad"] - 1
+        # the rest time: when the roll rate fell under 10 deg/s, not the last update's
+        rest = next(c for c in data["phase_changes"] if c["phase"] == "rest")
+        assert data["last"]["tf_s"] <= rest["t_s"] - 0.5 < data["last"]["t_s"] - 0.5
+        assert 0.0 < data["last"]["tf_sd_s"] < 0.2
     assert abs(then["paper"]) < 0.15 and then["physics"] > then["paper"] + 0.1
     assert abs(last["physics"]) < 0.01 and abs(last["paper"]) < 0.01
     with pytest.raises(SystemExit) as info:  # a shape it does not know: argparse's usage
