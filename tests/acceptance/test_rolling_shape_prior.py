@@ -1,7 +1,7 @@
-"""The rolling shape's prior and the settling after the roll in `fit.online.Tuning` are the
-ones `bench/rolling_shape.py` finds on the physics development split (so a change to the
-physics generator that moves them fails here, and they are recalibrated rather than left
-stale)."""
+"""The rolling shape's prior, the settling after the roll and the share that rests on a face
+in `fit.online.Tuning` are the ones `bench/rolling_shape.py` finds on the physics
+development split (so a change to the physics generator that moves them fails here, and
+they are recalibrated rather than left stale)."""
 
 from __future__ import annotations
 
@@ -15,7 +15,7 @@ from fit.online import Tuning
 ROOT = Path(__file__).resolve().parents[2]
 
 
-def test_the_shape_prior_and_the_settling_are_the_development_splits() -> None:
+def test_the_shape_prior_the_settling_and_the_faces_are_the_development_splits() -> None:
     out = subprocess.run([sys.executable, str(ROOT / "bench" / "rolling_shape.py")],
                          capture_output=True, text=True, check=True, timeout=300).stdout
     found = re.search(r"prior: shape_median = ([0-9.]+), shape_sd_log = ([0-9.]+)", out)
@@ -27,3 +27,6 @@ def test_the_shape_prior_and_the_settling_are_the_development_splits() -> None:
     assert settle is not None, out
     assert float(settle.group(1)) == round(tu.settle_sd_rad, 2)
     assert float(settle.group(2)) == round(tu.settle_sd_m, 2)
+    face = re.search(r"rest_on_face = ([0-9.]+)", out)
+    assert face is not None, out
+    assert float(face.group(1)) == round(tu.rest_on_face, 3)
