@@ -19,7 +19,7 @@ import numpy as np
 
 from fit.online.config import OnlineConfig
 from fit.online.discrepancy import ANGLE_H, RATE_H, Discrepancy, gain_h, position_h
-from fit.online.particles import Particles
+from fit.online.particles import FloatArray, Particles
 from fit.online.trajectory import REST, ROLLING, State, Trajectories
 
 COVERED = 0.85
@@ -100,13 +100,11 @@ class Filter:
         if n > 1 and (samples[-1][0] - samples[0][0]) * n / (n - 1) >= COVERED * interval > 0:
             self.advance(t_s)
             model = (st.theta_rad - p.theta_then) / interval
-            p.reweight(self.disc.update(p.disc, model, y, gain_h(interval), noise),
-                       tu.likelihood_power, tu.update_ess_floor)
+            self._weigh(self.disc.update(p.disc, model, y, gain_h(interval), noise))
         else:
             model = st.omega_rad_s - st.alpha_rad_s2 * (t_s - t)  # the model at the mean time
             self.advance(t)
-            p.reweight(self.disc.update(p.disc, model, y, RATE_H, noise), tu.likelihood_power,
-                       tu.update_ess_floor)
+            self._weigh(self.disc.update(p.disc, model, y, RATE_H, noise))
             self.advance(t_s)
         self._restart_gain(t_s, st)
         filtered = st.omega_rad_s + p.disc @ RATE_H
@@ -148,8 +146,7 @@ class Filter:
             return False
         if stream == "roll_angle":
             p.censored = np.zeros_like(p.censored)  # the next interval
-        p.reweight(self.disc.update(p.disc, model, value, h, noise), tu.likelihood_power,
-                   tu.update_ess_floor)
+        self._weigh(self.disc.update(p.disc, model, value, h, noise))
         self.maybe_resample()
         return True
 
@@ -166,10 +163,14 @@ class Filter:
         p = self.p
         noise = self._angle_noise(float(np.dot(p.weights, st.omega_rad_s + p.disc @ RATE_H)))
         logp, kept = self.disc.truncate(p.disc, st.theta_rad, *span, ANGLE_H, noise)
-        p.reweight(logp - p.censored, self.tuning.likelihood_power,
-                   self.tuning.update_ess_floor)
+        self._weigh(logp - p.censored)
         p.censored = kept
         return self.maybe_resample()
+
+    def _weigh(self, loglik: FloatArray) -> None:
+        """Weigh the particles by a sample's likelihood (logs), tempered as the tuning says
+        (`Tuning.likelihood_power`, `Tuning.update_ess_floor`)."""
+        self.p.reweight(loglik, self.tuning.likelihood_power, self.tuning.update_ess_floor)
 
     def maybe_resample(self) -> bool:
         """Resample if the weights have degenerated; whether it did."""

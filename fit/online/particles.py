@@ -216,7 +216,7 @@ class Particles:
             kept = np.exp(new - top)
             if ess_floor > 0.0 and np.all(np.isfinite(loglik)):
                 target = ess_floor * self.ess()
-                if float(kept.sum() ** 2 / np.dot(kept, kept)) < target:
+                if _ess(kept) < target:
                     power = self._capped_power(loglik, power, target)
                     new = self.logw + power * loglik
                     top = float(np.max(new))
@@ -239,10 +239,9 @@ class Particles:
 
         def ess_at(eta: float) -> float:
             lw = logw + eta * loglik
-            x = np.exp(lw - lw.max())
-            return float(x.sum() ** 2 / np.dot(x, x))
+            return _ess(np.exp(lw - lw.max()))
 
-        lo = power
+        lo = power / 16.0  # ``power`` itself is known to fall short
         while ess_at(lo) < target:
             lo /= 16.0
             if lo < power * 1e-12:
@@ -303,6 +302,11 @@ def trajectories(sol: Solution, x: FloatArray) -> Trajectories:
 def _ordered(sol: Solution) -> npt.NDArray[np.bool_]:
     """Sets whose phases are in order with some sliding (t1 < t2 < tf)."""
     return np.asarray((sol.t2_s > sol.t1_s) & (sol.tf_s > sol.t2_s), dtype=bool)
+
+
+def _ess(unnormalised: FloatArray) -> float:
+    """The effective sample size of weights not yet normalised (positive)."""
+    return float(unnormalised.sum() ** 2 / np.dot(unnormalised, unnormalised))
 
 
 def _prior_draws(n: int, trip: TripPrior, priors: Priors, widen: float,
