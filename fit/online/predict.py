@@ -22,9 +22,10 @@ For each particle, at time t:
 - with quarter-roll steps (and no live roll rate), which cannot tell the angles within a
   quarter roll apart, θf is a mixture: with probability `Tuning.rest_on_face` the face a
   vehicle comes to rest on, else the end of roll. A particle still rolling rests on the
-  face nearest its end of roll (its farthest angle), never below the last step; one at its
-  model's rest, on the last step (had it fallen onto the next face, it would have crossed
-  that step).
+  face of its end of roll (its farthest angle), never below the last step: the expected
+  face given that end's own spread (`expected_face`), the nearest where it is known to
+  well within a quarter roll, the end itself where it is not; one at its model's rest, on
+  the last step (had it fallen onto the next face, it would have crossed that step).
 
 A particle is at rest once its remaining time is 0 and, while a roll rate is being measured,
 its filtered roll rate is below `Tuning.sensor_rest_rate_rad_s`, and otherwise with the
@@ -39,6 +40,7 @@ from dataclasses import dataclass
 
 import numpy as np
 import numpy.typing as npt
+from scipy.special import ndtr
 
 from fit.model import Phase
 from fit.online.angles import QUARTER_RAD
@@ -111,6 +113,30 @@ def _to_rolling(tr: Trajectories, st: State, d: FloatArray, omega_slow: FloatArr
     return np.maximum(w2, 0.0), dt_air, th_air, d_air, t_sl, th_sl, d_sl
 
 
+FACES_ABOUT = 4
+"""`expected_face` sums the faces within this many of the nearest on either side (a numerical
+truncation: beyond 4.5 SDs below a quarter roll's SD)."""
+
+
+def expected_face(end_rad: FloatArray, sd_rad: FloatArray) -> FloatArray:
+    """The expected face (the whole quarter roll nearest) of ends of roll N(``end_rad``,
+    ``sd_rad``²), rad: the faces weighted by their probabilities; the nearest where the SD
+    is 0, the end itself where the SD is a quarter roll or more (the rounding then averages
+    out: its periodic part, (quarter/π)·exp(−2π²·SD²/quarter²) at most, is under 1e−9 of a
+    quarter roll)."""
+    u = end_rad / QUARTER_RAD
+    s = sd_rad / QUARTER_RAD
+    out = u.copy()
+    near = s < 1.0
+    if near.any():
+        un, sn = u[near], np.maximum(s[near], 1e-12)
+        centre = np.round(un)
+        # the face rises by one past each half-quarter between them
+        edges = centre + (np.arange(-FACES_ABOUT, FACES_ABOUT) + 0.5)[:, None]
+        out[near] = centre - FACES_ABOUT + ndtr((un - edges) / sn).sum(axis=0)
+    return np.asarray(QUARTER_RAD * out)
+
+
 def _weighted_median(values: FloatArray, weights: FloatArray) -> float:
     """The smallest value at which the weights of the values at or below it reach half of
     all."""
@@ -176,7 +202,7 @@ def predict(p: Particles, disc_filter: Discrepancy, st: State, t_rel: float, r_m
     var_thetaf = var_theta
     if face is not None:
         last_rad, on_face = face
-        nearest = QUARTER_RAD * np.round(thetaf / QUARTER_RAD)
+        nearest = expected_face(thetaf, np.sqrt(np.maximum(var_theta, 0.0)))
         faces = np.where(still, last_rad, np.maximum(nearest, last_rad))
         # the mixture's mean, and its variance about that within each particle
         var_thetaf = var_theta + on_face * (1.0 - on_face) * (thetaf - faces) ** 2

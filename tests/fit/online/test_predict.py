@@ -2,12 +2,14 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 
 from fit.online import Tuning
 from fit.online.discrepancy import DIM, SLOPE, Discrepancy
-from fit.online.predict import _to_rolling, predict
+from fit.online.predict import _to_rolling, expected_face, predict
 from fit.online.trajectory import AIRBORNE, REST, ROLLING, SLIDING
 
 from .helpers import R_M, draw
@@ -67,15 +69,44 @@ def test_with_quarter_roll_steps_theta_f_is_a_mixture_of_faces_and_the_end_of_ro
            + 0.16 * float(np.dot(w, (tr.thf - last) ** 2))
            + plain.thetaf_sd_rad**2 - float(np.dot(w, (tr.thf - ends) ** 2)))
     assert mixed.thetaf_sd_rad == pytest.approx(np.sqrt(var), rel=1e-6)
-    # still rolling: the face nearest each end of roll, never below the last step
+    # still rolling, with an end of roll each particle knows exactly (no discrepancy): the
+    # face nearest it, never below the last step
     st = tr.at(1.5)
     rolling = st.phase == ROLLING
     assert rolling.any() and not (st.phase == REST).any()
     low = quarter * np.floor(float(np.percentile(tr.thf, 50)) / quarter)
-    on = predict(p, disc, st, 1.5, R_M, 0.1, 2.0, rate_live=False, face=(low, 1.0))
+    exact = Discrepancy(replace(Tuning(), fast_sd_rad_s=0.0, slow_walk_rad_s=0.0,
+                                slope_walk_rad_s2=0.0))
+    on = predict(p, exact, st, 1.5, R_M, 0.1, 2.0, rate_live=False, face=(low, 1.0))
     faces = np.maximum(quarter * np.round(tr.thf / quarter), low)
     assert is_weighted_median(on.thetaf_rad, faces, w, rel=1e-9)
     assert on.thetaf_rad == pytest.approx(quarter * round(on.thetaf_rad / quarter), abs=1e-9)
+    # with the discrepancy's spread of the roll to come, a quarter roll or more: the end
+    # itself, as without faces
+    spread = predict(p, disc, st, 1.5, R_M, 0.1, 2.0, rate_live=False, face=(low, 1.0))
+    unfaced = predict(p, disc, st, 1.5, R_M, 0.1, 2.0, rate_live=False)
+    assert unfaced.thetaf_sd_rad > quarter
+    assert spread.thetaf_rad == pytest.approx(max(unfaced.thetaf_rad, low), rel=1e-9)
+
+
+def test_the_expected_face_goes_from_the_nearest_to_the_end_as_its_spread_grows() -> None:
+    quarter = np.pi / 2
+    ends = quarter * np.array([3.2, 3.49, 3.51, 3.9, -0.3, 12.0])
+    nearest = quarter * np.round(ends / quarter)
+    assert expected_face(ends, np.zeros(6)) == pytest.approx(nearest, abs=1e-9)
+    assert expected_face(ends, np.full(6, quarter)) == pytest.approx(ends, abs=1e-9)
+    assert expected_face(ends, np.full(6, 5 * quarter)) == pytest.approx(ends, abs=1e-9)
+    # in between: the mean of the rounding over the normal, by sampling
+    rng = np.random.default_rng(1)
+    sd = 0.2 * quarter
+    draws = ends[:, None] + sd * rng.standard_normal((6, 200_000))
+    sampled = (quarter * np.round(draws / quarter)).mean(axis=1)
+    assert expected_face(ends, np.full(6, sd)) == pytest.approx(sampled, abs=0.01 * quarter)
+    # half-way between two faces it is half-way too, and it rises with the end
+    assert expected_face(np.array([3.5 * quarter]), np.array([sd]))[0] == pytest.approx(
+        3.5 * quarter, abs=1e-9)
+    grid = quarter * np.linspace(2.0, 4.0, 201)
+    assert (np.diff(expected_face(grid, np.full(201, sd))) > 0).all()
 
 
 def test_a_vehicle_whose_roll_stops_while_sliding_slides_on_to_rest() -> None:
