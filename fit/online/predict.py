@@ -113,27 +113,28 @@ def _to_rolling(tr: Trajectories, st: State, d: FloatArray, omega_slow: FloatArr
     return np.maximum(w2, 0.0), dt_air, th_air, d_air, t_sl, th_sl, d_sl
 
 
-FACES_ABOUT = 4
-"""`expected_face` sums the faces within this many of the nearest on either side (a numerical
-truncation: beyond 4.5 SDs below a quarter roll's SD)."""
+FACES_SDS = 6.0
+"""`expected_face` sums the faces within this many SDs of the end: those further off hold
+under 1e−8 of the probability."""
 
 
 def expected_face(end_rad: FloatArray, sd_rad: FloatArray) -> FloatArray:
     """The expected face (the whole quarter roll nearest) of ends of roll N(``end_rad``,
     ``sd_rad``²), rad: the faces weighted by their probabilities; the nearest where the SD
-    is 0, the end itself where the SD is a quarter roll or more (the rounding then averages
-    out: its periodic part, (quarter/π)·exp(−2π²·SD²/quarter²) at most, is under 1e−9 of a
-    quarter roll)."""
+    is 0, the end itself where the SD is half a quarter roll or more (the rounding then
+    averages out: its periodic part, (quarter/π)·exp(−2π²·SD²/quarter²) at most, is under
+    0.003 of a quarter roll, 0.2°)."""
     u = end_rad / QUARTER_RAD
     s = sd_rad / QUARTER_RAD
     out = u.copy()
-    near = s < 1.0
+    near = s < 0.5
     if near.any():
         un, sn = u[near], np.maximum(s[near], 1e-12)
         centre = np.round(un)
+        about = math.ceil(FACES_SDS * float(sn.max()) + 0.5)
         # the face rises by one past each half-quarter between them
-        edges = centre + (np.arange(-FACES_ABOUT, FACES_ABOUT) + 0.5)[:, None]
-        out[near] = centre - FACES_ABOUT + ndtr((un - edges) / sn).sum(axis=0)
+        edges = centre + (np.arange(-about, about) + 0.5)[:, None]
+        out[near] = centre - about + ndtr((un - edges) / sn).sum(axis=0)
     return np.asarray(QUARTER_RAD * out)
 
 

@@ -94,7 +94,10 @@ def test_the_expected_face_goes_from_the_nearest_to_the_end_as_its_spread_grows(
     ends = quarter * np.array([3.2, 3.49, 3.51, 3.9, -0.3, 12.0])
     nearest = quarter * np.round(ends / quarter)
     assert expected_face(ends, np.zeros(6)) == pytest.approx(nearest, abs=1e-9)
-    assert expected_face(ends, np.full(6, quarter)) == pytest.approx(ends, abs=1e-9)
+    assert expected_face(ends, np.full(6, 0.5 * quarter)) == pytest.approx(ends, abs=1e-9)
+    # just under half a quarter roll the faces' sum is within 0.003 of a quarter of the end
+    assert expected_face(ends, np.full(6, 0.499 * quarter)) == pytest.approx(
+        ends, abs=0.003 * quarter)
     assert expected_face(ends, np.full(6, 5 * quarter)) == pytest.approx(ends, abs=1e-9)
     # in between: the mean of the rounding over the normal, by sampling
     rng = np.random.default_rng(1)
@@ -104,7 +107,7 @@ def test_the_expected_face_goes_from_the_nearest_to_the_end_as_its_spread_grows(
     assert expected_face(ends, np.full(6, sd)) == pytest.approx(sampled, abs=0.01 * quarter)
     # half-way between two faces it is half-way too, and it rises with the end
     assert expected_face(np.array([3.5 * quarter]), np.array([sd]))[0] == pytest.approx(
-        3.5 * quarter, abs=1e-9)
+        3.5 * quarter, abs=1e-8)
     grid = quarter * np.linspace(2.0, 4.0, 201)
     assert (np.diff(expected_face(grid, np.full(201, sd))) > 0).all()
 
