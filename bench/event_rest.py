@@ -16,8 +16,10 @@ from __future__ import annotations
 import argparse
 import statistics
 
+from physics_split import add_arguments, seeds_of
+
 from ingest.events import detect_events
-from ingest.synth.physics_tests import KINDS, SPLITS, physics_record, physics_test
+from ingest.synth.physics_tests import physics_record, physics_test
 
 EARLY_S = 0.2
 """Marked more than this before the true rest is early, s."""
@@ -37,15 +39,9 @@ def marked_less_true(seed: int, kind: str) -> tuple[float | None, str]:
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--split", choices=sorted(SPLITS), default="dev",
-                    help="the physics split (default dev)")
-    ap.add_argument("--kind", choices=KINDS, default="rate",
-                    help="the input kind whose record is read (default rate)")
-    ap.add_argument("--n", type=int, default=None, help="the first N seeds of the split")
+    add_arguments(ap, jobs=False)
     args = ap.parse_args()
-    if args.n is not None and args.n <= 0:
-        ap.error(f"--n {args.n}: must be a positive number of tests")
-    seeds = list(SPLITS[args.split])[:args.n]
+    seeds = seeds_of(ap, args)
     found: list[float] = []
     never = 0
     print("| test | marked − true rest | how |\n|---|---|---|")

@@ -30,12 +30,13 @@ from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
 
 import numpy as np
+from physics_split import add_arguments, seeds_of
 from scipy.special import ndtr
 from scipy.stats import spearmanr
 
 from fit.online import OnlineEstimator
 from ingest.replay import run_record
-from ingest.synth.physics_tests import KINDS, SPLITS, physics_record, physics_test
+from ingest.synth.physics_tests import KINDS, physics_record, physics_test
 
 WITHIN = 0.1
 """The relative error the criterion allows from half-time on."""
@@ -128,13 +129,9 @@ def report(kind: str, split: str, found: list[Miss]) -> str:
 def main() -> None:
     """Print the split's diagnostics."""
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--split", choices=sorted(SPLITS), default="dev",
-                    help="the physics split (default dev)")
-    ap.add_argument("--kind", choices=KINDS, help="one input kind (default: all)")
-    ap.add_argument("--n", type=int, help="the first N seeds of the split")
-    ap.add_argument("--jobs", type=int, default=2, help="processes (default 2)")
+    add_arguments(ap, kind=None)
     args = ap.parse_args()
-    seeds = list(SPLITS[args.split])[: args.n]
+    seeds = seeds_of(ap, args)
     with ProcessPoolExecutor(args.jobs) as pool:
         for kind in [args.kind] if args.kind else KINDS:
             found = list(pool.map(diagnose, [(s, kind) for s in seeds]))

@@ -17,10 +17,11 @@ import argparse
 from concurrent.futures import ProcessPoolExecutor
 
 import numpy as np
+from physics_split import add_arguments, seeds_of
 
 from fit.model import Phase
 from ingest.replay import run_record
-from ingest.synth.physics_tests import KINDS, SPLITS, physics_record, physics_test
+from ingest.synth.physics_tests import physics_record, physics_test
 
 NEAR_S = 0.1
 """A rest time within this of the truth's is counted as near, s."""
@@ -42,14 +43,9 @@ def rest_time_error(seed_kind: tuple[int, str]) -> tuple[float, float] | None:
 def main() -> None:
     """Print the split's summary."""
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--split", choices=sorted(SPLITS), default="dev",
-                    help="the physics split (default dev)")
-    ap.add_argument("--kind", choices=KINDS, default="rate",
-                    help="the input kind (default rate)")
-    ap.add_argument("--n", type=int, help="the first N seeds of the split")
-    ap.add_argument("--jobs", type=int, default=2, help="processes (default 2)")
+    add_arguments(ap)
     args = ap.parse_args()
-    seeds = list(SPLITS[args.split])[: args.n]
+    seeds = seeds_of(ap, args)
     with ProcessPoolExecutor(args.jobs) as pool:
         found = list(pool.map(rest_time_error, [(s, args.kind) for s in seeds]))
     pairs = np.array([f for f in found if f is not None]).reshape(-1, 2)

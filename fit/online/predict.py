@@ -203,8 +203,8 @@ def predict(p: Particles, disc_filter: Discrepancy, st: State, t_rel: float, r_m
     var_thetaf = var_theta
     if face is not None:
         last_rad, on_face = face
-        nearest = expected_face(thetaf, np.sqrt(np.maximum(var_theta, 0.0)))
-        faces = np.where(still, last_rad, np.maximum(nearest, last_rad))
+        expected = expected_face(thetaf, np.sqrt(np.maximum(var_theta, 0.0)))
+        faces = np.where(still, last_rad, np.maximum(expected, last_rad))
         # the mixture's mean, and its variance about that within each particle
         var_thetaf = var_theta + on_face * (1.0 - on_face) * (thetaf - faces) ** 2
         thetaf = thetaf - on_face * (thetaf - faces)

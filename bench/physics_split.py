@@ -1,0 +1,32 @@
+"""The choice of physics tests on the command line, shared by the evaluations that read one
+split of one input kind at a time (`bench/rest_time.py`, `bench/event_rest.py`,
+`bench/misses.py`): ``--split``, ``--kind``, ``--n`` and, where they run tests in parallel,
+``--jobs``."""
+
+from __future__ import annotations
+
+import argparse
+
+from ingest.synth.physics_tests import KINDS, SPLITS
+
+
+def add_arguments(ap: argparse.ArgumentParser, kind: str | None = "rate",
+                  jobs: bool = True) -> None:
+    """Add the split's arguments to ``ap``; ``kind``: the default input kind (None: every
+    kind unless one is named); ``jobs``: also the number of worker processes."""
+    ap.add_argument("--split", choices=sorted(SPLITS), default="dev",
+                    help="the physics split (default dev)")
+    ap.add_argument("--kind", choices=KINDS, default=kind,
+                    help="one input kind (default: all)" if kind is None
+                    else f"the input kind (default {kind})")
+    ap.add_argument("--n", type=int, help="the first N seeds of the split")
+    if jobs:
+        ap.add_argument("--jobs", type=int, default=2, help="processes (default 2)")
+
+
+def seeds_of(ap: argparse.ArgumentParser, args: argparse.Namespace) -> list[int]:
+    """The seeds ``args`` choose; a one-line error through ``ap`` for an ``--n`` that is not
+    a positive number of tests."""
+    if args.n is not None and args.n <= 0:
+        ap.error(f"--n {args.n}: must be a positive number of tests")
+    return list(SPLITS[args.split])[: args.n]
