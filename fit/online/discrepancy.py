@@ -23,6 +23,11 @@ motion plus a discrepancy process, linear and Gaussian (state `DIM` = 8):
   radian it rolls, a constant (prior SD `Tuning.radius_sd_rel` · r): a body that is not a
   cylinder does not roll on like one. DIST gains RADIUS times the roll while rolling.
 
+A particle whose model is at rest has no motion for SLOW and SLOPE to be offsets of: there
+FAST and SLOW relax to 0 as FAST does (ANGLE gaining their integral) and SLOPE is 0, while
+FAST keeps its noise (a vehicle rolling on past every model's rest is still followed). The
+covariance, common to the particles, steps as the two transitions' mixture (`predict`).
+
 The roll-rate samples between two updates are taken together: their mean is the average roll
 rate over the interval, model + GAIN / interval + noise (`gain_h`), which is what a 1 kHz
 sensor's samples say (their integral is the roll angle, exactly as the data integrate it).
@@ -52,13 +57,14 @@ import math
 
 import numpy as np
 import numpy.typing as npt
-from scipy.special import ndtr
+from scipy.special import log_ndtr
 
 from fit.online.config import Tuning
 
 FloatArray = npt.NDArray[np.float64]
+BoolArray = npt.NDArray[np.bool_]
 
-SQRT_2PI = math.sqrt(2 * math.pi)
+LOG_SQRT_2PI = 0.5 * math.log(2 * math.pi)
 DIM = 8
 FAST, SLOW, SLOPE, ANGLE, DIST, GAIN, OFFSET, RADIUS = range(DIM)
 RATE_H: FloatArray = np.array([1.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0])
@@ -87,14 +93,23 @@ def _conditioned(P: FloatArray, K: FloatArray, H: FloatArray, noise_var: float) 
     return np.asarray(IKH @ P @ IKH.T + (K[:, None] * K) * noise_var)
 
 
-def _interval(bounds: FloatArray, mu: FloatArray, s: float
-              ) -> tuple[FloatArray, FloatArray, FloatArray]:
-    """Of normals N(``mu``, ``s``²) and the interval ``bounds`` ([[lower], [upper]]): the
-    probability inside it (at least 1e-300), the standard normal density at its lower and
-    upper ends ([[lower], [upper]]), and those ends standardised (likewise)."""
-    z = (bounds - mu) / s
-    cdf = ndtr(z)
-    return np.maximum(cdf[1] - cdf[0], 1e-300), np.exp(-0.5 * z * z) / SQRT_2PI, z
+def _truncated(bounds: FloatArray, mu: FloatArray, s: float
+               ) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """Of normals N(``mu``, ``s``²) truncated to the interval ``bounds`` ([[lower],
+    [upper]]): the log probability inside it, the mean's shift in SDs, and the variance's
+    factor (0–1). Computed from the tail the interval lies in (`log_ndtr`), so that a
+    mean tens of SDs outside the interval has them too (the shift then tends to the
+    nearer end's distance, the factor to 0)."""
+    a, b = (bounds - mu) / s
+    upper_tail = a > 0  # by symmetry, as the lower tail's [−b, −a]
+    lo = log_ndtr(np.where(upper_tail, -b, a))
+    hi = log_ndtr(np.where(upper_tail, -a, b))
+    log_inside = hi + np.log1p(-np.exp(lo - hi))
+    ra = np.exp(-0.5 * a * a - LOG_SQRT_2PI - log_inside)  # density at a over the mass
+    rb = np.exp(-0.5 * b * b - LOG_SQRT_2PI - log_inside)
+    shift = ra - rb
+    factor = np.clip(1.0 + a * ra - b * rb - shift * shift, 0.0, 1.0)
+    return log_inside, shift, factor
 
 
 class Discrepancy:
@@ -114,34 +129,54 @@ class Discrepancy:
         censoring starts from: that the next quarter-roll step has not come by now implies it
         had not come at the earlier updates (the roll goes forward), so each censoring
         replaces the last instead of compounding it. None until the first: it is `P`."""
-        self._steps: dict[float, tuple[FloatArray, FloatArray]] = {}
+        self._steps: dict[float, tuple[FloatArray, FloatArray, FloatArray, FloatArray]] = {}
 
-    def predict(self, disc: FloatArray, dt: float, moving: float, rolled_rad: float = 0.0
-                ) -> FloatArray:
-        """Move the particles' means and the covariance ``dt`` s on, for ``moving`` of which
-        (0–1) the vehicle moves and over which it rolls ``rolled_rad`` (rad, while rolling:
-        DIST gains RADIUS times it); returns the means."""
+    def predict(self, disc: FloatArray, dt: float, moving: float, rolled_rad: float = 0.0, *,
+                free: FloatArray | None = None, still: BoolArray | None = None,
+                weights: FloatArray | None = None) -> None:
+        """Move the particles' means ``disc`` (in place; and ``free``, their means without the
+        censoring, where kept) and the covariances ``dt`` s on, for ``moving`` of which (0–1)
+        the vehicle moves and over which it rolls ``rolled_rad`` (rad, while rolling: DIST
+        gains RADIUS times it). The particles ``still`` (their model at rest) move as one at
+        rest does (`_step`); the covariance, common to all, becomes the mixture of the two
+        transitions' by the particles' ``weights`` (an assumed-density step)."""
         if dt <= 0:
-            return disc
+            return
         key = round(dt, 7)
         if key not in self._steps:
             if len(self._steps) > 1000:
                 self._steps.clear()
             self._steps[key] = self._step(dt)
-        F, Q = self._steps[key]
+        F, Q, R, walks = self._steps[key]
         if rolled_rad:
             F = F.copy()
             F[DIST, RADIUS] = rolled_rad
+        rest = still if still is not None and weights is not None and still.any() else None
+        at_rest = 0.0 if rest is None or weights is None else float(np.dot(weights, rest))
         walk = self.dist_q * dt * moving
-        self.P = F @ self.P @ F.T + Q
-        self.P[DIST, DIST] += walk
-        if self.P_free is not None:
-            self.P_free = F @ self.P_free @ F.T + Q
-            self.P_free[DIST, DIST] += walk
-        return disc @ F.T
 
-    def _step(self, dt: float) -> tuple[FloatArray, FloatArray]:
-        """The transition and process noise over ``dt`` (DIST's is the caller's)."""
+        def moved(P: FloatArray) -> FloatArray:
+            out = F @ P @ F.T + Q
+            if at_rest > 0.0:
+                out = (1.0 - at_rest) * out + at_rest * (R @ P @ R.T + Q - walks)
+            out[DIST, DIST] += walk
+            return np.asarray(out)
+
+        self.P = moved(self.P)
+        if self.P_free is not None:
+            self.P_free = moved(self.P_free)
+        for means in (disc, free):
+            if means is not None:
+                resting = None if rest is None else means[rest] @ R.T
+                means[:] = means @ F.T
+                if rest is not None and resting is not None:
+                    means[rest] = resting
+
+    def _step(self, dt: float) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
+        """Over ``dt``: the transition and process noise of a particle whose model moves
+        (DIST's noise is the caller's), the transition of one whose model is at rest, and the
+        part of the process noise that a particle at rest does not
+        have (SLOW's and SLOPE's random walks)."""
         tau = self.tau
         phi = math.exp(-dt / tau)
         decay = -math.expm1(-dt / tau)  # 1 − φ
@@ -160,13 +195,22 @@ class Discrepancy:
         # white noise on SLOPE (and on SLOW) through the chain SLOPE → SLOW → ANGLE
         qa, qs = self.slope_q, self.slow_q
         chain = (ANGLE, SLOW, SLOPE)
+        walks = np.zeros((DIM, DIM))
         block = qa * np.array([[dt**5 / 20, dt**4 / 8, dt**3 / 6], [dt**4 / 8, dt**3 / 3,
                                dt**2 / 2], [dt**3 / 6, dt**2 / 2, dt]])
         block[:2, :2] += qs * np.array([[dt**3 / 3, dt**2 / 2], [dt**2 / 2, dt]])
-        Q[np.ix_(chain, chain)] += block
-        Q[GAIN] = Q[ANGLE]
-        Q[:, GAIN] = Q[:, ANGLE]
-        return F, Q
+        walks[np.ix_(chain, chain)] = block
+        Q += walks
+        for M in (Q, walks):
+            M[GAIN] = M[ANGLE]
+            M[:, GAIN] = M[:, ANGLE]
+        # at its model's rest: the roll-rate discrepancy (FAST and SLOW) relaxes as FAST does,
+        # the angle gaining its integral; SLOPE, a deceleration of a motion that has ended, is 0
+        R = np.eye(DIM)
+        R[FAST, FAST] = R[SLOW, SLOW] = phi
+        R[SLOPE, SLOPE] = 0.0
+        R[ANGLE, FAST] = R[ANGLE, SLOW] = R[GAIN, FAST] = R[GAIN, SLOW] = tau * decay
+        return F, Q, R, walks
 
     def start(self, offset_sd_rad: float, radius_sd_m: float) -> None:
         """At roll initiation: the prior SDs of the roll angle then (rad, OFFSET's) and of
@@ -176,9 +220,11 @@ class Discrepancy:
             self.P[:, i] = 0.0
             self.P[i, i] = sd**2
 
-    def restart_gain(self, disc: FloatArray) -> None:
-        """At an update: GAIN counts from 0 again (means, in place, and covariance)."""
+    def restart_gain(self, disc: FloatArray, free: FloatArray | None = None) -> None:
+        """At an update: GAIN counts from 0 again (means, in place, and covariances)."""
         disc[:, GAIN] = 0.0
+        if free is not None:
+            free[:, GAIN] = 0.0
         for P in (self.P, self.P_free):
             if P is not None:
                 P[GAIN, :] = 0.0
@@ -189,9 +235,10 @@ class Discrepancy:
         return float(H @ self.P @ H) + noise_var
 
     def update(self, disc: FloatArray, model_value: FloatArray, y: float, H: FloatArray,
-               noise_var: float) -> FloatArray:
+               noise_var: float, free: FloatArray | None = None) -> FloatArray:
         """Condition on a sample ``y`` (model part ``model_value`` per particle): updates the
-        means in place and the covariance; returns each particle's log predictive density."""
+        means in place (and the means without the censoring, ``free``, where kept) and the
+        covariances; returns each particle's log predictive density."""
         S = self.innovation_var(H, noise_var)
         K = self.P @ H / S
         innov = y - (model_value + disc @ H)
@@ -200,42 +247,35 @@ class Discrepancy:
         if self.P_free is not None:
             K_free = self.P_free @ H / (float(H @ self.P_free @ H) + noise_var)
             self.P_free = _conditioned(self.P_free, K_free, H, noise_var)
+            if free is not None:
+                free += (y - (model_value + free @ H))[:, None] * K_free
         return np.asarray(-0.5 * innov * innov / S - 0.5 * math.log(2 * math.pi * S))
 
-    def truncate(self, disc: FloatArray, model_value: FloatArray, lower: float, upper: float,
-                 H: FloatArray, noise_var: float) -> tuple[FloatArray, FloatArray]:
+    def truncate(self, disc: FloatArray, free: FloatArray, model_value: FloatArray,
+                 lower: float, upper: float, H: FloatArray, noise_var: float) -> FloatArray:
         """Condition on a sample seen through ``H`` lying in [``lower``, ``upper``] (a censored
-        observation: past the last quarter-roll step, the next not yet reached): each
-        particle's mean moves to its truncated normal's mean along the gain; the covariance is
-        the one without censoring (`P_free`) shrunk by the particles' mean variance factor of
-        the interval (an assumed-density step). Returns each particle's log probability of
-        the interval before the step, and after it (what the Gaussian now kept inside it: the
-        next censoring's probability is weighed against that, so that a particle is
-        penalised for the probability it loses by moving toward the next step, not again for
-        the tail the Gaussian leaves outside)."""
-        S = self.innovation_var(H, noise_var)
-        s = math.sqrt(S)
-        mu = model_value + disc @ H
-        bounds = np.array([[lower], [upper]])
-        mass, (pa, pb), _ = _interval(bounds, mu, s)
-        K = self.P @ H / S
-        disc += np.outer(s * (pa - pb) / mass, K)
+        observation: past the last quarter-roll step, the next not yet reached). That the
+        next step has not come by now implies it had not come at the earlier updates (the
+        roll goes forward), so each censoring replaces the last rather than adding to it: it
+        starts from the filter without censoring, the means ``free`` and `P_free` (which the
+        other samples condition as they do the censored ones). Each particle's mean
+        (``disc``, in place) is its truncated normal's along the gain; the covariance is
+        `P_free` shrunk by the particles' mean variance factor of the interval (an
+        assumed-density step). Returns each particle's log probability of the interval:
+        the censoring's whole likelihood, of which the caller weighs what is new since the
+        last censoring of the same interval."""
         if self.P_free is None:
             self.P_free = self.P.copy()
         S_free = float(H @ self.P_free @ H) + noise_var
         s_free = math.sqrt(S_free)
-        inside, (pa, pb), (a, b) = _interval(bounds, mu, s_free)
-        factor = np.minimum(np.maximum(1 + (a * pa - b * pb) / inside
-                                       - ((pa - pb) / inside) ** 2, 0.0), 1.0)
+        mu = model_value + free @ H
+        log_inside, shift, factor = _truncated(np.array([[lower], [upper]]), mu, s_free)
         K_free = self.P_free @ H / S_free
+        disc[:] = free + np.outer(s_free * shift, K_free)
         self.P = self.P_free - np.outer(K_free, K_free) * S_free * (1.0 - float(factor.mean()))
-        s_after = math.sqrt(self.innovation_var(H, noise_var))
-        mu = model_value + disc @ H
-        cdf = ndtr((bounds - mu) / s_after)
-        kept = cdf[1] - cdf[0]
-        return np.asarray(np.log(mass)), np.log(np.maximum(kept, 1e-300))
+        return np.asarray(log_inside)
 
-    def future(self, disc: FloatArray, horizon_s: FloatArray
+    def future(self, disc: FloatArray, horizon_s: FloatArray, still: BoolArray | None = None
                ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray, FloatArray]:
         """What the discrepancy adds to the roll over each particle's remaining time
         ``horizon_s``: the expected extra roll from the fast part (its decay), and the
@@ -243,25 +283,31 @@ class Discrepancy:
         of FAST, SLOW (which the remaining roll follows for the horizon) and ANGLE carried
         through, and the integral of the noise still to come (the AR(1), and the random walks
         of SLOW and SLOPE); and the covariances of DIST (m·rad) and of RADIUS (m) with the
-        total roll. SLOPE's own uncertainty acts through the deceleration and is the caller's
-        (`fit.online.predict`)."""
+        total roll. The particles ``still`` (their model at rest) roll on by FAST and SLOW's
+        relaxation, τ times the two (`predict`), with no noise to come. SLOPE's own
+        uncertainty acts through the deceleration and is the caller's (`fit.online.predict`)."""
         T = np.maximum(horizon_s, 0.0)
         e = np.exp(-T / self.tau)
-        decay = self.tau * (1 - e)
-        extra = decay * disc[:, FAST]
-        P = self.P  # g·P·g, g = (decay, T, 0, [1, 0, 0, 1]) (FAST, SLOW, SLOPE, [ANGLE, ...])
-        now = P[ANGLE] + P[OFFSET]  # the total angle now with each component
         tau2 = self.tau**2
-        # the increment's variance: today's FAST and SLOW carried through, and the noise to
-        # come (the AR(1)'s, fast_var·τ²·(2T/τ − 3 + 4e − e²); the random walks' of SLOW,
-        # slow_q·T³/3, and of SLOPE, slope_q·T⁵/20), in Horner form in decay and in T
-        var_inc = (decay * (decay * P[FAST, FAST] + 2 * T * P[FAST, SLOW])
-                   + T * (T * (P[SLOW, SLOW] + T * (self.slow_q / 3
-                                                   + T * T * (self.slope_q / 20))))
-                   + self.fast_var * tau2 * (2 * T / self.tau - 3 + e * (4 - e)))
-        var_total = var_inc + (now[ANGLE] + now[OFFSET]) + 2 * (decay * now[FAST]
-                                                                 + T * now[SLOW])
-        cov_dist = now[DIST] + decay * P[DIST, FAST] + T * P[DIST, SLOW]
-        cov_radius = now[RADIUS] + decay * P[RADIUS, FAST] + T * P[RADIUS, SLOW]
-        return (np.asarray(extra), np.asarray(var_total), np.asarray(var_inc), cov_dist,
-                np.asarray(cov_radius))
+        # g·P·g, g = (g_fast, g_slow, 0, [1, 0, 0, 1]) (FAST, SLOW, SLOPE, [ANGLE, ...]);
+        # the noise to come: the AR(1)'s, fast_var·τ²·(2T/τ − 3 + 4e − e²), and the random
+        # walks' of SLOW, slow_q·T³/3, and of SLOPE, slope_q·T⁵/20
+        g_fast, g_slow = self.tau * (1 - e), T
+        noise = (T * T * T * (self.slow_q / 3 + T * T * (self.slope_q / 20))
+                 + self.fast_var * tau2 * (2 * T / self.tau - 3 + e * (4 - e)))
+        extra = g_fast * disc[:, FAST]
+        if still is not None and still.any():
+            g_fast = np.where(still, self.tau, g_fast)
+            g_slow = np.where(still, self.tau, g_slow)
+            noise = np.where(still, 0.0, noise)
+            extra = np.where(still, self.tau * (disc[:, FAST] + disc[:, SLOW]), extra)
+        P = self.P
+        now = P[ANGLE] + P[OFFSET]  # the total angle now with each component
+        var_inc = (g_fast * (g_fast * P[FAST, FAST] + 2 * g_slow * P[FAST, SLOW])
+                   + g_slow * g_slow * P[SLOW, SLOW] + noise)
+        var_total = var_inc + (now[ANGLE] + now[OFFSET]) + 2 * (g_fast * now[FAST]
+                                                                 + g_slow * now[SLOW])
+        cov_dist = now[DIST] + g_fast * P[DIST, FAST] + g_slow * P[DIST, SLOW]
+        cov_radius = now[RADIUS] + g_fast * P[RADIUS, FAST] + g_slow * P[RADIUS, SLOW]
+        return (np.asarray(extra), np.asarray(var_total), np.asarray(var_inc),
+                np.asarray(cov_dist), np.asarray(cov_radius))

@@ -55,11 +55,15 @@ class Filter:
     def advance(self, t_s: float) -> None:
         """Move the discrepancy on to ``t_s``: the vehicle moves with the probability that
         the model is not at rest, and rolls at the filtered roll rate of the particles
-        rolling, at the latest state evaluated (at most one update old)."""
+        rolling, and the particles whose model is at rest move as such, all at the latest
+        state evaluated (at most one update old)."""
         if t_s > self._t_state:
             dt = t_s - self._t_state
-            self.p.disc = self.disc.predict(self.p.disc, dt, self._moving,
-                                            self._rolling_rad_s * dt)
+            p, last = self.p, self._state
+            # resampled since the last state: the particles are others
+            st = last[2] if last is not None and last[1] is p.traj else self.at(self._t_state)
+            self.disc.predict(p.disc, dt, self._moving, self._rolling_rad_s * dt,
+                              free=p.disc_free, still=st.phase == REST, weights=p.weights)
             self._t_state = t_s
 
     def at(self, t_s: float) -> State:
@@ -100,11 +104,12 @@ class Filter:
         if n > 1 and (samples[-1][0] - samples[0][0]) * n / (n - 1) >= COVERED * interval > 0:
             self.advance(t_s)
             model = (st.theta_rad - p.theta_then) / interval
-            self._weigh(self.disc.update(p.disc, model, y, gain_h(interval), noise))
+            self._weigh(self.disc.update(p.disc, model, y, gain_h(interval), noise,
+                                          p.disc_free))
         else:
             model = st.omega_rad_s - st.alpha_rad_s2 * (t_s - t)  # the model at the mean time
             self.advance(t)
-            self._weigh(self.disc.update(p.disc, model, y, RATE_H, noise))
+            self._weigh(self.disc.update(p.disc, model, y, RATE_H, noise, p.disc_free))
             self.advance(t_s)
         self._restart_gain(t_s, st)
         filtered = st.omega_rad_s + p.disc @ RATE_H
@@ -117,7 +122,7 @@ class Filter:
 
     def _restart_gain(self, t_s: float, st: State) -> None:
         """At the update ``t_s`` (the model's ``st``): GAIN counts from here."""
-        self.disc.restart_gain(self.p.disc)
+        self.disc.restart_gain(self.p.disc, self.p.disc_free)
         self.p.theta_then = st.theta_rad.copy()
         self._then_s = t_s
 
@@ -146,7 +151,7 @@ class Filter:
             return False
         if stream == "roll_angle":
             p.censored = np.zeros_like(p.censored)  # the next interval
-        self._weigh(self.disc.update(p.disc, model, value, h, noise))
+        self._weigh(self.disc.update(p.disc, model, value, h, noise, p.disc_free))
         self.maybe_resample()
         return True
 
@@ -162,9 +167,11 @@ class Filter:
         were resampled."""
         p = self.p
         noise = self._angle_noise(float(np.dot(p.weights, st.omega_rad_s + p.disc @ RATE_H)))
-        logp, kept = self.disc.truncate(p.disc, st.theta_rad, *span, ANGLE_H, noise)
+        if p.disc_free is None:
+            p.disc_free = p.disc.copy()
+        logp = self.disc.truncate(p.disc, p.disc_free, st.theta_rad, *span, ANGLE_H, noise)
         self._weigh(logp - p.censored)
-        p.censored = kept
+        p.censored = logp
         return self.maybe_resample()
 
     def _weigh(self, loglik: FloatArray) -> None:

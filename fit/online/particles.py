@@ -82,9 +82,11 @@ class Particles:
             the angle discrepancy since then (`distance`).
         theta_then: each particle's model roll angle at the last update, rad (GAIN counts the
             angle discrepancy gained since, `fit.online.discrepancy`).
-        censored: each particle's log probability of the quarter-roll interval it was last
-            censored to, after that step (`fit.online.discrepancy.Discrepancy.truncate`; 0
-            after a roll angle: a new interval).
+        censored: each particle's log probability of the quarter-roll interval at its last
+            censoring (`fit.online.discrepancy.Discrepancy.truncate`: that censoring's whole
+            likelihood; 0 after a roll angle, a new interval).
+        disc_free: the discrepancy's mean per particle without the quarter-roll censoring,
+            which each censoring starts from (None until the first).
         traj: each particle's closed form.
         log_evidence: the log marginal likelihood of the data so far (nats): the sum over
             reweightings of the log of the likelihood's weighted mean. How well the model
@@ -103,6 +105,7 @@ class Particles:
         self.disc = np.zeros((x.shape[0], disc_dim))
         self.angle0 = np.zeros(x.shape[0])
         self.censored = np.zeros(x.shape[0])
+        self.disc_free: FloatArray | None = None
         self.traj = trajectories(self._solve(x)[0], x)
         self.theta_then = self.traj.at(0.0).theta_rad.copy()
 
@@ -222,9 +225,10 @@ class Particles:
                     top = float(np.max(new))
                     kept = np.exp(new - top)
             before = self._log_total if self._w is not None else float(logsumexp(self.logw))
-            if power != 1.0:
-                peak = float(np.max(loglik))
-                gained = peak + math.log(float(np.dot(self.weights, np.exp(loglik - peak))))
+            if power != 1.0:  # the log of the likelihood's weighted mean, untempered
+                both = self.logw + loglik
+                peak = float(np.max(both))  # its term is 1: the sum is never 0
+                gained = peak + math.log(float(np.sum(np.exp(both - peak)))) - before
             self.logw = new - top
             self._set_weights(kept, 0.0)
             self.log_evidence += top + self._log_total - before if power == 1.0 else gained
@@ -282,12 +286,14 @@ class Particles:
         self.traj = trajectories(sol, x)
         after = self.traj.at(t_rel)
         after_then = after.theta_rad if then_rel is None else self.traj.at(then_rel).theta_rad
-        disc = disc.copy()
-        disc[:, SLOW] += now.omega_rad_s[idx] - after.omega_rad_s
-        disc[:, ANGLE] += now.theta_rad[idx] - after.theta_rad
-        disc[:, DIST] += now.d_m[idx] - after.d_m  # and ANGLE − angle0 as it was
-        disc[:, GAIN] += (now.theta_rad[idx] - after.theta_rad) - (then[idx] - after_then)
-        self.x, self.disc = x, disc
+        moved_by = np.zeros_like(disc)
+        moved_by[:, SLOW] = now.omega_rad_s[idx] - after.omega_rad_s
+        moved_by[:, ANGLE] = now.theta_rad[idx] - after.theta_rad
+        moved_by[:, DIST] = now.d_m[idx] - after.d_m  # and ANGLE − angle0 as it was
+        moved_by[:, GAIN] = (now.theta_rad[idx] - after.theta_rad) - (then[idx] - after_then)
+        self.x, self.disc = x, disc + moved_by
+        if self.disc_free is not None:
+            self.disc_free = self.disc_free[idx] + moved_by
         self.angle0 = self.angle0[idx] + now.theta_rad[idx] - after.theta_rad
         self.theta_then = np.array(after_then, dtype=float)
         self.censored = self.censored[idx]

@@ -11,7 +11,9 @@ For each particle, at time t:
   decays with its correlation time; airborne until t1, sliding until v = ω·r (where the roll
   stops first, on at the sliding deceleration until the vehicle stops), rolling at the
   particle's shape q (`fit.online.trajectory`) from the roll rate and its model's deceleration
-  D now until the roll rate reaches 0: q·ω/D later, after a roll of q/(q + 1)·ω²/D;
+  D now until the roll rate reaches 0: q·ω/D later, after a roll of q/(q + 1)·ω²/D. A
+  particle whose model is at rest rolls on only by its roll-rate discrepancy's relaxation,
+  τ·(FAST + SLOW) (`fit.online.discrepancy`);
 - so θf = θ̂ + remaining roll ≥ θ̂: never below the angle measured so far; df = d̂ +
   remaining distance (the rolling part of it r + RADIUS per radian); tf = t + remaining
   time;
@@ -160,7 +162,9 @@ def predict(p: Particles, disc_filter: Discrepancy, st: State, t_rel: float, r_m
     w = p.weights
     theta_now = st.theta_rad + d[:, ANGLE] + d[:, OFFSET]
     omega_now = st.omega_rad_s + d[:, FAST] + d[:, SLOW]
-    omega_slow = np.maximum(st.omega_rad_s + d[:, SLOW], 0.0)
+    # a particle at its model's rest rolls on only by its discrepancy's relaxation (`future`)
+    model_rest = st.phase == REST
+    omega_slow = np.where(model_rest, 0.0, np.maximum(st.omega_rad_s + d[:, SLOW], 0.0))
     dist_now = p.distance(st, r_m)
     sliding = st.phase < ROLLING  # airborne or sliding
     w2, dt_air, th_air, d_air, t_sl, th_sl, d_sl = _to_rolling(tr, st, d, omega_slow, t_rel,
@@ -171,7 +175,7 @@ def predict(p: Particles, disc_filter: Discrepancy, st: State, t_rel: float, r_m
     # remaining roll at the offset ± its SD (bounded the same way)
     own = np.maximum(np.where(st.phase == ROLLING, -st.alpha_rad_s2, -tr.decel_peak), 1e-6)
     bound = np.log(decel_factor)
-    slope_sd = np.sqrt(disc_filter.P[SLOPE, SLOPE])
+    slope_sd = math.sqrt(max(float(disc_filter.P[SLOPE, SLOPE]), 0.0))  # 0 at rest
 
     # at the offset, the offset − its SD, the offset + its SD (rows)
     offsets = d[:, SLOPE] + np.array([[0.0], [-slope_sd], [slope_sd]])
@@ -186,7 +190,8 @@ def predict(p: Particles, disc_filter: Discrepancy, st: State, t_rel: float, r_m
     th_roll = per_decel / decel
     var_slope = (0.5 * per_decel * (1 / decels[1] - 1 / decels[2])) ** 2
     remaining_s = dt_air + t_sl + t_roll
-    extra, var_theta, _, cov_dist, cov_radius = disc_filter.future(d, remaining_s)
+    extra, var_theta, _, cov_dist, cov_radius = disc_filter.future(d, remaining_s,
+                                                                   model_rest)
     var_theta = var_theta + var_slope
     extra = np.maximum(extra, -(th_air + th_sl + th_roll))
     roll_left = th_air + th_sl + th_roll + extra
@@ -199,7 +204,7 @@ def predict(p: Particles, disc_filter: Discrepancy, st: State, t_rel: float, r_m
     var_df = (cov[DIST, DIST] + 2 * r_m * cov_dist + r_m**2 * var_theta
               + disc_filter.dist_q * remaining_s + rolling_left**2 * cov[RADIUS, RADIUS]
               + 2 * rolling_left * (cov[RADIUS, DIST] + r_m * cov_radius))
-    still = (remaining_s <= 0.0) | (st.phase == REST)
+    still = (remaining_s <= 0.0) | model_rest
     var_thetaf = var_theta
     if face is not None:
         last_rad, on_face = face

@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 from scipy.linalg import expm
-from scipy.stats import norm
+from scipy.stats import norm, truncnorm
 
 from fit.online.config import Tuning
 from fit.online.discrepancy import (
@@ -33,7 +33,7 @@ def test_the_fast_part_is_an_ar1_with_its_stationary_variance() -> None:
     f = Discrepancy(tu)
     disc = np.full((1, DIM), 0.0)
     disc[0, FAST] = 1.0
-    disc = f.predict(disc, tu.fast_tau_s, 0.0)
+    f.predict(disc, tu.fast_tau_s, 0.0)
     assert disc[0, FAST] == pytest.approx(math.exp(-1.0))
     for _ in range(200):
         f.predict(disc, 0.05, 0.0)
@@ -65,20 +65,37 @@ def test_truncation_moves_the_mean_into_the_interval() -> None:
     disc = np.zeros((2, DIM))
     model = np.array([10.0, 11.0])  # one particle inside [10, 10.5], one above it
     S = f.innovation_var(ANGLE_H, noise)
-    logp, kept = f.truncate(disc, model, 10.0, 10.5, ANGLE_H, noise)
+    logp = f.truncate(disc, disc.copy(), model, 10.0, 10.5, ANGLE_H, noise)
     s = math.sqrt(S)
-    assert logp == pytest.approx(np.log(norm.cdf((10.5 - model) / s)
-                                        - norm.cdf((10.0 - model) / s)))
+    a, b = (10.0 - model) / s, (10.5 - model) / s
+    assert logp == pytest.approx(np.log(norm.cdf(b) - norm.cdf(a)))
+    # each mean is its truncated normal's, along the gain
+    assert f.P_free is not None
+    K = f.P_free @ ANGLE_H / S
     after = model + disc[:, ANGLE]
+    assert after == pytest.approx(model + s * truncnorm.mean(a, b) * K[ANGLE])
     assert 10.0 < after[0] < 10.5 and after[1] < 11.0
-    S_after = f.innovation_var(ANGLE_H, noise)
-    assert S_after < S
-    # what the Gaussian after the step keeps inside the interval: the baseline the next
-    # censoring's probability is measured against (its weight is the change since)
-    s_after = math.sqrt(S_after)
-    assert kept == pytest.approx(np.log(norm.cdf((10.5 - after) / s_after)
-                                        - norm.cdf((10.0 - after) / s_after)))
-    assert np.all(kept > logp) and np.all(kept < 0)
+    assert f.innovation_var(ANGLE_H, noise) < S
+
+
+def test_truncation_far_outside_the_interval_stays_finite() -> None:
+    # particles whose angle is 40 or 500 SDs from the interval: the truncated normal's
+    # moments from the tail (the probability itself underflows a double)
+    f = Discrepancy(Tuning())
+    f.predict(np.zeros((1, DIM)), 1.0, 0.0)
+    s = math.sqrt(f.innovation_var(ANGLE_H, 0.0))  # no reading error: the gain is 1
+    model = 10.25 + s * np.array([0.0, 40.0, -40.0, -500.0])
+    disc = np.zeros((4, DIM))
+    logp = f.truncate(disc, disc.copy(), model, 10.0, 10.5, ANGLE_H, 0.0)
+    a, b = (10.0 - model) / s, (10.5 - model) / s
+    assert np.all(np.isfinite(logp)) and np.all(np.isfinite(disc)) and np.all(np.isfinite(f.P))
+    assert logp[1] == pytest.approx(norm.logcdf(b[1]) + math.log1p(
+        -math.exp(norm.logcdf(a[1]) - norm.logcdf(b[1]))), rel=1e-9)
+    assert logp[3] == pytest.approx(norm.logsf(a[3]) + math.log1p(
+        -math.exp(norm.logsf(b[3]) - norm.logsf(a[3]))), rel=1e-9)
+    with np.errstate(invalid="ignore"):  # scipy's skewness, which is not used, at 500 SDs
+        mean = truncnorm.mean(a, b)
+    assert disc[:, ANGLE] == pytest.approx(s * mean, rel=1e-6)
 
 
 def test_the_future_roll_variance_grows_with_the_time_left() -> None:
@@ -90,6 +107,21 @@ def test_the_future_roll_variance_grows_with_the_time_left() -> None:
     assert var_inc[0] == pytest.approx(0.0, abs=1e-12)
     assert var_total[0] == pytest.approx(f.P[ANGLE, ANGLE])
     assert np.all(np.diff(var_inc) > 0) and np.all(var_total >= var_inc)
+
+
+def test_at_its_models_rest_the_roll_to_come_is_the_relaxation() -> None:
+    # a particle at its model's rest rolls on by τ·(FAST + SLOW), whatever the horizon, with
+    # no noise to come; one still moving with no time left rolls on by nothing
+    tu = Tuning()
+    f = Discrepancy(tu)
+    f.predict(np.zeros((1, DIM)), 0.5, 1.0)
+    disc = np.zeros((2, DIM))
+    disc[:, FAST], disc[:, SLOW] = 0.4, 0.6
+    extra, _, var_inc, _, _ = f.future(disc, np.zeros(2), np.array([True, False]))
+    assert extra[0] == pytest.approx(tu.fast_tau_s * 1.0) and extra[1] == 0.0
+    P = f.P
+    spread = P[FAST, FAST] + 2 * P[FAST, SLOW] + P[SLOW, SLOW]
+    assert var_inc[0] == pytest.approx(tu.fast_tau_s**2 * spread) and var_inc[1] == 0.0
 
 
 def test_the_distance_discrepancy_walks_while_the_vehicle_moves() -> None:
@@ -106,23 +138,55 @@ def test_the_distance_discrepancy_walks_while_the_vehicle_moves() -> None:
 
 def test_a_censoring_replaces_the_last_instead_of_compounding() -> None:
     # that the next quarter-roll step has not come is the same fact at every update: told it
-    # again with no time passed, the covariance stays the one it was told once (within what
-    # the means' moves into the interval change), not narrowed 20 times over
+    # again with no time passed, the means and the covariance stay as told once, not
+    # narrowed and pushed 20 times over
     f = Discrepancy(Tuning())
     f.predict(np.zeros((1, DIM)), 1.0, 1.0)
-    free = f.innovation_var(ANGLE_H, 0.0)
+    free_var = f.innovation_var(ANGLE_H, 0.0)
     disc = np.zeros((2, DIM))
-    model = np.array([10.2, 10.3])
-    f.truncate(disc, model, 10.0, 10.5, ANGLE_H, 0.0)
-    once = f.P.copy()
+    free = disc.copy()
+    model = np.array([9.9, 10.3])
+    f.truncate(disc, free, model, 10.0, 10.5, ANGLE_H, 0.0)
+    once, means = f.P.copy(), disc.copy()
     for _ in range(20):
-        f.truncate(disc, model, 10.0, 10.5, ANGLE_H, 0.0)
-    np.testing.assert_allclose(f.P, once, rtol=1e-3, atol=1e-9)
-    assert 0.0 < f.innovation_var(ANGLE_H, 0.0) < free
-    # an exact reading still narrows both
-    f.update(disc, model, 10.25, ANGLE_H, 1e-4)
+        f.truncate(disc, free, model, 10.0, 10.5, ANGLE_H, 0.0)
+    np.testing.assert_allclose(f.P, once, rtol=1e-12)
+    np.testing.assert_allclose(disc, means, rtol=1e-12)
+    assert np.all(free == 0.0) and 0.0 < f.innovation_var(ANGLE_H, 0.0) < free_var
+    # an exact reading narrows both filters and moves both means
+    f.update(disc, model, 10.25, ANGLE_H, 1e-4, free)
     assert f.P_free is not None
     assert f.innovation_var(ANGLE_H, 0.0) < 1e-4 and f.P_free[ANGLE, ANGLE] < 1e-4
+    assert model + free[:, ANGLE] == pytest.approx(10.25, abs=1e-3)
+
+
+def test_at_its_models_rest_the_roll_rate_discrepancy_relaxes() -> None:
+    # a particle at its model's rest: FAST and SLOW relax as FAST does, the angle gains their
+    # integral, SLOPE is 0; the one still moving keeps the random walks
+    tu = Tuning()
+    f = Discrepancy(tu)
+    f.predict(np.zeros((1, DIM)), 2.0, 1.0)
+    disc = np.zeros((2, DIM))
+    disc[:, FAST], disc[:, SLOW], disc[:, SLOPE] = 0.4, 0.6, 0.2
+    still = np.array([True, False])
+    dt = tu.fast_tau_s
+    f.predict(disc, dt, 1.0, still=still, weights=np.array([0.5, 0.5]))
+    e = math.exp(-1.0)
+    assert disc[0, FAST] == pytest.approx(0.4 * e) and disc[0, SLOW] == pytest.approx(0.6 * e)
+    assert disc[0, SLOPE] == 0.0
+    assert disc[0, ANGLE] == pytest.approx(tu.fast_tau_s * (1 - e) * 1.0)
+    assert disc[1, SLOW] == pytest.approx(0.6 + 0.2 * dt) and disc[1, SLOPE] == 0.2
+    # all at rest: the walks' variances die away, FAST stays the AR(1) it is (so a vehicle
+    # that rolls on past every model's rest is still followed), the covariance stays PSD
+    for _ in range(300):
+        f.predict(disc, 0.01, 0.0, still=np.array([True, True]), weights=np.array([0.5, 0.5]))
+        f.update(disc, np.zeros(2), 0.0, ANGLE_H, 0.01**2)
+    assert f.P[SLOW, SLOW] < 1e-6 * tu.slow_walk_rad_s**2 and f.P[SLOPE, SLOPE] < 1e-12
+    assert f.P[FAST, FAST] > 0.1 * tu.fast_sd_rad_s**2
+    assert np.all(np.linalg.eigvalsh(f.P) > -1e-12)
+    before = disc[:, FAST].copy()
+    f.update(disc, np.zeros(2), 1.0, RATE_H, 0.01**2)
+    assert np.all(disc[:, FAST] - before > 0.5)
 
 
 def test_a_step_is_the_exact_discretisation_of_the_continuous_processes() -> None:
@@ -141,7 +205,7 @@ def test_a_step_is_the_exact_discretisation_of_the_continuous_processes() -> Non
     for dt in (0.001, 0.01, 0.25):
         E = expm(np.block([[-A, L], [np.zeros((DIM, DIM)), A.T]]) * dt)
         F_exact = E[DIM:, DIM:].T
-        F, Q = f._step(dt)
+        F, Q, _, _ = f._step(dt)
         np.testing.assert_allclose(F, F_exact, atol=1e-12)
         np.testing.assert_allclose(Q, F_exact @ E[:DIM, DIM:], rtol=1e-6, atol=1e-15)
 
@@ -157,7 +221,7 @@ def test_the_samples_average_pins_the_angle_to_the_integrated_roll_rate() -> Non
     t = np.arange(1, 3001) * 1e-3
     rate = 2.0 * (np.floor(t / 0.3) % 2) + rng.normal(0.0, 0.02, t.size)
     for k in range(300):
-        disc = f.predict(disc, 0.01, 1.0)
+        f.predict(disc, 0.01, 1.0)
         f.update(disc, np.zeros(1), float(rate[10 * k:10 * k + 10].mean()), gain_h(0.01),
                  0.02**2 / 10)
         f.restart_gain(disc)
@@ -172,7 +236,7 @@ def test_the_trip_angle_is_seen_by_roll_angles_not_by_rates_or_positions() -> No
     f.start(0.05, 0.1)
     assert f.P[OFFSET, OFFSET] == pytest.approx(0.05**2)
     disc = np.zeros((1, DIM))
-    disc = f.predict(disc, 0.1, 1.0)
+    f.predict(disc, 0.1, 1.0)
     f.update(disc, np.zeros(1), 0.3, RATE_H, 1e-4)
     f.update(disc, np.zeros(1), 0.2, position_h(1.1), 0.09)
     assert disc[0, OFFSET] == 0.0 and f.P[OFFSET, OFFSET] == pytest.approx(0.05**2)
@@ -186,7 +250,7 @@ def test_the_distance_gains_radius_per_radian_rolled() -> None:
     disc = np.zeros((1, DIM))
     disc[0, RADIUS] = 0.1
     before = f.P[DIST, DIST]
-    disc = f.predict(disc, 0.5, 0.0, rolled_rad=4.0)  # at the model's rest, rolling on
+    f.predict(disc, 0.5, 0.0, rolled_rad=4.0)  # at the model's rest, rolling on
     assert disc[0, DIST] == pytest.approx(0.4)
     assert f.P[DIST, DIST] == pytest.approx(before + 16 * 0.1**2)
     assert f.P[DIST, RADIUS] == pytest.approx(4 * 0.1**2)
