@@ -57,7 +57,8 @@ class Tuning:
             its scale times this.
         fast_sd_rad_s: stationary SD of the fast roll-rate discrepancy (an AR(1) process: the
             impact staircase about the model's line), rad/s.
-        fast_tau_s: its correlation time, s.
+        fast_tau_s: its correlation time, s; at a particle's model's rest the whole
+            roll-rate discrepancy relaxes to 0 with it (`fit.online.discrepancy`).
         slow_walk_rad_s: the persisting roll-rate offset's random walk: its SD after 1 s,
             rad/s.
         slope_walk_rad_s2: the roll-acceleration offset's random walk: its SD after 1 s,

@@ -139,7 +139,13 @@ class Discrepancy:
         the vehicle moves and over which it rolls ``rolled_rad`` (rad, while rolling: DIST
         gains RADIUS times it). The particles ``still`` (their model at rest) move as one at
         rest does (`_step`); the covariance, common to all, becomes the mixture of the two
-        transitions' by the particles' ``weights`` (an assumed-density step)."""
+        transitions' by the particles' ``weights`` (an assumed-density step).
+
+        Raises:
+            ValueError: ``still`` without ``weights``.
+        """
+        if still is not None and weights is None:
+            raise ValueError("Discrepancy.predict: the particles still need their weights")
         if dt <= 0:
             return
         key = round(dt, 7)
@@ -151,7 +157,7 @@ class Discrepancy:
         if rolled_rad:
             F = F.copy()
             F[DIST, RADIUS] = rolled_rad
-        rest = still if still is not None and weights is not None and still.any() else None
+        rest = still if still is not None and still.any() else None
         at_rest = 0.0 if rest is None or weights is None else float(np.dot(weights, rest))
         walk = self.dist_q * dt * moving
 

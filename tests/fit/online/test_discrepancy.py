@@ -187,6 +187,8 @@ def test_at_its_models_rest_the_roll_rate_discrepancy_relaxes() -> None:
     before = disc[:, FAST].copy()
     f.update(disc, np.zeros(2), 1.0, RATE_H, 0.01**2)
     assert np.all(disc[:, FAST] - before > 0.5)
+    with pytest.raises(ValueError, match="weights"):
+        f.predict(disc, 0.01, 0.0, still=np.array([True, True]))
 
 
 def test_a_step_is_the_exact_discretisation_of_the_continuous_processes() -> None:
