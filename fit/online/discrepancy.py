@@ -153,7 +153,7 @@ class Discrepancy:
             if len(self._steps) > 1000:
                 self._steps.clear()
             self._steps[key] = self._step(dt)
-        F, Q, R, walks = self._steps[key]
+        F, Q, R, Q_rest = self._steps[key]
         if rolled_rad:
             F = F.copy()
             F[DIST, RADIUS] = rolled_rad
@@ -164,7 +164,7 @@ class Discrepancy:
         def moved(P: FloatArray) -> FloatArray:
             out = F @ P @ F.T + Q
             if at_rest > 0.0:
-                out = (1.0 - at_rest) * out + at_rest * (R @ P @ R.T + Q - walks)
+                out = (1.0 - at_rest) * out + at_rest * (R @ P @ R.T + Q_rest)
             out[DIST, DIST] += walk
             return np.asarray(out)
 
@@ -172,17 +172,19 @@ class Discrepancy:
         if self.P_free is not None:
             self.P_free = moved(self.P_free)
         for means in (disc, free):
-            if means is not None:
-                resting = None if rest is None else means[rest] @ R.T
+            if means is None:
+                continue
+            if rest is None:
                 means[:] = means @ F.T
-                if rest is not None and resting is not None:
-                    means[rest] = resting
+            else:
+                resting = means[rest] @ R.T
+                means[:] = means @ F.T
+                means[rest] = resting
 
     def _step(self, dt: float) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray]:
         """Over ``dt``: the transition and process noise of a particle whose model moves
-        (DIST's noise is the caller's), the transition of one whose model is at rest, and the
-        part of the process noise that a particle at rest does not
-        have (SLOW's and SLOPE's random walks)."""
+        (DIST's noise is the caller's), and those of one whose model is at rest (without
+        SLOW's and SLOPE's random walks)."""
         tau = self.tau
         phi = math.exp(-dt / tau)
         decay = -math.expm1(-dt / tau)  # 1 − φ
@@ -201,13 +203,12 @@ class Discrepancy:
         # white noise on SLOPE (and on SLOW) through the chain SLOPE → SLOW → ANGLE
         qa, qs = self.slope_q, self.slow_q
         chain = (ANGLE, SLOW, SLOPE)
-        walks = np.zeros((DIM, DIM))
         block = qa * np.array([[dt**5 / 20, dt**4 / 8, dt**3 / 6], [dt**4 / 8, dt**3 / 3,
                                dt**2 / 2], [dt**3 / 6, dt**2 / 2, dt]])
         block[:2, :2] += qs * np.array([[dt**3 / 3, dt**2 / 2], [dt**2 / 2, dt]])
-        walks[np.ix_(chain, chain)] = block
-        Q += walks
-        for M in (Q, walks):
+        Q_rest = Q.copy()  # the AR(1)'s alone
+        Q[np.ix_(chain, chain)] += block
+        for M in (Q, Q_rest):
             M[GAIN] = M[ANGLE]
             M[:, GAIN] = M[:, ANGLE]
         # at its model's rest: the roll-rate discrepancy (FAST and SLOW) relaxes as FAST does,
@@ -216,7 +217,7 @@ class Discrepancy:
         R[FAST, FAST] = R[SLOW, SLOW] = phi
         R[SLOPE, SLOPE] = 0.0
         R[ANGLE, FAST] = R[ANGLE, SLOW] = R[GAIN, FAST] = R[GAIN, SLOW] = tau * decay
-        return F, Q, R, walks
+        return F, Q, R, Q_rest
 
     def start(self, offset_sd_rad: float, radius_sd_m: float) -> None:
         """At roll initiation: the prior SDs of the roll angle then (rad, OFFSET's) and of
