@@ -4,7 +4,8 @@ the interval the roll is in between two steps, and whether the vehicle is still.
 Video analysis may give the total roll angle only where it crosses a multiple of a quarter
 roll (every angle within `STEP_TOLERANCE_RAD` of one: quarter-roll steps); digitised graphs
 give it at regular times. Between two steps the roll is past the last one and short of the
-next (`RollAngles.interval`, which the estimator censors the particles' roll angle to).
+next; the estimator censors the particles' roll angle to short of the next
+(`RollAngles.interval`), since a vehicle may rock back below the last step at the end.
 
 Stillness (`RollAngles.still_probability`): the probability that the vehicle rolls at under
 the rest rate, which `fit.online.predict` asks of the particles at their model's rest when no
@@ -72,11 +73,12 @@ class RollAngles:
         self._last_s = t_s
 
     def interval(self) -> tuple[float, float] | None:
-        """Quarter-roll steps: the roll angle now lies past the last step and short of the
-        next (rad); None for other angles, or none yet."""
+        """Quarter-roll steps: the roll angle now lies short of the next step (rad: from
+        −inf; the last step's own angle says where the roll was then, and a vehicle may
+        rock back below it); None for other angles, or none yet."""
         if not self.stepped or self.last_rad is None:
             return None
-        return self.last_rad, self.last_rad + QUARTER_RAD
+        return -math.inf, self.last_rad + QUARTER_RAD
 
     def still_probability(self, t_s: float) -> float:
         """P(the roll rate at ``t_s`` is below the rest rate), from the angles (module

@@ -99,7 +99,7 @@ def _truncated(bounds: FloatArray, mu: FloatArray, s: float
     [upper]]): the log probability inside it, the mean's shift in SDs, and the variance's
     factor (0–1). Computed from the tail the interval lies in (`log_ndtr`), so that a
     mean tens of SDs outside the interval has them too (the shift then tends to the
-    nearer end's distance, the factor to 0)."""
+    nearer end's distance, the factor to 0). An end may be infinite (a one-sided bound)."""
     a, b = (bounds - mu) / s
     upper_tail = a > 0  # by symmetry, as the lower tail's [−b, −a]
     lo = log_ndtr(np.where(upper_tail, -b, a))
@@ -108,7 +108,10 @@ def _truncated(bounds: FloatArray, mu: FloatArray, s: float
     ra = np.exp(-0.5 * a * a - LOG_SQRT_2PI - log_inside)  # density at a over the mass
     rb = np.exp(-0.5 * b * b - LOG_SQRT_2PI - log_inside)
     shift = ra - rb
-    factor = np.clip(1.0 + a * ra - b * rb - shift * shift, 0.0, 1.0)
+    # at an infinite end the density is 0 and so is its product with the end
+    a_ra = np.where(np.isfinite(a), a, 0.0) * ra
+    b_rb = np.where(np.isfinite(b), b, 0.0) * rb
+    factor = np.clip(1.0 + a_ra - b_rb - shift * shift, 0.0, 1.0)
     return log_inside, shift, factor
 
 
@@ -261,7 +264,7 @@ class Discrepancy:
     def truncate(self, disc: FloatArray, free: FloatArray, model_value: FloatArray,
                  lower: float, upper: float, H: FloatArray, noise_var: float) -> FloatArray:
         """Condition on a sample seen through ``H`` lying in [``lower``, ``upper``] (a censored
-        observation: past the last quarter-roll step, the next not yet reached). That the
+        observation, ``lower`` may be −inf: the next quarter-roll step not yet reached). That the
         next step has not come by now implies it had not come at the earlier updates (the
         roll goes forward), so each censoring replaces the last rather than adding to it: it
         starts from the filter without censoring, the means ``free`` and `P_free` (which the

@@ -5,8 +5,8 @@ The roll-rate samples of an update interval are weighed together, as the interva
 roll rate (`fit.online.discrepancy.gain_h`; a sensor too slow to fill the interval, as a point
 value at the samples' mean time). A roll angle or a position is weighed on its own, after the
 caller's screen has judged it against the predictive distribution this module computes; with
-quarter-roll video, the interval the roll angle must lie in between two steps is weighed at
-each update (`Filter.censor`). After each weighting the particles are resampled if their
+quarter-roll video, that the roll angle is still short of the next step is weighed at each
+update (`Filter.censor`). After each weighting the particles are resampled if their
 weights have degenerated (`Tuning.resample_ess`).
 """
 
@@ -162,9 +162,9 @@ class Filter:
 
     def censor(self, st: State, span: tuple[float, float]) -> bool:
         """Quarter-roll angles: that the next step has not been seen by now (the model's
-        ``st``) is itself an observation: the roll angle lies in ``span`` (rad: past the last
-        step, short of the next), within the angles' errors. Returns whether the particles
-        were resampled."""
+        ``st``) is itself an observation: the roll angle lies in ``span`` (rad: short of the
+        next step; `fit.online.angles.RollAngles.interval`), within the angles' errors.
+        Returns whether the particles were resampled."""
         p = self.p
         noise = self._angle_noise(float(np.dot(p.weights, st.omega_rad_s + p.disc @ RATE_H)))
         if p.disc_free is None:

@@ -56,8 +56,8 @@ def test_steps_are_angles_all_at_quarter_rolls_and_give_the_interval_to_the_next
     angles.note(math.pi / 2)  # before roll initiation: counts too
     angles.add(1.0, math.pi + math.radians(0.4))  # within the 0.5° tolerance
     assert angles.stepped
-    assert angles.interval() == pytest.approx((math.pi + math.radians(0.4),
-                                               1.5 * math.pi + math.radians(0.4)))
+    # short of the next step; not bounded below (a vehicle may rock back below the last)
+    assert angles.interval() == (-math.inf, pytest.approx(1.5 * math.pi + math.radians(0.4)))
     angles.add(1.1, math.radians(200.0))  # one angle off a step: these are not steps
     assert not angles.stepped and angles.interval() is None
     angles.add(1.2, 1.5 * math.pi)  # and stay not steps

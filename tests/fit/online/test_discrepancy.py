@@ -98,6 +98,23 @@ def test_truncation_far_outside_the_interval_stays_finite() -> None:
     assert disc[:, ANGLE] == pytest.approx(s * mean, rel=1e-6)
 
 
+def test_a_one_sided_truncation_has_the_upper_tails_moments() -> None:
+    # short of the next step only (the lower end −inf): the moments of a normal truncated
+    # above, finite for a particle well inside and for one 30 SDs past the end
+    f = Discrepancy(Tuning())
+    f.predict(np.zeros((1, DIM)), 1.0, 0.0)
+    s = math.sqrt(f.innovation_var(ANGLE_H, 0.0))  # no reading error: the gain is 1
+    model = 10.0 + s * np.array([-3.0, 0.0, 30.0])
+    disc = np.zeros((3, DIM))
+    P_before = f.P.copy()
+    logp = f.truncate(disc, disc.copy(), model, -math.inf, 10.0, ANGLE_H, 0.0)
+    b = (10.0 - model) / s
+    assert logp == pytest.approx(norm.logcdf(b), rel=1e-9)
+    assert disc[:, ANGLE] == pytest.approx(s * truncnorm.mean(-np.inf, b), rel=1e-6)
+    factor = truncnorm.var(-np.inf, b)
+    assert f.P[ANGLE, ANGLE] == pytest.approx(P_before[ANGLE, ANGLE] * factor.mean(), rel=1e-6)
+
+
 def test_the_future_roll_variance_grows_with_the_time_left() -> None:
     f = Discrepancy(Tuning())
     f.predict(np.zeros((1, DIM)), 0.3, 0.0)
