@@ -23,7 +23,6 @@ import rclpy
 from can_msgs.msg import Frame
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import TwistStamped
-from rcl_interfaces.msg import FloatingPointRange, ParameterDescriptor, SetParametersResult
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import QoSProfile, qos_profile_sensor_data
@@ -34,7 +33,6 @@ from fit.errors import RolloverError
 from fit.model.units import deg_to_rad
 from fit.online import (
     ASSUMED_V0_M_S,
-    ROLLING_SHAPES,
     Estimate,
     OnlineConfig,
     OnlineEstimator,
@@ -45,8 +43,8 @@ from ingest.replay import STREAMS, Observer
 from ingest.signal_map import SignalMap, load_signal_map
 from rollover_ros.cdr_fields import frame_fields, imu_stamp_and_roll_rate
 from rollover_ros.estimate_msg import estimate_fields
+from rollover_ros.node_params import check_parameters, declare_parameters, typed_value
 
-SURFACES = ("pavement", "dirt")
 ROLL_RATE, GPS_SPEED = STREAMS.index("roll_rate"), STREAMS.index("gps_speed")
 
 
@@ -54,49 +52,16 @@ def _stamp_s(msg: Any) -> float:
     return float(msg.header.stamp.sec) + 1e-9 * float(msg.header.stamp.nanosec)
 
 
-def _range(lo: float, hi: float, text: str) -> ParameterDescriptor:
-    return ParameterDescriptor(description=text, floating_point_range=[
-        FloatingPointRange(from_value=lo, to_value=hi, step=0.0)])
-
-
 class RolloverNode(Node):
     """Phase and rest predictions of a rollover, live."""
 
     def __init__(self, **overrides: Any) -> None:
         super().__init__("rollover_estimator")
-        p = self.declare_parameter
-        p("r_m", 1.1, _range(0.3, 3.0, "vehicle effective radius r = (H + W)/π, m"))
-        p("k_m", 0.68, _range(0.2, 2.0, "vehicle roll radius of gyration, m"))
-        p("surface", "pavement", ParameterDescriptor(description="pavement or dirt"))
-        p("trip_time_s", float("nan"), ParameterDescriptor(
-            description="roll initiation time on the input clock, s (NaN: detect)"))
-        p("first_contact_s", float("nan"), ParameterDescriptor(
-            description="first ground contact on the input clock, s (NaN: detect)"))
-        p("trip_speed_m_s", float("nan"), ParameterDescriptor(
-            description="trip speed, m/s (NaN: from GPS before trip)"))
-        p("trip_roll_rate_rad_s", float("nan"), ParameterDescriptor(
-            description="roll rate at roll initiation, rad/s, magnitude (NaN: as measured)"))
-        p("trip_roll_angle_rad", float("nan"), ParameterDescriptor(
-            description="roll angle at roll initiation, rad, magnitude (NaN: as measured)"))
-        p("clip_limit_deg_s", 0.0, _range(0.0, 10000.0,
-                                          "roll-rate sensor range limit, deg/s (0: none)"))
-        p("dbc", "", ParameterDescriptor(description="DBC for CAN input (file, rr3k, oxts)"))
-        p("signal_map", "", ParameterDescriptor(description="signal map YAML (optional)"))
-        p("roll_rate_topic", "/roll_rate", ParameterDescriptor(description="sensor_msgs/Imu"))
-        p("can_topic", "/from_can_bus", ParameterDescriptor(description="can_msgs/Frame"))
-        p("fix_topic", "/gps/fix", ParameterDescriptor(description="sensor_msgs/NavSatFix"))
-        p("twist_topic", "/gps/speed", ParameterDescriptor(
-            description="geometry_msgs/TwistStamped GPS speed"))
-        p("can_interface", "", ParameterDescriptor(
-            description="python-can interface to read directly (e.g. socketcan, virtual)"))
-        p("can_channel", "", ParameterDescriptor(description="python-can channel"))
-        p("stale_s", 0.5, _range(0.01, 60.0, "no roll rate for this long: stale, s"))
-        p("rolling_shape", ROLLING_SHAPES[0], ParameterDescriptor(
-            description="the rolling phase's shape prior: physics (the rigid-body rollovers') "
-            "or paper (constant deceleration)"))
-        self.add_on_set_parameters_callback(self._check)
+        declare_parameters(self)
+        self.add_on_set_parameters_callback(check_parameters)
         for name, value in overrides.items():
-            result = self.set_parameters([Parameter(name, value=self._typed(name, value))])[0]
+            typed = typed_value(self, name, value)
+            result = self.set_parameters([Parameter(name, value=typed)])[0]
             if not result.successful:
                 raise RolloverError(f"parameter {name} = {value!r}: {result.reason}")
         self._lock = threading.Lock()
@@ -159,53 +124,6 @@ class RolloverNode(Node):
                         "--from-record")
 
     # ----- parameters ------------------------------------------------------------------
-    def _check(self, params: list[Parameter[Any]]) -> SetParametersResult:
-        for prm in params:
-            if prm.name == "surface" and prm.value not in SURFACES:
-                return SetParametersResult(successful=False,
-                                           reason=f"surface must be one of {SURFACES}")
-            if prm.name == "rolling_shape" and prm.value not in ROLLING_SHAPES:
-                return SetParametersResult(successful=False,
-                                           reason=f"rolling_shape must be one of {ROLLING_SHAPES}")
-            if prm.name == "dbc" and prm.value:
-                try:
-                    load_signal_map(None, prm.value)
-                except RolloverError as exc:
-                    return SetParametersResult(successful=False, reason=str(exc))
-        return SetParametersResult(successful=True)
-
-    def _typed(self, name: str, value: Any) -> Any:
-        """``value`` (from the command line, a record or a launch file) as the declared type of
-        parameter ``name``: a whole number for a double (``r_m=1``), a number for a string
-        (``can_channel=0``), true/false for a bool.
-
-        Raises:
-            RolloverError: ``name`` is not a parameter of the node, or ``value`` is not of its
-                type (the message names both and lists the parameters).
-        """
-        if not self.has_parameter(name):
-            known = ", ".join(sorted(self.list_parameters([], 1).names))
-            raise RolloverError(f"no node parameter {name!r}; the parameters are: {known}")
-        kind = self.get_parameter(name).type_
-        text = str(value).strip().lower()
-        if kind == Parameter.Type.DOUBLE and not isinstance(value, bool):
-            try:
-                return float(value)
-            except (TypeError, ValueError):
-                pass
-        elif kind == Parameter.Type.STRING:
-            return str(value)
-        elif kind == Parameter.Type.BOOL and text in ("true", "false", "1", "0"):
-            return text in ("true", "1")
-        elif kind == Parameter.Type.INTEGER and not isinstance(value, bool | float):
-            try:
-                return int(value)
-            except (TypeError, ValueError):
-                pass
-        want = {Parameter.Type.DOUBLE: "a number", Parameter.Type.BOOL: "true or false",
-                Parameter.Type.INTEGER: "a whole number"}.get(kind, kind.name.lower())
-        raise RolloverError(f"parameter {name} = {value!r}: {name} takes {want}")
-
     def _opt(self, name: str) -> float | None:
         value = float(self.get_parameter(name).value)
         return None if math.isnan(value) else value
