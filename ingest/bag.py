@@ -5,9 +5,9 @@ Roll rate from ``sensor_msgs/msg/Imu`` (``angular_velocity.x``, REP 103) or from
 recorded as ``can_msgs/msg/Frame`` (ros2_socketcan layout) decoded with the DBC; GPS from
 ``sensor_msgs/msg/NavSatFix`` (its fix status) and ``geometry_msgs/msg/TwistStamped``
 (horizontal speed). Topics are found by message type; where a bag has several topics of one
-type, name the one to read (`BagTopics`). Topics of other types are not parsed (a bag may
-hold service events or messages whose definitions this typestore lacks). Times are the header
-stamps (the log time where a stamp is zero).
+type, name the one to read (`ingest.bag_topics.BagTopics`). Topics of other types are not
+parsed (a bag may hold service events or messages whose definitions this typestore lacks).
+Times are the header stamps (the log time where a stamp is zero).
 """
 
 from __future__ import annotations
@@ -25,6 +25,7 @@ from rosbags.typesys.store import Typestore
 
 from ingest import ros_types as rt
 from ingest.bag_bulk import bulk_fields
+from ingest.bag_topics import BagTopics, check_format, choose_topics
 from ingest.can_decode import decode
 from ingest.can_frames import FrameCollector
 from ingest.cdr_bulk import stacked
@@ -37,39 +38,6 @@ from ingest.record import Channel, SampleFlag
 from ingest.signal_map import SignalMap
 
 BAG_SUFFIXES = (".mcap", ".db3", ".bag")
-
-
-@dataclass(frozen=True)
-class BagTopics:
-    """Which topic to read for each kind; None: the only topic of that message type.
-
-    ``roll_rate`` names the topic the roll rate comes from (the Imu or the CAN topic) where a
-    bag has both; the other is then not used for roll rate.
-    """
-
-    imu: str | None = None
-    can: str | None = None
-    navsatfix: str | None = None
-    twist: str | None = None
-    roll_rate: str | None = None
-
-
-def _pick(conns: list[Connection], msgtype: str, wanted: str | None, path: Path,
-          option: str) -> Connection | None:
-    of_type = [c for c in conns if c.msgtype == msgtype]
-    if wanted is not None:
-        found = [c for c in conns if c.topic == wanted]
-        if not found:
-            raise IngestError(f"{path}: no topic {wanted!r}; topics: "
-                              f"{', '.join(sorted({c.topic for c in conns}))}")
-        if found[0].msgtype != msgtype:
-            raise IngestError(f"{path}: topic {wanted!r} is {found[0].msgtype}, not {msgtype}")
-        return found[0]
-    topics = sorted({c.topic for c in of_type})
-    if len(topics) > 1:
-        raise IngestError(f"{path}: several {msgtype} topics ({', '.join(topics)}); choose one "
-                          f"with {option}")
-    return of_type[0] if of_type else None
 
 
 def _stamp_ns(msg: Any, log_ns: int) -> int:
@@ -106,50 +74,6 @@ class _Bag:
         if self.ros1:
             return self.reader.deserialize(raw, conn.msgtype)
         return self.store.deserialize_cdr(raw, conn.msgtype)
-
-
-def _check_format(path: Path, conns: list[Connection]) -> None:
-    for c in conns:
-        fmt = getattr(c.ext, "serialization_format", "cdr")
-        if fmt != "cdr":
-            raise IngestError(f"{path}: topic {c.topic} is serialized as {fmt!r}; this reads "
-                              "CDR (the ROS 2 default)")
-
-
-def choose_topics(conns: list[Connection], topics: BagTopics, signal_map: SignalMap | None,
-                  path: Path, warnings: list[str]) -> dict[str, Connection | None]:
-    """The topic to read for each kind (imu, can, fix, twist; None where the bag has none).
-
-    Raises:
-        IngestError: no topic of a type this reads, an ambiguous or unknown topic, CAN frames
-            without a DBC or map.
-    """
-    if not conns:
-        raise IngestError(f"{path}: the bag has no topics")
-    picked = {
-        "imu": _pick(conns, rt.IMU, topics.imu, path, "--imu-topic"),
-        "can": _pick(conns, rt.CAN_FRAME, topics.can, path, "--can-topic"),
-        "fix": _pick(conns, rt.NAVSATFIX, topics.navsatfix, path, "--fix-topic"),
-        "twist": _pick(conns, rt.TWIST_STAMPED, topics.twist, path, "--twist-topic"),
-    }
-    if all(c is None for c in picked.values()):
-        raise IngestError(f"{path}: no topic of a type this reads (sensor_msgs/msg/Imu, "
-                          "can_msgs/msg/Frame, sensor_msgs/msg/NavSatFix, "
-                          "geometry_msgs/msg/TwistStamped)")
-    if topics.roll_rate is not None:
-        rate_topics = {c.topic for c in (picked["imu"], picked["can"]) if c is not None}
-        if topics.roll_rate not in rate_topics:
-            raise IngestError(f"{path}: --roll-rate-topic {topics.roll_rate!r} is not an Imu "
-                              "or CAN frame topic of the bag")
-        can_conn, imu_conn = picked["can"], picked["imu"]
-        if can_conn is not None and topics.roll_rate == can_conn.topic and imu_conn is not None:
-            warnings.append(f"{path}: {imu_conn.topic} not used: the roll rate comes from "
-                            f"{topics.roll_rate}")
-            picked["imu"] = None
-    if picked["can"] is not None and signal_map is None:
-        raise IngestError(f"{path}: topic {picked['can'].topic} holds CAN frames; give a DBC "
-                          "(--dbc) or a signal map (--map) to decode them")
-    return picked
 
 
 @dataclass
@@ -192,7 +116,7 @@ def read_samples(reader: _Bag, picked: dict[str, Connection | None], path: Path
     out = BagSamples(([], []), ([], []), ([], []), FrameCollector(str(path)))
     chosen = [c for c in picked.values() if c is not None]
     if not reader.ros1:
-        _check_format(path, chosen)
+        check_format(path, chosen)
     by_id = {(c.id, c.topic): k for k, c in picked.items() if c is not None}
     read, where = 0, ""
     gathered: dict[str, tuple[list[bytes], list[int]]] = {}

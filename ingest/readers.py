@@ -25,7 +25,8 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from ingest.bag import BAG_SUFFIXES, BagTopics, read_bag
+from ingest.bag import BAG_SUFFIXES, read_bag
+from ingest.bag_topics import BagTopics
 from ingest.can_frames import CAN_LOG_SUFFIXES, GZIP_SUFFIXES, is_blf
 from ingest.can_log import read_can_part
 from ingest.clock import common_origin, given_time_s, rebased

@@ -23,7 +23,7 @@ from fit.model import Solution
 from fit.model.paper import CITATION, PublishedTest, published_tests
 from fit.model.units import deg_to_rad, m_s_to_mph, m_to_ft, rad_to_deg, rad_to_rolls
 from fit.table3.recompute import reproduce
-from ingest.bag import BagTopics
+from ingest.bag_topics import BagTopics
 from ingest.errors import IngestError
 from ingest.mcap_record import write_record
 from ingest.readers import IngestOptions, read_inputs

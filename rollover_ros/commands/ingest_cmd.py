@@ -55,7 +55,7 @@ def add_input_options(p: argparse.ArgumentParser) -> None:
 
 def ingest_options(args: argparse.Namespace) -> IngestOptions:
     """The reading options given on the command line."""
-    from ingest.bag import BagTopics
+    from ingest.bag_topics import BagTopics
     from ingest.readers import IngestOptions
 
     return IngestOptions(

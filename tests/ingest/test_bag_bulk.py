@@ -17,6 +17,7 @@ from ingest import bag as bag_module
 from ingest import ros_types as rt
 from ingest.bag import read_bag
 from ingest.bag_bulk import BULK_TYPES, Layout, bulk_fields
+from ingest.bag_topics import BagTopics, choose_topics
 from ingest.signal_map import load_signal_map
 from tests.ingest.helpers import T0, rr3k_messages
 
@@ -137,7 +138,7 @@ def test_a_bag_read_in_bulk_is_the_bag_read_message_by_message(
         return real(msgtype, *args)
 
     signals = load_signal_map(None, "rr3k")
-    topics = bag_module.BagTopics(roll_rate=roll_rate)
+    topics = BagTopics(roll_rate=roll_rate)
     monkeypatch.setattr(bag_module, "bulk_fields", counted)
     bulk = read_bag(tmp_path / "bag", topics, signal_map=signals)
     used = {t for t in BULK_TYPES if t != rt.IMU or roll_rate == "/imu"}
@@ -161,9 +162,8 @@ def test_can_frames_read_in_bulk_are_the_frames_read_one_by_one(
 
     def frames() -> Any:
         with bag_module._Bag(tmp_path / "bag", rt.typestore()) as reader:
-            picked = bag_module.choose_topics(reader.connections,
-                                              bag_module.BagTopics(roll_rate="/frame"),
-                                              signals, tmp_path / "bag", [])
+            picked = choose_topics(reader.connections, BagTopics(roll_rate="/frame"),
+                                   signals, tmp_path / "bag", [])
             return bag_module.read_samples(reader, picked, tmp_path / "bag").frames.frames()
 
     bulk = frames()

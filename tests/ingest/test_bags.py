@@ -12,7 +12,8 @@ from rosbags.rosbag2 import Writer
 from rosbags.rosbag2.enums import StoragePlugin
 
 from ingest import ros_types as rt
-from ingest.bag import BagTopics, read_bag
+from ingest.bag import read_bag
+from ingest.bag_topics import BagTopics
 from ingest.errors import IngestError
 from ingest.record import SampleFlag
 from ingest.signal_map import load_signal_map
@@ -179,7 +180,8 @@ def test_imu_and_can_in_one_bag_need_a_choice(tmp_path: Path) -> None:
 
 def test_the_steps_of_reading_a_bag(tmp_path: Path) -> None:
     # topic choice, then the GPS join on its own: the last NavSatFix before each speed sample
-    from ingest.bag import BagSamples, _Bag, choose_topics, gps_channel
+    from ingest.bag import BagSamples, _Bag, gps_channel
+    from ingest.bag_topics import choose_topics
     from ingest.can_frames import FrameCollector
 
     bags = Path(__file__).resolve().parents[2] / "bags"
