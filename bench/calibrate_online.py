@@ -24,7 +24,7 @@ from __future__ import annotations
 import argparse
 import itertools
 from concurrent.futures import ProcessPoolExecutor
-from dataclasses import replace
+from dataclasses import fields, replace
 from typing import Any
 
 import numpy as np
@@ -60,13 +60,21 @@ def main() -> None:
                     "the mean (default 1: seed 0)")
     ap.add_argument("--jobs", type=int, default=2)
     args = ap.parse_args()
+    default = Tuning()
+    numbers: dict[str, type] = {f.name: type(getattr(default, f.name)) for f in fields(Tuning)
+                                if isinstance(getattr(default, f.name), int | float)}
+    numbers["discrepancy_scale"] = float
     names, values = [], []
     for item in args.grid:
         name, _, vals = item.partition("=")
-        if name not in Tuning.__dataclass_fields__ and name != "discrepancy_scale":
-            ap.error(f"{name} is not a Tuning field")
+        if name not in numbers or not vals:
+            ap.error(f"{item}: not NAME=V1,V2 with NAME a number of fit.online.Tuning "
+                     "(or discrepancy_scale)")
+        try:
+            values.append([numbers[name](v) for v in vals.split(",")])
+        except ValueError:
+            ap.error(f"{item}: the values of {name} must be {numbers[name].__name__}s")
         names.append(name)
-        values.append([float(v) for v in vals.split(",")])
     kinds = tuple(args.kind or KINDS)
     seeds = list(CHECK_SEEDS if args.check else DEV_SEEDS)[: args.n]
     print("| " + " | ".join(names) + " | kind | 1-σ df, θf (median) | lowest | 2-σ (median) "
