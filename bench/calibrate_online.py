@@ -24,11 +24,11 @@ from __future__ import annotations
 import argparse
 import itertools
 from concurrent.futures import ProcessPoolExecutor
-from dataclasses import fields, replace
+from dataclasses import replace
 from typing import Any
 
 import numpy as np
-from online_eval import physics_one
+from online_eval import physics_one, tuning_numbers
 
 from fit.online import Tuning
 from ingest.synth.physics_tests import CHECK_SEEDS, DEV_SEEDS, KINDS
@@ -60,10 +60,7 @@ def main() -> None:
                     "the mean (default 1: seed 0)")
     ap.add_argument("--jobs", type=int, default=2)
     args = ap.parse_args()
-    default = Tuning()
-    numbers: dict[str, type] = {f.name: type(getattr(default, f.name)) for f in fields(Tuning)
-                                if isinstance(getattr(default, f.name), int | float)}
-    numbers["discrepancy_scale"] = float
+    numbers = tuning_numbers() | {"discrepancy_scale": float}
     names, values = [], []
     for item in args.grid:
         name, _, vals = item.partition("=")

@@ -296,6 +296,14 @@ def bags(detect: bool, jobs: int, shape: str = ROLLING_SHAPES[0]) -> None:
     print("\n".join(rows))
 
 
+def tuning_numbers() -> dict[str, type]:
+    """The numeric `fit.online.Tuning` fields a command line may set, and their types
+    (``int`` or ``float``, as their defaults)."""
+    default = Tuning()
+    return {f.name: type(getattr(default, f.name)) for f in fields(Tuning)
+            if isinstance(getattr(default, f.name), int | float)}
+
+
 def main() -> None:
     """Parse the arguments and evaluate."""
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
@@ -325,9 +333,7 @@ def main() -> None:
     ap.add_argument("--figure", type=Path, metavar="PNG",
                     help="physics: draw the bands' coverage and the errors over the roll")
     args = ap.parse_args()
-    default = Tuning()
-    numbers = {f.name: type(getattr(default, f.name)) for f in fields(Tuning)
-               if isinstance(getattr(default, f.name), int | float)}
+    numbers = tuning_numbers()
     changed: dict[str, Any] = {}
     for item in args.set:
         name, _, value = item.partition("=")
