@@ -240,9 +240,12 @@ class Discrepancy:
                 P[GAIN, :] = 0.0
                 P[:, GAIN] = 0.0
 
-    def innovation_var(self, H: FloatArray, noise_var: float) -> float:
-        """The predictive variance of a sample seen through ``H`` with ``noise_var``."""
-        return float(H @ self.P @ H) + noise_var
+    def innovation_var(self, H: FloatArray, noise_var: float, free: bool = False) -> float:
+        """The predictive variance of a sample seen through ``H`` with ``noise_var`` (of the
+        filter without the censoring, `P_free`, with ``free``; it must be kept)."""
+        P = self.P_free if free else self.P
+        assert P is not None
+        return float(H @ P @ H) + noise_var
 
     def update(self, disc: FloatArray, model_value: FloatArray, y: float, H: FloatArray,
                noise_var: float, free: FloatArray | None = None) -> FloatArray:
@@ -255,7 +258,7 @@ class Discrepancy:
         disc += innov[:, None] * K
         self.P = _conditioned(self.P, K, H, noise_var)
         if self.P_free is not None:
-            K_free = self.P_free @ H / (float(H @ self.P_free @ H) + noise_var)
+            K_free = self.P_free @ H / self.innovation_var(H, noise_var, free=True)
             self.P_free = _conditioned(self.P_free, K_free, H, noise_var)
             if free is not None:
                 free += (y - (model_value + free @ H))[:, None] * K_free
@@ -276,7 +279,7 @@ class Discrepancy:
         last censoring of the same interval."""
         if self.P_free is None:
             self.P_free = self.P.copy()
-        S_free = float(H @ self.P_free @ H) + noise_var
+        S_free = self.innovation_var(H, noise_var, free=True)
         s_free = math.sqrt(S_free)
         mu = model_value + free @ H
         log_inside, shift, factor = _truncated(np.array([[lower], [upper]]), mu, s_free)
