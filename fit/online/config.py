@@ -73,7 +73,7 @@ class Tuning:
             constant deceleration is q = 1), log-normal: its median and the SD of log q.
             From the physics development split (`bench/rolling_shape.py`): the q of a power
             law fitted in hindsight to each test's true roll rate from the peak to rest,
-            0.21–1.06 (one test of 40 at 1 or more).
+            0.30–1.06 (one test of 40 at 1 or more).
         distance_walk_m: the distance discrepancy, a random walk while the vehicle moves (at
             rest it does not walk): its SD after 1 s of motion, m.
         radius_sd_rel: the SD of how much further than r the CG goes per radian rolled,
