@@ -1,6 +1,6 @@
 """The rolling phase's shape q and the settling after it on the physics development split:
 the prior of `fit.online.Tuning.shape_median` and `shape_sd_log`, and `settle_sd_rad`,
-`settle_sd_m`.
+`settle_sd_m`; and the roll-rate staircase about the fitted shape.
 
 For each test, the true roll rate (the engine's, every step, no noise) from the peak to
 rest is fitted in hindsight by least squares with ω2·(1 − τ/T)^q (τ from the peak;
@@ -8,6 +8,12 @@ rest is fitted in hindsight by least squares with ω2·(1 − τ/T)^q (τ from t
 energy that falls linearly in time. The prior is the fitted q's median and the SD of log q
 (half the distance between its 16th and 84th percentiles). The evaluation split is never
 used here; ``--check`` fits the check split instead, to see whether the prior holds there.
+
+The staircase (`staircase`): the true roll rate less that fitted law, from the peak to
+rest: its SD, and its correlation time, the lag at which its autocorrelation first falls to
+1/e (for an AR(1), whose autocorrelation is exp(−lag/τc), τc). Set beside
+`fit.online.Tuning.fast_tau_s`, which is the estimator's discrepancy's about the model's own
+line, not about this fit in hindsight.
 
 The settling (`settling`): from the first time after the peak the true roll rate is under
 the rest rate (`fit.online.Tuning.rest_rate_rad_s`) to rest, how far the roll angle and the
@@ -20,6 +26,7 @@ Run: ``.venv/bin/python bench/rolling_shape.py [--check] [--n N]``.
 from __future__ import annotations
 
 import argparse
+import math
 
 import numpy as np
 from scipy.optimize import curve_fit
@@ -46,6 +53,36 @@ def fitted_law(test: PhysicsTest) -> tuple[float, float, float]:
                                    p0=(float(omega[:50].mean()), float(tau[-1]), 1.0),
                                    bounds=([0.0, 0.1, 0.1], [100.0, 30.0, 4.0]), maxfev=5000)
     return float(w2), float(span_s), float(q)
+
+
+LAG_STEP_S = 0.005
+"""The spacing of the lags the staircase's autocorrelation is read at, s."""
+ONE_OVER_E = math.exp(-1.0)
+"""The autocorrelation an AR(1) has after one correlation time."""
+
+
+def staircase(test: PhysicsTest) -> tuple[float, float]:
+    """The SD (rad/s) of one test's true roll rate less its fitted law (`fitted_law`) from
+    the peak to rest, and the lag (s) at which that residual's autocorrelation first falls
+    to 1/e (linear between the lags `LAG_STEP_S` apart; NaN if it does not within half the
+    span)."""
+    run = test.run
+    span = (run.t_s >= test.peak_s) & (run.t_s <= run.rest_s)
+    t = run.t_s[span]
+    # on an even grid, so that a lag is a fixed number of samples
+    grid = np.arange(t[0], t[-1], LAG_STEP_S)
+    residual = np.interp(grid, t, run.omega_rad_s[span] - power_law(t - test.peak_s,
+                                                                     *fitted_law(test)))
+    residual = residual - residual.mean()
+    var = float(np.mean(residual**2))
+    previous = 1.0
+    for k in range(1, grid.size // 2):
+        acf = float(np.mean(residual[:-k] * residual[k:])) / var
+        if acf <= ONE_OVER_E:
+            return float(np.sqrt(var)), LAG_STEP_S * (k - 1 + (previous - ONE_OVER_E)
+                                                      / (previous - acf))
+        previous = acf
+    return float(np.sqrt(var)), float("nan")
 
 
 def settling(test: PhysicsTest) -> tuple[float, float, float]:
@@ -85,6 +122,11 @@ def main() -> None:
           f"10-90 % {np.percentile(q, 10):.2f}-{np.percentile(q, 90):.2f}, "
           f"{np.mean(q >= 1):.0%} at least 1 (the paper's)")
     print(f"prior: shape_median = {np.exp(mid):.2f}, shape_sd_log = {(hi - lo) / 2:.2f}")
+    sd, lag = np.array([staircase(t) for t in tests]).T
+    print(f"staircase: the roll rate less the fitted law has an SD of {np.median(sd):.2f} "
+          f"rad/s (median), and its autocorrelation falls to 1/e after "
+          f"{np.nanmedian(lag):.2f} s (median; 10-90 % {np.nanpercentile(lag, 10):.2f}-"
+          f"{np.nanpercentile(lag, 90):.2f} s)")
     theta, dist, took = np.array([settling(t) for t in tests]).T
     print(f"settling: the roll angle goes {rad_to_rolls(np.median(theta)):+.3f} roll (median; "
           f"{np.count_nonzero(theta < 0)} of {len(tests)} tests rock back), the CG "

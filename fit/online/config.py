@@ -60,7 +60,14 @@ class Tuning:
         fast_sd_rad_s: stationary SD of the fast roll-rate discrepancy (an AR(1) process: the
             impact staircase about the model's line), rad/s.
         fast_tau_s: its correlation time, s; at a particle's model's rest the whole
-            roll-rate discrepancy relaxes to 0 with it (`fit.online.discrepancy`).
+            roll-rate discrepancy relaxes to 0 with it (`fit.online.discrepancy`). The true
+            roll rate less the shape fitted to it in hindsight decorrelates sooner (to 1/e
+            after a median 0.16 s on the development split, `bench/rolling_shape.py`), but
+            the discrepancy is the data's about each particle's model, and the data's
+            evidence prefers 0.3 s to 0.16 s on 33, 20 and 35 of the 40 development tests
+            (rate, video, digitised; check 35, 22, 39), which are within 10 % from half-time
+            on 62/49/67 % against 60/51/62 % (`bench/calibrate_online.py --n 40
+            --estimator-seeds 3 fast_tau_s=0.16,0.3`).
         slow_walk_rad_s: the persisting roll-rate offset's random walk: its SD after 1 s,
             rad/s.
         slope_walk_rad_s2: the roll-acceleration offset's random walk: its SD after 1 s,
