@@ -7,7 +7,7 @@ batch and the offline fit take it; printed: per test the marked rest less the tr
 how it was found, and over the split how many are marked more than 0.2 s early (the
 streaming estimator's criterion), never, and the median and extremes of the difference.
 
-Run: ``.venv/bin/python bench/event_rest.py [--split dev|check|eval] [--kind
+Run: ``.venv/bin/python bench/event_rest.py [--split dev|check|eval|fresh] [--kind
 rate|video|digitised] [--n N]``.
 """
 

@@ -126,7 +126,7 @@ def main() -> None:
     args = ap.parse_args()
     if args.n is not None and args.n <= 0:
         ap.error(f"--n {args.n}: must be a positive number of tests")
-    names = ("dev", "check", "eval")
+    names = tuple(SPLITS)
     with ProcessPoolExecutor(args.jobs) as pool:
         splits = {name: list(pool.map(moments, list(SPLITS[name])[: args.n]))
                   for name in names}

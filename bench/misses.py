@@ -18,7 +18,7 @@ through `ingest.replay.run_record`; nothing here feeds back into the estimator. 
   one-step predictive density of the data then) with the root mean square of θf's error over
   its SD from half-time to rest (how far the record ends up outside its bands).
 
-Run: ``.venv/bin/python bench/misses.py [--split dev|check|eval] [--kind
+Run: ``.venv/bin/python bench/misses.py [--split dev|check|eval|fresh] [--kind
 rate|video|digitised] [--n N]``.
 """
 

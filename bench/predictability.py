@@ -16,7 +16,7 @@ estimator: what limits one is what it does not know about the vehicle (its energ
 case's friction, crush damping, restitution and outline). Nothing here is tuned, so the
 evaluation split may be run.
 
-Run: ``.venv/bin/python bench/predictability.py [--split dev|check|eval] [--n N]
+Run: ``.venv/bin/python bench/predictability.py [--split dev|check|eval|fresh] [--n N]
 [--futures K] [--perturb REL] [--jobs J]``.
 """
 

@@ -7,7 +7,7 @@ rest time and ``tf_sd_s``. Printed over the split: how many tests were declared 
 many of them within 0.1 s of the true rest and within their SD, the median and 10–90 % of
 the difference, and the median SD.
 
-Run: ``.venv/bin/python bench/rest_time.py [--split dev|check|eval] [--kind
+Run: ``.venv/bin/python bench/rest_time.py [--split dev|check|eval|fresh] [--kind
 rate|video|digitised] [--n N]``.
 """
 

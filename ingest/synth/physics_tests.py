@@ -12,7 +12,8 @@ to a separate file that nothing estimating reads.
 
 The splits: `DEV_SEEDS` to develop and calibrate on, `CHECK_SEEDS` to check a choice made on
 them against tests it was not made on, `EVAL_SEEDS` for the numbers we report, fixed before
-any of their results were looked at (`SPLITS`).
+any of their results were looked at, and `FRESH_SEEDS`, a second evaluation split whose
+tests no choice was made with in view of any evaluation numbers (`SPLITS`).
 """
 
 from __future__ import annotations
@@ -47,7 +48,8 @@ KINDS = ("rate", "video", "digitised")
 DEV_SEEDS = range(1000, 1040)
 EVAL_SEEDS = range(2000, 2040)
 CHECK_SEEDS = range(3000, 3040)
-SPLITS = {"dev": DEV_SEEDS, "check": CHECK_SEEDS, "eval": EVAL_SEEDS}
+FRESH_SEEDS = range(4000, 4040)
+SPLITS = {"dev": DEV_SEEDS, "check": CHECK_SEEDS, "eval": EVAL_SEEDS, "fresh": FRESH_SEEDS}
 """The splits by name."""
 MIN_ROLLS = 1.0
 """A drawn case is kept if the vehicle rolls at least this much after roll initiation (else

@@ -24,7 +24,8 @@ trip) and three video-analysis folders (rate/: positions, to go with the CAN log
 quarter-roll roll angles and positions; digitised/: angles and positions read off a graph);
 the records made of them (P<seed>-rate.mcap, -video.mcap, -digitised.mcap) and the truth
 (truth/P<seed>.json: first contact, peak, rest, df, θf). The estimator's development split is
-seeds 1000-1039, its evaluation split 2000-2039 (bench/online_eval.py).
+seeds 1000-1039, its check split 3000-3039, its evaluation splits 2000-2039 and 4000-4039
+(bench/online_eval.py).
 
 The data are SYNTHETIC, and every record says so. Deterministic: the same seed gives the same
 values.

@@ -16,7 +16,9 @@ from ingest.synth.physics_tests import (
     CHECK_SEEDS,
     DEV_SEEDS,
     EVAL_SEEDS,
+    FRESH_SEEDS,
     KINDS,
+    SPLITS,
     other_future,
     physics_record,
     physics_test,
@@ -43,9 +45,11 @@ def test_the_rest_position_is_the_one_measured_on_the_ground() -> None:
 
 
 def test_the_splits_do_not_overlap() -> None:
-    assert not set(DEV_SEEDS) & set(EVAL_SEEDS)
-    assert not (set(DEV_SEEDS) | set(EVAL_SEEDS)) & set(CHECK_SEEDS)
-    assert len(DEV_SEEDS) == len(EVAL_SEEDS) == len(CHECK_SEEDS) == 40
+    splits = [set(seeds) for seeds in SPLITS.values()]
+    assert len(splits) == 4
+    assert sum(len(s) for s in splits) == len(set().union(*splits)) == 4 * 40
+    assert SPLITS["eval"] == EVAL_SEEDS and SPLITS["fresh"] == FRESH_SEEDS
+    assert not set(DEV_SEEDS) & set(EVAL_SEEDS) and not set(CHECK_SEEDS) & set(FRESH_SEEDS)
 
 
 @pytest.mark.parametrize("seed", [1000, 1005, 2003])
