@@ -39,6 +39,8 @@ STEP_S = 0.1
 """The moments' spacing, s."""
 WITHIN = 0.1
 """The relative error the criterion allows from half-time on."""
+N_FEATURES = 12
+"""The features of a moment (the module docstring lists them)."""
 
 
 @dataclass(frozen=True)
@@ -84,7 +86,8 @@ def moments(seed: int) -> Moments:
                      log_w * log_w, log_w * log_decel])
         angles.append(float(th[i]))
         at.append(t / run.rest_s)
-    return Moments(np.array(at), np.array(rows), np.array(angles), float(th[-1]))
+    return Moments(np.array(at), np.array(rows).reshape(len(rows), N_FEATURES), np.array(angles),
+                   float(th[-1]))
 
 
 def design(features: FloatArray) -> FloatArray:
