@@ -15,5 +15,6 @@ if [ "$status" -eq 5 ]; then
 fi
 [ "$status" -eq 0 ] || exit "$status"
 .venv/bin/ruff check .
-.venv/bin/mypy
+# from scratch, as on a clean clone: a warm incremental cache can pass what a fresh run does not
+.venv/bin/mypy --no-incremental
 echo "all checks passed"
