@@ -26,7 +26,7 @@ import logging
 import math
 import threading
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from typing import TYPE_CHECKING, Any
 
 from fit.model import Phase
@@ -134,20 +134,27 @@ class LiveView:
         channel.log(msg, log_time=max(round(t_s * 1e9) + self._offset_ns, 0))
 
     def observe(self, est: OnlineEstimator, t_s: float, stream: int, value: float) -> None:
-        """An observer for `ingest.replay.run_record`: log the sample and what is new."""
+        """An observer for `ingest.replay.run_record`: log the sample and what is new (the
+        estimator keeps its estimates)."""
+        estimates = est.estimates
+        self.observe_pushed(est, t_s, stream, value, estimates[self._sent:])
+        self._sent = len(estimates)
+
+    def observe_pushed(self, est: OnlineEstimator, t_s: float, stream: int, value: float,
+                       new: Sequence[Estimate]) -> None:
+        """Log a sample and the estimates ``new`` that pushing it completed (the node's
+        estimator keeps none), then once a second the samples skipped."""
         if stream == ROLL_RATE:
             self._log(self._rate, {"t_s": t_s, "roll_rate_deg_s": rad_to_deg(value)}, t_s)
         elif stream == ROLL_ANGLE:
             self._log(self._angle, {"t_s": t_s, "roll_angle_deg": rad_to_deg(value)}, t_s)
-        estimates = est.estimates
-        for e in estimates[self._sent:]:
+        for e in new:
             self._log(self._estimate, estimate_json(e), e.t_s)
             for name, at in (("roll initiation", e.trip_s), ("first contact",
                              e.first_contact_s), ("peak roll rate", e.peak_s)):
                 if at is not None and name not in self._events_seen:
                     self._events_seen.add(name)
                     self._log(self._events, {"event": name, "t_s": at}, e.t_s)
-        self._sent = len(estimates)
         if t_s >= self._next_diag_s:
             self._next_diag_s = t_s + 1.0
             self._log(self._diag, {"t_s": t_s,

@@ -15,7 +15,7 @@ import gc
 import math
 import threading
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from typing import Any
 
 import numpy as np
@@ -39,13 +39,16 @@ from fit.online import (
     rolling_shape,
 )
 from ingest.can_decode import frame_decoder
-from ingest.replay import STREAMS, Observer
+from ingest.replay import STREAMS
 from ingest.signal_map import SignalMap, load_signal_map
 from rollover_ros.cdr_fields import frame_fields, imu_stamp_and_roll_rate
 from rollover_ros.estimate_msg import estimate_fields
 from rollover_ros.node_params import check_parameters, declare_parameters, typed_value
 
 ROLL_RATE, GPS_SPEED = STREAMS.index("roll_rate"), STREAMS.index("gps_speed")
+PushObserver = Callable[[OnlineEstimator, float, int, float, Sequence[Estimate]], object]
+"""What the node calls after each sample: the estimator, the sample's time (s), stream
+(`ingest.replay.STREAMS`) and value, and the estimates it completed."""
 
 
 def _stamp_s(msg: Any) -> float:
@@ -76,8 +79,9 @@ class RolloverNode(Node):
         self._gps_fix = True
         self._bad_frames = 0
         self._bad_imu = 0
-        self.observe: Observer | None = None
-        """Called with the estimator after each sample it is given (the live view)."""
+        self.observe: PushObserver | None = None
+        """Called with the estimator after each sample it is given, and the estimates that
+        sample completed (the live view: the estimator keeps none)."""
         self.pub = self.create_publisher(RolloverEstimate, "/rollover/estimate",
                                          QoSProfile(depth=100))
         self.diag = self.create_publisher(DiagnosticArray, "/diagnostics", 10)
@@ -138,7 +142,7 @@ class RolloverNode(Node):
             omega0_rad_s=self._opt("trip_roll_rate_rad_s"),
             theta0_rad=self._opt("trip_roll_angle_rad"),
             clip_rad_s=deg_to_rad(clip) if clip > 0 else None,
-            tuning=rolling_shape(str(gp("rolling_shape").value))))
+            tuning=rolling_shape(str(gp("rolling_shape").value))), keep_estimates=False)
 
     def _load_map(self) -> SignalMap | None:
         dbc, smap = self.get_parameter("dbc").value, self.get_parameter("signal_map").value
@@ -151,7 +155,7 @@ class RolloverNode(Node):
         with self._lock:
             estimates = self._estimator.push_roll_rate(t_s, rate)
             if self.observe is not None:
-                self.observe(self._estimator, t_s, ROLL_RATE, rate)
+                self.observe(self._estimator, t_s, ROLL_RATE, rate, estimates)
         self._last_rate_wall = time.monotonic()
         for est in estimates:
             self.pub.publish(to_message(est))
@@ -193,7 +197,7 @@ class RolloverNode(Node):
         with self._lock:
             self._estimator.push_gps_speed(t_s, speed, fix)
             if self.observe is not None:
-                self.observe(self._estimator, t_s, GPS_SPEED, speed)
+                self.observe(self._estimator, t_s, GPS_SPEED, speed, ())
 
     def _open_bus(self) -> None:
         import can

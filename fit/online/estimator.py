@@ -2,7 +2,8 @@
 
 Feed samples as they arrive (`OnlineEstimator.push_roll_rate`, ``push_roll_angle``,
 ``push_position``, ``push_gps_speed``; ``tick`` moves the clock on between sparse samples);
-every `OnlineConfig.update_s` it appends an `Estimate` to ``estimates`` and returns it.
+every `OnlineConfig.update_s` it returns an `Estimate` and, unless told not to keep them
+(a live source that runs for hours), appends it to ``estimates``.
 
 Before roll initiation it keeps what the trip needs: the GPS speed, the roll rate and the roll
 angle (the roll rate integrated from a level start). At roll initiation (given, or when the
@@ -46,15 +47,22 @@ NAN = float("nan")
 
 
 class OnlineEstimator:
-    """Feed samples in time order (others are skipped and counted); read `estimates`.
+    """Feed samples in time order (others are skipped and counted); read `estimates`, or
+    what each ``push_*`` returns.
+
+    ``keep_estimates``: keep every estimate in `estimates` (a replay reads them afterwards).
+    False for a live source that runs for hours (the node): each ``push_*`` returns the
+    estimates it completed and nothing here holds them, where kept they take about 0.4 kB
+    each, 100 a second from the first sample on (140 MB an hour waiting for a trip).
 
     Raises:
         OnlineError: at roll initiation, if no parameter set drawn from the priors is valid
             for the model with the trip state it was told.
     """
 
-    def __init__(self, config: OnlineConfig) -> None:
+    def __init__(self, config: OnlineConfig, keep_estimates: bool = True) -> None:
         self.cfg = config
+        self._keep = keep_estimates
         tu = self.tuning = config.tuning
         try:
             self.priors = Priors.from_tests(
@@ -292,7 +300,8 @@ class OnlineEstimator:
                        pre.recent[-1] if pre.recent else NAN,
                        pre.angle_rad if pre.direction else NAN, NAN, NAN, NAN, self.trip_s,
                        self.cfg.first_contact_s, None)
-        self.estimates.append(est)
+        if self._keep:
+            self.estimates.append(est)
         return [est]
 
     def _rest_time(self, t_s: float, pr: Prediction, phase: Phase) -> tuple[float, float]:
@@ -360,5 +369,6 @@ class OnlineEstimator:
             roll_angle_rad=pr.theta_rad, f_s=pr.f_s, h1_m=pr.h1_m, h2_m=pr.h2_m,
             trip_s=self.trip_s, first_contact_s=contact,
             peak_s=self.label.first_s.get(Phase.ROLLING), phase_probability=probs)
-        self.estimates.append(est)
+        if self._keep:
+            self.estimates.append(est)
         return est

@@ -147,7 +147,7 @@ def run_node(args: argparse.Namespace) -> int:
             node.destroy_node()
             rclpy.shutdown()
             raise
-        node.observe = view.observe
+        node.observe = view.observe_pushed
         log.info(f"serving the live view to Foxglove at {view.url} (loopback only)")
     latest: list[Any] = []
     if args.print_estimates:

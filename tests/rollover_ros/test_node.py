@@ -200,6 +200,7 @@ def test_direct_can_input_from_a_python_can_virtual_bus(ros_env: dict[str, str])
             time.sleep(0.05)
         assert node._estimator.samples == 3000
         assert node._estimator.phase >= 2  # it saw the roll begin
+        assert node._estimator.estimates == []  # published, not kept: a live node runs for hours
     finally:
         sender.shutdown()
         node.close()

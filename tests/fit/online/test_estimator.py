@@ -361,3 +361,17 @@ def test_the_rolling_shapes_a_user_can_choose() -> None:
     assert set(ROLLING_SHAPES) == {"physics", "paper"}
     with pytest.raises(OnlineError, match="rolling shape 'cylinder' is not one of physics"):
         rolling_shape("cylinder")
+
+
+def test_an_estimator_that_keeps_no_estimates_returns_the_same_ones(
+        clean: tuple[OnlineConfig, np.ndarray, np.ndarray, OnlineEstimator]) -> None:
+    # the node's: what each push returns is what a keeping estimator keeps, and nothing grows
+    cfg, t, w, kept = clean
+    live = OnlineEstimator(cfg, keep_estimates=False)
+    returned: list[Estimate] = []
+    for ti, wi in zip(t.tolist(), w.tolist(), strict=True):
+        returned += live.push_roll_rate(ti, wi)
+    assert live.estimates == []
+    assert len(returned) == len(kept.estimates) > 100
+    assert [repr(e) for e in returned] == [repr(e) for e in kept.estimates]  # NaN as NaN
+    assert any(e.phase == Phase.REST for e in returned)
