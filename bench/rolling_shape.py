@@ -61,18 +61,17 @@ ONE_OVER_E = math.exp(-1.0)
 """The autocorrelation an AR(1) has after one correlation time."""
 
 
-def staircase(test: PhysicsTest) -> tuple[float, float]:
-    """The SD (rad/s) of one test's true roll rate less its fitted law (`fitted_law`) from
-    the peak to rest, and the lag (s) at which that residual's autocorrelation first falls
-    to 1/e (linear between the lags `LAG_STEP_S` apart; NaN if it does not within half the
-    span)."""
+def staircase(test: PhysicsTest, law: tuple[float, float, float]) -> tuple[float, float]:
+    """The SD (rad/s) of one test's true roll rate less its fitted ``law`` (`fitted_law`'s
+    ω2, T, q) from the peak to rest, and the lag (s) at which that residual's
+    autocorrelation first falls to 1/e (linear between the lags `LAG_STEP_S` apart; NaN if
+    it does not within half the span)."""
     run = test.run
     span = (run.t_s >= test.peak_s) & (run.t_s <= run.rest_s)
     t = run.t_s[span]
     # on an even grid, so that a lag is a fixed number of samples
     grid = np.arange(t[0], t[-1], LAG_STEP_S)
-    residual = np.interp(grid, t, run.omega_rad_s[span] - power_law(t - test.peak_s,
-                                                                     *fitted_law(test)))
+    residual = np.interp(grid, t, run.omega_rad_s[span] - power_law(t - test.peak_s, *law))
     residual = residual - residual.mean()
     var = float(np.mean(residual**2))
     previous = 1.0
@@ -115,14 +114,15 @@ def main() -> None:
     args = ap.parse_args()
     seeds = list(CHECK_SEEDS if args.check else DEV_SEEDS)[: args.n]
     tests = [physics_test(s) for s in seeds]
-    q = np.array([fitted_law(t)[2] for t in tests])
+    laws = [fitted_law(t) for t in tests]
+    q = np.array([law[2] for law in laws])
     lo, mid, hi = np.percentile(np.log(q), [16, 50, 84])
     print(f"{'check' if args.check else 'development'} split, {len(q)} tests "
           f"(seeds {seeds[0]}-{seeds[-1]}): fitted q from {q.min():.2f} to {q.max():.2f}, "
           f"10-90 % {np.percentile(q, 10):.2f}-{np.percentile(q, 90):.2f}, "
           f"{np.mean(q >= 1):.0%} at least 1 (the paper's)")
     print(f"prior: shape_median = {np.exp(mid):.2f}, shape_sd_log = {(hi - lo) / 2:.2f}")
-    sd, lag = np.array([staircase(t) for t in tests]).T
+    sd, lag = np.array([staircase(t, law) for t, law in zip(tests, laws, strict=True)]).T
     print(f"staircase: the roll rate less the fitted law has an SD of {np.median(sd):.2f} "
           f"rad/s (median), and its autocorrelation falls to 1/e after "
           f"{np.nanmedian(lag):.2f} s (median; 10-90 % {np.nanpercentile(lag, 10):.2f}-"
