@@ -28,6 +28,7 @@ from dataclasses import dataclass
 
 import numpy as np
 import numpy.typing as npt
+from physics_split import check_n
 
 from ingest.synth.physics_tests import SPLITS, physics_test
 
@@ -127,8 +128,7 @@ def main() -> None:
     ap.add_argument("--n", type=int, help="the first N seeds of each split")
     ap.add_argument("--jobs", type=int, default=2, help="processes (default 2)")
     args = ap.parse_args()
-    if args.n is not None and args.n <= 0:
-        ap.error(f"--n {args.n}: must be a positive number of tests")
+    check_n(ap, args.n)
     names = tuple(SPLITS)
     with ProcessPoolExecutor(args.jobs) as pool:
         splits = {name: list(pool.map(moments, list(SPLITS[name])[: args.n]))

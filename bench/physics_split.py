@@ -1,7 +1,8 @@
 """The choice of physics tests on the command line, shared by the evaluations that read one
 split of one input kind at a time (`bench/rest_time.py`, `bench/event_rest.py`,
 `bench/misses.py`): ``--split``, ``--kind``, ``--n`` and, where they run tests in parallel,
-``--jobs``."""
+``--jobs``; and the check of ``--n`` for those that read every split
+(`bench/history_regression.py`)."""
 
 from __future__ import annotations
 
@@ -24,9 +25,14 @@ def add_arguments(ap: argparse.ArgumentParser, kind: str | None = "rate",
         ap.add_argument("--jobs", type=int, default=2, help="processes (default 2)")
 
 
+def check_n(ap: argparse.ArgumentParser, n: int | None) -> None:
+    """A one-line error through ``ap`` for an ``--n`` that is not a positive number of
+    tests."""
+    if n is not None and n <= 0:
+        ap.error(f"--n {n}: must be a positive number of tests")
+
+
 def seeds_of(ap: argparse.ArgumentParser, args: argparse.Namespace) -> list[int]:
-    """The seeds ``args`` choose; a one-line error through ``ap`` for an ``--n`` that is not
-    a positive number of tests."""
-    if args.n is not None and args.n <= 0:
-        ap.error(f"--n {args.n}: must be a positive number of tests")
+    """The seeds ``args`` choose (`check_n` first)."""
+    check_n(ap, args.n)
     return list(SPLITS[args.split])[: args.n]
