@@ -17,7 +17,9 @@ log of the last step's angle, of the time since it and of the time since the pea
 surface, log v, and the last rate's square and product with the deceleration. The target is
 the log of the roll still to come from the angle known (θ; the last step's for video), θf
 − θ (moments with under 0.01 rad to come are left out of the fit). A least-squares fit on
-the training split's moments; θf = θ + exp(the fitted value). Printed per split: the share
+the training split's moments (``--train generator``: 2000 further tests of the generator,
+`GENERATOR_SEEDS`, apart from every split, so that the fit is not short of examples; about
+2 minutes); θf = θ + exp(the fitted value). Printed per split: the share
 of tests whose worst |θf error| from half the rest time on is within 10 % (every 0.1 s, as
 `bench/yardsticks.py` scores), and the share within 10 % at half-time. The training split's
 own numbers are in-sample. Both kinds include the CG speed at every moment, more than six
@@ -25,7 +27,7 @@ video positions give, and the rate kind has no noise: the yardstick has more tha
 sensor's data.
 
 Run: ``.venv/bin/python bench/history_regression.py [--kind rate|video] [--train
-dev|dev+check] [--n N] [--jobs J]``. Nothing here is tuned on what it prints, so the
+dev|dev+check|generator] [--n N] [--jobs J]``. Nothing here is tuned on what it prints, so the
 evaluation split may be run.
 """
 
@@ -52,6 +54,8 @@ WITHIN = 0.1
 """The relative error the criterion allows from half-time on."""
 N_FEATURES = 12
 """The features of a moment, for either kind."""
+GENERATOR_SEEDS = range(10000, 12000)
+"""The tests ``--train generator`` fits on: none is in a split."""
 
 
 @dataclass(frozen=True)
@@ -166,8 +170,9 @@ def main() -> None:
     ap.add_argument("--kind", choices=tuple(ROWS), default="rate",
                     help="the motion as the roll-rate kind (true, noise-free) or as the "
                          "quarter-roll video kind sees it (default rate)")
-    ap.add_argument("--train", choices=("dev", "dev+check"), default="dev",
-                    help="the split(s) the regression is fitted on (default dev)")
+    ap.add_argument("--train", choices=("dev", "dev+check", "generator"), default="dev",
+                    help="the split(s) the regression is fitted on, or 'generator': 2000 "
+                         "further tests apart from every split (default dev)")
     ap.add_argument("--n", type=int, help="the first N seeds of each split")
     ap.add_argument("--jobs", type=int, default=2, help="processes (default 2)")
     args = ap.parse_args()
@@ -177,6 +182,9 @@ def main() -> None:
         splits = {name: list(pool.map(partial(moments, kind=args.kind),
                                             list(SPLITS[name])[: args.n]))
                   for name in names}
+        if args.train == "generator":
+            splits["generator"] = list(pool.map(partial(moments, kind=args.kind),
+                                                GENERATOR_SEEDS, chunksize=20))
     train = args.train.split("+")
     beta = fit([m for name in train for m in splits[name]])
     print(f"a regression of log(θf − θ) on the roll so far as the {args.kind} kind "
