@@ -312,7 +312,8 @@ def main() -> None:
     what.add_argument("--physics", choices=tuple(SPLITS),
                       help=f"a split of the physics tests (dev: seeds {seeds['dev']}, to "
                       f"develop on; check: {seeds['check']}, to check a choice made on dev; "
-                      f"eval: {seeds['eval']}, the numbers reported)")
+                      f"eval: {seeds['eval']} and fresh: {seeds['fresh']}, the two "
+                      f"evaluation splits, only reported on)")
     what.add_argument("--bags", action="store_true", help="the 12 records in bags/ (default)")
     ap.add_argument("--kind", choices=KINDS, help="one input kind (default: all)")
     ap.add_argument("--n", type=int, help="the first N seeds of the split")
