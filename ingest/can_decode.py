@@ -286,4 +286,5 @@ def decode(frames: Frames, signal_map: SignalMap,
     for kind, n in (("error", frames.error_frames), ("remote", frames.remote_frames)):
         if n:
             warnings.append(f"{frames.source}: skipped {n} {kind} frame(s)")
+    warnings += [f"{frames.source}: {said}" for said in frames.reader_warnings]
     return channels, DecodeReport(tuple(warnings), skipped, wrong_total)

@@ -12,7 +12,7 @@ from __future__ import annotations
 import gzip
 import struct
 from collections.abc import Iterable
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -20,6 +20,7 @@ import numpy as np
 import numpy.typing as npt
 
 from ingest.errors import CorruptInputError, IngestError, UnknownFormatError
+from ingest.library_log import library_warnings
 
 if TYPE_CHECKING:  # python-can is imported where a log is opened (0.5 s: it loads asammdf)
     import can
@@ -49,6 +50,8 @@ class Frames:
         source: the file (or topic) the frames came from.
         error_frames, remote_frames: frames skipped, by kind.
         fd_frames: CAN FD frames of more than 8 data bytes among them.
+        reader_warnings: what python-can's reader logged while reading (lines it could not
+            parse and skipped, ...), one line per kind (`ingest.library_log`).
     """
 
     t_s: npt.NDArray[np.float64]
@@ -60,6 +63,7 @@ class Frames:
     error_frames: int = 0
     remote_frames: int = 0
     fd_frames: int = 0
+    reader_warnings: tuple[str, ...] = ()
 
     def __len__(self) -> int:
         return int(self.t_s.size)
@@ -256,7 +260,8 @@ def _check_blf_complete(path: Path) -> None:
 
 
 def read_can_log(path: str | Path) -> Frames:
-    """Read every classic CAN frame of a log file.
+    """Read every classic CAN frame of a log file; what python-can's reader logs while it
+    reads (lines it skipped) is in `Frames.reader_warnings`, not on stderr.
 
     Raises:
         IngestError: unknown suffix, unreadable or truncated file, or no frames at all.
@@ -268,6 +273,13 @@ def read_can_log(path: str | Path) -> Frames:
         from ingest.mdf import bus_frames
 
         return bus_frames(path)
+    with library_warnings("can") as said:
+        frames = _read_frames(path)
+    return replace(frames, reader_warnings=said.summary()) if said.counts else frames
+
+
+def _read_frames(path: Path) -> Frames:
+    """`read_can_log` of a log python-can's readers read (BLF of classic frames in bulk)."""
     if path.suffix.lower() == ".blf" or is_blf(path):
         _check_blf_complete(path)
         from ingest.blf_bulk import read_blf_frames

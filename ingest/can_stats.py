@@ -12,6 +12,7 @@ from typing import Any
 
 from ingest.can_frames import open_reader
 from ingest.errors import IngestError, reading
+from ingest.library_log import library_warnings
 
 
 @dataclass(frozen=True)
@@ -46,6 +47,9 @@ class FrameStats:
     ids: tuple[IdStats, ...]
     error_frames: int
     remote_frames: int
+    reader_warnings: tuple[str, ...] = ()
+    """What python-can's reader logged while reading, one line per kind
+    (`ingest.library_log`)."""
 
     @property
     def frames(self) -> int:
@@ -56,6 +60,7 @@ class FrameStats:
         """The statistics as JSON-ready values (no NaN: a missing rate is null)."""
         return {"source": self.source, "frames": self.frames,
                 "error_frames": self.error_frames, "remote_frames": self.remote_frames,
+                "reader_warnings": list(self.reader_warnings),
                 "ids": [{"id": i.frame_id, "id_hex": i.label, "extended": i.extended,
                          "count": i.count, "first_s": i.first_s, "last_s": i.last_s,
                          "rate_hz": i.rate_hz, "dlc": list(i.dlcs), "fd": i.fd}
@@ -74,7 +79,8 @@ def frame_stats(path: str | Path) -> FrameStats:
         raise IngestError(f"{path}: no such file")
     per: dict[tuple[int, bool], list[Any]] = {}
     errors = remotes = 0
-    with reading(path, "a CAN log"), open_reader(path) as reader:
+    with (reading(path, "a CAN log"), library_warnings("can") as said,
+          open_reader(path) as reader):
         for msg in reader:
             if msg.is_error_frame:
                 errors += 1
@@ -96,7 +102,7 @@ def frame_stats(path: str | Path) -> FrameStats:
         raise IngestError(f"{path}: no CAN frames in the log")
     ids = tuple(IdStats(fid, ext, e[0], e[1], e[2], tuple(sorted(e[3])), e[4])
                 for (fid, ext), e in sorted(per.items(), key=lambda kv: (kv[0][1], kv[0][0])))
-    return FrameStats(str(path), ids, errors, remotes)
+    return FrameStats(str(path), ids, errors, remotes, said.summary())
 
 
 def describe_frames(stats: FrameStats) -> str:
@@ -113,4 +119,5 @@ def describe_frames(stats: FrameStats) -> str:
     if stats.error_frames or stats.remote_frames:
         lines.append(f"  also {stats.error_frames} error and {stats.remote_frames} remote "
                      "frame(s)")
+    lines += [f"  ! {said}" for said in stats.reader_warnings]
     return "\n".join(lines)
