@@ -143,10 +143,16 @@ class Filter:
             h, jump = self._position_h, tu.distance_jump_m
             model = st.d_m - self.cfg.r_m * p.angle0
             noise = self.cfg.position_error_m**2
-        pred = model + p.disc @ h
+        # a quarter-roll step is judged by the filter without the censoring: that no step
+        # came is weaker evidence than a step that comes (steps missed in the video, three
+        # quarter rolls on, would otherwise be judged against a roll held short of the
+        # next step, and every later step with them)
+        judged = p.disc_free if stream == "roll_angle" and p.disc_free is not None else p.disc
+        free = judged is not p.disc
+        pred = model + judged @ h
         centre = float(np.dot(w, pred))
         sd = math.sqrt(float(np.dot(w, (pred - centre) ** 2))
-                       + self.disc.innovation_var(h, noise))
+                       + self.disc.innovation_var(h, noise, free=free))
         if not admit(centre, tu.gate_sd * sd + jump):
             return False
         if stream == "roll_angle":

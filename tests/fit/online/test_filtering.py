@@ -3,13 +3,19 @@ weighted by each sample."""
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
+import pytest
 
 from fit.model import RolloverParams, solve
 from fit.online import OnlineConfig, Tuning
-from fit.online.discrepancy import ANGLE, GAIN, Discrepancy
+from fit.online.discrepancy import ANGLE, ANGLE_H, GAIN, Discrepancy
 from fit.online.filtering import Filter
 from fit.online.trajectory import Trajectories
+from ingest.record import Channel
+from ingest.replay import run_record
+from ingest.synth.physics_tests import physics_record, physics_test
 from tests.fit.online.helpers import G_M_S2, K_M, R_M, TRIP, draw
 
 
@@ -85,6 +91,47 @@ def test_the_interval_to_the_next_step_holds_the_angle_in_it() -> None:
     f.censor(st, span)
     after = float(np.dot(f.p.weights, _angles(f, 0.3)))
     assert span[0] - 0.02 < after < span[1] + 0.02
+
+
+def test_a_step_is_judged_by_the_filter_without_the_censoring() -> None:
+    # the censoring holds the roll short of a step the video missed; the next step that
+    # comes is judged against the roll the particles make without that hold
+    f = _filter()
+    st = f.at(0.3)
+    f.advance(0.3)
+    angle = float(np.dot(f.p.weights, _angles(f, 0.3)))
+    f.censor(st, (-np.inf, angle - 0.5))
+    held = float(np.dot(f.p.weights, _angles(f, 0.3)))
+    assert f.p.disc_free is not None
+    free = float(np.dot(f.p.weights, f.at(0.3).theta_rad + f.p.disc_free @ ANGLE_H))
+    assert held < angle - 0.45 and free > held + 0.3
+    seen: list[float] = []
+
+    def refuse(centre: float, allowance: float) -> bool:
+        seen.append(centre)
+        return False
+
+    assert not f.observe("roll_angle", 0.3, free + 100.0, refuse)
+    assert seen == [pytest.approx(free, abs=1e-9)]
+
+
+def test_steps_missed_by_the_video_do_not_shut_out_the_later_ones() -> None:
+    # P1001 as quarter-roll video with three steps in a row taken out (an occluded
+    # three-quarter roll): every later step is still used, and the roll ends as it does with
+    # them all
+    record = physics_record(physics_test(1001), "video")
+    angles = record.roll_angle
+    assert angles is not None
+    gone = np.zeros(angles.t_s.size, dtype=bool)
+    gone[angles.t_s.size // 3: angles.t_s.size // 3 + 3] = True
+    kept = Channel(angles.t_s[~gone], angles.values[~gone], angles.unit, angles.source,
+                   angles.flags[~gone], angles.error_sd)
+    missed = replace(record, roll_angle=kept)
+    whole, holed = run_record(record), run_record(missed)
+    assert holed.counters.outlier == 0 and holed.counters.total() == whole.counters.total()
+    assert holed.estimates[-1].thetaf_rad == pytest.approx(whole.estimates[-1].thetaf_rad,
+                                                           rel=0.005)
+    assert holed.estimates[-1].df_m == pytest.approx(whole.estimates[-1].df_m, rel=0.01)
 
 
 def _shape_after_rolling(q_true: float) -> tuple[float, float]:
