@@ -138,7 +138,13 @@ class OnlineEstimator:
         if scr.roll_rate_dead(t_s, rate_rad_s):  # a good stamp: the clock moves on
             scr.commit("roll_rate", t_s)
             return self._until(t_s) if self._f is not None else self._pre_trip(t_s)
-        if self._pre.direction == 0:
+        if self._pre.direction == 0:  # judged as every roll rate before trip is, so that
+            # one wild sample does not decide the direction
+            resyncs = scr.counters.resync
+            if not scr.admit_value("roll_rate", rate_rad_s, *self._pre.rate_gate(rate_rad_s)):
+                return []
+            if scr.counters.resync != resyncs:
+                self._pre.restart_hold()
             scr.commit("roll_rate", t_s)  # held, not skipped: in order from here on
             out: list[Estimate] = []
             for t, rate in self._pre.hold(t_s, rate_rad_s, self.trip_s):

@@ -21,6 +21,9 @@ from fit.online.particles import TripPrior
 
 DIRECTION_ANGLE_RAD = math.radians(10.0)
 """The roll direction is the sign of the integrated roll rate once it passes this."""
+RECENT_RATES = 20
+"""The last roll rates before trip kept: their mean is the trip roll rate where none is
+given, their median the centre of the outlier gate."""
 
 
 class BeforeTrip:
@@ -35,21 +38,22 @@ class BeforeTrip:
         self._pending: list[tuple[float, float]] = []
         self._signed = 0.0
         self._last: tuple[float, float] | None = None
-        self.recent: deque[float] = deque(maxlen=20)
+        self.recent: deque[float] = deque(maxlen=RECENT_RATES)
         self.angles: deque[tuple[float, float]] = deque(maxlen=2)
         self.gps: deque[tuple[float, float]] = deque(maxlen=200)
 
     def hold(self, t_s: float, rate: float, trip_s: float | None) -> list[tuple[float, float]]:
         """Hold a roll rate until the roll's direction shows; returns the held samples in the
         roll direction once it does (an empty list before). With roll initiation given, a
-        roll rate above half the given trip roll rate shows it too."""
+        roll rate above half the given trip roll rate shows it too, after the first (which
+        nothing before it has judged)."""
         if self._pending:
             t_prev, r_prev = self._pending[-1]
             self._signed += 0.5 * (rate + r_prev) * (t_s - t_prev)
         self._pending.append((t_s, rate))
         given = self.cfg.omega0_rad_s if trip_s is not None else None
         if abs(self._signed) < DIRECTION_ANGLE_RAD and not (
-                given is not None and abs(rate) > 0.5 * given):
+                given is not None and abs(rate) > 0.5 * given and len(self._pending) > 1):
             if len(self._pending) > 100_000:
                 self._pending = self._pending[-10_000:]
             return []
@@ -58,11 +62,18 @@ class BeforeTrip:
         return [(t, r * self.direction) for t, r in held]
 
     def rate_gate(self, rate: float) -> tuple[float, float]:
-        """The centre (the median of the last roll rates) and allowance of the outlier gate
-        for a roll rate before trip."""
+        """The centre (the median of the last roll rates: taken, or held while the direction
+        is not known) and allowance of the outlier gate for a roll rate before trip."""
         tu = self.tuning
-        centre = statistics.median(self.recent) if self.recent else rate
+        recent = (self.recent if self.direction
+                  else [r for _, r in self._pending[-RECENT_RATES:]])
+        centre = statistics.median(recent) if recent else rate
         return centre, tu.gate_sd * tu.rate_noise_rad_s + tu.rate_jump_rad_s
+
+    def restart_hold(self) -> None:
+        """Drop the roll rates held so far (the stream has been found elsewhere: a resync of
+        the outlier gate), so that they do not decide the direction."""
+        self._pending, self._signed = [], 0.0
 
     def add_rate(self, t_s: float, rate: float) -> None:
         """A roll rate taken (roll direction +): the integrated angle moves on."""
