@@ -242,7 +242,11 @@ class RolloverNode(Node):
             problems.append(f"{c.out_of_order} out-of-order and {c.duplicate} duplicated "
                             "stamps")
         if c.time_jump:
-            problems.append(f"{c.time_jump} stamps far ahead of the clock")
+            problems.append(f"{c.time_jump} stamps far ahead of the clock or behind their "
+                            "stream")
+        if c.restart:
+            problems.append(f"started over {c.restart} time(s): the stamps went back and "
+                            "stayed back (a bag played again?)")
         if c.outlier:
             problems.append(f"{c.outlier} samples far from the predicted")
         if self._bad_frames:
@@ -256,7 +260,7 @@ class RolloverNode(Node):
             ("out_of_order", c.out_of_order), ("duplicate", c.duplicate),
             ("bad_frames", self._bad_frames), ("bad_imu", self._bad_imu),
             ("phase", self._estimator.phase.name),
-            ("time_jump", c.time_jump), ("outlier", c.outlier),
+            ("time_jump", c.time_jump), ("restart", c.restart), ("outlier", c.outlier),
             ("samples", self._estimator.samples))]
         gps = DiagnosticStatus(name="rollover_estimator: GPS", hardware_id="GPS")
         gps_problems = []

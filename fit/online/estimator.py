@@ -70,9 +70,15 @@ class OnlineEstimator:
                 config.surface)
         except SpeedError as exc:
             raise OnlineError(f"online estimator: {exc}") from None
-        self._rng = np.random.default_rng(config.seed)
-        self.screen = Screen(tu.max_gap_s, tu.resync_samples, tu.stuck_s, config.clip_rad_s)
         self.estimates: list[Estimate] = []
+        self.screen = Screen(tu.max_gap_s, tu.resync_samples, tu.stuck_s, config.clip_rad_s)
+        self._fresh()
+
+    def _fresh(self) -> None:
+        """The state before the first sample (at construction, and when the source starts
+        over: `Screen.started_over`)."""
+        config, tu = self.cfg, self.tuning
+        self._rng = np.random.default_rng(config.seed)
         self.trip_s = config.trip_s
         self.label = PhaseLabel(tu.phase_margin, tu.rest_hold_s)
         self._angles = RollAngles(tu.rest_hold_s, tu.rest_rate_rad_s, config.angle_error_rad)
@@ -129,12 +135,24 @@ class OnlineEstimator:
         return 0.0 if self._f is None else self._f.p.log_evidence
 
     # ----- input ---------------------------------------------------------------------
+    def _in_time(self, stream: str, t_s: float, value: float = 0.0) -> bool:
+        """The screen's `Screen.check_time`; where its stamps show that the source started
+        over, the estimator does too (the counters and the estimates kept stay), and the
+        sample is the new run's first."""
+        if not self.screen.check_time(stream, t_s, value):
+            return False
+        if self.screen.started_over:
+            self.screen.forget()
+            self._fresh()
+            return self.screen.check_time(stream, t_s, value)
+        return True
+
     def push_roll_rate(self, t_s: float, rate_rad_s: float) -> list[Estimate]:
         """A roll-rate sample (rad/s; either sign convention: the roll direction is found
         from the data). Returns the estimates it completed."""
-        scr = self.screen
-        if not scr.check_time("roll_rate", t_s, rate_rad_s):
+        if not self._in_time("roll_rate", t_s, rate_rad_s):
             return []
+        scr = self.screen
         if scr.roll_rate_dead(t_s, rate_rad_s):  # a good stamp: the clock moves on
             scr.commit("roll_rate", t_s)
             return self._until(t_s) if self._f is not None else self._pre_trip(t_s)
@@ -154,7 +172,7 @@ class OnlineEstimator:
 
     def push_roll_angle(self, t_s: float, angle_rad: float) -> list[Estimate]:
         """A total roll angle (rad, in the roll direction: video, digitised graphs)."""
-        if not self.screen.check_time("roll_angle", t_s, angle_rad):
+        if not self._in_time("roll_angle", t_s, angle_rad):
             return []
         out = self._until(t_s)
         if self._f is None:
@@ -171,7 +189,7 @@ class OnlineEstimator:
 
     def push_position(self, t_s: float, distance_m: float) -> list[Estimate]:
         """A CG distance from the trip point (m: video analysis)."""
-        if not self.screen.check_time("position", t_s, distance_m):
+        if not self._in_time("position", t_s, distance_m):
             return []
         out = self._until(t_s)
         if self._f is not None:  # before roll initiation: not a distance from the trip point
@@ -181,7 +199,7 @@ class OnlineEstimator:
     def push_gps_speed(self, t_s: float, speed_m_s: float, fix: bool = True) -> None:
         """A GPS speed over ground (m/s); used before roll initiation only (after it, the
         antenna rotates with the body)."""
-        if not self.screen.check_time("gps_speed", t_s, speed_m_s):
+        if not self._in_time("gps_speed", t_s, speed_m_s):
             return
         if not fix:
             self.counters.gps_no_fix += 1
@@ -199,7 +217,7 @@ class OnlineEstimator:
 
     def tick(self, t_s: float) -> list[Estimate]:
         """Move the clock on to ``t_s`` with no sample (between sparse samples)."""
-        if not self.screen.check_time("tick", t_s):
+        if not self._in_time("tick", t_s):
             return []
         self.screen.commit("tick", t_s)
         return self._until(t_s, through=True) + (self._pre_trip(t_s) if self._f is None

@@ -4,7 +4,11 @@ Per stream (roll rate, roll angle, position, GPS speed, clock ticks), in this or
 
 - a value that is NaN or infinite is skipped (``nonfinite``);
 - a stamp not after the stream's last accepted one is skipped (``duplicate`` if equal, else
-  ``out_of_order``);
+  ``out_of_order``), unless it is more than `Tuning.max_gap_s` before it and
+  `Tuning.resync_samples` consecutive such stamps of the stream come in order, each within
+  the gap of the one before: then the source has started over (a bag played again, a
+  clock reset), and `Screen.started_over` tells the estimator to (``restart``; the stamps
+  that showed it count as ``time_jump``);
 - a stamp more than `Tuning.max_gap_s` ahead of the estimator's clock is skipped
   (``time_jump``), unless `Tuning.resync_samples` consecutive such stamps of the stream come
   in order, each within the gap of the one before: then the clock has really moved on;
@@ -42,6 +46,8 @@ class Counters:
     gps_no_fix: int = 0
     resync: int = 0
     """Runs of rejected samples taken as data after all (time or value)."""
+    restart: int = 0
+    """Times a stream's stamps went back and stayed back: the source started over."""
 
     def total(self) -> int:
         """Every skipped sample."""
@@ -53,6 +59,7 @@ class Counters:
 class _Stream:
     last_t: float = -math.inf
     ahead: list[float] = field(default_factory=list)
+    behind: list[float] = field(default_factory=list)
     rejected: deque[float] = field(default_factory=deque)
 
 
@@ -67,14 +74,30 @@ class Screen:
     def __init__(self, max_gap_s: float, resync_samples: int, stuck_s: float,
                  clip_rad_s: float | None) -> None:
         self.counters = Counters()
-        self.clock_s = -math.inf
         self._gap = max_gap_s
         self._resync = resync_samples
         self._stuck_s = stuck_s
         self._clip = clip_rad_s
+        self.forget()
+
+    def forget(self) -> None:
+        """Forget the clock and every stream's last stamps and values (not the counters):
+        at construction, and once the source has started over."""
+        self.clock_s = -math.inf
         self._streams = {name: _Stream() for name in STREAMS}
         self._run_value = math.nan
         self._run_start = -math.inf
+        self.started_over = False
+        """Set when a stream's stamps went back and stayed back (the module docstring):
+        what came before is another run."""
+
+    @staticmethod
+    def _run_of(times: list[float], t_s: float, gap_s: float) -> None:
+        """Add ``t_s`` to a run of stamps in order, each within ``gap_s`` of the one before
+        (a stamp that is not starts the run anew)."""
+        if times and not (times[-1] < t_s <= times[-1] + gap_s):
+            times.clear()
+        times.append(t_s)
 
     def check_time(self, stream: str, t_s: float, value: float = 0.0) -> bool:
         """Whether a sample's stamp and value may be used: finite, in order, not a time jump.
@@ -84,15 +107,21 @@ class Screen:
             self.counters.nonfinite += 1
             return False
         if t_s <= s.last_t:
-            if t_s == s.last_t:
+            if t_s < s.last_t - self._gap:
+                self._run_of(s.behind, t_s, self._gap)
+                if len(s.behind) >= self._resync:
+                    self.counters.restart += 1
+                    self.started_over = True
+                    return True
+                self.counters.time_jump += 1
+            elif t_s == s.last_t:
                 self.counters.duplicate += 1
             else:
                 self.counters.out_of_order += 1
             return False
+        s.behind.clear()
         if self.clock_s > -math.inf and t_s > self.clock_s + self._gap:
-            if s.ahead and not (s.ahead[-1] < t_s <= s.ahead[-1] + self._gap):
-                s.ahead.clear()
-            s.ahead.append(t_s)
+            self._run_of(s.ahead, t_s, self._gap)
             if len(s.ahead) < self._resync:
                 self.counters.time_jump += 1
                 return False

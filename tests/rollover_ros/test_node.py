@@ -174,7 +174,8 @@ def test_a_far_future_stamp_does_not_stop_the_node(ros_env: dict[str, str]) -> N
     after = [m for m in got if m.header.stamp.sec == 10 and m.header.stamp.nanosec > 150_000_000]
     assert len(after) >= 10, out[-2000:]
     assert all(m.header.stamp.sec < 100 for m in got)
-    assert any("1 stamps far ahead of the clock" in s.message for d in diags for s in d.status)
+    assert any("1 stamps far ahead of the clock" in s.message for d in diags
+               for s in d.status)
     talker.destroy_node()
 
 

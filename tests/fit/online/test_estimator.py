@@ -92,6 +92,16 @@ def test_a_bad_sample_does_not_move_the_estimates_beyond_one_update(
                if e.phase != Phase.PRE_TRIP)
 
 
+def test_a_record_played_again_is_estimated_again(
+        clean: tuple[OnlineConfig, np.ndarray, np.ndarray, OnlineEstimator]) -> None:
+    # the stamps start over (a bag played in a loop): so does the estimator, as new
+    cfg, t, w, ref = clean
+    est = _run(cfg, np.concatenate([t, t]), np.concatenate([w, w]))
+    assert est.counters.restart == 1 and est.counters.time_jump == 19
+    again = est.estimates[len(ref.estimates):]
+    assert again[-1] == ref.estimates[-1] and len(again) >= len(ref.estimates) - 1
+
+
 def test_the_roll_direction_is_found_from_the_data(
         clean: tuple[OnlineConfig, np.ndarray, np.ndarray, OnlineEstimator]) -> None:
     # the same roll to the left: REP 103 roll rates negative; the same estimates

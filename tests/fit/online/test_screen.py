@@ -54,6 +54,30 @@ def test_a_run_of_consistent_stamps_ahead_is_taken_as_the_clock_moving_on() -> N
     assert scr.clock_s > 100.0
 
 
+def test_a_run_of_stamps_that_went_back_is_the_source_starting_over() -> None:
+    # a bag played again: its stamps go back 10 s and stay back
+    scr = _screen()
+    for i in range(11):
+        assert _take(scr, "roll_rate", 10.0 + 0.001 * i)
+    results = [scr.check_time("roll_rate", 0.001 * i) for i in range(5)]
+    assert results == [False] * 4 + [True] and scr.started_over
+    assert scr.counters.time_jump == 4 and scr.counters.restart == 1
+    scr.forget()
+    assert not scr.started_over and scr.clock_s == -math.inf
+    assert _take(scr, "roll_rate", 0.004) and scr.counters.restart == 1  # counters kept
+
+
+def test_stamps_a_little_back_or_broken_runs_do_not_start_over() -> None:
+    scr = _screen()
+    assert _take(scr, "roll_rate", 10.0)
+    assert not any(_take(scr, "roll_rate", 9.0 + 0.001 * i) for i in range(10))  # 1 s back
+    assert scr.counters.out_of_order == 10
+    for i in range(10):  # 9.99 s back, but each good sample between breaks the run
+        assert not scr.check_time("roll_rate", 0.001 * i)
+        assert _take(scr, "roll_rate", 10.01 + 0.001 * i)
+    assert not scr.started_over and scr.counters.time_jump == 10
+
+
 def test_clipped_and_stuck_roll_rates() -> None:
     scr = _screen(clip=5.0)
     assert scr.roll_rate_dead(0.0, 5.0) and scr.roll_rate_dead(0.001, -5.2)
