@@ -71,7 +71,8 @@ class OnlineEstimator:
         except SpeedError as exc:
             raise OnlineError(f"online estimator: {exc}") from None
         self.estimates: list[Estimate] = []
-        self.screen = Screen(tu.max_gap_s, tu.resync_samples, tu.stuck_s, config.clip_rad_s)
+        self.screen = Screen(tu.max_gap_s, tu.resync_samples, tu.fast_tau_s, tu.stuck_s,
+                             config.clip_rad_s)
         self._fresh()
 
     def _fresh(self) -> None:
@@ -159,7 +160,8 @@ class OnlineEstimator:
         if self._pre.direction == 0:  # judged as every roll rate before trip is, so that
             # one wild sample does not decide the direction
             resyncs = scr.counters.resync
-            if not scr.admit_value("roll_rate", rate_rad_s, *self._pre.rate_gate(rate_rad_s)):
+            if not scr.admit_value("roll_rate", rate_rad_s, *self._pre.rate_gate(rate_rad_s),
+                                   t_s):
                 return []
             if scr.counters.resync != resyncs:
                 self._pre.restart_hold()
@@ -176,7 +178,7 @@ class OnlineEstimator:
             return []
         out = self._until(t_s)
         if self._f is None:
-            if not self.screen.admit_value("roll_angle", angle_rad, 0.0, 200.0):
+            if not self.screen.admit_value("roll_angle", angle_rad, 0.0, 200.0, t_s):
                 return out
             self._accept("roll_angle", t_s)
             self._angles.note(angle_rad)
@@ -206,11 +208,11 @@ class OnlineEstimator:
             return
         if self._f is not None:
             return
-        gps = self._pre.gps
+        gps, tu = self._pre.gps, self.tuning
         centre = statistics.median(v for _, v in gps) if gps else speed_m_s
-        if not (0 <= speed_m_s < 150 and self.screen.admit_value(
-                "gps_speed", speed_m_s, centre,
-                self.tuning.gate_sd * self.tuning.gps_sd_m_s + self.tuning.speed_jump_m_s)):
+        allowance = tu.gate_sd * tu.gps_sd_m_s + tu.speed_jump_m_s
+        if not (0 <= speed_m_s < 150
+                and self.screen.admit_value("gps_speed", speed_m_s, centre, allowance, t_s)):
             return
         self._accept("gps_speed", t_s)
         gps.append((t_s, speed_m_s))
@@ -230,7 +232,7 @@ class OnlineEstimator:
 
     def _rate(self, t_s: float, rate: float) -> list[Estimate]:
         centre, allowance = self._f.rate_gate if self._f is not None else self._pre.rate_gate(rate)
-        if not self.screen.admit_value("roll_rate", rate, centre, allowance):
+        if not self.screen.admit_value("roll_rate", rate, centre, allowance, t_s):
             return []
         self._accept("roll_rate", t_s)
         self._last_rate_s = t_s
@@ -303,7 +305,7 @@ class OnlineEstimator:
         assert self._f is not None
 
         def admit(centre: float, allowance: float) -> bool:
-            return self.screen.admit_value(stream, value, centre, allowance)
+            return self.screen.admit_value(stream, value, centre, allowance, t_s)
 
         if not self._f.observe(stream, t_s, value, admit):
             return

@@ -15,8 +15,10 @@ Per stream (roll rate, roll angle, position, GPS speed, clock ticks), in this or
 - roll rates at the sensor's range limit are skipped (``clipped``), and so are runs of
   identical values longer than `Tuning.stuck_s` (``stuck``: a dead sensor);
 - a value farther from the estimator's predictive distribution than `Tuning.gate_sd` SDs
-  plus the stream's jump allowance is skipped (``outlier``), unless `Tuning.resync_samples`
-  consecutive rejected values agree with each other within that allowance.
+  plus the stream's jump allowance is skipped (``outlier``), unless consecutive rejected
+  values are as far off as each other, within that allowance: `Tuning.resync_samples` of
+  them, or at least two over longer than `Tuning.fast_tau_s` (a sparse stream: positions,
+  quarter-roll steps). Then the state is what is off (``resync``).
 
 Skipped samples move neither the state nor the clock (but for clipped and stuck roll rates,
 whose stamps are good); each is counted in `Counters`, which the node publishes on
@@ -60,7 +62,7 @@ class _Stream:
     last_t: float = -math.inf
     ahead: list[float] = field(default_factory=list)
     behind: list[float] = field(default_factory=list)
-    rejected: deque[float] = field(default_factory=deque)
+    rejected: deque[tuple[float, float]] = field(default_factory=deque)
 
 
 class Screen:
@@ -68,14 +70,17 @@ class Screen:
 
     Args:
         max_gap_s, resync_samples, stuck_s: as in `fit.online.config.Tuning`.
+        resync_s: how long rejected values of a sparse stream must agree to be taken
+            (`Tuning.fast_tau_s`), s.
         clip_rad_s: the roll-rate sensor's range limit, or None.
     """
 
-    def __init__(self, max_gap_s: float, resync_samples: int, stuck_s: float,
+    def __init__(self, max_gap_s: float, resync_samples: int, resync_s: float, stuck_s: float,
                  clip_rad_s: float | None) -> None:
         self.counters = Counters()
         self._gap = max_gap_s
         self._resync = resync_samples
+        self._resync_s = resync_s
         self._stuck_s = stuck_s
         self._clip = clip_rad_s
         self.forget()
@@ -148,19 +153,26 @@ class Screen:
             return True
         return False
 
-    def admit_value(self, stream: str, value: float, centre: float, allowance: float
-                    ) -> bool:
-        """Whether a value is within ``allowance`` of ``centre`` (the predictive distribution's
-        centre; the allowance is its gate), or one of `Tuning.resync_samples` consecutive
-        rejected values that agree with each other within ``allowance``. Counts outliers."""
+    def admit_value(self, stream: str, value: float, centre: float, allowance: float,
+                    t_s: float) -> bool:
+        """Whether a value (at ``t_s``) is within ``allowance`` of ``centre`` (the predictive
+        distribution's centre; the allowance is its gate), or the last of consecutive
+        rejected values whose distances from their centres agree within ``allowance``,
+        `Tuning.resync_samples` of them or, for a sparse stream, at least two over longer
+        than the discrepancy's correlation time (`Tuning.fast_tau_s`: not one transient).
+        The state, not the stream, is then taken to be off (a wrong sample let in before,
+        every later one refused). Counts outliers."""
         s = self._streams[stream]
         if abs(value - centre) <= allowance:
             s.rejected.clear()
             return True
-        s.rejected.append(value)
+        s.rejected.append((t_s, value - centre))
         while len(s.rejected) > self._resync:
             s.rejected.popleft()
-        if len(s.rejected) == self._resync and max(s.rejected) - min(s.rejected) <= allowance:
+        off = [d for _, d in s.rejected]
+        lasting = len(off) == self._resync or (
+            len(off) >= 2 and s.rejected[-1][0] - s.rejected[0][0] > self._resync_s)
+        if lasting and max(off) - min(off) <= allowance:
             s.rejected.clear()
             self.counters.resync += 1
             return True

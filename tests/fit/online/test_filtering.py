@@ -134,6 +134,22 @@ def test_steps_missed_by_the_video_do_not_shut_out_the_later_ones() -> None:
     assert holed.estimates[-1].df_m == pytest.approx(whole.estimates[-1].df_m, rel=0.01)
 
 
+def test_one_wrong_position_let_in_does_not_shut_out_the_right_ones() -> None:
+    # P1005 with the roll-rate sensor and six video positions, one more read 24 m short just
+    # before the second: the gate lets it in (the prediction is still wide), and the true
+    # positions after it, far from the state it left, agree with each other in how far
+    # off they are: taken, and df ends where the whole record's does
+    record = physics_record(physics_test(1005), "rate")
+    d = record.distance
+    assert d is not None
+    i = 1
+    wrong = Channel(np.insert(d.t_s, i, d.t_s[i] - 1e-4), np.insert(d.values, i, d.values[i] - 24),
+                    d.unit, d.source, np.insert(d.flags, i, 0), d.error_sd)
+    whole, misread = run_record(record), run_record(replace(record, distance=wrong))
+    assert misread.counters.resync == 1 and misread.counters.outlier <= 2
+    assert misread.estimates[-1].df_m == pytest.approx(whole.estimates[-1].df_m, rel=0.01)
+
+
 def _shape_after_rolling(q_true: float) -> tuple[float, float]:
     """The particles' weighted mean of the rolling shape q after 1 kHz roll rates of a
     model roll of shape ``q_true`` up to 70 % of its rolling time, and its prior mean."""

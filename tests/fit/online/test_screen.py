@@ -8,7 +8,8 @@ from fit.online.screen import Screen
 
 
 def _screen(clip: float | None = None) -> Screen:
-    return Screen(max_gap_s=2.0, resync_samples=5, stuck_s=0.05, clip_rad_s=clip)
+    return Screen(max_gap_s=2.0, resync_samples=5, resync_s=0.3, stuck_s=0.05,
+                  clip_rad_s=clip)
 
 
 def _take(scr: Screen, stream: str, t: float, value: float = 0.0) -> bool:
@@ -90,13 +91,29 @@ def test_clipped_and_stuck_roll_rates() -> None:
 
 def test_values_far_from_the_prediction_are_outliers_unless_they_persist() -> None:
     scr = _screen()
-    assert scr.admit_value("roll_rate", 1.0, 0.9, 0.5)
-    assert not scr.admit_value("roll_rate", 1e30, 0.9, 0.5)
+    assert scr.admit_value("roll_rate", 1.0, 0.9, 0.5, 0.0)
+    assert not scr.admit_value("roll_rate", 1e30, 0.9, 0.5, 0.001)
     assert scr.counters.outlier == 1
     # five rejected values that agree with each other: the state was wrong, not the data
-    taken = [scr.admit_value("roll_rate", 20.0 + 0.01 * i, 0.9, 0.5) for i in range(5)]
+    taken = [scr.admit_value("roll_rate", 20.0 + 0.01 * i, 0.9, 0.5, 0.002 + 0.001 * i)
+             for i in range(5)]
     assert taken == [False] * 4 + [True]
     assert scr.counters.resync == 1
     # scattered garbage never agrees with itself
-    garbage = [scr.admit_value("roll_rate", v, 0.9, 0.5) for v in (50, -80, 300, -7, 90, 40)]
+    garbage = [scr.admit_value("roll_rate", v, 0.9, 0.5, 0.01 + 0.001 * i)
+               for i, v in enumerate((50, -80, 300, -7, 90, 40))]
     assert not any(garbage)
+
+
+def test_a_sparse_stream_off_by_the_same_twice_over_a_while_is_taken() -> None:
+    # positions 1 s apart, each 24 m beyond a prediction that moves on: the second is taken
+    # (the state, not the stream, is off); two as far off within 0.3 s are not (a burst)
+    scr = _screen()
+    assert not scr.admit_value("position", 54.0, 30.0, 12.0, 3.0)
+    assert scr.admit_value("position", 66.0, 42.5, 12.0, 4.0)
+    assert scr.counters.resync == 1 and scr.counters.outlier == 1
+    assert not scr.admit_value("position", 100.0, 70.0, 12.0, 5.0)
+    assert not scr.admit_value("position", 101.0, 70.0, 12.0, 5.1)
+    # off by different amounts (wild values, not a shifted state): refused however long
+    assert not any(scr.admit_value("position", 70.0 + off, 70.0, 12.0, 6.0 + i)
+                   for i, off in enumerate((-30.0, 60.0, -90.0, 25.0)))
