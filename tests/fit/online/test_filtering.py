@@ -146,7 +146,7 @@ def test_one_wrong_position_let_in_does_not_shut_out_the_right_ones() -> None:
     wrong = Channel(np.insert(d.t_s, i, d.t_s[i] - 1e-4), np.insert(d.values, i, d.values[i] - 24),
                     d.unit, d.source, np.insert(d.flags, i, 0), d.error_sd)
     whole, misread = run_record(record), run_record(replace(record, distance=wrong))
-    assert misread.counters.resync == 1 and misread.counters.outlier <= 2
+    assert misread.counters.resync == 1 and misread.counters.outlier == 1
     assert misread.estimates[-1].df_m == pytest.approx(whole.estimates[-1].df_m, rel=0.01)
 
 
