@@ -18,7 +18,6 @@ from __future__ import annotations
 
 import argparse
 from concurrent.futures import ProcessPoolExecutor
-from dataclasses import replace
 from functools import partial
 
 import numpy as np
@@ -39,8 +38,7 @@ def without(record: TestRecord, kind: str, n: int) -> TestRecord:
     keep[ch.t_s.size // 3: ch.t_s.size // 3 + n] = False
     kept = Channel(ch.t_s[keep], ch.values[keep], ch.unit, ch.source, ch.flags[keep],
                    ch.error_sd)
-    return (replace(record, roll_rate=kept) if kind == "rate"
-            else replace(record, roll_angle=kept))
+    return record.with_channels({name: kept})
 
 
 def compare(seed: int, kind: str, drops: tuple[int, ...]) -> list[str]:

@@ -62,8 +62,13 @@ class _Gatherer(logging.Handler):
         super().__init__(logging.WARNING)
         self.local = threading.local()
 
+    def stack(self) -> list[LibraryWarnings]:
+        """The gatherings open in this thread, innermost last."""
+        stack: list[LibraryWarnings] = self.local.__dict__.setdefault("stack", [])
+        return stack
+
     def emit(self, record: logging.LogRecord) -> None:
-        stack: list[LibraryWarnings] = getattr(self.local, "stack", [])
+        stack = self.stack()
         if stack:
             stack[-1].add(record)
 
@@ -92,7 +97,7 @@ def library_warnings(logger_name: str) -> Iterator[LibraryWarnings]:
     """
     said = LibraryWarnings(LIBRARIES[logger_name])
     handler = _gatherer(logger_name)
-    stack: list[LibraryWarnings] = handler.local.__dict__.setdefault("stack", [])
+    stack = handler.stack()
     stack.append(said)
     try:
         yield said
