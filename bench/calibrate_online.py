@@ -6,7 +6,10 @@ Run: ``.venv/bin/python bench/calibrate_online.py [--n N] [--kind KIND] NAME=V1,
 with `fit.online.Tuning` fields (or ``discrepancy_scale``: a factor on all four discrepancy
 scales, `SCALED`) and the values to try: every combination is run over the
 first N development seeds and summarised (median and lowest 1-σ band coverage of df and θf,
-median 2-σ coverage, the share of tests within 10 % from half-time, the share with rest
+median 2-σ coverage, the root mean square of the standardised errors of df and θf from roll
+initiation to the true rest ("RMS z": over 1 the bands are narrower than the errors, under 1
+wider; `fit.online.Tuning.band_scale` is the RMS over every kind and both at factor 1, with
+the line "all kinds"), the share of tests within 10 % from half-time, the share with rest
 declared more than 0.2 s early, the estimates with θf 2 σ below the angle measured, and the
 median log evidence: the estimator's log marginal likelihood of each record's data), then per
 input kind how many tests' data each combination explains best (the highest evidence). The
@@ -28,10 +31,13 @@ from dataclasses import replace
 from typing import Any
 
 import numpy as np
+import numpy.typing as npt
 from online_eval import physics_one, tuning_numbers
 
 from fit.online import Tuning
 from ingest.synth.physics_tests import CHECK_SEEDS, DEV_SEEDS, KINDS
+
+FloatArray = npt.NDArray[np.float64]
 
 SCALED = ("fast_sd_rad_s", "slow_walk_rad_s", "slope_walk_rad_s2", "distance_walk_m")
 """The discrepancy's scales, which ``discrepancy_scale`` multiplies together."""
@@ -75,8 +81,9 @@ def main() -> None:
     kinds = tuple(args.kind or KINDS)
     seeds = list(CHECK_SEEDS if args.check else DEV_SEEDS)[: args.n]
     print("| " + " | ".join(names) + " | kind | 1-σ df, θf (median) | lowest | 2-σ (median) "
-          "| ≤ 10 % from half-time | median worst | rest early | θf 2 σ below | log evidence |")
-    print("|" + "---|" * (len(names) + 9))
+          "| RMS z df, θf | ≤ 10 % from half-time | median worst | rest early | θf 2 σ below "
+          "| log evidence |")
+    print("|" + "---|" * (len(names) + 10))
     evidence: dict[tuple[float, ...], dict[str, list[float]]] = {}
     with ProcessPoolExecutor(args.jobs) as pool:
         for combo in itertools.product(*values):
@@ -88,23 +95,30 @@ def main() -> None:
             results = list(pool.map(physics_one, seed_list, kind_list, [tuning] * len(jobs),
                                     est_list))
             evidence[combo] = {}
+            z2: list[FloatArray] = []
             for kind in kinds:
                 runs = [r for r in results if r.kind == kind]  # K runs per test, in order
                 t = np.array([[x.score.band1_df, x.score.band1_thetaf, x.score.band2_df,
                                x.score.band2_thetaf, x.score.worst_half <= 0.10,
                                x.score.worst_half, x.score.rest_declared_s is not None
                                and x.score.rest_declared_s < -0.2, x.score.below_measured,
-                               x.log_evidence] for x in runs]).reshape(len(seeds), k, 9)
+                               x.log_evidence, x.score.z2_df, x.score.z2_thetaf]
+                              for x in runs]).reshape(len(seeds), k, 11)
                 per_test = t.mean(axis=1)
                 evidence[combo][kind] = list(per_test[:, 8])
                 b1, b2 = per_test[:, :2], per_test[:, 2:4]
+                z2.append(per_test[:, 9:])
+                rms = np.sqrt(np.nanmean(per_test[:, 9:], axis=0))
                 print("| " + " | ".join(f"{c:g}" for c in combo) + f" | {kind} | "
                       f"{np.median(b1[:, 0]):.0%}, {np.median(b1[:, 1]):.0%} | "
                       f"{b1[:, 0].min():.0%}, {b1[:, 1].min():.0%} | "
                       f"{np.median(b2[:, 0]):.0%}, {np.median(b2[:, 1]):.0%} | "
-                      f"{per_test[:, 4].mean():.0%} | {np.median(per_test[:, 5]):.0%} | "
+                      f"{rms[0]:.2f}, {rms[1]:.2f} | {per_test[:, 4].mean():.0%} | "
+                      f"{np.median(per_test[:, 5]):.0%} | "
                       f"{per_test[:, 6].mean():.0%} | {int(t[:, :, 7].sum())} | "
                       f"{np.median(per_test[:, 8]):.0f} |", flush=True)
+            print("| " + " | ".join(f"{c:g}" for c in combo) + " | all kinds | | | | "
+                  f"{np.sqrt(np.nanmean(np.concatenate(z2))):.2f} | | | | | |", flush=True)
     combos = list(evidence)
     for kind in kinds:
         ev = np.array([evidence[c][kind] for c in combos])

@@ -12,7 +12,9 @@ worker processes, ``--figure PNG`` to draw the bands' coverage and the errors ov
 (`figure`).
 
 Prints a row per test and a summary per input kind against the criteria: the worst error of
-df and θf from half-time, how often the 1-σ and 2-σ bands hold the final values, θf at rest,
+df and θf from half-time, how often the 1-σ and 2-σ bands hold the final values, the root
+mean square of the standardised errors before rest (1 where the bands are as wide as the
+errors; `fit.online.Tuning.band_scale`), θf at rest,
 when rest is declared against the true rest, estimates whose θf is 2 SDs below the angle
 measured by then, the speed against real time, θf's signed error at half-time against
 the yardstick line's, the yardsticks: what a line (`yardsticks.yardstick`) and the rolling
@@ -145,6 +147,7 @@ def summary(kind: str, results: list[Result]) -> str:
     worst = np.mean([x.worst_half <= 0.10 for x in s])
     b1 = np.array([[x.band1_df, x.band1_thetaf] for x in s])
     b2 = np.array([[x.band2_df, x.band2_thetaf] for x in s])
+    rms = np.sqrt(np.nanmean([[x.z2_df, x.z2_thetaf] for x in s], axis=0))
     rest_err = np.array([x.rest_thetaf_rad for x in s])
     thf = np.array([r.thetaf_rad for r in results])
     limit = 0.01 * thf if kind == "rate" else np.full(n, np.pi / 2)
@@ -167,7 +170,9 @@ def summary(kind: str, results: list[Result]) -> str:
             f"{worst:.0%} (θf alone {thetaf_only:.0%}); 1-σ bands hold (median) df "
             f"{np.median(b1[:, 0]):.0%}, θf {np.median(b1[:, 1]):.0%} (lowest "
             f"{b1[:, 0].min():.0%}, {b1[:, 1].min():.0%}); "
-            f"2-σ (median) {np.median(b2[:, 0]):.0%}, {np.median(b2[:, 1]):.0%}; θf at rest "
+            f"2-σ (median) {np.median(b2[:, 0]):.0%}, {np.median(b2[:, 1]):.0%}; the root "
+            f"mean square of the standardised errors before the true rest df {rms[0]:.2f}, θf "
+            f"{rms[1]:.2f}; θf at rest "
             f"within {rest_rule} in {at_rest:.0%}; rest declared more than 0.2 s before the "
             f"true rest in {early:.0%}, not before the data end in {never:.0%}; estimates with "
             f"θf 2 σ below the angle measured: {below}; speed (median) {speed:.0f}× real time. "
@@ -267,15 +272,14 @@ BAG_HEADER = ("| test | phase right | rolling declared − true peak | df, θf e
               "reached |\n|---|---|---|---|---|---|---|")
 
 
-def bag_one(path: Path, detect: bool, shape: str = ROLLING_SHAPES[0]) -> str:
-    """Run and score one bag (with the rolling shape's prior ``shape``,
-    `fit.online.rolling_shape`)."""
+def bag_one(path: Path, detect: bool, tuning: Tuning) -> str:
+    """Run and score one bag with ``tuning``."""
     rec = read_record(path)
     truth = json.loads((BAGS / "truth" / f"{rec.test_id}.json").read_text())["model"]
     assert rec.roll_initiation is not None
     assert rec.rest_distance_m is not None and rec.total_roll_rad is not None
     t0 = rec.roll_initiation.t_s
-    est = run_record(rec, use_given_events=not detect, tuning=rolling_shape(shape))
+    est = run_record(rec, use_given_events=not detect, tuning=tuning)
     times = (truth["t1_s"], truth["t2_s"], truth["tf_s"])
     s = score(est.estimates, t0, rec.rest_distance_m, rec.total_roll_rad, truth["tf_s"],
               measured_roll_angle(rec), times, truth["t2_s"], angle_error(rec, est))
@@ -287,11 +291,14 @@ def bag_one(path: Path, detect: bool, shape: str = ROLLING_SHAPES[0]) -> str:
             f"{100 * s.band1_thetaf:.0f} % | {s.below_measured} |")
 
 
-def bags(detect: bool, jobs: int, shape: str = ROLLING_SHAPES[0]) -> None:
-    """Evaluate every record in bags/ (with the rolling shape's prior ``shape``)."""
+def bags(detect: bool, jobs: int, shape: str = ROLLING_SHAPES[0],
+         changed: dict[str, Any] | None = None) -> None:
+    """Evaluate every record in bags/ (with the rolling shape's prior ``shape``,
+    `fit.online.rolling_shape`, and the `fit.online.Tuning` fields ``changed``)."""
     paths = sorted(BAGS.glob("*.mcap"))
+    tuning = replace(rolling_shape(shape), **(changed or {}))
     with ProcessPoolExecutor(jobs) as pool:
-        rows = list(pool.map(bag_one, paths, [detect] * len(paths), [shape] * len(paths)))
+        rows = list(pool.map(bag_one, paths, [detect] * len(paths), [tuning] * len(paths)))
     print(BAG_HEADER)
     print("\n".join(rows))
 
@@ -328,8 +335,8 @@ def main() -> None:
                     f"{ROLLING_SHAPES[0]}): paper gives every particle the paper's constant "
                     "deceleration, the bags' own")
     ap.add_argument("--set", action="append", default=[], metavar="NAME=V",
-                    help="physics: a fit.online.Tuning field set to V (repeatable), to see "
-                    "what a tuned number does")
+                    help="a fit.online.Tuning field set to V (repeatable), to see what a "
+                    "tuned number does")
     ap.add_argument("--jobs", type=int, default=2, help="worker processes (default 2)")
     ap.add_argument("--figure", type=Path, metavar="PNG",
                     help="physics: draw the bands' coverage and the errors over the roll")
@@ -348,7 +355,7 @@ def main() -> None:
         physics(args.physics, (args.kind,) if args.kind else KINDS, args.n, args.jobs,
                 args.figure, args.estimator_seed, args.rolling_shape, changed)
     else:
-        bags(args.detect_events, args.jobs, args.rolling_shape)
+        bags(args.detect_events, args.jobs, args.rolling_shape, changed)
 
 
 if __name__ == "__main__":

@@ -29,7 +29,12 @@ class Tuning:
     the nominal 68 % and its lowest (one test's) at least 30 %, with the settling
     (`settle_sd_rad`, `settle_sd_m`) in the bands, on the development split and then on the
     check split (`CHECK_SEEDS`). At power 1 the digitised kind's lowest θf band held 29 %
-    on the development split; at factor 0.625, 27 %. So power 0.5 and factor 0.75.
+    on the development split; at factor 0.625, 27 %. So power 0.5 and factor 0.75. Then
+    the bands' scale (`band_scale`), which the filter does not see: the root mean square of
+    the standardised errors before rest at scale 1, 0.79 on the development split (0.76 on
+    the check split), so 0.8. With the bands scaled so at every power and factor above,
+    no combination holds every kind's lowest band at 30 % (the digitised kind's θf:
+    21–31 %), and power 0.5 with factor 0.75 stays the most accurate.
 
     Attributes:
         particles: number of weighted parameter sets.
@@ -96,6 +101,16 @@ class Tuning:
             does not predict. Until rest is declared, θf's and df's variances have these
             squared added (a zero-mean term: θf stays at or above the angle measured), rad
             and m.
+        band_scale: the factor on θf's and df's published SDs until rest is declared (the
+            predictions; at rest the SDs are the particles' own, what has been measured):
+            the root mean square of the standardised errors, (estimate − final) / SD, of the
+            estimates from roll initiation to the true rest at factor 1, over every input
+            kind's development tests, θf and df alike (`bench/calibrate_online.py`, the
+            column "RMS z"). It makes the bands as wide as the errors are on average (the
+            Gaussian predictive likelihood of the errors is then the highest); the filter
+            does not see it. The particles' spread and the discrepancy's carried variance
+            are each about half of θf's variance; both are wider than the errors on most
+            tests (the tempered likelihood and the scales were chosen for the worst ones).
         rest_on_face: the share of vehicles that come to rest on a face (a whole number of
             quarter rolls from upright: wheels, side, roof), the one nearest the farthest
             angle they reached: 33 of 40 on the physics development split, the others
@@ -163,6 +178,7 @@ class Tuning:
     radius_sd_rel: float = 0.1
     settle_sd_rad: float = 0.29
     settle_sd_m: float = 0.39
+    band_scale: float = 0.8
     rest_on_face: float = 0.825
     rate_noise_rad_s: float = deg_to_rad(1.0)
     angle_sd_rad: float = deg_to_rad(2.0)
@@ -265,6 +281,9 @@ class OnlineConfig:
         if not 0.0 < self.tuning.likelihood_power <= 1.0:
             raise OnlineError(f"online estimator: likelihood_power must be in (0, 1], got "
                               f"{self.tuning.likelihood_power}")
+        if not (np.isfinite(self.tuning.band_scale) and self.tuning.band_scale > 0):
+            raise OnlineError(f"online estimator: band_scale must be a positive number, got "
+                              f"{self.tuning.band_scale}")
         for name in ("settle_sd_rad", "settle_sd_m"):
             value = getattr(self.tuning, name)
             if not (np.isfinite(value) and value >= 0):

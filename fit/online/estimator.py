@@ -380,11 +380,7 @@ class OnlineEstimator:
                      probs[4] - moving)  # rest
         phase = self.label.update(t_s, probs, held=pr.phase_probability)
         tf_s, tf_sd_s = self._rest_time(t_s, pr, phase)
-        # until rest is declared, the settling the model does not predict (Tuning.settle_*)
-        settle = phase != Phase.REST
-        df_sd = math.hypot(pr.df_sd_m, self.tuning.settle_sd_m) if settle else pr.df_sd_m
-        thetaf_sd = (math.hypot(pr.thetaf_sd_rad, self.tuning.settle_sd_rad) if settle
-                     else pr.thetaf_sd_rad)
+        df_sd, thetaf_sd = pr.bands(self.tuning, phase == Phase.REST)
         contact = self.cfg.first_contact_s
         if contact is None and Phase.SLIDING in self.label.first_s:
             contact = self.trip_s + pr.t1_s

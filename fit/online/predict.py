@@ -46,6 +46,7 @@ from scipy.special import ndtr
 
 from fit.model import Phase
 from fit.online.angles import QUARTER_RAD
+from fit.online.config import Tuning
 from fit.online.discrepancy import ANGLE, DIST, FAST, OFFSET, RADIUS, SLOPE, SLOW, Discrepancy
 from fit.online.particles import FS, H1, H2, Particles
 from fit.online.trajectory import AIRBORNE, REST, ROLLING, SLIDING, State, Trajectories
@@ -76,6 +77,16 @@ class Prediction:
     t1_s: float
     phase_probability: tuple[float, float, float, float, float]
     """P(pre-trip) (always 0 after trip), P(airborne), P(sliding), P(rolling), P(rest)."""
+
+    def bands(self, tuning: Tuning, at_rest: bool) -> tuple[float, float]:
+        """The published SDs of df (m) and θf (rad): until rest is declared, the particles'
+        with the settling the model does not predict (`Tuning.settle_sd_m`,
+        `settle_sd_rad`), scaled by `Tuning.band_scale` (the predictions' calibration); at
+        rest, the particles' own (what has been measured)."""
+        if at_rest:
+            return self.df_sd_m, self.thetaf_sd_rad
+        return (tuning.band_scale * math.hypot(self.df_sd_m, tuning.settle_sd_m),
+                tuning.band_scale * math.hypot(self.thetaf_sd_rad, tuning.settle_sd_rad))
 
 
 def _to_rolling(tr: Trajectories, st: State, d: FloatArray, omega_slow: FloatArray,

@@ -33,6 +33,9 @@ class Score:
             phase is right (NaN without the true phase times).
         rolling_declared_s: when rolling was first declared, less the true peak (None: never).
         then_df, then_thetaf: the relative errors of df, θf at that moment (NaN: never).
+        z2_df, z2_thetaf: the mean squared standardised error, ((estimate − final) / SD)²,
+            of the estimates from roll initiation to the true rest (the predictions; NaN if
+            none): 1 where the bands are as wide as the errors are, on average.
     """
 
     worst_half_df: float
@@ -48,6 +51,8 @@ class Score:
     rolling_declared_s: float | None
     then_df: float
     then_thetaf: float
+    z2_df: float
+    z2_thetaf: float
 
     @property
     def worst_half(self) -> float:
@@ -76,6 +81,7 @@ def score(estimates: Sequence[Estimate], trip_s: float, df_m: float, thetaf_rad:
     err_t = np.abs(thf / thetaf_rad - 1)
     rest = phase == Phase.REST
     still = t >= rest_s
+    ahead = ~still
     first_rest = t[rest][0] - rest_s if rest.any() else None
     below = int(np.count_nonzero(thf + 2 * np.hypot(thf_sd, angle_sd_rad) < angle_at(t) - 1e-9))
     right = float("nan")
@@ -104,4 +110,8 @@ def score(estimates: Sequence[Estimate], trip_s: float, df_m: float, thetaf_rad:
         else float("nan"),
         rest_declared_s=None if first_rest is None else float(first_rest),
         below_measured=below, phase_right=right, rolling_declared_s=declared,
-        then_df=then[0], then_thetaf=then[1])
+        then_df=then[0], then_thetaf=then[1],
+        z2_df=float(np.mean(((df[ahead] - df_m) / df_sd[ahead]) ** 2)) if ahead.any()
+        else float("nan"),
+        z2_thetaf=float(np.mean(((thf[ahead] - thetaf_rad) / thf_sd[ahead]) ** 2))
+        if ahead.any() else float("nan"))

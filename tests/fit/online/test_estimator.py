@@ -141,15 +141,16 @@ def test_at_rest_the_rest_time_is_when_the_roll_rate_fell_under_the_rest_rate(
     assert all(e.tf_s >= e.t_s for e in rolling)
 
 
-def test_until_rest_is_declared_the_bands_hold_the_settling(
+def test_until_rest_is_declared_the_bands_hold_the_settling_and_are_scaled(
         clean: tuple[OnlineConfig, np.ndarray, np.ndarray, OnlineEstimator]) -> None:
-    # the same run without the settling term: every estimate is the same but for θf's and
-    # df's SDs, which before rest have the settling's SDs added in quadrature (to 1e-9 rel)
-    # and at rest are the same
-    cfg, t, w, ref = clean
-    bare = _run(replace(cfg, tuning=replace(cfg.tuning, settle_sd_rad=0.0, settle_sd_m=0.0)),
-                t, w)
-    tun = cfg.tuning
+    # the same run without the settling term and at band scale 1: every estimate is the same
+    # but for θf's and df's SDs, which before rest have the settling's SDs added in quadrature
+    # and are then scaled by the band scale (to 1e-9 rel), and at rest are the same
+    cfg, t, w, _ = clean
+    tun = replace(cfg.tuning, band_scale=0.7)
+    ref = _run(replace(cfg, tuning=tun), t, w)
+    bare = _run(replace(cfg, tuning=replace(tun, settle_sd_rad=0.0, settle_sd_m=0.0,
+                                            band_scale=1.0)), t, w)
     assert len(bare.estimates) == len(ref.estimates)
     moving = at_rest = 0
     for a, b in zip(ref.estimates, bare.estimates, strict=True):
@@ -162,8 +163,9 @@ def test_until_rest_is_declared_the_bands_hold_the_settling(
         else:
             moving += 1
             assert a.thetaf_sd_rad == pytest.approx(
-                np.hypot(b.thetaf_sd_rad, tun.settle_sd_rad), rel=1e-9)
-            assert a.df_sd_m == pytest.approx(np.hypot(b.df_sd_m, tun.settle_sd_m), rel=1e-9)
+                0.7 * np.hypot(b.thetaf_sd_rad, tun.settle_sd_rad), rel=1e-9)
+            assert a.df_sd_m == pytest.approx(0.7 * np.hypot(b.df_sd_m, tun.settle_sd_m),
+                                              rel=1e-9)
     assert moving > 100 and at_rest > 50
 
 
@@ -187,26 +189,33 @@ def test_on_a_tumbling_body_the_roll_angle_is_the_integrated_roll_rate() -> None
 def test_the_distance_stays_uncertain_while_the_roll_goes_on_past_the_models_rest() -> None:
     # the model's roll to rest, then 2 s more (a sensor with 1 deg/s of noise): still, or
     # creeping on at 1 rad/s (data the particles' models, already at rest, do not make).
-    # Still, df's SD stays as it was; creeping on, the vehicle moves and the distance
-    # discrepancy walks
+    # Still, df's SD stays as it was once rest is declared; creeping on, the vehicle moves
+    # and the distance discrepancy walks
     sol = _model_roll()
     tf = float(sol.tf_s)
     t = np.arange(0.0, tf, 0.001)
     w = np.asarray(history(sol, t).omega_rad_s)
     t_more = np.arange(tf, tf + 2.0, 0.001)
     noise = np.random.default_rng(3).normal(0.0, np.radians(1.0), t.size + t_more.size)
-    sd = {}
+    ests = {}
     for rate in (0.0, 1.0):
         est = OnlineEstimator(_told())
         for ti, wi in zip(np.concatenate([t, t_more]).tolist(),
                           (np.concatenate([w, np.full(t_more.size, rate)]) + noise).tolist(),
                           strict=True):
             est.push_roll_rate(ti, wi)
-        then = min(est.estimates, key=lambda e: abs(e.t_s - (tf + 0.3)))
-        sd[rate] = (then.df_sd_m, est.estimates[-1].df_sd_m)
-    assert sd[0.0][1] == pytest.approx(sd[0.0][0], rel=0.05)
-    # by at least the random walk's own 1.7 s (more: the roll still to come is uncertain)
-    assert sd[1.0][1] ** 2 - sd[1.0][0] ** 2 > 1.7 * Tuning().distance_walk_m ** 2
+        ests[rate] = [e for e in est.estimates if e.t_s >= tf]
+    still = [e for e in ests[0.0] if e.phase == Phase.REST]
+    assert still and still[0].t_s < tf + 1.0
+    assert still[-1].df_sd_m == pytest.approx(still[0].df_sd_m, rel=0.05)
+    # creeping, never at rest: by at least the random walk's own 1.7 s (more: the roll still
+    # to come is uncertain), in the published SDs (the particles' times the band scale)
+    moving = ests[1.0]
+    assert all(e.phase != Phase.REST for e in moving)
+    then = min(moving, key=lambda e: abs(e.t_s - (tf + 0.3)))
+    tun = Tuning()
+    assert (moving[-1].df_sd_m ** 2 - then.df_sd_m ** 2
+            > 1.7 * (tun.band_scale * tun.distance_walk_m) ** 2)
 
 
 def test_rest_is_not_absorbing() -> None:
@@ -247,7 +256,8 @@ def test_before_roll_initiation_there_is_no_prediction() -> None:
                                  {"tuning": Tuning(likelihood_power=0.0)},
                                  {"tuning": Tuning(likelihood_power=1.5)},
                                  {"tuning": Tuning(settle_sd_rad=-0.1)},
-                                 {"tuning": Tuning(settle_sd_m=float("inf"))}])
+                                 {"tuning": Tuning(settle_sd_m=float("inf"))},
+                                 {"tuning": Tuning(band_scale=0.0)}])
 def test_a_config_out_of_range_is_refused(bad: dict[str, object]) -> None:
     with pytest.raises(OnlineError, match="online estimator: "):
         OnlineConfig(**{"r_m": 1.0, "k_m": 0.7, **bad})  # type: ignore[arg-type]

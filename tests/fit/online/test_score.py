@@ -39,3 +39,6 @@ def test_bands_and_the_first_rest() -> None:
     assert (s.band1_thetaf, s.band2_thetaf, s.band1_df) == (0.5, 1.0, 1.0)
     assert s.rest_declared_s == pytest.approx(-0.2)
     assert s.worst_half_thetaf == pytest.approx(0.0015)
+    # before the true rest (0.1–0.9 s): five estimates 1.5 SDs off, four 0.5; df on the mark
+    assert s.z2_thetaf == pytest.approx((5 * 1.5**2 + 4 * 0.5**2) / 9)
+    assert s.z2_df == 0.0
