@@ -8,7 +8,7 @@ scales, `SCALED`) and the values to try: every combination is run over the
 first N development seeds and summarised (median and lowest 1-σ band coverage of df and θf,
 median 2-σ coverage, the root mean square of the standardised errors of df and θf from roll
 initiation to the true rest ("RMS z": over 1 the bands are narrower than the errors, under 1
-wider; `fit.online.Tuning.band_scale` is the RMS over every kind and both at factor 1, with
+wider; `fit.online.Tuning.band_scale` is the RMS over every kind and both at band scale 1, with
 the line "all kinds"), the share of tests within 10 % from half-time, the share with rest
 declared more than 0.2 s early, the estimates with θf 2 σ below the angle measured, and the
 median log evidence: the estimator's log marginal likelihood of each record's data), then per

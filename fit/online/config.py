@@ -104,7 +104,7 @@ class Tuning:
         band_scale: the factor on θf's and df's published SDs until rest is declared (the
             predictions; at rest the SDs are the particles' own, what has been measured):
             the root mean square of the standardised errors, (estimate − final) / SD, of the
-            estimates from roll initiation to the true rest at factor 1, over every input
+            estimates from roll initiation to the true rest at band scale 1, over every input
             kind's development tests, θf and df alike (`bench/calibrate_online.py`, the
             column "RMS z"). It makes the bands as wide as the errors are on average (the
             Gaussian predictive likelihood of the errors is then the highest); the filter
