@@ -238,6 +238,8 @@ class RolloverNode(Node):
             problems.append(f"dead: {c.stuck} stuck samples")
         if c.nonfinite:
             problems.append(f"{c.nonfinite} NaN/inf samples")
+        if c.impossible:
+            problems.append(f"{c.impossible} samples beyond what a vehicle can do")
         if c.out_of_order or c.duplicate:
             problems.append(f"{c.out_of_order} out-of-order and {c.duplicate} duplicated "
                             "stamps")
@@ -257,6 +259,7 @@ class RolloverNode(Node):
         status.message = "; ".join(problems) or "ok"
         status.values = [KeyValue(key=k, value=str(v)) for k, v in (
             ("clipped", c.clipped), ("stuck", c.stuck), ("nonfinite", c.nonfinite),
+            ("impossible", c.impossible),
             ("out_of_order", c.out_of_order), ("duplicate", c.duplicate),
             ("bad_frames", self._bad_frames), ("bad_imu", self._bad_imu),
             ("phase", self._estimator.phase.name),

@@ -13,6 +13,13 @@ from fit.model.units import G_STANDARD_M_S2, deg_to_rad
 ASSUMED_V0_M_S = 18.0
 """The centre of the trip-speed prior when no speed is given, no GPS speed came before trip
 and no position has been seen, m/s (40 mph; Table 3's trip speeds have median 18.6 m/s)."""
+MAX_SPEED_M_S = 150.0
+"""No vehicle in a rollover test moves faster, m/s (335 mph; Table 3's fastest trip is 26 m/s).
+The screen (`fit.online.screen`) takes what it rules out as impossible values, never data: a
+GPS speed below 0 or over it; a roll rate over it ÷ k (the whole kinetic energy in roll about
+the CG); a distance from the trip point over a roll radius plus it times the time since
+roll initiation; a roll angle over a whole roll plus that roll rate times the time since
+(before roll initiation: over a whole roll)."""
 
 
 @dataclass(frozen=True)

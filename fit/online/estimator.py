@@ -24,20 +24,19 @@ import math
 import statistics
 
 import numpy as np
-from scipy.special import ndtr
 
 from fit.errors import OnlineError, SpeedError
 from fit.model import Phase
 from fit.model.paper import published_tests
 from fit.model.priors import Priors
 from fit.online.angles import RollAngles
-from fit.online.config import OnlineConfig
+from fit.online.config import MAX_SPEED_M_S, OnlineConfig
 from fit.online.discrepancy import DIM, Discrepancy
 from fit.online.estimate import Estimate
 from fit.online.filtering import Filter
 from fit.online.particles import V0, Particles
-from fit.online.phase import PhaseLabel
-from fit.online.predict import Prediction, predict
+from fit.online.phase import PhaseLabel, RestTime
+from fit.online.predict import predict
 from fit.online.rate_still import RateStillness
 from fit.online.screen import Counters, Screen
 from fit.online.trajectory import State
@@ -73,6 +72,8 @@ class OnlineEstimator:
         self.estimates: list[Estimate] = []
         self.screen = Screen(tu.max_gap_s, tu.resync_samples, tu.fast_tau_s, tu.stuck_s,
                              config.clip_rad_s)
+        self._max_rate = MAX_SPEED_M_S / config.k_m
+        """The fastest roll rate a vehicle can have (its whole kinetic energy in roll), rad/s."""
         self._fresh()
 
     def _fresh(self) -> None:
@@ -93,9 +94,7 @@ class OnlineEstimator:
         self._samples = 0
         self._positions = 0
         self._last_rate_s = -math.inf
-        # the last updates at which the roll rate was over the rest rate with probability
-        # 0.84, 0.5 and 0.16
-        self._moving_s: list[float] | None = None
+        self._rest = RestTime(tu.rest_rate_rad_s, config.update_s)
 
     # ----- what the node and the commands read ---------------------------------------
     @property
@@ -151,9 +150,10 @@ class OnlineEstimator:
     def push_roll_rate(self, t_s: float, rate_rad_s: float) -> list[Estimate]:
         """A roll-rate sample (rad/s; either sign convention: the roll direction is found
         from the data). Returns the estimates it completed."""
-        if not self._in_time("roll_rate", t_s, rate_rad_s):
-            return []
         scr = self.screen
+        if not (self._in_time("roll_rate", t_s, rate_rad_s)
+                and scr.possible(rate_rad_s, self._max_rate)):
+            return []
         if scr.roll_rate_dead(t_s, rate_rad_s):  # a good stamp: the clock moves on
             scr.commit("roll_rate", t_s)
             return self._until(t_s) if self._f is not None else self._pre_trip(t_s)
@@ -174,12 +174,11 @@ class OnlineEstimator:
 
     def push_roll_angle(self, t_s: float, angle_rad: float) -> list[Estimate]:
         """A total roll angle (rad, in the roll direction: video, digitised graphs)."""
-        if not self._in_time("roll_angle", t_s, angle_rad):
+        if not (self._in_time("roll_angle", t_s, angle_rad) and self.screen.possible(
+                angle_rad, 2 * math.pi + self._max_rate * self._since_trip(t_s))):
             return []
         out = self._until(t_s)
         if self._f is None:
-            if not self.screen.admit_value("roll_angle", angle_rad, 0.0, 200.0, t_s):
-                return out
             self._accept("roll_angle", t_s)
             self._angles.note(angle_rad)
             self._pre.angles.append((t_s, angle_rad))
@@ -191,7 +190,8 @@ class OnlineEstimator:
 
     def push_position(self, t_s: float, distance_m: float) -> list[Estimate]:
         """A CG distance from the trip point (m: video analysis)."""
-        if not self._in_time("position", t_s, distance_m):
+        if not (self._in_time("position", t_s, distance_m) and self.screen.possible(
+                distance_m, self.cfg.r_m + MAX_SPEED_M_S * self._since_trip(t_s))):
             return []
         out = self._until(t_s)
         if self._f is not None:  # before roll initiation: not a distance from the trip point
@@ -201,7 +201,8 @@ class OnlineEstimator:
     def push_gps_speed(self, t_s: float, speed_m_s: float, fix: bool = True) -> None:
         """A GPS speed over ground (m/s); used before roll initiation only (after it, the
         antenna rotates with the body)."""
-        if not self._in_time("gps_speed", t_s, speed_m_s):
+        if not (self._in_time("gps_speed", t_s, speed_m_s)
+                and self.screen.possible(speed_m_s, MAX_SPEED_M_S, low=0.0)):
             return
         if not fix:
             self.counters.gps_no_fix += 1
@@ -211,8 +212,7 @@ class OnlineEstimator:
         gps, tu = self._pre.gps, self.tuning
         centre = statistics.median(v for _, v in gps) if gps else speed_m_s
         allowance = tu.gate_sd * tu.gps_sd_m_s + tu.speed_jump_m_s
-        if not (0 <= speed_m_s < 150
-                and self.screen.admit_value("gps_speed", speed_m_s, centre, allowance, t_s)):
+        if not self.screen.admit_value("gps_speed", speed_m_s, centre, allowance, t_s):
             return
         self._accept("gps_speed", t_s)
         gps.append((t_s, speed_m_s))
@@ -226,14 +226,32 @@ class OnlineEstimator:
                                                  else [])
 
     # ----- internals -----------------------------------------------------------------
+    def _since_trip(self, t_s: float) -> float:
+        """The time from roll initiation to ``t_s`` (s); 0 before it or while unknown."""
+        return max(0.0, t_s - self.trip_s) if self.trip_s is not None else 0.0
+
     def _accept(self, stream: str, t_s: float) -> None:
         self.screen.commit(stream, t_s)
         self._samples += 1
 
     def _rate(self, t_s: float, rate: float) -> list[Estimate]:
+        """Screen a roll rate (rad/s, in the roll direction) and use it. Where it takes a run
+        of refused rates (`Screen.take_back`), those after the last update are used first: the
+        roll they measured is not lost."""
         centre, allowance = self._f.rate_gate if self._f is not None else self._pre.rate_gate(rate)
         if not self.screen.admit_value("roll_rate", rate, centre, allowance, t_s):
             return []
+        out: list[Estimate] = []
+        last_update_s = (-math.inf if self._f is None or self.trip_s is None
+                         else self.trip_s + self._update * self.cfg.update_s)
+        for t, r in self.screen.take_back("roll_rate"):
+            if t > last_update_s:
+                out += self._use_rate(t, r)
+        return out + self._use_rate(t_s, rate)
+
+    def _use_rate(self, t_s: float, rate: float) -> list[Estimate]:
+        """A screened roll rate: into the trip's record before roll initiation, else into
+        the update interval's bin."""
         self._accept("roll_rate", t_s)
         self._last_rate_s = t_s
         if self._f is None:
@@ -330,26 +348,6 @@ class OnlineEstimator:
             self.estimates.append(est)
         return [est]
 
-    def _rest_time(self, t_s: float, pr: Prediction, phase: Phase) -> tuple[float, float]:
-        """The predicted time of rest and its SD (s, input clock). At rest it is when the
-        vehicle came to rest, as `ingest.events` marks it in a record: the last update at
-        which the filtered roll rate was over the rest rate with probability 0.5 (for its
-        SD), its SD half the time between the last at which it was so with probability 0.84
-        and with 0.16, and the update interval's own (its width over √12); before, the
-        particles' prediction."""
-        assert self.trip_s is not None
-        over = float(ndtr((abs(pr.omega_rad_s) - self.tuning.rest_rate_rad_s)
-                          / max(pr.omega_sd_rad_s, 1e-9)))
-        if self._moving_s is None:
-            self._moving_s = [t_s, t_s, t_s]
-        for i, level in enumerate((0.84, 0.5, 0.16)):
-            if over >= level:
-                self._moving_s[i] = t_s
-        if phase != Phase.REST:
-            return self.trip_s + pr.tf_s, pr.tf_sd_s
-        surely, median, maybe = self._moving_s
-        return median, math.hypot(0.5 * (maybe - surely), self.cfg.update_s / math.sqrt(12))
-
     def _estimate(self, t_s: float, state: State | None = None) -> Estimate:
         """The estimate at update time ``t_s`` (``state``: the model's then, if known)."""
         f = self._f
@@ -379,7 +377,10 @@ class OnlineEstimator:
             probs = (probs[0], probs[1], probs[2], probs[3] + moving,  # rolling (by Phase)
                      probs[4] - moving)  # rest
         phase = self.label.update(t_s, probs, held=pr.phase_probability)
-        tf_s, tf_sd_s = self._rest_time(t_s, pr, phase)
+        self._rest.update(t_s, pr.omega_rad_s, pr.omega_sd_rad_s)
+        # at rest, when the vehicle came to rest; before, the particles' prediction
+        tf_s, tf_sd_s = (self._rest.rest() if phase == Phase.REST
+                         else (self.trip_s + pr.tf_s, pr.tf_sd_s))
         df_sd, thetaf_sd = pr.bands(self.tuning, phase == Phase.REST)
         contact = self.cfg.first_contact_s
         if contact is None and Phase.SLIDING in self.label.first_s:

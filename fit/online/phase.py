@@ -10,11 +10,16 @@ rate's trend (`fit.online.rate_still`): a vehicle whose trend says it moves on i
 declared at rest, and one that has stopped is declared when the hold ends, as without the
 trend. Any phase may follow any other: a roll that resumes after rest was declared takes the
 label back to rolling.
+
+`RestTime` keeps when the vehicle came to rest, for the estimates once rest is declared.
 """
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
+
+from scipy.special import ndtr
 
 from fit.model import Phase
 
@@ -62,3 +67,40 @@ class PhaseLabel:
             self.phase = Phase.AIRBORNE
             self.first_s.setdefault(Phase.AIRBORNE, t_s)
 
+
+
+class RestTime:
+    """When the vehicle came to rest, as `ingest.events` marks it in a record: the last
+    update at which the filtered roll rate was over the rest rate with probability 0.5, its
+    SD half the time between the last at which it was so with probability 0.84 and with
+    0.16, and the update interval's own (its width over √12).
+
+    Args:
+        rest_rate_rad_s: the roll rate under which the vehicle is at rest, rad/s.
+        update_s: the update interval, s.
+    """
+
+    def __init__(self, rest_rate_rad_s: float, update_s: float) -> None:
+        self.rest_rate_rad_s = rest_rate_rad_s
+        self.update_s = update_s
+        self._moving_s: list[float] | None = None
+        """The last updates at which the roll rate was over the rest rate with probability
+        0.84, 0.5 and 0.16 (s, input clock)."""
+
+    def update(self, t_s: float, omega_rad_s: float, omega_sd_rad_s: float) -> None:
+        """The filtered roll rate and its SD (rad/s) at the update ``t_s`` (s)."""
+        over = float(ndtr((abs(omega_rad_s) - self.rest_rate_rad_s)
+                          / max(omega_sd_rad_s, 1e-9)))
+        if self._moving_s is None:
+            self._moving_s = [t_s, t_s, t_s]
+        for i, level in enumerate((0.84, 0.5, 0.16)):
+            if over >= level:
+                self._moving_s[i] = t_s
+
+    def rest(self) -> tuple[float, float]:
+        """The time of rest and its SD (s, input clock). Raises ValueError before the
+        first update."""
+        if self._moving_s is None:
+            raise ValueError("no update yet")
+        surely, median, maybe = self._moving_s
+        return median, math.hypot(0.5 * (maybe - surely), self.update_s / math.sqrt(12))

@@ -2,7 +2,9 @@
 
 Per stream (roll rate, roll angle, position, GPS speed, clock ticks), in this order:
 
-- a value that is NaN or infinite is skipped (``nonfinite``);
+- a value that is NaN or infinite is skipped (``nonfinite``), and so is one that no vehicle
+  can have (``impossible``: beyond the bounds `fit.online.config.MAX_SPEED_M_S` sets;
+  never taken, however many come);
 - a stamp not after the stream's last accepted one is skipped (``duplicate`` if equal, else
   ``out_of_order``), unless it is more than `Tuning.max_gap_s` before it and
   `Tuning.resync_samples` consecutive such stamps of the stream come in order, each within
@@ -18,7 +20,9 @@ Per stream (roll rate, roll angle, position, GPS speed, clock ticks), in this or
   plus the stream's jump allowance is skipped (``outlier``), unless consecutive rejected
   values are as far off as each other, within that allowance: `Tuning.resync_samples` of
   them, or at least two over longer than `Tuning.fast_tau_s` (a sparse stream: positions,
-  quarter-roll steps). Then the state is what is off (``resync``).
+  quarter-roll steps). Then the state is what is off (``resync``), and the run's earlier
+  values are handed back (`Screen.take_back`): a roll rate is integrated, so a run refused
+  and then taken would otherwise lose the roll it measured.
 
 Skipped samples move neither the state nor the clock (but for clipped and stuck roll rates,
 whose stamps are good); each is counted in `Counters`, which the node publishes on
@@ -39,6 +43,8 @@ class Counters:
     """How many samples were skipped, and why."""
 
     nonfinite: int = 0
+    impossible: int = 0
+    """Values beyond what a vehicle can do (`fit.online.config.MAX_SPEED_M_S`)."""
     out_of_order: int = 0
     duplicate: int = 0
     time_jump: int = 0
@@ -53,8 +59,8 @@ class Counters:
 
     def total(self) -> int:
         """Every skipped sample."""
-        return (self.nonfinite + self.out_of_order + self.duplicate + self.time_jump
-                + self.outlier + self.clipped + self.stuck + self.gps_no_fix)
+        return (self.nonfinite + self.impossible + self.out_of_order + self.duplicate
+                + self.time_jump + self.outlier + self.clipped + self.stuck + self.gps_no_fix)
 
 
 @dataclass
@@ -62,7 +68,10 @@ class _Stream:
     last_t: float = -math.inf
     ahead: list[float] = field(default_factory=list)
     behind: list[float] = field(default_factory=list)
-    rejected: deque[tuple[float, float]] = field(default_factory=deque)
+    rejected: deque[tuple[float, float, float]] = field(default_factory=deque)
+    """The values rejected in a row: (stamp s, value, distance from its centre)."""
+    taken: list[tuple[float, float]] = field(default_factory=list)
+    """The earlier values of the last run taken (`Screen.take_back`)."""
 
 
 class Screen:
@@ -133,6 +142,15 @@ class Screen:
             self.counters.resync += 1
         return True
 
+    def possible(self, value: float, bound: float, low: float | None = None) -> bool:
+        """Whether ``value`` is within ± ``bound`` (from ``low`` where given): what a vehicle
+        can do; counts it as impossible where not. Such a value joins no run of rejected
+        values: it is never taken."""
+        if (-bound if low is None else low) <= value <= bound:
+            return True
+        self.counters.impossible += 1
+        return False
+
     def commit(self, stream: str, t_s: float) -> None:
         """A sample of ``stream`` at ``t_s`` was used: the stream and the clock move on."""
         s = self._streams[stream]
@@ -163,18 +181,28 @@ class Screen:
         The state, not the stream, is then taken to be off (a wrong sample let in before,
         every later one refused). Counts outliers."""
         s = self._streams[stream]
+        s.taken = []
         if abs(value - centre) <= allowance:
             s.rejected.clear()
             return True
-        s.rejected.append((t_s, value - centre))
+        s.rejected.append((t_s, value, value - centre))
         while len(s.rejected) > self._resync:
             s.rejected.popleft()
-        off = [d for _, d in s.rejected]
+        off = [d for _, _, d in s.rejected]
         lasting = len(off) == self._resync or (
             len(off) >= 2 and s.rejected[-1][0] - s.rejected[0][0] > self._resync_s)
         if lasting and max(off) - min(off) <= allowance:
+            s.taken = [(t, v) for t, v, _ in list(s.rejected)[:-1]]
             s.rejected.clear()
             self.counters.resync += 1
             return True
         self.counters.outlier += 1
         return False
+
+    def take_back(self, stream: str) -> list[tuple[float, float]]:
+        """The values (stamp s, value) rejected in a row before the one whose `admit_value`
+        just took their run, in order, each once (then none till the next run is taken).
+        They stay counted as outliers: they were refused when they came."""
+        s = self._streams[stream]
+        taken, s.taken = s.taken, []
+        return taken

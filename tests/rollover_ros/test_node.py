@@ -110,7 +110,8 @@ def test_bad_input_over_the_wire_is_reported(ros_env: dict[str, str]) -> None:
             msg = Imu()
             msg.header.stamp.sec = int(t)
             msg.header.stamp.nanosec = round((t % 1) * 1e9)
-            msg.angular_velocity.x = float("nan") if i % 5 == 1 else 0.1
+            msg.angular_velocity.x = (float("nan") if i % 5 == 1 else 1e30 if i == 2
+                                      else 0.1)
             imu_pub.publish(msg)
             frame = Frame(id=0x100, dlc=3)
             frame.data[:3] = [1, 2, 3]
@@ -127,6 +128,7 @@ def test_bad_input_over_the_wire_is_reported(ros_env: dict[str, str]) -> None:
         out = node.communicate(timeout=10)[0].decode()
     messages = " | ".join(s.message for d in diags for s in d.status)
     assert "NaN/inf samples" in messages, out[-2000:]
+    assert "1 samples beyond what a vehicle can do" in messages
     assert "out-of-order" in messages
     assert "CAN frames of the wrong length" in messages
     assert "1 Imu messages that could not be read" in messages

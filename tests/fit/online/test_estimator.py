@@ -61,47 +61,6 @@ def clean() -> tuple[OnlineConfig, np.ndarray, np.ndarray, OnlineEstimator]:
     return cfg, t, w, _run(cfg, t, w)
 
 
-@pytest.mark.parametrize("bad", ["1e30", "nan", "far-future", "out-of-order", "duplicate"])
-def test_a_bad_sample_does_not_move_the_estimates_beyond_one_update(
-        clean: tuple[OnlineConfig, np.ndarray, np.ndarray, OnlineEstimator], bad: str) -> None:
-    cfg, t, w, ref = clean
-    assert cfg.trip_s is not None and cfg.first_contact_s is not None
-    i = int(np.searchsorted(t, cfg.first_contact_s + 0.2))  # during sliding
-    t2, w2 = t.copy(), w.copy()
-    if bad == "1e30":
-        w2[i] = 1e30
-    elif bad == "nan":
-        w2[i] = np.nan
-    elif bad == "far-future":
-        t2[i] = 2.0**31 - 1
-    elif bad == "out-of-order":
-        t2[i], t2[i + 1] = t2[i + 1], t2[i]
-    else:
-        t2, w2 = np.insert(t2, i, t2[i]), np.insert(w2, i, w2[i])
-    est = _run(cfg, t2, w2)
-    assert est.counters.total() == 1
-    after = [e for e in est.estimates if e.t_s > t[i] + cfg.update_s + 1e-6]
-    ref_at = _by_time(ref.estimates)
-    assert len(after) > 100 and all(e.t_s in ref_at for e in after)
-    for e in after:
-        r = ref_at[e.t_s]
-        assert e.phase == r.phase
-        assert abs(e.thetaf_rad - r.thetaf_rad) <= 0.05 * r.thetaf_sd_rad + 1e-9
-        assert abs(e.df_m - r.df_m) <= 0.05 * r.df_sd_m + 1e-9
-    assert all(np.isfinite(e.thetaf_rad) and e.thetaf_rad < 100 for e in est.estimates
-               if e.phase != Phase.PRE_TRIP)
-
-
-def test_a_record_played_again_is_estimated_again(
-        clean: tuple[OnlineConfig, np.ndarray, np.ndarray, OnlineEstimator]) -> None:
-    # the stamps start over (a bag played in a loop): so does the estimator, as new
-    cfg, t, w, ref = clean
-    est = _run(cfg, np.concatenate([t, t]), np.concatenate([w, w]))
-    assert est.counters.restart == 1 and est.counters.time_jump == 19
-    again = est.estimates[len(ref.estimates):]
-    assert again[-1] == ref.estimates[-1] and len(again) >= len(ref.estimates) - 1
-
-
 def test_the_roll_direction_is_found_from_the_data(
         clean: tuple[OnlineConfig, np.ndarray, np.ndarray, OnlineEstimator]) -> None:
     # the same roll to the left: REP 103 roll rates negative; the same estimates

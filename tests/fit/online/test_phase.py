@@ -2,8 +2,12 @@
 
 from __future__ import annotations
 
+import math
+
+import pytest
+
 from fit.model import Phase
-from fit.online.phase import PhaseLabel
+from fit.online.phase import PhaseLabel, RestTime
 
 
 def test_the_label_changes_only_past_the_margin() -> None:
@@ -49,3 +53,17 @@ def test_the_hold_is_timed_by_the_held_probabilities_and_rest_declared_by_the_ot
     other.update(0.1, (0, 0, 0, 1, 0))
     for t in (1.0, 1.2, 1.5):
         assert other.update(t, at_rest, held=moving) == Phase.ROLLING
+
+
+def test_the_rest_time_is_the_last_update_the_roll_rate_was_over_the_rest_rate() -> None:
+    # the roll rate falls through the rest rate (0.1 rad/s) at 0.04 rad/s per update, SD 0.05:
+    # over it with probability 0.5 last at 0.2 s (rate 0.12); with 0.84 last at 0.1 s (0.16,
+    # a z of 1.2) and with 0.16 last at 0.3 s (0.08, a z of -0.4; 0.4 s: 0.04, -1.2)
+    rest = RestTime(rest_rate_rad_s=0.1, update_s=0.1)
+    with pytest.raises(ValueError):
+        rest.rest()
+    for k, rate in enumerate((0.20, 0.16, 0.12, 0.08, 0.04, 0.0, 0.0)):
+        rest.update(0.1 * k, rate, 0.05)
+    t_s, sd_s = rest.rest()
+    assert t_s == pytest.approx(0.2)
+    assert sd_s == pytest.approx(math.hypot(0.5 * (0.3 - 0.1), 0.1 / math.sqrt(12)))

@@ -99,6 +99,11 @@ def test_values_far_from_the_prediction_are_outliers_unless_they_persist() -> No
              for i in range(5)]
     assert taken == [False] * 4 + [True]
     assert scr.counters.resync == 1
+    # the run's earlier values are handed back, in order, once
+    assert scr.take_back("roll_rate") == [(0.002 + 0.001 * i, 20.0 + 0.01 * i) for i in range(4)]
+    assert scr.take_back("roll_rate") == []
+    assert scr.admit_value("roll_rate", 20.1, 20.0, 0.5, 0.01)
+    assert scr.take_back("roll_rate") == []  # only a run taken hands values back
     # scattered garbage never agrees with itself
     garbage = [scr.admit_value("roll_rate", v, 0.9, 0.5, 0.01 + 0.001 * i)
                for i, v in enumerate((50, -80, 300, -7, 90, 40))]
@@ -117,3 +122,13 @@ def test_a_sparse_stream_off_by_the_same_twice_over_a_while_is_taken() -> None:
     # off by different amounts (wild values, not a shifted state): refused however long
     assert not any(scr.admit_value("position", 70.0 + off, 70.0, 12.0, 6.0 + i)
                    for i, off in enumerate((-30.0, 60.0, -90.0, 25.0)))
+
+
+def test_values_beyond_what_a_vehicle_can_do_are_impossible_and_never_taken() -> None:
+    scr = _screen()
+    assert scr.possible(-200.0, 200.0) and scr.possible(0.0, 150.0, low=0.0)
+    assert not scr.possible(200.1, 200.0) and not scr.possible(-0.1, 150.0, low=0.0)
+    assert scr.counters.impossible == 2 and scr.counters.total() == 2
+    # not judged by the gate: however many come, no run of them is ever taken
+    assert not any(scr.possible(1e30, 200.0) for _ in range(30))
+    assert scr.counters.resync == 0 and scr.counters.outlier == 0

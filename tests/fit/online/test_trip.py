@@ -17,16 +17,20 @@ def s3() -> tuple[OnlineConfig, np.ndarray, np.ndarray, OnlineEstimator]:
     return cfg, t, w, _run(cfg, t, w)
 
 
-@pytest.mark.parametrize("wild", [1e30, -1e30, -500.0])
+@pytest.mark.parametrize(("wild", "reason"), [(1e30, "impossible"), (-1e30, "impossible"),
+                                              (-500.0, "impossible"), (-100.0, "outlier"),
+                                              (60.0, "outlier")])
 def test_a_wild_roll_rate_while_the_direction_is_held_is_skipped(
-        s3: tuple[OnlineConfig, np.ndarray, np.ndarray, OnlineEstimator], wild: float) -> None:
+        s3: tuple[OnlineConfig, np.ndarray, np.ndarray, OnlineEstimator], wild: float,
+        reason: str) -> None:
+    # beyond 150 m/s over k (217 rad/s for S3's vehicle) impossible; under it, judged
     cfg, t, w, ref = s3
     assert cfg.trip_s is not None
     i = int(np.searchsorted(t, cfg.trip_s - 0.5))  # before trip, the roll rate still small
     assert abs(w[i]) < 1.0
     t2, w2 = np.insert(t, i, t[i] - 1e-4), np.insert(w, i, wild)
     est = _run(cfg, t2, w2)
-    assert est.counters.outlier == 1 and est.counters.total() == 1
+    assert getattr(est.counters, reason) == 1 and est.counters.total() == 1
     rolled = [e for e in est.estimates if e.phase != Phase.PRE_TRIP]
     assert [e.thetaf_rad for e in rolled] == pytest.approx(
         [e.thetaf_rad for e in ref.estimates if e.phase != Phase.PRE_TRIP], rel=1e-9)
@@ -38,7 +42,7 @@ def test_a_wild_first_roll_rate_is_dropped_when_the_stream_resyncs(
     # nothing came before it to judge it by: the samples after it are refused until 20 in a
     # row agree (a resync), and then what was held with it is let go
     cfg, t, w, ref = s3
-    t2, w2 = np.insert(t, 0, t[0] - 1e-3), np.insert(w, 0, -1e30)
+    t2, w2 = np.insert(t, 0, t[0] - 1e-3), np.insert(w, 0, -100.0)
     est = _run(cfg, t2, w2)
     assert est.counters.resync == 1 and est.counters.outlier == 19
     assert est.estimates[-1].thetaf_rad == pytest.approx(ref.estimates[-1].thetaf_rad,
