@@ -20,9 +20,10 @@ Per stream (roll rate, roll angle, position, GPS speed, clock ticks), in this or
   plus the stream's jump allowance is skipped (``outlier``), unless consecutive rejected
   values are as far off as each other, within that allowance: `Tuning.resync_samples` of
   them, or at least two over longer than `Tuning.fast_tau_s` (a sparse stream: positions,
-  quarter-roll steps). Then the state is what is off (``resync``), and the run's earlier
-  values are handed back (`Screen.take_back`): a roll rate is integrated, so a run refused
-  and then taken would otherwise lose the roll it measured.
+  quarter-roll steps), and not all one value (a value repeated, a stale or stuck source, is
+  one reading however often it comes). Then the state is what is off (``resync``), and the
+  run's earlier values are handed back (`Screen.take_back`): a roll rate is integrated, so a
+  run refused and then taken would otherwise lose the roll it measured.
 
 Skipped samples move neither the state nor the clock (but for clipped and stuck roll rates,
 whose stamps are good); each is counted in `Counters`, which the node publishes on
@@ -177,9 +178,9 @@ class Screen:
         distribution's centre; the allowance is its gate), or the last of consecutive
         rejected values whose distances from their centres agree within ``allowance``,
         `Tuning.resync_samples` of them or, for a sparse stream, at least two over longer
-        than the discrepancy's correlation time (`Tuning.fast_tau_s`: not one transient).
-        The state, not the stream, is then taken to be off (a wrong sample let in before,
-        every later one refused). Counts outliers."""
+        than the discrepancy's correlation time (`Tuning.fast_tau_s`: not one transient),
+        and not all the same value. The state, not the stream, is then taken to be off (a
+        wrong sample let in before, every later one refused). Counts outliers."""
         s = self._streams[stream]
         s.taken = []
         if abs(value - centre) <= allowance:
@@ -191,7 +192,8 @@ class Screen:
         off = [d for _, _, d in s.rejected]
         lasting = len(off) == self._resync or (
             len(off) >= 2 and s.rejected[-1][0] - s.rejected[0][0] > self._resync_s)
-        if lasting and max(off) - min(off) <= allowance:
+        varied = len({v for _, v, _ in s.rejected}) > 1  # one value repeated is one reading
+        if lasting and varied and max(off) - min(off) <= allowance:
             s.taken = [(t, v) for t, v, _ in list(s.rejected)[:-1]]
             s.rejected.clear()
             self.counters.resync += 1

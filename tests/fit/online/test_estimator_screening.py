@@ -116,3 +116,18 @@ def test_a_burst_of_impossible_values_is_never_taken(stream: str, kind: str, n: 
     assert burst.estimates[-1].df_m == pytest.approx(whole.estimates[-1].df_m, rel=1e-4)
     assert all(abs(e.thetaf_rad) < 100 and 0 <= e.df_m < 200 for e in burst.estimates
                if e.phase != Phase.PRE_TRIP)
+
+
+def test_a_stale_roll_rate_repeated_is_not_taken(
+        clean: tuple[OnlineConfig, np.ndarray, np.ndarray, OnlineEstimator]) -> None:
+    # 30 ms of one wrong roll rate (40 rad/s, possible, far off; under the 50 ms a stuck
+    # sensor takes) during sliding: refused, never taken as the state being off
+    cfg, t, w, ref = clean
+    assert cfg.first_contact_s is not None
+    i = int(np.searchsorted(t, cfg.first_contact_s + 0.2))
+    w2 = w.copy()
+    w2[i:i + 30] = 40.0
+    est = _run(cfg, t, w2)
+    assert est.counters.outlier == 30 and est.counters.resync == 0
+    assert est.estimates[-1].thetaf_rad == pytest.approx(ref.estimates[-1].thetaf_rad,
+                                                         rel=1e-3)

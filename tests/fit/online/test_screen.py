@@ -104,8 +104,11 @@ def test_values_far_from_the_prediction_are_outliers_unless_they_persist() -> No
     assert scr.take_back("roll_rate") == []
     assert scr.admit_value("roll_rate", 20.1, 20.0, 0.5, 0.01)
     assert scr.take_back("roll_rate") == []  # only a run taken hands values back
+    # one value repeated is one reading, however often it comes (a stale or stuck source)
+    assert not any(scr.admit_value("roll_rate", 40.0, 0.9, 0.5, 0.011 + 0.001 * i)
+                   for i in range(8))
     # scattered garbage never agrees with itself
-    garbage = [scr.admit_value("roll_rate", v, 0.9, 0.5, 0.01 + 0.001 * i)
+    garbage = [scr.admit_value("roll_rate", v, 0.9, 0.5, 0.02 + 0.001 * i)
                for i, v in enumerate((50, -80, 300, -7, 90, 40))]
     assert not any(garbage)
 
