@@ -68,7 +68,6 @@ class PhaseLabel:
             self.first_s.setdefault(Phase.AIRBORNE, t_s)
 
 
-
 class RestTime:
     """When the vehicle came to rest, as `ingest.events` marks it in a record: the last
     update at which the filtered roll rate was over the rest rate with probability 0.5, its

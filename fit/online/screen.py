@@ -2,9 +2,7 @@
 
 Per stream (roll rate, roll angle, position, GPS speed, clock ticks), in this order:
 
-- a value that is NaN or infinite is skipped (``nonfinite``), and so is one that no vehicle
-  can have (``impossible``: beyond the bounds `fit.online.config.MAX_SPEED_M_S` sets;
-  never taken, however many come);
+- a value that is NaN or infinite is skipped (``nonfinite``);
 - a stamp not after the stream's last accepted one is skipped (``duplicate`` if equal, else
   ``out_of_order``), unless it is more than `Tuning.max_gap_s` before it and
   `Tuning.resync_samples` consecutive such stamps of the stream come in order, each within
@@ -14,6 +12,8 @@ Per stream (roll rate, roll angle, position, GPS speed, clock ticks), in this or
 - a stamp more than `Tuning.max_gap_s` ahead of the estimator's clock is skipped
   (``time_jump``), unless `Tuning.resync_samples` consecutive such stamps of the stream come
   in order, each within the gap of the one before: then the clock has really moved on;
+- a value that no vehicle can have is skipped (``impossible``: beyond the bounds
+  `fit.online.config.MAX_SPEED_M_S` sets; never taken, however many come);
 - roll rates at the sensor's range limit are skipped (``clipped``), and so are runs of
   identical values longer than `Tuning.stuck_s` (``stuck``: a dead sensor);
 - a value farther from the estimator's predictive distribution than `Tuning.gate_sd` SDs
@@ -182,7 +182,8 @@ class Screen:
         and not all the same value. The state, not the stream, is then taken to be off (a
         wrong sample let in before, every later one refused). Counts outliers."""
         s = self._streams[stream]
-        s.taken = []
+        if s.taken:
+            s.taken = []
         if abs(value - centre) <= allowance:
             s.rejected.clear()
             return True
