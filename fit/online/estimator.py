@@ -158,17 +158,19 @@ class OnlineEstimator:
             scr.commit("roll_rate", t_s)
             return self._until(t_s) if self._f is not None else self._pre_trip(t_s)
         if self._pre.direction == 0:  # judged as every roll rate before trip is, so that
-            # one wild sample does not decide the direction
+            # one wild sample does not decide the direction, and held until it shows
             resyncs = scr.counters.resync
             if not scr.admit_value("roll_rate", rate_rad_s, *self._pre.rate_gate(rate_rad_s),
                                    t_s):
                 return []
-            if scr.counters.resync != resyncs:
+            items = [(t_s, rate_rad_s)]
+            if scr.counters.resync != resyncs:  # what was held went against the stream
                 self._pre.restart_hold()
+                items = scr.take_back("roll_rate") + items
             scr.commit("roll_rate", t_s)  # held, not skipped: in order from here on
             out: list[Estimate] = []
-            for t, rate in self._pre.hold(t_s, rate_rad_s, self.trip_s):
-                out += self._rate(t, rate)
+            for t, rate in self._pre.release(items, self.trip_s):  # judged once: used as is
+                out += self._use_rate(t, rate)
             return out if self._pre.direction else self._pre_trip(t_s)
         return self._rate(t_s, rate_rad_s * self._pre.direction)
 

@@ -61,6 +61,17 @@ class BeforeTrip:
         held, self._pending = self._pending, []
         return [(t, r * self.direction) for t, r in held]
 
+    def release(self, rates: list[tuple[float, float]],
+                trip_s: float | None) -> list[tuple[float, float]]:
+        """Hold these judged roll rates (stamp s, rad/s; in order) until the direction shows
+        (`hold`); returns those it releases, in the roll direction: the held ones once it
+        shows, and those after as they come."""
+        out: list[tuple[float, float]] = []
+        for t, rate in rates:
+            out += (self.hold(t, rate, trip_s) if self.direction == 0
+                    else [(t, rate * self.direction)])
+        return out
+
     def rate_gate(self, rate: float) -> tuple[float, float]:
         """The centre (the median of the last roll rates: taken, or held while the direction
         is not known) and allowance of the outlier gate for a roll rate before trip."""

@@ -3,11 +3,14 @@ judged as every roll rate is, so that one wild sample does not decide it."""
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import numpy as np
 import pytest
 
 from fit.model import Phase
 from fit.online import OnlineConfig, OnlineEstimator
+from fit.online.trip import BeforeTrip
 from tests.fit.online.test_estimator import _config, _run
 
 
@@ -47,3 +50,18 @@ def test_a_wild_first_roll_rate_is_dropped_when_the_stream_resyncs(
     assert est.counters.resync == 1 and est.counters.outlier == 19
     assert est.estimates[-1].thetaf_rad == pytest.approx(ref.estimates[-1].thetaf_rad,
                                                          rel=1e-6)
+
+
+def test_roll_rates_are_held_until_the_direction_shows_then_released_as_they_come(
+        s3: tuple[OnlineConfig, np.ndarray, np.ndarray, OnlineEstimator]) -> None:
+    # -2 rad/s from the first sample: the integrated angle passes 10° (0.175 rad) after
+    # 0.1 s; the rates held till then are released in the roll direction (+), the later ones
+    # one by one
+    cfg, _, _, ref = s3
+    pre = BeforeTrip(replace(cfg, trip_s=None), ref.priors)
+    rates = [(0.001 * i, -2.0) for i in range(200)]
+    first = pre.release(rates[:50], None)
+    assert first == [] and pre.direction == 0
+    released = pre.release(rates[50:], None)
+    assert pre.direction == -1
+    assert released == [(t, 2.0) for t, _ in rates]
