@@ -1,9 +1,9 @@
-"""fit.online.estimator: bad samples, the roll direction, rest that is not absorbing."""
+"""fit.online.estimator: the roll direction, rest and its time, the bands, rest that is not
+absorbing, the angle kinds (the screening: test_estimator_screening.py)."""
 
 from __future__ import annotations
 
 from dataclasses import replace
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -11,35 +11,9 @@ import pytest
 from fit.model import Phase, RolloverParams, Solution, history, solve
 from fit.online import Estimate, OnlineConfig, OnlineError, OnlineEstimator, Tuning
 from ingest.events import measured_roll_angle
-from ingest.mcap_record import read_record
 from ingest.replay import run_record
 from ingest.synth.physics_tests import physics_record, physics_test
-
-BAGS = Path(__file__).resolve().parents[3] / "bags"
-
-
-def _config(record_id: str = "S3") -> tuple[OnlineConfig, np.ndarray, np.ndarray]:
-    """The S3 record's vehicle and trip state, and its roll rate (roll direction +)."""
-    rec = read_record(BAGS / f"{record_id}.mcap")
-    assert rec.vehicle is not None and rec.roll_rate is not None and rec.roll_initiation
-    ri = rec.roll_initiation
-    cfg = OnlineConfig(r_m=rec.vehicle.r_m, k_m=rec.vehicle.k_m, surface="dirt",
-                       trip_s=ri.t_s, first_contact_s=rec.first_contact_s,
-                       v0_m_s=ri.speed_m_s, omega0_rad_s=ri.roll_rate_rad_s,
-                       theta0_rad=ri.roll_angle_rad)
-    good = rec.roll_rate.usable
-    return cfg, rec.roll_rate.t_s[good], rec.roll_rate.values[good] * rec.roll_direction
-
-
-def _run(cfg: OnlineConfig, t: np.ndarray, w: np.ndarray) -> OnlineEstimator:
-    est = OnlineEstimator(cfg)
-    for ti, wi in zip(t.tolist(), w.tolist(), strict=True):
-        est.push_roll_rate(ti, wi)
-    return est
-
-
-def _by_time(ests: list[Estimate]) -> dict[float, Estimate]:
-    return {e.t_s: e for e in ests}
+from tests.fit.online.helpers import by_time, run_rates
 
 
 def _model_roll() -> Solution:
@@ -55,17 +29,11 @@ def _told() -> OnlineConfig:
                         omega0_rad_s=3.0, theta0_rad=1.0)
 
 
-@pytest.fixture(scope="module")
-def clean() -> tuple[OnlineConfig, np.ndarray, np.ndarray, OnlineEstimator]:
-    cfg, t, w = _config()
-    return cfg, t, w, _run(cfg, t, w)
-
-
 def test_the_roll_direction_is_found_from_the_data(
         clean: tuple[OnlineConfig, np.ndarray, np.ndarray, OnlineEstimator]) -> None:
     # the same roll to the left: REP 103 roll rates negative; the same estimates
     cfg, t, w, ref = clean
-    mirrored = _run(cfg, t, -w)
+    mirrored = run_rates(cfg, t, -w)
     assert [e.thetaf_rad for e in mirrored.estimates] == pytest.approx(
         [e.thetaf_rad for e in ref.estimates], rel=1e-9, nan_ok=True)
 
@@ -107,8 +75,8 @@ def test_until_rest_is_declared_the_bands_hold_the_settling_and_are_scaled(
     # and are then scaled by the band scale (to 1e-9 rel), and at rest are the same
     cfg, t, w, _ = clean
     tun = replace(cfg.tuning, band_scale=0.7)
-    ref = _run(replace(cfg, tuning=tun), t, w)
-    bare = _run(replace(cfg, tuning=replace(tun, settle_sd_rad=0.0, settle_sd_m=0.0,
+    ref = run_rates(replace(cfg, tuning=tun), t, w)
+    bare = run_rates(replace(cfg, tuning=replace(tun, settle_sd_rad=0.0, settle_sd_m=0.0,
                                             band_scale=1.0)), t, w)
     assert len(bare.estimates) == len(ref.estimates)
     moving = at_rest = 0
@@ -260,7 +228,7 @@ def test_an_estimate_uses_the_samples_stamped_at_its_time() -> None:
     theta = np.asarray(history(sol, t).theta_rad)
     bumped = theta.copy()
     bumped[np.flatnonzero(t == 1.0)] += np.radians(20.0)
-    a, b = _by_time(_angle_run(t, theta).estimates), _by_time(_angle_run(t, bumped).estimates)
+    a, b = by_time(_angle_run(t, theta).estimates), by_time(_angle_run(t, bumped).estimates)
     at = min(a, key=lambda ts: abs(ts - 1.0))
     before = min(a, key=lambda ts: abs(ts - 0.99))
     assert np.degrees(b[at].roll_angle_rad - a[at].roll_angle_rad) > 10.0
@@ -323,7 +291,7 @@ def test_a_stated_position_error_is_the_one_used() -> None:
             if position:
                 est.push_position(2.0, d_ahead)
             est.tick(2.0)
-            at.append(_by_time(est.estimates)[2.0].distance_m)
+            at.append(by_time(est.estimates)[2.0].distance_m)
         return (at[1] - at[0]) / (d_ahead - at[0])
 
     tight, loose, default = moved(0.05), moved(1.0), moved(None)

@@ -14,13 +14,7 @@ from ingest.events import measured_roll_angle
 from ingest.record import Channel
 from ingest.replay import run_record
 from ingest.synth.physics_tests import physics_record, physics_test
-from tests.fit.online.test_estimator import _by_time, _config, _run
-
-
-@pytest.fixture(scope="module")
-def clean() -> tuple[OnlineConfig, np.ndarray, np.ndarray, OnlineEstimator]:
-    cfg, t, w = _config()
-    return cfg, t, w, _run(cfg, t, w)
+from tests.fit.online.helpers import by_time, run_rates
 
 
 @pytest.mark.parametrize("bad", ["1e30", "nan", "far-future", "out-of-order", "duplicate"])
@@ -40,10 +34,10 @@ def test_a_bad_sample_does_not_move_the_estimates_beyond_one_update(
         t2[i], t2[i + 1] = t2[i + 1], t2[i]
     else:
         t2, w2 = np.insert(t2, i, t2[i]), np.insert(w2, i, w2[i])
-    est = _run(cfg, t2, w2)
+    est = run_rates(cfg, t2, w2)
     assert est.counters.total() == 1
     after = [e for e in est.estimates if e.t_s > t[i] + cfg.update_s + 1e-6]
-    ref_at = _by_time(ref.estimates)
+    ref_at = by_time(ref.estimates)
     assert len(after) > 100 and all(e.t_s in ref_at for e in after)
     for e in after:
         r = ref_at[e.t_s]
@@ -58,7 +52,7 @@ def test_a_record_played_again_is_estimated_again(
         clean: tuple[OnlineConfig, np.ndarray, np.ndarray, OnlineEstimator]) -> None:
     # the stamps start over (a bag played in a loop): so does the estimator, as new
     cfg, t, w, ref = clean
-    est = _run(cfg, np.concatenate([t, t]), np.concatenate([w, w]))
+    est = run_rates(cfg, np.concatenate([t, t]), np.concatenate([w, w]))
     assert est.counters.restart == 1 and est.counters.time_jump == 19
     again = est.estimates[len(ref.estimates):]
     assert again[-1] == ref.estimates[-1] and len(again) >= len(ref.estimates) - 1
@@ -127,7 +121,7 @@ def test_a_stale_roll_rate_repeated_is_not_taken(
     i = int(np.searchsorted(t, cfg.first_contact_s + 0.2))
     w2 = w.copy()
     w2[i:i + 30] = 40.0
-    est = _run(cfg, t, w2)
+    est = run_rates(cfg, t, w2)
     assert est.counters.outlier == 30 and est.counters.resync == 0
     assert est.estimates[-1].thetaf_rad == pytest.approx(ref.estimates[-1].thetaf_rad,
                                                          rel=1e-3)
