@@ -21,7 +21,6 @@ clipped or dead simply adds no likelihood.
 from __future__ import annotations
 
 import math
-import statistics
 
 import numpy as np
 
@@ -211,13 +210,11 @@ class OnlineEstimator:
             return
         if self._f is not None:
             return
-        gps, tu = self._pre.gps, self.tuning
-        centre = statistics.median(v for _, v in gps) if gps else speed_m_s
-        allowance = tu.gate_sd * tu.gps_sd_m_s + tu.speed_jump_m_s
-        if not self.screen.admit_value("gps_speed", speed_m_s, centre, allowance, t_s):
-            return
-        self._accept("gps_speed", t_s)
-        gps.append((t_s, speed_m_s))
+        scr, resyncs = self.screen, self.screen.counters.resync
+        if scr.admit_value("gps_speed", speed_m_s, *self._pre.gps_gate(speed_m_s), t_s):
+            self._accept("gps_speed", t_s)
+            self._pre.add_gps(t_s, speed_m_s, scr.take_back("gps_speed")
+                              if scr.counters.resync != resyncs else None)
 
     def tick(self, t_s: float) -> list[Estimate]:
         """Move the clock on to ``t_s`` with no sample (between sparse samples)."""

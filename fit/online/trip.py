@@ -72,6 +72,23 @@ class BeforeTrip:
                     else [(t, rate * self.direction)])
         return out
 
+    def gps_gate(self, speed_m_s: float) -> tuple[float, float]:
+        """The centre (the median of the GPS speeds taken, m/s) and allowance (m/s) of the
+        outlier gate for a GPS speed."""
+        tu = self.tuning
+        centre = statistics.median(v for _, v in self.gps) if self.gps else speed_m_s
+        return centre, tu.gate_sd * tu.gps_sd_m_s + tu.speed_jump_m_s
+
+    def add_gps(self, t_s: float, speed_m_s: float,
+                run: list[tuple[float, float]] | None = None) -> None:
+        """A GPS speed taken (s, m/s). ``run``: where it took a run of rejected speeds (the
+        gate's resync), those before it (stamp s, m/s): what was taken before went against
+        the stream (a wild first speed), and is replaced by them."""
+        if run is not None:
+            self.gps.clear()
+            self.gps.extend(run)
+        self.gps.append((t_s, speed_m_s))
+
     def rate_gate(self, rate: float) -> tuple[float, float]:
         """The centre (the median of the last roll rates: taken, or held while the direction
         is not known) and allowance of the outlier gate for a roll rate before trip."""

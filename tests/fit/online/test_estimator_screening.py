@@ -11,10 +11,11 @@ import pytest
 from fit.model import Phase
 from fit.online import OnlineConfig, OnlineEstimator
 from ingest.events import measured_roll_angle
+from ingest.mcap_record import read_record
 from ingest.record import Channel
 from ingest.replay import run_record
 from ingest.synth.physics_tests import physics_record, physics_test
-from tests.fit.online.helpers import by_time, run_rates
+from tests.fit.online.helpers import BAGS, by_time, run_rates
 
 
 @pytest.mark.parametrize("bad", ["1e30", "nan", "far-future", "out-of-order", "duplicate"])
@@ -125,3 +126,23 @@ def test_a_stale_roll_rate_repeated_is_not_taken(
     assert est.counters.outlier == 30 and est.counters.resync == 0
     assert est.estimates[-1].thetaf_rad == pytest.approx(ref.estimates[-1].thetaf_rad,
                                                          rel=1e-3)
+
+
+def test_a_wild_first_gps_speed_is_let_go_when_the_stream_resyncs() -> None:
+    # S3's GPS from 1.5 s before trip (inside the 2 s the trip speed is averaged over), its
+    # first speed 140 m/s: nothing came before it to judge it by, the true ones after it are
+    # refused until a run of them resyncs the gate; then what was taken before the run (the
+    # wild speed) is let go and the run taken: the trip speed is the clean record's, less
+    # the one true speed the wild one replaced (52.4 m/s for 13.4 were it kept)
+    rec = read_record(BAGS / "S3.mcap")
+    gps, trip = rec.gps_speed, rec.roll_initiation
+    assert gps is not None and trip is not None
+    keep = gps.t_s >= trip.t_s - 1.5
+    clean_gps = replace(gps, t_s=gps.t_s[keep], values=gps.values[keep], flags=gps.flags[keep])
+    wild = clean_gps.values.copy()
+    wild[0] = 140.0
+    runs = [run_record(rec.with_channels({"gps_speed": g}), use_given_events=False)
+            for g in (clean_gps, replace(clean_gps, values=wild))]
+    assert (runs[1].counters.resync, runs[0].counters.total()) == (1, 0)
+    first = [next(e for e in r.estimates if e.phase != Phase.PRE_TRIP) for r in runs]
+    assert first[1].speed_m_s == pytest.approx(first[0].speed_m_s, rel=1e-3)
