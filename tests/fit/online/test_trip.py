@@ -59,3 +59,14 @@ def test_roll_rates_are_held_until_the_direction_shows_then_released_as_they_com
     released = pre.release(rates[50:], None)
     assert pre.direction == -1
     assert released == [(t, 2.0) for t, _ in rates]
+
+
+def test_a_gps_run_that_resynced_replaces_the_speeds_taken_before_it(
+        clean: tuple[OnlineConfig, np.ndarray, np.ndarray, OnlineEstimator]) -> None:
+    cfg, _, _, ref = clean
+    pre = BeforeTrip(cfg, ref.priors)
+    pre.add_gps(0.0, 140.0)  # a wild first speed: nothing before it to judge it by
+    assert pre.gps_gate(20.0)[0] == 140.0
+    pre.add_gps(0.4, 20.2, run=[(0.1, 20.0), (0.2, 20.1), (0.3, 19.9)])
+    assert list(pre.gps) == [(0.1, 20.0), (0.2, 20.1), (0.3, 19.9), (0.4, 20.2)]
+    assert pre.gps_gate(20.0)[0] == pytest.approx(20.05)
