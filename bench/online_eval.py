@@ -78,6 +78,10 @@ class Result:
     trace: FloatArray
     """At each of `TRACE_AT` (times over the true rest time): θf's and df's errors over
     their SDs, and their relative errors (4 rows)."""
+    skipped: int
+    """Samples the estimator's screen skipped (`fit.online.Counters.total`)."""
+    runs_taken: int
+    """Runs of refused samples it took after all (`Counters.resync`)."""
 
     def row(self) -> str:
         """A table row."""
@@ -87,12 +91,14 @@ class Result:
                 f"{100 * s.worst_half_thetaf:.0f} % | {100 * s.band1_df:.0f} %, "
                 f"{100 * s.band1_thetaf:.0f} % | {100 * s.band2_df:.0f} %, "
                 f"{100 * s.band2_thetaf:.0f} % | {rad_to_rolls(s.rest_thetaf_rad):.3f} | {rest} "
-                f"| {s.below_measured} | {self.real_time:.0f}× |")
+                f"| {s.below_measured} | {self.skipped} ({self.runs_taken}) "
+                f"| {self.real_time:.0f}× |")
 
 
 HEADER = ("| test | worst df error from half-time | worst θf error | 1-σ band holds df, θf | "
           "2-σ band holds | θf error at rest, rolls | rest declared − true | θf 2 σ below "
-          "angle reached | speed |\n|---|---|---|---|---|---|---|---|---|")
+          "angle reached | samples skipped (runs taken) | speed |\n"
+          "|---|---|---|---|---|---|---|---|---|---|")
 
 
 def physics_one(seed: int, kind: str, tuning: Tuning | None = None,
@@ -117,7 +123,8 @@ def physics_one(seed: int, kind: str, tuning: Tuning | None = None,
                   float("nan") if line is None else line / thf - 1,
                   shape_yardstick(test, (tuning or Tuning()).shape_median),
                   shape_yardstick(test, None, hindsight=True), est.log_evidence,
-                  _trace(est.estimates, run.rest_s, thf, float(run.d_m[-1])))
+                  _trace(est.estimates, run.rest_s, thf, float(run.d_m[-1])),
+                  est.counters.total(), est.counters.resync)
 
 
 TRACE_AT = np.linspace(0.02, 1.2, 60)
@@ -155,6 +162,7 @@ def summary(kind: str, results: list[Result]) -> str:
     early = np.mean([x.rest_declared_s is not None and x.rest_declared_s < -0.2 for x in s])
     never = np.mean([x.rest_declared_s is None for x in s])
     below = sum(x.below_measured for x in s)
+    skipped = [r for r in results if r.skipped]
     speed = np.median([r.real_time for r in results])
     rest_rule = "1 % of the total" if kind == "rate" else "a quarter roll"
     thetaf_only = np.mean([x.worst_half_thetaf <= 0.10 for x in s])
@@ -175,7 +183,10 @@ def summary(kind: str, results: list[Result]) -> str:
             f"{rms[1]:.2f}; θf at rest "
             f"within {rest_rule} in {at_rest:.0%}; rest declared more than 0.2 s before the "
             f"true rest in {early:.0%}, not before the data end in {never:.0%}; estimates with "
-            f"θf 2 σ below the angle measured: {below}; speed (median) {speed:.0f}× real time. "
+            f"θf 2 σ below the angle measured: {below}; samples skipped by the screen: "
+            f"{sum(r.skipped for r in skipped)}, in {len(skipped)} of {n} tests (runs of "
+            f"refused samples taken after all: {sum(r.runs_taken for r in skipped)}); speed "
+            f"(median) {speed:.0f}× real time. "
             f"Yardstick: a line through the true roll rate since the peak puts θf within 10 % "
             f"from half-time in {line:.0%}; the line through the whole roll, in hindsight, in "
             f"{known:.0%}; the rolling shape at the prior's q fitted to the true roll rate so "
