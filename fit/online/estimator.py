@@ -241,11 +241,13 @@ class OnlineEstimator:
         if not self.screen.admit_value("roll_rate", rate, centre, allowance, t_s):
             return []
         out: list[Estimate] = []
-        last_update_s = (-math.inf if self._f is None or self.trip_s is None
-                         else self.trip_s + self._update * self.cfg.update_s)
-        for t, r in self.screen.take_back("roll_rate"):
-            if t > last_update_s:
-                out += self._use_rate(t, r)
+        taken = self.screen.take_back("roll_rate")
+        if taken:
+            last_update_s = (-math.inf if self._f is None or self.trip_s is None
+                             else self.trip_s + self._update * self.cfg.update_s)
+            for t, r in taken:
+                if t > last_update_s:
+                    out += self._use_rate(t, r)
         return out + self._use_rate(t_s, rate)
 
     def _use_rate(self, t_s: float, rate: float) -> list[Estimate]:

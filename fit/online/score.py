@@ -111,7 +111,10 @@ def score(estimates: Sequence[Estimate], trip_s: float, df_m: float, thetaf_rad:
         rest_declared_s=None if first_rest is None else float(first_rest),
         below_measured=below, phase_right=right, rolling_declared_s=declared,
         then_df=then[0], then_thetaf=then[1],
-        z2_df=float(np.mean(((df[ahead] - df_m) / df_sd[ahead]) ** 2)) if ahead.any()
-        else float("nan"),
-        z2_thetaf=float(np.mean(((thf[ahead] - thetaf_rad) / thf_sd[ahead]) ** 2))
-        if ahead.any() else float("nan"))
+        z2_df=_mean_z2(df[ahead], df_m, df_sd[ahead]),
+        z2_thetaf=_mean_z2(thf[ahead], thetaf_rad, thf_sd[ahead]))
+
+
+def _mean_z2(estimates: FloatArray, final: float, sd: FloatArray) -> float:
+    """The mean of ((estimate − final) / SD)² (NaN where there are no estimates)."""
+    return float(np.mean(((estimates - final) / sd) ** 2)) if estimates.size else float("nan")
