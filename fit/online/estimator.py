@@ -158,14 +158,13 @@ class OnlineEstimator:
             return self._until(t_s) if self._f is not None else self._pre_trip(t_s)
         if self._pre.direction == 0:  # judged as every roll rate before trip is, so that
             # one wild sample does not decide the direction, and held until it shows
-            resyncs = scr.counters.resync
-            if not scr.admit_value("roll_rate", rate_rad_s, *self._pre.rate_gate(rate_rad_s),
-                                   t_s):
+            admitted = scr.admit_value("roll_rate", rate_rad_s,
+                                       *self._pre.rate_gate(rate_rad_s), t_s)
+            if admitted is None:
                 return []
-            items = [(t_s, rate_rad_s)]
-            if scr.counters.resync != resyncs:  # what was held went against the stream
+            items = [*admitted.run, (t_s, rate_rad_s)]
+            if admitted.run:  # what was held went against the stream
                 self._pre.restart_hold()
-                items = scr.take_back("roll_rate") + items
             scr.commit("roll_rate", t_s)  # held, not skipped: in order from here on
             out: list[Estimate] = []
             for t, rate in self._pre.release(items, self.trip_s):  # judged once: used as is
@@ -210,11 +209,11 @@ class OnlineEstimator:
             return
         if self._f is not None:
             return
-        scr, resyncs = self.screen, self.screen.counters.resync
-        if scr.admit_value("gps_speed", speed_m_s, *self._pre.gps_gate(speed_m_s), t_s):
+        admitted = self.screen.admit_value("gps_speed", speed_m_s,
+                                           *self._pre.gps_gate(speed_m_s), t_s)
+        if admitted is not None:
             self._accept("gps_speed", t_s)
-            self._pre.add_gps(t_s, speed_m_s, scr.take_back("gps_speed")
-                              if scr.counters.resync != resyncs else None)
+            self._pre.add_gps(t_s, speed_m_s, list(admitted.run) if admitted.run else None)
 
     def tick(self, t_s: float) -> list[Estimate]:
         """Move the clock on to ``t_s`` with no sample (between sparse samples)."""
@@ -235,17 +234,17 @@ class OnlineEstimator:
 
     def _rate(self, t_s: float, rate: float) -> list[Estimate]:
         """Screen a roll rate (rad/s, in the roll direction) and use it. Where it takes a run
-        of refused rates (`Screen.take_back`), those after the last update are used first: the
-        roll they measured is not lost."""
+        of refused rates (`fit.online.screen.Admission.run`), those after the last update are
+        used first: the roll they measured is not lost."""
         centre, allowance = self._f.rate_gate if self._f is not None else self._pre.rate_gate(rate)
-        if not self.screen.admit_value("roll_rate", rate, centre, allowance, t_s):
+        admitted = self.screen.admit_value("roll_rate", rate, centre, allowance, t_s)
+        if admitted is None:
             return []
         out: list[Estimate] = []
-        taken = self.screen.take_back("roll_rate")
-        if taken:
+        if admitted.run:
             last_update_s = (-math.inf if self._f is None or self.trip_s is None
                              else self.trip_s + self._update * self.cfg.update_s)
-            for t, r in taken:
+            for t, r in admitted.run:
                 if t > last_update_s:
                     out += self._use_rate(t, r)
         return out + self._use_rate(t_s, rate)
@@ -324,7 +323,8 @@ class OnlineEstimator:
         assert self._f is not None
 
         def admit(centre: float, allowance: float) -> bool:
-            return self.screen.admit_value(stream, value, centre, allowance, t_s)
+            # a position or angle run taken: its latest value supersedes the earlier ones
+            return self.screen.admit_value(stream, value, centre, allowance, t_s) is not None
 
         if not self._f.observe(stream, t_s, value, admit):
             return

@@ -22,8 +22,8 @@ Per stream (roll rate, roll angle, position, GPS speed, clock ticks), in this or
   them, or at least two over longer than `Tuning.fast_tau_s` (a sparse stream: positions,
   quarter-roll steps), and not all one value (a value repeated, a stale or stuck source, is
   one reading however often it comes). Then the state is what is off (``resync``), and the
-  run's earlier values are handed back (`Screen.take_back`): a roll rate is integrated, so a
-  run refused and then taken would otherwise lose the roll it measured.
+  run's earlier values come back with the one that took them (`Admission.run`): a roll rate
+  is integrated, so a run refused and then taken would otherwise lose the roll it measured.
 
 Skipped samples move neither the state nor the clock (but for clipped and stuck roll rates,
 whose stamps are good); each is counted in `Counters`, which the node publishes on
@@ -71,8 +71,16 @@ class _Stream:
     behind: list[float] = field(default_factory=list)
     rejected: deque[tuple[float, float, float]] = field(default_factory=deque)
     """The values rejected in a row: (stamp s, value, distance from its centre)."""
-    taken: list[tuple[float, float]] = field(default_factory=list)
-    """The earlier values of the last run taken (`Screen.take_back`)."""
+
+
+@dataclass(frozen=True)
+class Admission:
+    """A value `Screen.admit_value` let in."""
+
+    run: tuple[tuple[float, float], ...] = ()
+    """Where it took a run of rejected values (a resync), the run's earlier values (stamp
+    s, value), in order; else empty. They stay counted as outliers: they were refused when
+    they came."""
 
 
 class Screen:
@@ -173,20 +181,19 @@ class Screen:
         return False
 
     def admit_value(self, stream: str, value: float, centre: float, allowance: float,
-                    t_s: float) -> bool:
+                    t_s: float) -> Admission | None:
         """Whether a value (at ``t_s``) is within ``allowance`` of ``centre`` (the predictive
         distribution's centre; the allowance is its gate), or the last of consecutive
         rejected values whose distances from their centres agree within ``allowance``,
         `Tuning.resync_samples` of them or, for a sparse stream, at least two over longer
         than the discrepancy's correlation time (`Tuning.fast_tau_s`: not one transient),
         and not all the same value. The state, not the stream, is then taken to be off (a
-        wrong sample let in before, every later one refused). Counts outliers."""
+        wrong sample let in before, every later one refused). Returns the `Admission`, or
+        None where refused (counted as an outlier)."""
         s = self._streams[stream]
-        if s.taken:
-            s.taken = []
         if abs(value - centre) <= allowance:
             s.rejected.clear()
-            return True
+            return Admission()
         s.rejected.append((t_s, value, value - centre))
         while len(s.rejected) > self._resync:
             s.rejected.popleft()
@@ -195,17 +202,9 @@ class Screen:
             len(off) >= 2 and s.rejected[-1][0] - s.rejected[0][0] > self._resync_s)
         varied = len({v for _, v, _ in s.rejected}) > 1  # one value repeated is one reading
         if lasting and varied and max(off) - min(off) <= allowance:
-            s.taken = [(t, v) for t, v, _ in list(s.rejected)[:-1]]
+            run = tuple((t, v) for t, v, _ in list(s.rejected)[:-1])
             s.rejected.clear()
             self.counters.resync += 1
-            return True
+            return Admission(run)
         self.counters.outlier += 1
-        return False
-
-    def take_back(self, stream: str) -> list[tuple[float, float]]:
-        """The values (stamp s, value) rejected in a row before the one whose `admit_value`
-        just took their run, in order, each once (then none till the next run is taken).
-        They stay counted as outliers: they were refused when they came."""
-        s = self._streams[stream]
-        taken, s.taken = s.taken, []
-        return taken
+        return None

@@ -2,43 +2,15 @@
 
 from __future__ import annotations
 
-import os
 import random
 import subprocess
-import sys
 import time
-from collections.abc import Iterator
-from pathlib import Path
 from typing import Any
 
 import numpy as np
 import pytest
 
-ROOT = Path(__file__).resolve().parents[2]
-PROFILE = ROOT / "rollover_ros" / "config" / "fastdds_loopback.xml"
-BAGS = ROOT / "bags"
-ROLLOVER = [sys.executable, "-m", "rollover_ros.cli"]
-
-
-@pytest.fixture
-def ros_env(monkeypatch: pytest.MonkeyPatch) -> Iterator[dict[str, str]]:
-    """Loopback-only Fast DDS and a domain of our own, here and in the child processes."""
-    domain = str(random.randint(10, 200))
-    monkeypatch.setenv("FASTDDS_DEFAULT_PROFILES_FILE", str(PROFILE))
-    monkeypatch.setenv("ROS_DOMAIN_ID", domain)
-    import rclpy
-
-    rclpy.init()
-    yield dict(os.environ)
-    rclpy.shutdown()
-
-
-def _collect(node: Any, seconds: float, until: Any = None) -> None:
-    import rclpy
-
-    end = time.time() + seconds
-    while time.time() < end and not (until and until()):
-        rclpy.spin_once(node, timeout_sec=0.05)
+from tests.rollover_ros.helpers import BAGS, ROLLOVER, collect
 
 
 def test_replayed_record_through_the_node(ros_env: dict[str, str]) -> None:
@@ -57,10 +29,10 @@ def test_replayed_record_through_the_node(ros_env: dict[str, str]) -> None:
         time.sleep(3.0)
         replay = subprocess.Popen([*ROLLOVER, "replay", str(BAGS / "S3.mcap"), "--topic",
                                    "/roll_rate"], env=ros_env)
-        _collect(listener, 25.0, until=lambda: replay.poll() is not None and got and
+        collect(listener, 25.0, until=lambda: replay.poll() is not None and got and
                  got[-1].phase == RolloverEstimate.PHASE_REST)
         assert replay.wait(timeout=30) == 0
-        _collect(listener, 1.0)
+        collect(listener, 1.0)
     finally:
         node.terminate()
         out = node.communicate(timeout=10)[0].decode()
@@ -118,8 +90,8 @@ def test_bad_input_over_the_wire_is_reported(ros_env: dict[str, str]) -> None:
             can_pub.publish(frame)
             if i == 7:
                 imu_pub.publish(b"\x00\x01\x00\x00" + bytes(20))  # a truncated Imu
-            _collect(talker, 0.02)
-        _collect(talker, 5.0, until=lambda: any(
+            collect(talker, 0.02)
+        collect(talker, 5.0, until=lambda: any(
             "out-of-order" in s.message and "could not be read" in s.message
             for d in diags for s in d.status))
         assert node.poll() is None, "the node died"
@@ -166,8 +138,8 @@ def test_a_far_future_stamp_does_not_stop_the_node(ros_env: dict[str, str]) -> N
             msg.angular_velocity.x = 0.02 + 0.01 * ((i * 7) % 5 - 2)  # a sensor's noise
             pub.publish(msg)
             if i % 20 == 0:
-                _collect(talker, 0.01)
-        _collect(talker, 5.0, until=lambda: any(
+                collect(talker, 0.01)
+        collect(talker, 5.0, until=lambda: any(
             "far ahead" in s.message for d in diags for s in d.status))
         assert node.poll() is None, "the node died"
     finally:
@@ -263,137 +235,6 @@ def test_the_node_help_names_every_parameter(ros_env: dict[str, str]) -> None:
     finally:
         node.destroy_node()
     assert named == declared
-
-
-def _launch_command(overrides: dict[str, str]) -> list[str]:
-    """rollover_ros/launch/rollover.launch.py's command line with its launch arguments set
-    (defaults, then ``overrides``), through stand-ins for the launch package's classes (no
-    ros-launch wheel exists)."""
-    import importlib.util
-    import types
-    from dataclasses import dataclass
-
-    @dataclass
-    class LaunchConfiguration:
-        name: str
-
-    @dataclass
-    class DeclareLaunchArgument:
-        name: str
-        default_value: str
-
-    @dataclass
-    class ExecuteProcess:
-        cmd: list[Any]
-        output: str
-
-    modules = {"launch": types.ModuleType("launch"),
-               "launch.actions": types.ModuleType("launch.actions"),
-               "launch.substitutions": types.ModuleType("launch.substitutions")}
-    modules["launch"].LaunchDescription = list  # type: ignore[attr-defined]
-    modules["launch.actions"].DeclareLaunchArgument = DeclareLaunchArgument  # type: ignore
-    modules["launch.actions"].ExecuteProcess = ExecuteProcess  # type: ignore[attr-defined]
-    modules["launch.substitutions"].LaunchConfiguration = LaunchConfiguration  # type: ignore
-    saved = {name: sys.modules.get(name) for name in modules}
-    sys.modules.update(modules)
-    try:
-        spec = importlib.util.spec_from_file_location(
-            "rollover_launch", ROOT / "rollover_ros" / "launch" / "rollover.launch.py")
-        assert spec is not None and spec.loader is not None
-        launch_file = importlib.util.module_from_spec(spec)
-        spec.loader.exec_module(launch_file)
-        actions = launch_file.generate_launch_description()
-    finally:
-        for name, module in saved.items():
-            if module is None:
-                del sys.modules[name]
-            else:
-                sys.modules[name] = module
-    values = {a.name: a.default_value for a in actions if isinstance(a, DeclareLaunchArgument)}
-    values |= overrides
-    (process,) = [a for a in actions if isinstance(a, ExecuteProcess)]
-    return ["".join(values[p.name] if isinstance(p, LaunchConfiguration) else p for p in part)
-            if isinstance(part, list) else part for part in process.cmd]
-
-
-def test_launch_file_starts_the_node_with_its_arguments(ros_env: dict[str, str]) -> None:
-    from rollover_ros.cli import build_parser
-    from rollover_ros.commands.ros_cmd import node_parameters
-    from rollover_ros.node import RolloverNode
-
-    for overrides in ({}, {"r_m": "1", "k_m": "0.7", "surface": "dirt", "dbc": "rr3k"}):
-        cmd = _launch_command(overrides)
-        assert cmd[:2] == ["rollover", "node"]
-        args = build_parser().parse_args(cmd[1:])
-        node = RolloverNode(**node_parameters(args))  # the command `rollover node` runs
-        try:
-            assert node.get_parameter("r_m").value == float(overrides.get("r_m", "1.1"))
-            assert node.get_parameter("surface").value == overrides.get("surface", "pavement")
-            assert node.get_parameter("dbc").value == overrides.get("dbc", "")
-            assert node.get_parameter("roll_rate_topic").value == "/roll_rate"
-        finally:
-            node.close()
-            node.destroy_node()
-
-
-def test_replay_of_a_bad_bag_or_topic_is_a_clear_error(ros_env: dict[str, str],
-                                                       tmp_path: Path) -> None:
-    truncated = tmp_path / "truncated.mcap"
-    truncated.write_bytes((BAGS / "S3.mcap").read_bytes()[:3000])
-    cases = [([str(truncated)], "truncated.mcap: cannot replay: AnyReaderError"),
-             ([str(tmp_path / "none.mcap")], "none.mcap: no such file or folder"),
-             ([str(BAGS / "S3.mcap"), "--topic", "/nope"],
-              "S3.mcap: no topic /nope; the bag has /distance, /gps/speed, /roll_rate")]
-    for args, message in cases:
-        done = subprocess.run([*ROLLOVER, "replay", *args], env=ros_env, capture_output=True,
-                              text=True, timeout=60)
-        assert done.returncode == 1, done.stderr
-        assert message in done.stderr and "Traceback" not in done.stderr, done.stderr
-
-
-def test_a_subscriber_started_first_receives_every_replayed_message(
-        ros_env: dict[str, str]) -> None:
-    # replay waits until a subscriber is matched, then publishes from the first message
-    from rclpy.node import Node
-    from rclpy.qos import QoSProfile, ReliabilityPolicy
-    from rosbags.highlevel import AnyReader
-
-    from ingest import ros_types as rt
-    from rollover_ros.replay import message_class
-
-    bag = BAGS / "S3.mcap"
-    with AnyReader([bag], default_typestore=rt.typestore()) as reader:
-        expected = {c.topic: c.msgcount for c in reader.connections}
-        types = {c.topic: c.msgtype for c in reader.connections}
-    listener = Node("test_replay_listener")
-    got = dict.fromkeys(expected, 0)
-
-    def counter(topic: str) -> Any:
-        def count(_msg: Any) -> None:
-            got[topic] += 1
-        return count
-
-    qos = QoSProfile(depth=10000, reliability=ReliabilityPolicy.RELIABLE)
-    for topic, msgtype in types.items():
-        listener.create_subscription(message_class(msgtype), topic, counter(topic), qos)
-    replay = subprocess.Popen([*ROLLOVER, "replay", str(bag), "--rate", "2"], env=ros_env,
-                              stderr=subprocess.PIPE, text=True)
-    _collect(listener, 40.0, until=lambda: replay.poll() is not None
-             and got == expected)
-    _, err = replay.communicate(timeout=30)
-    _collect(listener, 0.5)
-    assert replay.returncode == 0, err
-    assert got == expected, err
-    assert expected["/roll_rate"] == 9026
-    listener.destroy_node()
-
-
-def test_replay_says_when_nobody_subscribes(ros_env: dict[str, str]) -> None:
-    done = subprocess.run([*ROLLOVER, "replay", str(BAGS / "S3.mcap"), "--topic", "/distance",
-                           "--wait-timeout", "0.5", "--rate", "50"], env=ros_env,
-                          capture_output=True, text=True, timeout=60)
-    assert done.returncode == 0, done.stderr
-    assert "0 of 1 subscriber(s) after 0.5 s on /distance; replaying anyway" in done.stderr
 
 
 def test_the_node_says_what_it_uses_and_warns_of_defaults(ros_env: dict[str, str]) -> None:

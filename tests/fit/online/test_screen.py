@@ -97,13 +97,12 @@ def test_values_far_from_the_prediction_are_outliers_unless_they_persist() -> No
     # five rejected values that agree with each other: the state was wrong, not the data
     taken = [scr.admit_value("roll_rate", 20.0 + 0.01 * i, 0.9, 0.5, 0.002 + 0.001 * i)
              for i in range(5)]
-    assert taken == [False] * 4 + [True]
+    assert taken[:4] == [None] * 4 and taken[4] is not None
     assert scr.counters.resync == 1
-    # the run's earlier values are handed back, in order, once
-    assert scr.take_back("roll_rate") == [(0.002 + 0.001 * i, 20.0 + 0.01 * i) for i in range(4)]
-    assert scr.take_back("roll_rate") == []
-    assert scr.admit_value("roll_rate", 20.1, 20.0, 0.5, 0.01)
-    assert scr.take_back("roll_rate") == []  # only a run taken hands values back
+    # the run's earlier values come back with the one that took them, in order
+    assert taken[4].run == tuple((0.002 + 0.001 * i, 20.0 + 0.01 * i) for i in range(4))
+    admitted = scr.admit_value("roll_rate", 20.1, 20.0, 0.5, 0.01)
+    assert admitted is not None and admitted.run == ()  # only a run taken brings values
     # one value repeated is one reading, however often it comes (a stale or stuck source)
     assert not any(scr.admit_value("roll_rate", 40.0, 0.9, 0.5, 0.011 + 0.001 * i)
                    for i in range(8))
