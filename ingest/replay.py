@@ -19,6 +19,61 @@ STREAMS = ("gps_speed", "roll_angle", "roll_rate", "distance")
 Observer = Callable[[OnlineEstimator, float, int, float], object]
 
 
+def record_config(record: TestRecord, *, use_given_events: bool = True,
+                  update_s: float = 0.01, prior_leave_out: tuple[str, ...] = (),
+                  tuning: Tuning | None = None, seed: int = 0) -> OnlineConfig:
+    """The estimator's configuration for a test record (`run_record`'s arguments).
+
+    Raises:
+        OnlineError: the record has no vehicle or no rotation data.
+    """
+    if record.vehicle is None:
+        raise OnlineError(f"{record.test_id}: the record has no vehicle (r, k)")
+    if record.roll_rate is None and record.roll_angle is None:
+        raise OnlineError(f"{record.test_id}: no roll rate or roll angle to estimate from")
+    ri = record.roll_initiation if use_given_events else None
+    surface = first_surface(record.surface or "pavement")
+    return OnlineConfig(
+        r_m=record.vehicle.r_m, k_m=record.vehicle.k_m,
+        surface=surface if surface in ("pavement", "dirt") else "pavement",
+        trip_s=ri.t_s if ri else None,
+        first_contact_s=record.first_contact_s if use_given_events else None,
+        v0_m_s=ri.speed_m_s if ri else None,
+        omega0_rad_s=(abs(ri.roll_rate_rad_s) if ri and ri.roll_rate_rad_s is not None
+                      else None),
+        theta0_rad=(abs(ri.roll_angle_rad) if ri and ri.roll_angle_rad is not None else None),
+        position_sd_m=record.distance.error_sd if record.distance is not None else None,
+        angle_sd_rad=record.roll_angle.error_sd if record.roll_angle is not None else None,
+        update_s=update_s, prior_leave_out=prior_leave_out, seed=seed,
+        tuning=tuning if tuning is not None else Tuning())
+
+
+def record_samples(record: TestRecord) -> list[tuple[float, int, float]]:
+    """A test record's usable samples in time order, as (time s, stream, value): the stream
+    by its number in `STREAMS`, the value SI, the roll rate in the roll direction."""
+    streams = [(0, record.gps_speed), (1, record.roll_angle), (2, record.roll_rate),
+               (3, record.distance)]
+    times, kinds, values = [], [], []
+    for kind, ch in streams:
+        if ch is not None:
+            good = ch.usable
+            times.append(ch.t_s[good])
+            values.append(ch.values[good] * (record.roll_direction if kind == 2 else 1))
+            kinds.append(np.full(int(good.sum()), kind))
+    if not times:
+        return []
+    t_all = np.concatenate(times)
+    order = np.lexsort((np.concatenate(kinds), t_all))
+    return list(zip(t_all[order].tolist(), np.concatenate(kinds)[order].tolist(),
+                    np.concatenate(values)[order].tolist(), strict=True))
+
+
+def pushers(est: OnlineEstimator) -> dict[int, Callable[[float, float], object]]:
+    """The estimator's push for each stream, by its number in `STREAMS`."""
+    return {0: est.push_gps_speed, 1: est.push_roll_angle, 2: est.push_roll_rate,
+            3: est.push_position}
+
+
 def run_record(record: TestRecord, *, use_given_events: bool = True, update_s: float = 0.01,
                prior_leave_out: tuple[str, ...] = (), tuning: Tuning | None = None,
                seed: int = 0, observe: Observer | None = None) -> OnlineEstimator:
@@ -36,43 +91,13 @@ def run_record(record: TestRecord, *, use_given_events: bool = True, update_s: f
     Raises:
         OnlineError: the record has no vehicle or no rotation data.
     """
-    if record.vehicle is None:
-        raise OnlineError(f"{record.test_id}: the record has no vehicle (r, k)")
-    if record.roll_rate is None and record.roll_angle is None:
-        raise OnlineError(f"{record.test_id}: no roll rate or roll angle to estimate from")
-    ri = record.roll_initiation if use_given_events else None
-    surface = first_surface(record.surface or "pavement")
-    cfg = OnlineConfig(
-        r_m=record.vehicle.r_m, k_m=record.vehicle.k_m,
-        surface=surface if surface in ("pavement", "dirt") else "pavement",
-        trip_s=ri.t_s if ri else None,
-        first_contact_s=record.first_contact_s if use_given_events else None,
-        v0_m_s=ri.speed_m_s if ri else None,
-        omega0_rad_s=(abs(ri.roll_rate_rad_s) if ri and ri.roll_rate_rad_s is not None
-                      else None),
-        theta0_rad=(abs(ri.roll_angle_rad) if ri and ri.roll_angle_rad is not None else None),
-        position_sd_m=record.distance.error_sd if record.distance is not None else None,
-        angle_sd_rad=record.roll_angle.error_sd if record.roll_angle is not None else None,
-        update_s=update_s, prior_leave_out=prior_leave_out, seed=seed,
-        tuning=tuning if tuning is not None else Tuning())
-    est = OnlineEstimator(cfg)
-    streams = [(0, record.gps_speed), (1, record.roll_angle), (2, record.roll_rate),
-               (3, record.distance)]
-    times, kinds, values = [], [], []
-    for kind, ch in streams:
-        if ch is not None:
-            good = ch.usable
-            times.append(ch.t_s[good])
-            values.append(ch.values[good] * (record.roll_direction if kind == 2 else 1))
-            kinds.append(np.full(int(good.sum()), kind))
-    t_all = np.concatenate(times)
-    order = np.lexsort((np.concatenate(kinds), t_all))
-    t_all, k_all, v_all = t_all[order], np.concatenate(kinds)[order], np.concatenate(values)[order]
-    push: dict[int, Callable[[float, float], object]] = {
-        0: est.push_gps_speed, 1: est.push_roll_angle, 2: est.push_roll_rate,
-        3: est.push_position}
-    last = float(t_all[0]) if t_all.size else 0.0
-    for t, kind, value in zip(t_all.tolist(), k_all.tolist(), v_all.tolist(), strict=True):
+    est = OnlineEstimator(record_config(
+        record, use_given_events=use_given_events, update_s=update_s,
+        prior_leave_out=prior_leave_out, tuning=tuning, seed=seed))
+    samples = record_samples(record)
+    push = pushers(est)
+    last = samples[0][0] if samples else 0.0
+    for t, kind, value in samples:
         if t - last > update_s:  # between sparse samples the clock moves on (to just
             # short of the next sample: the update at its time waits for it)
             for tick in np.arange(last + update_s, t - 1e-6, update_s):
@@ -83,7 +108,7 @@ def run_record(record: TestRecord, *, use_given_events: bool = True, update_s: f
         push[kind](t, value)
         if observe is not None:
             observe(est, t, kind, value)
-    if t_all.size:  # the record ends: the clock reaches its last stamp (that update is due)
+    if samples:  # the record ends: the clock reaches its last stamp (that update is due)
         est.tick(last)
         if observe is not None:
             observe(est, last, -1, math.nan)
