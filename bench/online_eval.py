@@ -44,6 +44,7 @@ from ingest.mcap_record import read_record
 from ingest.record import TestRecord
 from ingest.replay import run_record
 from ingest.synth.physics_tests import (
+    FAULT_KINDS,
     KINDS,
     SPLITS,
     physics_record,
@@ -157,14 +158,15 @@ def summary(kind: str, results: list[Result]) -> str:
     rms = np.sqrt(np.nanmean([[x.z2_df, x.z2_thetaf] for x in s], axis=0))
     rest_err = np.array([x.rest_thetaf_rad for x in s])
     thf = np.array([r.thetaf_rad for r in results])
-    limit = 0.01 * thf if kind == "rate" else np.full(n, np.pi / 2)
+    live = kind in ("rate", "clipped")  # a roll-rate sensor at rest
+    limit = 0.01 * thf if live else np.full(n, np.pi / 2)
     at_rest = np.mean(np.nan_to_num(rest_err, nan=np.inf) <= limit)
     early = np.mean([x.rest_declared_s is not None and x.rest_declared_s < -0.2 for x in s])
     never = np.mean([x.rest_declared_s is None for x in s])
     below = sum(x.below_measured for x in s)
     skipped = [r for r in results if r.skipped]
     speed = np.median([r.real_time for r in results])
-    rest_rule = "1 % of the total" if kind == "rate" else "a quarter roll"
+    rest_rule = "1 % of the total" if live else "a quarter roll"
     thetaf_only = np.mean([x.worst_half_thetaf <= 0.10 for x in s])
     line = np.mean([r.yardstick <= 0.10 for r in results])
     shape = np.mean([r.shape_yardstick <= 0.10 for r in results])
@@ -333,7 +335,11 @@ def main() -> None:
                       f"eval: {seeds['eval']} and fresh: {seeds['fresh']}, the two "
                       f"evaluation splits, only reported on)")
     what.add_argument("--bags", action="store_true", help="the 12 records in bags/ (default)")
-    ap.add_argument("--kind", choices=KINDS, help="one input kind (default: all)")
+    ap.add_argument("--kind", choices=KINDS + FAULT_KINDS,
+                    help="one input kind (default: the three of KINDS); clipped and dead: "
+                         "the roll-rate sensor's range 70 %% of the test's largest roll "
+                         "rate, or the sensor dead from half the rest time, with "
+                         "quarter-roll video angles beside it")
     ap.add_argument("--n", type=int, help="the first N seeds of the split")
     ap.add_argument("--detect-events", action="store_true",
                     help="bags: do not tell the estimator the trip, contact and speed")

@@ -31,7 +31,7 @@ from fit.model.units import deg_to_rad, m_s_to_mph, m_to_ft, rad_to_deg, rad_to_
 from fit.model.vehicle import Vehicle
 from ingest.cfc import cfc_filter
 from ingest.errors import IngestError
-from ingest.record import Channel, RollInitiation, TestRecord
+from ingest.record import Channel, RollInitiation, SampleFlag, TestRecord
 from ingest.synth import instruments as ins
 from ingest.synth import writers as wr
 from ingest.synth.motion import Motion
@@ -45,6 +45,13 @@ NOTE = ("SYNTHETIC (physics engine): a 2-D vehicle cross-section tumbling under 
 KINDS = ("rate", "video", "digitised")
 """The input kinds: 1 kHz roll-rate sensor + 6 video positions; quarter-roll video angles +
 6 video positions; digitised roll angles (0.1 s, 2° reading error) and positions."""
+FAULT_KINDS = ("clipped", "dead")
+"""Input kinds whose roll-rate sensor fails, with quarter-roll video angles beside it (and
+the 6 video positions): its range is `CLIP_SHARE` of the test's largest roll rate, the
+samples beyond flagged clipped; or it dies at `DEAD_AT` of the rest time, its last value
+repeated and flagged stuck from then on. In memory only (`physics_record`)."""
+CLIP_SHARE = 0.7
+DEAD_AT = 0.5
 DEV_SEEDS = range(1000, 1040)
 EVAL_SEEDS = range(2000, 2040)
 CHECK_SEEDS = range(3000, 3040)
@@ -145,19 +152,19 @@ def _trip(test: PhysicsTest) -> RollInitiation:
 
 
 def physics_record(test: PhysicsTest, kind: str) -> TestRecord:
-    """The record of one input kind (`KINDS`) of a physics test, in memory, times from roll
-    initiation.
+    """The record of one input kind (`KINDS`, `FAULT_KINDS`) of a physics test, in memory,
+    times from roll initiation.
 
     Raises:
         IngestError: an unknown kind.
     """
-    if kind not in KINDS:
-        raise IngestError(f"unknown input kind {kind!r}; one of {', '.join(KINDS)}")
+    if kind not in KINDS + FAULT_KINDS:
+        raise IngestError(f"unknown input kind {kind!r}; one of "
+                          f"{', '.join(KINDS + FAULT_KINDS)}")
     ch: dict[str, Channel] = {}
-    if kind == "rate":
-        ch["roll_rate"] = Channel(test.roll_rate.t_s, test.roll_rate.values, "rad/s",
-                                  "physics: 1 kHz roll-rate sensor")
-    if kind == "video":
+    if kind in ("rate", *FAULT_KINDS):
+        ch["roll_rate"] = _sensor(test, kind)
+    if kind in ("video", *FAULT_KINDS):
         ch["roll_angle"] = _channel(test.video_angles, "rad", "physics: quarter-roll video angles")
     if kind == "digitised":
         ch["roll_angle"] = _channel(test.digitised_angles, "rad", "physics: digitised roll angles")
@@ -175,6 +182,25 @@ def physics_record(test: PhysicsTest, kind: str) -> TestRecord:
         roll_initiation=_trip(test), first_contact_s=test.run.first_contact_s,
         rest_distance_m=float(test.run.d_m[-1]), total_roll_rad=float(test.run.theta_rad[-1]))
     return record.with_channels(ch)
+
+
+def _sensor(test: PhysicsTest, kind: str) -> Channel:
+    """The roll-rate sensor's channel: whole (``rate``), or failing as `FAULT_KINDS` says."""
+    t, w = test.roll_rate.t_s, test.roll_rate.values.copy()
+    flags = np.zeros(t.size, np.uint8)
+    source = "physics: 1 kHz roll-rate sensor"
+    if kind == "clipped":
+        limit = CLIP_SHARE * float(np.max(np.abs(w[t >= 0])))
+        beyond = np.abs(w) >= limit
+        w[beyond] = np.sign(w[beyond]) * limit
+        flags[beyond] = SampleFlag.CLIPPED
+        source += f", range ±{rad_to_deg(limit):.0f} deg/s"
+    elif kind == "dead":
+        dead = t >= DEAD_AT * test.run.rest_s
+        w[dead] = w[np.argmax(dead) - 1]
+        flags[dead] = SampleFlag.STUCK
+        source += f", dead from {DEAD_AT * test.run.rest_s:.2f} s"
+    return Channel(t, w, "rad/s", source, flags)
 
 
 def _channel(series: ins.Series, unit: str, source: str) -> Channel:

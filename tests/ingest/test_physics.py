@@ -10,12 +10,17 @@ import numpy as np
 import pytest
 
 from fit.model.units import deg_to_rad
+from ingest.errors import IngestError
 from ingest.mcap_record import read_record
+from ingest.record import SampleFlag
 from ingest.synth.physics import STILL_RATE_RAD_S, STILL_SPEED_M_S
 from ingest.synth.physics_tests import (
     CHECK_SEEDS,
+    CLIP_SHARE,
+    DEAD_AT,
     DEV_SEEDS,
     EVAL_SEEDS,
+    FAULT_KINDS,
     FRESH_SEEDS,
     KINDS,
     SPLITS,
@@ -95,6 +100,37 @@ def test_the_records_of_each_input_kind() -> None:
     assert digitised.distance.error_sd == pytest.approx(0.1)
     rate = physics_record(test, "rate").distance
     assert rate is not None and rate.error_sd == pytest.approx(0.3)
+
+
+def test_the_records_with_a_failing_sensor() -> None:
+    test = physics_test(1001)
+    whole = physics_record(test, "rate").roll_rate
+    assert whole is not None and not whole.flags.any()
+    video = physics_record(test, "video").roll_angle
+    assert video is not None
+    for kind in FAULT_KINDS:  # the sensor beside quarter-roll video and the positions
+        rec = physics_record(test, kind)
+        assert rec.roll_rate is not None and rec.roll_angle is not None
+        assert rec.distance is not None
+        assert np.array_equal(rec.roll_angle.values, video.values)
+    clipped = physics_record(test, "clipped").roll_rate
+    assert clipped is not None
+    limit = CLIP_SHARE * np.max(np.abs(whole.values[whole.t_s >= 0]))
+    flagged = clipped.flags == SampleFlag.CLIPPED
+    assert 500 < flagged.sum() < whole.t_s.size // 2
+    assert np.abs(clipped.values[flagged]) == pytest.approx(limit)
+    assert np.all(np.abs(whole.values[flagged]) >= limit)
+    assert np.array_equal(clipped.values[~flagged], whole.values[~flagged])
+    dead = physics_record(test, "dead").roll_rate
+    assert dead is not None
+    stuck = dead.flags == SampleFlag.STUCK
+    first = int(np.argmax(stuck))
+    assert dead.t_s[first] == pytest.approx(DEAD_AT * test.run.rest_s, abs=1e-3)
+    assert stuck[first:].all() and not stuck[:first].any()
+    assert np.all(dead.values[first:] == whole.values[first - 1])
+    with pytest.raises(IngestError, match="unknown input kind 'radar'; one of rate, video, "
+                                          "digitised, clipped, dead"):
+        physics_record(test, "radar")
 
 
 def test_digitised_angles_show_the_rocking_back() -> None:
