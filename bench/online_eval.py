@@ -5,7 +5,8 @@ Run: ``.venv/bin/python bench/online_eval.py --physics eval`` (the evaluation sp
 numbers we report), ``--physics dev`` (the development split, to calibrate on),
 ``--physics check`` (seeds a development choice was not made on, to check it), ``--bags``
 (the 12 bags: it reads the generator's truth for the true phase times), ``--kind`` to take one
-input kind, ``--n`` to take the first N seeds of a split, ``--rolling-shape paper`` to give
+input kind (or a failing sensor's, ``clipped``, ``dead``), ``--n`` to take the first N seeds
+of a split, ``--detect-events`` not to tell the estimator the trip and first contact, ``--rolling-shape paper`` to give
 the estimator the paper's constant deceleration (the bags' own) instead of the physics
 bodies' shape prior, ``--set NAME=V`` to change a `fit.online.Tuning` field, ``--jobs``
 worker processes, ``--figure PNG`` to draw the bands' coverage and the errors over the roll
@@ -103,13 +104,14 @@ HEADER = ("| test | worst df error from half-time | worst θf error | 1-σ band 
 
 
 def physics_one(seed: int, kind: str, tuning: Tuning | None = None,
-                estimator_seed: int = 0) -> Result:
+                estimator_seed: int = 0, detect: bool = False) -> Result:
     """Run and score one physics test of one input kind (with the default tuning, or
-    ``tuning``; the estimator's particles drawn with ``estimator_seed``)."""
+    ``tuning``; the estimator's particles drawn with ``estimator_seed``; ``detect``: not
+    told the trip, first contact and trip state, which it then finds itself)."""
     test = physics_test(seed)
     rec = physics_record(test, kind)
     start = time.perf_counter()
-    est = run_record(rec, tuning=tuning, seed=estimator_seed)
+    est = run_record(rec, tuning=tuning, seed=estimator_seed, use_given_events=not detect)
     elapsed = time.perf_counter() - start
     span = est.estimates[-1].t_s - est.estimates[0].t_s
     run = test.run
@@ -256,17 +258,20 @@ def figure(results: list[Result], kinds: tuple[str, ...], title: str, path: Path
 
 def physics(split: str, kinds: tuple[str, ...], n: int | None, jobs: int,
             figure_path: Path | None = None, estimator_seed: int = 0,
-            shape: str = ROLLING_SHAPES[0], changed: dict[str, Any] | None = None) -> None:
+            shape: str = ROLLING_SHAPES[0], changed: dict[str, Any] | None = None,
+            detect: bool = False) -> None:
     """Evaluate one split of the physics tests (and draw `figure` at ``figure_path``), the
     estimator's particles drawn with ``estimator_seed``, the rolling shape's prior
-    ``shape``, the `Tuning` fields in ``changed`` set."""
+    ``shape``, the `Tuning` fields in ``changed`` set, the events found by the estimator
+    where ``detect``."""
     seeds = list(SPLITS[split])[:n]
     jobs_list = [(seed, kind) for kind in kinds for seed in seeds]
     tuning = replace(rolling_shape(shape), **(changed or {}))
     with ProcessPoolExecutor(jobs) as pool:
         results = list(pool.map(physics_one, *zip(*jobs_list, strict=True),
                                 [tuning] * len(jobs_list),
-                                [estimator_seed] * len(jobs_list)))
+                                [estimator_seed] * len(jobs_list),
+                                [detect] * len(jobs_list)))
     for kind in kinds:
         mine = [r for r in results if r.kind == kind]
         print(f"\n{kind}, {split} split (seeds {seeds[0]}–{seeds[-1]}):\n\n{HEADER}")
@@ -342,7 +347,8 @@ def main() -> None:
                          "quarter-roll video angles beside it")
     ap.add_argument("--n", type=int, help="the first N seeds of the split")
     ap.add_argument("--detect-events", action="store_true",
-                    help="bags: do not tell the estimator the trip, contact and speed")
+                    help="do not tell the estimator the trip, first contact and trip state "
+                    "(it finds them itself, as the node does)")
     ap.add_argument("--estimator-seed", type=int, default=0, metavar="S",
                     help="physics: the seed of the estimator's particles (default 0, as "
                     "run_record and the node draw them); another shows how much of a number "
@@ -370,7 +376,8 @@ def main() -> None:
             ap.error(f"--set {item}: {value!r} is not a number")
     if args.physics:
         physics(args.physics, (args.kind,) if args.kind else KINDS, args.n, args.jobs,
-                args.figure, args.estimator_seed, args.rolling_shape, changed)
+                args.figure, args.estimator_seed, args.rolling_shape, changed,
+                args.detect_events)
     else:
         bags(args.detect_events, args.jobs, args.rolling_shape, changed)
 
