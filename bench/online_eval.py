@@ -6,11 +6,11 @@ numbers we report), ``--physics dev`` (the development split, to calibrate on),
 ``--physics check`` (seeds a development choice was not made on, to check it), ``--bags``
 (the 12 bags: it reads the generator's truth for the true phase times), ``--kind`` to take one
 input kind (or a failing sensor's, ``clipped``, ``dead``), ``--n`` to take the first N seeds
-of a split, ``--detect-events`` not to tell the estimator the trip and first contact, ``--rolling-shape paper`` to give
-the estimator the paper's constant deceleration (the bags' own) instead of the physics
-bodies' shape prior, ``--set NAME=V`` to change a `fit.online.Tuning` field, ``--jobs``
-worker processes, ``--figure PNG`` to draw the bands' coverage and the errors over the roll
-(`figure`).
+of a split, ``--detect-events`` not to tell the estimator the trip and first contact,
+``--rolling-shape paper`` to give the estimator the paper's constant deceleration (the bags'
+own) instead of the physics bodies' shape prior, ``--set NAME=V`` to change a
+`fit.online.Tuning` field, ``--jobs`` worker processes, ``--figure PNG`` to draw the bands'
+coverage and the errors over the roll (`figure`).
 
 Prints a row per test and a summary per input kind against the criteria: the worst error of
 df and θf from half-time, how often the 1-σ and 2-σ bands hold the final values, the root
