@@ -5,8 +5,9 @@ Run: ``.venv/bin/python bench/online_eval.py --physics eval`` (the evaluation sp
 numbers we report), ``--physics dev`` (the development split, to calibrate on),
 ``--physics check`` (seeds a development choice was not made on, to check it), ``--bags``
 (the 12 bags: it reads the generator's truth for the true phase times), ``--kind`` to take one
-input kind (or a failing sensor's, ``clipped``, ``dead``), ``--n`` to take the first N seeds
-of a split, ``--detect-events`` not to tell the estimator the trip and first contact,
+input kind (or a failing sensor's: ``clipped``, ``dead``, ``clipped-only``), ``--n`` to take
+the first N seeds of a split, ``--detect-events`` not to tell the estimator the trip and
+first contact,
 ``--rolling-shape paper`` to give the estimator the paper's constant deceleration (the bags'
 own) instead of the physics bodies' shape prior, ``--set NAME=V`` to change a
 `fit.online.Tuning` field, ``--jobs`` worker processes, ``--figure PNG`` to draw the bands'
@@ -160,7 +161,7 @@ def summary(kind: str, results: list[Result]) -> str:
     rms = np.sqrt(np.nanmean([[x.z2_df, x.z2_thetaf] for x in s], axis=0))
     rest_err = np.array([x.rest_thetaf_rad for x in s])
     thf = np.array([r.thetaf_rad for r in results])
-    live = kind in ("rate", "clipped")  # a roll-rate sensor at rest
+    live = kind in ("rate", "clipped", "clipped-only")  # a roll-rate sensor at rest
     limit = 0.01 * thf if live else np.full(n, np.pi / 2)
     at_rest = np.mean(np.nan_to_num(rest_err, nan=np.inf) <= limit)
     early = np.mean([x.rest_declared_s is not None and x.rest_declared_s < -0.2 for x in s])
@@ -344,7 +345,8 @@ def main() -> None:
                     help="one input kind (default: the three of KINDS); clipped and dead: "
                          "the roll-rate sensor's range 70 %% of the test's largest roll "
                          "rate, or the sensor dead from half the rest time, with "
-                         "quarter-roll video angles beside it")
+                         "quarter-roll video angles beside it; clipped-only: clipped, "
+                         "without them")
     ap.add_argument("--n", type=int, help="the first N seeds of the split")
     ap.add_argument("--detect-events", action="store_true",
                     help="do not tell the estimator the trip, first contact and trip state "

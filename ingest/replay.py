@@ -12,10 +12,12 @@ import numpy as np
 
 from fit.model.paper import first_surface
 from fit.online import Estimate, OnlineConfig, OnlineError, OnlineEstimator, Tuning
-from ingest.record import TestRecord
+from ingest.record import UNUSABLE, SampleFlag, TestRecord
 
-STREAMS = ("gps_speed", "roll_angle", "roll_rate", "distance")
-"""The streams `run_record` feeds, by the number it passes to an observer."""
+STREAMS = ("gps_speed", "roll_angle", "roll_rate", "distance", "roll_rate_clipped")
+"""The streams `run_record` feeds, by the number it passes to an observer: the last, the roll
+rates the record flags clipped and for nothing else (each a bound on the true roll rate,
+`fit.online.OnlineEstimator.push_roll_rate`)."""
 Observer = Callable[[OnlineEstimator, float, int, float], object]
 
 
@@ -49,16 +51,20 @@ def record_config(record: TestRecord, *, use_given_events: bool = True,
 
 
 def record_samples(record: TestRecord) -> list[tuple[float, int, float]]:
-    """A test record's usable samples in time order, as (time s, stream, value): the stream
-    by its number in `STREAMS`, the value SI, the roll rate in the roll direction."""
+    """A test record's usable samples in time order, and its roll rates flagged clipped
+    (for nothing else), as (time s, stream, value): the stream by its number in `STREAMS`,
+    the value SI, the roll rates in the roll direction."""
     streams = [(0, record.gps_speed), (1, record.roll_angle), (2, record.roll_rate),
                (3, record.distance)]
+    if record.roll_rate is not None:
+        streams.append((4, record.roll_rate))
     times, kinds, values = [], [], []
     for kind, ch in streams:
         if ch is not None:
-            good = ch.usable
+            good = (ch.usable if kind != 4 else
+                    (ch.flags & UNUSABLE) == SampleFlag.CLIPPED)
             times.append(ch.t_s[good])
-            values.append(ch.values[good] * (record.roll_direction if kind == 2 else 1))
+            values.append(ch.values[good] * (record.roll_direction if kind in (2, 4) else 1))
             kinds.append(np.full(int(good.sum()), kind))
     if not times:
         return []
@@ -71,7 +77,7 @@ def record_samples(record: TestRecord) -> list[tuple[float, int, float]]:
 def pushers(est: OnlineEstimator) -> dict[int, Callable[[float, float], object]]:
     """The estimator's push for each stream, by its number in `STREAMS`."""
     return {0: est.push_gps_speed, 1: est.push_roll_angle, 2: est.push_roll_rate,
-            3: est.push_position}
+            3: est.push_position, 4: lambda t, v: est.push_roll_rate(t, v, clipped=True)}
 
 
 def run_record(record: TestRecord, *, use_given_events: bool = True, update_s: float = 0.01,

@@ -264,6 +264,31 @@ class Discrepancy:
                 free += (y - (model_value + free @ H))[:, None] * K_free
         return np.asarray(-0.5 * innov * innov / S - 0.5 * math.log(2 * math.pi * S))
 
+    def bound(self, disc: FloatArray, model_value: FloatArray, lower: float, upper: float,
+              H: FloatArray, noise_var: float, free: FloatArray | None = None) -> FloatArray:
+        """Condition on a sample seen through ``H`` lying in [``lower``, ``upper``] (one end
+        infinite: a roll rate clipped at the sensor's range limit is at least that far out)
+        as a new observation, as `update` conditions on a value: each particle's mean
+        (``disc``, and ``free`` where kept, in place) is its truncated normal's along the
+        gain, the covariance shrunk by the particles' mean variance factor (an
+        assumed-density step). Returns each particle's log probability of the interval."""
+        bounds = np.array([[lower], [upper]])
+        S = self.innovation_var(H, noise_var)
+        log_inside, shift, factor = _truncated(bounds, model_value + disc @ H, math.sqrt(S))
+        K = self.P @ H / S
+        disc += np.outer(math.sqrt(S) * shift, K)
+        self.P = self.P - np.outer(K, K) * S * (1.0 - float(factor.mean()))
+        if self.P_free is not None:
+            S_free = self.innovation_var(H, noise_var, free=True)
+            K_free = self.P_free @ H / S_free
+            if free is not None:
+                _, shift, factor = _truncated(bounds, model_value + free @ H,
+                                              math.sqrt(S_free))
+                free += np.outer(math.sqrt(S_free) * shift, K_free)
+            self.P_free = (self.P_free
+                           - np.outer(K_free, K_free) * S_free * (1.0 - float(factor.mean())))
+        return np.asarray(log_inside)
+
     def truncate(self, disc: FloatArray, free: FloatArray, model_value: FloatArray,
                  lower: float, upper: float, H: FloatArray, noise_var: float) -> FloatArray:
         """Condition on a sample seen through ``H`` lying in [``lower``, ``upper``] (a censored

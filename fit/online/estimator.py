@@ -14,8 +14,8 @@ of each update interval are weighed together, as its average roll rate. The pred
 phase probabilities come from the particles (`fit.online.predict`), the label from
 `fit.online.phase`; quarter-roll steps and stillness from the roll angles from
 `fit.online.angles`, and whether a roll rate's trend keeps the vehicle still from
-`fit.online.rate_still`. One mechanism for every input kind: a stream that is missing,
-clipped or dead simply adds no likelihood.
+`fit.online.rate_still`. One mechanism for every input kind: a stream that is missing or
+dead adds no likelihood, a clipped roll rate the bound it sets (`Filter.clip_bound`).
 """
 
 from __future__ import annotations
@@ -40,8 +40,6 @@ from fit.online.rate_still import RateStillness
 from fit.online.screen import Counters, Screen
 from fit.online.trajectory import State
 from fit.online.trip import BeforeTrip
-
-NAN = float("nan")
 
 
 class OnlineEstimator:
@@ -88,6 +86,7 @@ class OnlineEstimator:
         self._f: Filter | None = None  # from roll initiation
         self._pre = BeforeTrip(config, self.priors)
         self._bin: list[tuple[float, float]] = []
+        self._clipped: list[float] = []  # the interval's clipped roll rates (roll direction)
         self._last_emit = -math.inf
         self._update = 0
         self._samples = 0
@@ -146,16 +145,25 @@ class OnlineEstimator:
             return self.screen.check_time(stream, t_s, value)
         return True
 
-    def push_roll_rate(self, t_s: float, rate_rad_s: float) -> list[Estimate]:
+    def push_roll_rate(self, t_s: float, rate_rad_s: float, clipped: bool = False
+                       ) -> list[Estimate]:
         """A roll-rate sample (rad/s; either sign convention: the roll direction is found
-        from the data). Returns the estimates it completed."""
+        from the data); ``clipped``: flagged at the sensor's range limit by its source (as
+        is one at `OnlineConfig.clip_rad_s`): a bound, the true rate at least that far out.
+        Returns the estimates it completed."""
         scr = self.screen
         if not (self._in_time("roll_rate", t_s, rate_rad_s)
                 and scr.possible(rate_rad_s, self._max_rate)):
             return []
-        if scr.roll_rate_dead(t_s, rate_rad_s):  # a good stamp: the clock moves on
-            scr.commit("roll_rate", t_s)
-            return self._until(t_s) if self._f is not None else self._pre_trip(t_s)
+        bound = scr.roll_rate_clipped(rate_rad_s, clipped)
+        if bound or scr.roll_rate_stuck(t_s, rate_rad_s):
+            scr.commit("roll_rate", t_s)  # a good stamp: the clock moves on
+            due = self._until(t_s)  # roll initiation, if passed, and the updates due
+            if self._f is None:
+                return due + self._pre_trip(t_s)
+            if bound:  # the true roll rate was at least that far out (roll direction +)
+                self._clipped.append(rate_rad_s * (self._pre.direction or 1))
+            return due
         if self._pre.direction == 0:  # judged as every roll rate before trip is, so that
             # one wild sample does not decide the direction, and held until it shows
             admitted = scr.admit_value("roll_rate", rate_rad_s,
@@ -220,8 +228,7 @@ class OnlineEstimator:
         if not self._in_time("tick", t_s):
             return []
         self.screen.commit("tick", t_s)
-        return self._until(t_s, through=True) + (self._pre_trip(t_s) if self._f is None
-                                                 else [])
+        return self._until(t_s, through=True) + ([] if self._f else self._pre_trip(t_s))
 
     # ----- internals -----------------------------------------------------------------
     def _since_trip(self, t_s: float) -> float:
@@ -244,9 +251,8 @@ class OnlineEstimator:
         if admitted.run:
             last_update_s = (-math.inf if self._f is None or self.trip_s is None
                              else self.trip_s + self._update * self.cfg.update_s)
-            for t, r in admitted.run:
-                if t > last_update_s:
-                    out += self._use_rate(t, r)
+            for t, r in (x for x in admitted.run if x[0] > last_update_s):
+                out += self._use_rate(t, r)
         return out + self._use_rate(t_s, rate)
 
     def _use_rate(self, t_s: float, rate: float) -> list[Estimate]:
@@ -313,10 +319,11 @@ class OnlineEstimator:
         """The roll-rate samples since the last update, weighed at the update time ``t_s``
         (`Filter.rate_interval`)."""
         samples, self._bin = self._bin, []
+        clipped, self._clipped = self._clipped, []
         if self._f is None:
             return None
         self._rate_still.add(t_s, samples)
-        return self._f.rate_interval(t_s, samples)
+        return self._f.rate_interval(t_s, samples, clipped)
 
     def _observe(self, stream: str, t_s: float, value: float) -> None:
         """Screen and use a roll angle or a position after roll initiation."""
@@ -339,12 +346,7 @@ class OnlineEstimator:
         if t_s - self._last_emit < self.cfg.update_s - 1e-9:
             return []
         self._last_emit = t_s
-        pre = self._pre
-        est = Estimate(t_s, Phase.PRE_TRIP, NAN, NAN, NAN, NAN, NAN, NAN,
-                       pre.gps[-1][1] if pre.gps else NAN, NAN,
-                       pre.recent[-1] if pre.recent else NAN,
-                       pre.angle_rad if pre.direction else NAN, NAN, NAN, NAN, self.trip_s,
-                       self.cfg.first_contact_s, None)
+        est = self._pre.estimate(t_s, self.trip_s)
         if self._keep:
             self.estimates.append(est)
         return [est]

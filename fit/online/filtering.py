@@ -13,7 +13,7 @@ weights have degenerated (`Tuning.resample_ess`).
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 
 import numpy as np
 
@@ -84,17 +84,24 @@ class Filter:
         self._rolling_rad_s = float(np.dot(w, np.where(st.phase == ROLLING, omega, 0.0)))
         return st
 
-    def rate_interval(self, t_s: float, samples: list[tuple[float, float]]) -> State | None:
+    def rate_interval(self, t_s: float, samples: list[tuple[float, float]],
+                      clipped: Sequence[float] = ()) -> State | None:
         """Weigh the roll-rate ``samples`` (stamp s, rad/s) since the last update and move on
         to the update time ``t_s``; returns the model's state then (None if there were no
         samples, or the particles were resampled). Samples that cover the interval
         (`COVERED`) are its average roll rate (`gain_h`); fewer (a slower sensor, a gap), a
-        point value at their mean time."""
+        point value at their mean time. ``clipped``: the range limits (rad/s, signed) of
+        the samples clipped in the interval, whose true roll rate was at least that far out:
+        weighed as that bound on the roll rate at ``t_s`` (`clip_bound`)."""
         p, tu = self.p, self.tuning
         st = self.at(t_s)
         if not samples:
             self.advance(t_s)
             self._restart_gain(t_s, st)
+            if clipped:  # the gate follows the roll rate the bounds move
+                self.clip_bound(st, clipped)
+                self._gate(st)
+                self.maybe_resample()
             return None
         n = len(samples)
         t = sum(s[0] for s in samples) / n
@@ -111,14 +118,36 @@ class Filter:
             self.advance(t)
             self._weigh(self.disc.update(p.disc, model, y, RATE_H, noise, p.disc_free))
             self.advance(t_s)
+        self.clip_bound(st, clipped)
         self._restart_gain(t_s, st)
-        filtered = st.omega_rad_s + p.disc @ RATE_H
-        w = p.weights
+        self._gate(st)
+        return None if self.maybe_resample() else st
+
+    def _gate(self, st: State) -> None:
+        """`rate_gate` from the filtered roll rate at an update (the model's ``st``)."""
+        tu = self.tuning
+        filtered = st.omega_rad_s + self.p.disc @ RATE_H
+        w = self.p.weights
         centre = float(np.dot(w, filtered))
         sd = math.sqrt(float(np.dot(w, (filtered - centre) ** 2))
                        + self.disc.innovation_var(RATE_H, tu.rate_noise_rad_s**2))
         self.rate_gate = (centre, tu.gate_sd * sd + tu.rate_jump_rad_s)
-        return None if self.maybe_resample() else st
+
+    def clip_bound(self, st: State, clipped: Sequence[float]) -> None:
+        """Roll rates clipped at the sensor's range limit (``clipped``: each the limit,
+        signed, rad/s; the model's state ``st`` now): the true roll rate now is at least as
+        far out as the limit, most of them say which way, within the sensor's noise over
+        their number (a censored observation, `Discrepancy.bound`). The caller resamples
+        (after the interval's other samples)."""
+        if not clipped:
+            return
+        p = self.p
+        limit = float(np.mean(np.abs(clipped)))
+        out = 2 * sum(c > 0 for c in clipped) >= len(clipped)
+        lower, upper = (limit, math.inf) if out else (-math.inf, -limit)
+        noise = self.tuning.rate_noise_rad_s**2 / len(clipped)
+        self._weigh(self.disc.bound(p.disc, st.omega_rad_s, lower, upper, RATE_H, noise,
+                                    p.disc_free))
 
     def _restart_gain(self, t_s: float, st: State) -> None:
         """At the update ``t_s`` (the model's ``st``): GAIN counts from here."""

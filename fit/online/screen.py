@@ -14,7 +14,8 @@ Per stream (roll rate, roll angle, position, GPS speed, clock ticks), in this or
   in order, each within the gap of the one before: then the clock has really moved on;
 - a value that no vehicle can have is skipped (``impossible``: beyond the bounds
   `fit.online.config.MAX_SPEED_M_S` sets; never taken, however many come);
-- roll rates at the sensor's range limit are skipped (``clipped``), and so are runs of
+- roll rates at the sensor's range limit are skipped as values (``clipped``; the estimator
+  takes each as a bound: the true roll rate was at least that far out), and so are runs of
   identical values longer than `Tuning.stuck_s` (``stuck``: a dead sensor);
 - a value farther from the estimator's predictive distribution than `Tuning.gate_sd` SDs
   plus the stream's jump allowance is skipped (``outlier``), unless consecutive rejected
@@ -167,11 +168,16 @@ class Screen:
         s.last_t = t_s
         self.clock_s = max(self.clock_s, t_s)
 
-    def roll_rate_dead(self, t_s: float, rate_rad_s: float) -> bool:
-        """Whether a roll rate is clipped or part of a stuck run (counted)."""
-        if self._clip is not None and abs(rate_rad_s) >= self._clip * (1 - 1e-9):
+    def roll_rate_clipped(self, rate_rad_s: float, flagged: bool = False) -> bool:
+        """Whether a roll rate is at the sensor's range limit (counted): flagged so by its
+        source, or at the limit it was given. Its true value is at least as far out."""
+        if flagged or (self._clip is not None and abs(rate_rad_s) >= self._clip * (1 - 1e-9)):
             self.counters.clipped += 1
             return True
+        return False
+
+    def roll_rate_stuck(self, t_s: float, rate_rad_s: float) -> bool:
+        """Whether a roll rate is part of a stuck run (counted)."""
         if rate_rad_s != self._run_value:
             self._run_value, self._run_start = rate_rad_s, t_s
             return False

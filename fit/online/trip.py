@@ -15,8 +15,10 @@ from collections import deque
 
 import numpy as np
 
+from fit.model import Phase
 from fit.model.priors import Priors
 from fit.online.config import ASSUMED_V0_M_S, OnlineConfig
+from fit.online.estimate import Estimate
 from fit.online.particles import TripPrior
 
 DIRECTION_ANGLE_RAD = math.radians(10.0)
@@ -110,6 +112,17 @@ class BeforeTrip:
             self.angle_rad += 0.5 * (rate + r0) * (t_s - t0)
         self._last = (t_s, rate)
         self.recent.append(rate)
+
+    def estimate(self, t_s: float, trip_s: float | None) -> Estimate:
+        """The estimate at ``t_s`` before roll initiation (at ``trip_s``, if known): the
+        last GPS speed, roll rate and (once the direction is known) the integrated roll
+        angle; no prediction."""
+        nan = math.nan
+        return Estimate(t_s, Phase.PRE_TRIP, nan, nan, nan, nan, nan, nan,
+                        self.gps[-1][1] if self.gps else nan, nan,
+                        self.recent[-1] if self.recent else nan,
+                        self.angle_rad if self.direction else nan, nan, nan, nan, trip_s,
+                        self.cfg.first_contact_s, None)
 
     def prior(self, trip_s: float, theta0: float | None) -> TripPrior:
         """The trip state's prior at roll initiation ``trip_s``: what was told, else the data

@@ -45,11 +45,12 @@ NOTE = ("SYNTHETIC (physics engine): a 2-D vehicle cross-section tumbling under 
 KINDS = ("rate", "video", "digitised")
 """The input kinds: 1 kHz roll-rate sensor + 6 video positions; quarter-roll video angles +
 6 video positions; digitised roll angles (0.1 s, 2° reading error) and positions."""
-FAULT_KINDS = ("clipped", "dead")
-"""Input kinds whose roll-rate sensor fails, with quarter-roll video angles beside it (and
-the 6 video positions): its range is `CLIP_SHARE` of the test's largest roll rate, the
-samples beyond flagged clipped; or it dies at `DEAD_AT` of the rest time, its last value
-repeated and flagged stuck from then on. In memory only (`physics_record`)."""
+FAULT_KINDS = ("clipped", "dead", "clipped-only")
+"""Input kinds whose roll-rate sensor fails, with the 6 video positions and quarter-roll
+video angles beside it (but ``clipped-only``): its range is `CLIP_SHARE` of the test's
+largest roll rate, the samples beyond flagged clipped; or it dies at `DEAD_AT` of the rest
+time, its last value repeated and flagged stuck from then on. In memory only
+(`physics_record`)."""
 CLIP_SHARE = 0.7
 DEAD_AT = 0.5
 DEV_SEEDS = range(1000, 1040)
@@ -164,7 +165,7 @@ def physics_record(test: PhysicsTest, kind: str) -> TestRecord:
     ch: dict[str, Channel] = {}
     if kind in ("rate", *FAULT_KINDS):
         ch["roll_rate"] = _sensor(test, kind)
-    if kind in ("video", *FAULT_KINDS):
+    if kind in ("video", "clipped", "dead"):
         ch["roll_angle"] = _channel(test.video_angles, "rad", "physics: quarter-roll video angles")
     if kind == "digitised":
         ch["roll_angle"] = _channel(test.digitised_angles, "rad", "physics: digitised roll angles")
@@ -189,7 +190,7 @@ def _sensor(test: PhysicsTest, kind: str) -> Channel:
     t, w = test.roll_rate.t_s, test.roll_rate.values.copy()
     flags = np.zeros(t.size, np.uint8)
     source = "physics: 1 kHz roll-rate sensor"
-    if kind == "clipped":
+    if kind in ("clipped", "clipped-only"):
         limit = CLIP_SHARE * float(np.max(np.abs(w[t >= 0])))
         beyond = np.abs(w) >= limit
         w[beyond] = np.sign(w[beyond]) * limit

@@ -110,9 +110,14 @@ def test_the_records_with_a_failing_sensor() -> None:
     assert video is not None
     for kind in FAULT_KINDS:  # the sensor beside quarter-roll video and the positions
         rec = physics_record(test, kind)
-        assert rec.roll_rate is not None and rec.roll_angle is not None
-        assert rec.distance is not None
-        assert np.array_equal(rec.roll_angle.values, video.values)
+        assert rec.roll_rate is not None and rec.distance is not None
+        if kind == "clipped-only":
+            assert rec.roll_angle is None
+            both = physics_record(test, "clipped").roll_rate
+            assert both is not None and np.array_equal(rec.roll_rate.values, both.values)
+        else:
+            assert rec.roll_angle is not None
+            assert np.array_equal(rec.roll_angle.values, video.values)
     clipped = physics_record(test, "clipped").roll_rate
     assert clipped is not None
     limit = CLIP_SHARE * np.max(np.abs(whole.values[whole.t_s >= 0]))
@@ -129,7 +134,7 @@ def test_the_records_with_a_failing_sensor() -> None:
     assert stuck[first:].all() and not stuck[:first].any()
     assert np.all(dead.values[first:] == whole.values[first - 1])
     with pytest.raises(IngestError, match="unknown input kind 'radar'; one of rate, video, "
-                                          "digitised, clipped, dead"):
+                                          "digitised, clipped, dead, clipped-only"):
         physics_record(test, "radar")
 
 

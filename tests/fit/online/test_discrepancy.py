@@ -153,6 +153,38 @@ def test_the_distance_discrepancy_walks_while_the_vehicle_moves() -> None:
     assert f.P[DIST, DIST] == pytest.approx(2.25 * tu.distance_walk_m**2)
 
 
+def test_a_bound_is_a_new_observation_with_the_lower_tails_moments() -> None:
+    # a roll rate clipped at the range limit: at least 5 rad/s. Each particle's roll rate
+    # moves to its normal's truncated below at 5 (one well above it barely moves), the
+    # covariance shrinks by the mean variance factor, the weight is the probability above;
+    # told again, it is told again (a new sample), unlike the quarter-roll censoring
+    f = Discrepancy(Tuning())
+    f.predict(np.zeros((1, DIM)), 1.0, 1.0)
+    s = math.sqrt(f.innovation_var(RATE_H, 0.0))
+    model = 5.0 + s * np.array([-2.0, 0.0, 6.0])
+    disc = np.zeros((3, DIM))
+    P_before = f.P.copy()
+    logp = f.bound(disc, model, 5.0, math.inf, RATE_H, 0.0)
+    a = (5.0 - model) / s
+    assert logp == pytest.approx(norm.logsf(a), rel=1e-9)
+    assert model + disc @ RATE_H == pytest.approx(model + s * truncnorm.mean(a, np.inf),
+                                                  rel=1e-6)
+    factor = truncnorm.var(a, np.inf).mean()
+    assert pytest.approx(RATE_H @ P_before @ RATE_H * factor,
+                                                  rel=1e-6) == RATE_H @ f.P @ RATE_H
+    once = RATE_H @ f.P @ RATE_H
+    f.bound(disc, model, 5.0, math.inf, RATE_H, 0.0)
+    assert once > RATE_H @ f.P @ RATE_H  # a second sample says it again
+    # the filter without the quarter-roll censoring, where kept, is bounded as well
+    g = Discrepancy(Tuning())
+    g.predict(np.zeros((1, DIM)), 1.0, 1.0)
+    g.P_free = g.P.copy()
+    disc, free = np.zeros((3, DIM)), np.zeros((3, DIM))
+    g.bound(disc, model, 5.0, math.inf, RATE_H, 0.0, free)
+    np.testing.assert_allclose(free, disc, rtol=1e-12)
+    np.testing.assert_allclose(g.P_free, g.P, rtol=1e-12)
+
+
 def test_a_censoring_replaces_the_last_instead_of_compounding() -> None:
     # that the next quarter-roll step has not come is the same fact at every update: told it
     # again with no time passed, the means and the covariance stay as told once, not

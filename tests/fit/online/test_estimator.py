@@ -12,7 +12,7 @@ from fit.model import Phase, RolloverParams, Solution, history, solve
 from fit.online import Estimate, OnlineConfig, OnlineError, OnlineEstimator, Tuning
 from ingest.events import measured_roll_angle
 from ingest.replay import run_record
-from ingest.synth.physics_tests import DEAD_AT, physics_record, physics_test
+from ingest.synth.physics_tests import physics_record, physics_test
 from tests.fit.online.helpers import by_time, run_rates
 
 
@@ -111,30 +111,6 @@ def test_on_a_tumbling_body_the_roll_angle_is_the_integrated_roll_rate() -> None
     total = float(measured(t[-1:])[0])
     assert after[-1].phase == Phase.REST
     assert abs(after[-1].thetaf_rad - total) < 0.005 * total
-
-
-def test_with_a_failing_sensor_the_video_angles_carry_the_roll() -> None:
-    # the same physics rollover with its roll-rate sensor clipped at 70 % of the largest
-    # roll rate (a third of the roll left out) or dead from half the rest time, and
-    # quarter-roll video beside it: the clipped stretches are bridged (θf at rest within
-    # 0.5 % of the true total, where the usable roll rate integrates to a fifth less); with
-    # the sensor dead the steps carry θf to within a quarter roll
-    test = physics_test(1032)
-    total = float(test.run.theta_rad[-1])
-    rec = physics_record(test, "clipped")
-    est = run_record(rec)
-    assert est.counters.total() == 0  # the record flags the clipped samples: none reach it
-    last = est.estimates[-1]
-    assert last.phase == Phase.REST
-    assert abs(last.thetaf_rad - total) < 0.005 * total
-    assert float(measured_roll_angle(rec)(np.array([last.t_s]))[0]) < 0.9 * total
-    rec = physics_record(test, "dead")
-    est = run_record(rec)
-    dies = DEAD_AT * test.run.rest_s
-    after = [e for e in est.estimates if e.t_s > dies]
-    assert len(after) > 200
-    assert abs(after[-1].thetaf_rad - total) < np.pi / 2
-    assert after[-1].roll_angle_rad > float(measured_roll_angle(rec)(np.array([dies]))[0]) + 2
 
 
 def test_the_distance_stays_uncertain_while_the_roll_goes_on_past_the_models_rest() -> None:

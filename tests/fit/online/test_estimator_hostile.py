@@ -21,7 +21,7 @@ from tests.fit.online.helpers import BAGS
 
 Sample = tuple[float, int, float]
 """(stamp s, stream, value): the stream as `ingest.replay.STREAMS` numbers it, -1 a tick,
-4 a GPS speed without a fix."""
+5 a GPS speed without a fix."""
 FAR_FUTURE_S = 2.0**31 - 1
 EVERY = ("nan", "inf", "nan_stamp", "huge", "far_future")
 """Hostile on any stream, at any sample."""
@@ -63,7 +63,7 @@ def _drive(cfg: OnlineConfig, samples: list[Sample], extra: dict[int, list[Sampl
     est = OnlineEstimator(cfg)
     push: dict[int, Callable[[float, float], object]] = {
         **pushers(est), -1: lambda t, _v: est.tick(t),
-        4: lambda t, v: est.push_gps_speed(t, v, fix=False)}
+        5: lambda t, v: est.push_gps_speed(t, v, fix=False)}
     last = samples[0][0]
     for i, (t, kind, value) in enumerate(samples):
         if t - last > cfg.update_s:
@@ -78,7 +78,7 @@ def _drive(cfg: OnlineConfig, samples: list[Sample], extra: dict[int, list[Sampl
 
 
 _injection = st.tuples(st.floats(0.0, 1.0), st.sampled_from(EVERY + OWN),
-                       st.sampled_from((-1, 0, 1, 2, 3, 4)), st.integers(1, 25),
+                       st.sampled_from((-1, 0, 1, 2, 3, 5)), st.integers(1, 25),
                        st.floats(1e-6, 1.9))
 
 

@@ -10,7 +10,7 @@ import pytest
 
 from fit.model import RolloverParams, solve
 from fit.online import OnlineConfig, Tuning
-from fit.online.discrepancy import ANGLE, ANGLE_H, GAIN, Discrepancy
+from fit.online.discrepancy import ANGLE, ANGLE_H, GAIN, RATE_H, Discrepancy
 from fit.online.filtering import Filter
 from fit.online.trajectory import Trajectories
 from ingest.record import Channel
@@ -61,6 +61,24 @@ def test_a_slow_sensors_sample_is_a_point_value() -> None:
     f.rate_interval(0.01, [(0.01, model + 1.0)])
     centre, _ = f.rate_gate
     assert model + 0.5 < centre < model + 1.0 + 1e-6
+
+
+def test_clipped_samples_hold_the_roll_rate_at_least_at_the_range_limit() -> None:
+    # 0.2 s of samples all clipped at 2 rad/s above what the particles' models roll at:
+    # no value, only that bound, at each update; the filtered roll rate, and the gate
+    # the next sample meets, come up to the limit
+    f = _filter()
+    model = float(np.dot(f.p.weights, f.at(0.01).omega_rad_s))
+    limit = model + 2.0
+    for k in range(1, 21):
+        f.rate_interval(k * 0.01, [], [limit] * 10)
+        st = f.at(k * 0.01)
+    filtered = float(np.dot(f.p.weights, st.omega_rad_s + f.p.disc @ RATE_H))
+    assert filtered > limit - 0.1
+    assert f.rate_gate[0] == pytest.approx(filtered, abs=1e-9)
+    f.rate_interval(0.22, [], [-limit] * 10)  # the other way: at least as far below
+    st = f.at(0.22)
+    assert float(np.dot(f.p.weights, st.omega_rad_s + f.p.disc @ RATE_H)) < filtered
 
 
 def test_a_sample_the_screen_refuses_leaves_the_state_as_it_was() -> None:

@@ -81,12 +81,15 @@ def test_stamps_a_little_back_or_broken_runs_do_not_start_over() -> None:
 
 def test_clipped_and_stuck_roll_rates() -> None:
     scr = _screen(clip=5.0)
-    assert scr.roll_rate_dead(0.0, 5.0) and scr.roll_rate_dead(0.001, -5.2)
-    assert scr.counters.clipped == 2
-    dead = [scr.roll_rate_dead(0.01 * i, 1.25) for i in range(10)]
+    assert scr.roll_rate_clipped(5.0) and scr.roll_rate_clipped(-5.2)
+    assert not scr.roll_rate_clipped(4.9)
+    assert scr.roll_rate_clipped(3.0, flagged=True)  # its source says so
+    assert scr.counters.clipped == 3
+    dead = [scr.roll_rate_stuck(0.01 * i, 1.25) for i in range(10)]
     assert dead[:6] == [False] * 6 and all(dead[6:])  # longer than 50 ms: stuck
     assert scr.counters.stuck == 4
-    assert not scr.roll_rate_dead(0.2, 1.3)  # it moves again
+    assert not scr.roll_rate_stuck(0.2, 1.3)  # it moves again
+    assert not _screen().roll_rate_clipped(1e3)  # no range given, none flagged
 
 
 def test_values_far_from_the_prediction_are_outliers_unless_they_persist() -> None:
