@@ -233,7 +233,8 @@ class RolloverNode(Node):
         elif now - self._last_rate_wall > float(self.get_parameter("stale_s").value):
             problems.append(f"stale: no roll rate for {now - self._last_rate_wall:.1f} s")
         if c.clipped:
-            problems.append(f"clipped: {c.clipped} samples at the range limit")
+            problems.append(f"clipped: {c.clipped} samples at the range limit (taken as "
+                            "bounds)")
         if c.stuck:
             problems.append(f"dead: {c.stuck} stuck samples")
         if c.nonfinite:

@@ -189,8 +189,9 @@ def _print_summary(record: Any, estimates: Any, estimator: Any, elapsed: float) 
     skipped = estimator.counters
     if skipped.total():
         print("  skipped samples: " + ", ".join(
-            f"{name.replace('_', ' ')} {n}" for name, n in vars(skipped).items()
-            if n and name != "resync"))
+            f"{name.replace('_', ' ')} {n}" + (" (taken as bounds: the roll rate beyond the "
+                                               "range)" if name == "clipped" else "")
+            for name, n in vars(skipped).items() if n and name != "resync"))
     final = estimates[-1]
     if record.rest_distance_m is not None and record.total_roll_rad is not None:
         print(f"  measured: df {m_to_ft(record.rest_distance_m):.1f} ft, θf "
