@@ -83,7 +83,8 @@ def pushers(est: OnlineEstimator) -> dict[int, Callable[[float, float], object]]
 def run_record(record: TestRecord, *, use_given_events: bool = True, update_s: float = 0.01,
                prior_leave_out: tuple[str, ...] = (), tuning: Tuning | None = None,
                seed: int = 0, observe: Observer | None = None) -> OnlineEstimator:
-    """Run the estimator over a test record's usable samples in time order and return it (its
+    """Run the estimator over a test record's usable samples in time order (and its roll
+    rates flagged clipped, as bounds: `record_samples`) and return it (its
     ``estimates``, ``counters``, ``trip_speed_assumed``). ``use_given_events``: tell it the
     record's roll initiation (its time, and the trip speed, roll rate and roll angle there)
     and first contact where the record has them (else it finds them itself). Every channel
