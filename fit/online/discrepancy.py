@@ -115,6 +115,22 @@ def _truncated(bounds: FloatArray, mu: FloatArray, s: float
     return log_inside, shift, factor
 
 
+def _truncated_step(P: FloatArray, means: FloatArray, model_value: FloatArray,
+                    bounds: FloatArray, H: FloatArray, noise_var: float
+                    ) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """An assumed-density step on a sample seen through ``H`` (with ``noise_var``) lying in
+    ``bounds`` ([[lower], [upper]]), from the means ``means`` (N × `DIM`) and the covariance
+    ``P``: each mean moved to its truncated normal's along the gain, the covariance shrunk by
+    the particles' mean variance factor, and each particle's log probability of the
+    interval (`_truncated`)."""
+    S = float(H @ P @ H) + noise_var
+    s = math.sqrt(S)
+    log_inside, shift, factor = _truncated(bounds, model_value + means @ H, s)
+    K = P @ H / S
+    return (means + np.outer(s * shift, K), P - np.outer(K, K) * S * (1.0 - float(factor.mean())),
+            np.asarray(log_inside))
+
+
 class Discrepancy:
     """The discrepancy filter's covariance (common to the particles) and its steps, which
     move the particles' means (N × `DIM`)."""
@@ -273,21 +289,13 @@ class Discrepancy:
         gain, the covariance shrunk by the particles' mean variance factor (an
         assumed-density step). Returns each particle's log probability of the interval."""
         bounds = np.array([[lower], [upper]])
-        S = self.innovation_var(H, noise_var)
-        log_inside, shift, factor = _truncated(bounds, model_value + disc @ H, math.sqrt(S))
-        K = self.P @ H / S
-        disc += np.outer(math.sqrt(S) * shift, K)
-        self.P = self.P - np.outer(K, K) * S * (1.0 - float(factor.mean()))
-        if self.P_free is not None:
-            S_free = self.innovation_var(H, noise_var, free=True)
-            K_free = self.P_free @ H / S_free
-            if free is not None:
-                _, shift, factor = _truncated(bounds, model_value + free @ H,
-                                              math.sqrt(S_free))
-                free += np.outer(math.sqrt(S_free) * shift, K_free)
-            self.P_free = (self.P_free
-                           - np.outer(K_free, K_free) * S_free * (1.0 - float(factor.mean())))
-        return np.asarray(log_inside)
+        if self.P_free is not None:  # without means kept for it, only P_free is conditioned
+            kept = free if free is not None else disc.copy()
+            kept[:], self.P_free, _ = _truncated_step(self.P_free, kept, model_value, bounds,
+                                                      H, noise_var)
+        disc[:], self.P, log_inside = _truncated_step(self.P, disc, model_value, bounds, H,
+                                                      noise_var)
+        return log_inside
 
     def truncate(self, disc: FloatArray, free: FloatArray, model_value: FloatArray,
                  lower: float, upper: float, H: FloatArray, noise_var: float) -> FloatArray:
@@ -304,14 +312,9 @@ class Discrepancy:
         last censoring of the same interval."""
         if self.P_free is None:
             self.P_free = self.P.copy()
-        S_free = self.innovation_var(H, noise_var, free=True)
-        s_free = math.sqrt(S_free)
-        mu = model_value + free @ H
-        log_inside, shift, factor = _truncated(np.array([[lower], [upper]]), mu, s_free)
-        K_free = self.P_free @ H / S_free
-        disc[:] = free + np.outer(s_free * shift, K_free)
-        self.P = self.P_free - np.outer(K_free, K_free) * S_free * (1.0 - float(factor.mean()))
-        return np.asarray(log_inside)
+        disc[:], self.P, log_inside = _truncated_step(
+            self.P_free, free, model_value, np.array([[lower], [upper]]), H, noise_var)
+        return log_inside
 
     def future(self, disc: FloatArray, horizon_s: FloatArray, still: BoolArray | None = None
                ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray, FloatArray]:
