@@ -10,13 +10,13 @@ import math
 from collections.abc import Callable
 from functools import cache
 
-import numpy as np
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from fit.online import OnlineConfig, OnlineEstimator
+from fit.online import OnlineEstimator
 from ingest.mcap_record import read_record
-from ingest.replay import pushers, record_config, record_samples, run_record
+from ingest.record import TestRecord
+from ingest.replay import pushers, record_samples, run_record
 from tests.fit.online.helpers import BAGS
 
 Sample = tuple[float, int, float]
@@ -33,11 +33,11 @@ CASES = {"S3 (roll rate, positions, GPS; events given)": ("S3", True),
 
 
 @cache
-def _clean(bag: str, given_events: bool) -> tuple[OnlineConfig, list[Sample], OnlineEstimator]:
+def _clean(bag: str, given_events: bool) -> tuple[TestRecord, list[Sample], OnlineEstimator]:
     rec = read_record(BAGS / f"{bag}.mcap")
     ref = run_record(rec, use_given_events=given_events)
     assert ref.counters.total() == 0  # every clean sample is taken
-    return record_config(rec, use_given_events=given_events), record_samples(rec), ref
+    return rec, record_samples(rec), ref
 
 
 def _hostile(sample: Sample, form: str, stream: int, copies: int, back_s: float
@@ -56,25 +56,25 @@ def _hostile(sample: Sample, form: str, stream: int, copies: int, back_s: float
     return [(stamp, stream, bad)] * copies
 
 
-def _drive(cfg: OnlineConfig, samples: list[Sample], extra: dict[int, list[Sample]]
+def _drive(rec: TestRecord, given_events: bool, extra: dict[int, list[Sample]]
            ) -> OnlineEstimator:
-    """`ingest.replay.run_record`'s feed of ``samples`` (the same ticks), with ``extra[i]``
-    pushed right after sample i."""
-    est = OnlineEstimator(cfg)
-    push: dict[int, Callable[[float, float], object]] = {
-        **pushers(est), -1: lambda t, _v: est.tick(t),
-        5: lambda t, v: est.push_gps_speed(t, v, fix=False)}
-    last = samples[0][0]
-    for i, (t, kind, value) in enumerate(samples):
-        if t - last > cfg.update_s:
-            for tick in np.arange(last + cfg.update_s, t - 1e-6, cfg.update_s):
-                est.tick(float(tick))
-        last = t
-        push[kind](t, value)
-        for bt, bkind, bvalue in extra.get(i, ()):
-            push[bkind](bt, bvalue)
-    est.tick(last)
-    return est
+    """`ingest.replay.run_record` of ``rec``, with ``extra[i]`` pushed right after its
+    sample i (`ingest.replay.record_samples`' order, which it feeds)."""
+    fed = 0
+    push: dict[int, Callable[[float, float], object]] = {}
+
+    def observe(est: OnlineEstimator, _t: float, stream: int, _value: float) -> None:
+        nonlocal fed
+        if stream < 0:  # a tick
+            return
+        if not push:
+            push.update({**pushers(est), -1: lambda t, _v: est.tick(t),
+                         5: lambda t, v: est.push_gps_speed(t, v, fix=False)})
+        for t, kind, value in extra.get(fed, ()):
+            push[kind](t, value)
+        fed += 1
+
+    return run_record(rec, use_given_events=given_events, observe=observe)
 
 
 _injection = st.tuples(st.floats(0.0, 1.0), st.sampled_from(EVERY + OWN),
@@ -87,19 +87,28 @@ _injection = st.tuples(st.floats(0.0, 1.0), st.sampled_from(EVERY + OWN),
                                                                max_size=12))
 def test_hostile_samples_are_counted_and_leave_the_estimates_as_they_were(
         case: str, injections: list[tuple[float, str, int, int, float]]) -> None:
-    cfg, samples, ref = _clean(*CASES[case])
+    bag, given_events = CASES[case]
+    rec, samples, ref = _clean(bag, given_events)
     extra: dict[int, list[Sample]] = {}
     for where, form, stream, copies, back_s in injections:
         i = 1 + int(where * (len(samples) - 2))  # after the clock is set by the first
         extra.setdefault(i, []).extend(_hostile(samples[i], form, stream, copies, back_s))
-    est = _drive(cfg, samples, extra)
+    est = _drive(rec, given_events, extra)
     assert est.counters.total() == sum(len(v) for v in extra.values())
     assert est.counters.resync == 0 and est.counters.restart == 0
     assert est.estimates == ref.estimates
 
 
-def test_the_drive_is_run_records_own() -> None:
-    # without hostile samples, the test's feed is the record's replay, estimate for estimate
+def test_the_replay_feeds_the_samples_in_record_samples_order() -> None:
+    # the injections above follow sample i of `record_samples`: run_record feeds them so
     for bag, given_events in CASES.values():
-        cfg, samples, ref = _clean(bag, given_events)
-        assert _drive(cfg, samples, {}).estimates == ref.estimates
+        rec, samples, _ = _clean(bag, given_events)
+        seen: list[Sample] = []
+
+        def note(_est: OnlineEstimator, t: float, stream: int, value: float,
+                 seen: list[Sample] = seen) -> None:
+            if stream >= 0:
+                seen.append((t, stream, value))
+
+        run_record(rec, use_given_events=given_events, observe=note)
+        assert seen == samples
