@@ -48,6 +48,7 @@ from ingest.replay import run_record
 from ingest.synth.physics_tests import (
     FAULT_KINDS,
     KINDS,
+    LIVE_AT_REST,
     SPLITS,
     physics_record,
     physics_test,
@@ -161,7 +162,7 @@ def summary(kind: str, results: list[Result]) -> str:
     rms = np.sqrt(np.nanmean([[x.z2_df, x.z2_thetaf] for x in s], axis=0))
     rest_err = np.array([x.rest_thetaf_rad for x in s])
     thf = np.array([r.thetaf_rad for r in results])
-    live = kind in ("rate", "clipped", "clipped-only")  # a roll-rate sensor at rest
+    live = kind in LIVE_AT_REST
     limit = 0.01 * thf if live else np.full(n, np.pi / 2)
     at_rest = np.mean(np.nan_to_num(rest_err, nan=np.inf) <= limit)
     early = np.mean([x.rest_declared_s is not None and x.rest_declared_s < -0.2 for x in s])

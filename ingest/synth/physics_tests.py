@@ -51,6 +51,9 @@ video angles beside it (but ``clipped-only``): its range is `CLIP_SHARE` of the 
 largest roll rate, the samples beyond flagged clipped; or it dies at `DEAD_AT` of the rest
 time, its last value repeated and flagged stuck from then on. In memory only
 (`physics_record`)."""
+LIVE_AT_REST = ("rate", "clipped", "clipped-only")
+"""The kinds whose roll-rate sensor still measures when the vehicle comes to rest (θf at
+rest is then held to the integrated total, not to the quarter roll of the video angles)."""
 CLIP_SHARE = 0.7
 DEAD_AT = 0.5
 DEV_SEEDS = range(1000, 1040)
