@@ -113,7 +113,7 @@ def frame_costs(repeats: int = 7, n: int = 20000) -> None:
 
     decode = frame_decoder(spec)  # as the node builds it, once per signal
 
-    def now() -> float | None:
+    def now() -> tuple[float, bool] | None:
         _, _, data = frame_fields(raw)
         return decode(data)
 

@@ -9,6 +9,7 @@ against cantools' own per-frame decode.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Literal
@@ -112,26 +113,40 @@ def at_range_limit(raw: IntArray, signal: Signal) -> npt.NDArray[np.bool_]:
     return np.asarray(out)
 
 
-def frame_decoder(spec: SignalSpec) -> Callable[[bytes], float | None]:
-    """One frame's value of a mapped channel (SI, REP 103 sign), or None if the frame has the
-    wrong length or its status signal reports a fault: for live input, frame by frame (the
-    node builds one per mapped signal; the layouts and unit factor are worked out here, once).
+FrameDecoder = Callable[[bytes], tuple[float, bool] | None]
+"""`frame_decoder`'s: a frame's data to (value SI, at the range limit), or None."""
+
+
+def frame_decoder(spec: SignalSpec) -> FrameDecoder:
+    """One frame's value of a mapped channel (SI, REP 103 sign) and whether it is at the
+    signal's range limit (as `at_range_limit` judges a whole channel: the true value may be
+    beyond it), or None if the frame has the wrong length or its status signal reports a
+    fault: for live input, frame by frame (the node builds one per mapped signal; the
+    layouts, limits and unit factor are worked out here, once).
 
     Raises:
         DecodeError: as `_bit_layout`.
     """
-    msg = spec.message
-    value = raw_reader(spec.signal)
+    msg, sig = spec.message, spec.signal
+    value = raw_reader(sig)
     status = None if spec.status is None else raw_reader(spec.status)
     status_ok = spec.status_ok
     factor, _ = si_factor(spec.signal_unit, msg.name)
-    scale, offset = float(spec.signal.scale), float(spec.signal.offset)
+    scale, offset = float(sig.scale), float(sig.offset)
     to_si, length = factor * spec.sign, msg.length
+    bits = int(sig.length)
+    extremes = ({-(1 << (bits - 1)), (1 << (bits - 1)) - 1} if sig.is_signed
+                else {(1 << bits) - 1})
+    lowest, highest = -math.inf, math.inf
+    if sig.minimum is not None and sig.maximum is not None and sig.minimum < sig.maximum:
+        lowest, highest = float(sig.minimum), float(sig.maximum)
 
-    def decode(data: bytes) -> float | None:
+    def decode(data: bytes) -> tuple[float, bool] | None:
         if len(data) != length or (status is not None and status(data) not in status_ok):
             return None
-        return (value(data) * scale + offset) * to_si
+        raw = value(data)
+        phys = raw * scale + offset
+        return phys * to_si, raw in extremes or not lowest < phys < highest
 
     return decode
 

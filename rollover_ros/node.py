@@ -38,7 +38,7 @@ from fit.online import (
     OnlineEstimator,
     rolling_shape,
 )
-from ingest.can_decode import frame_decoder
+from ingest.can_decode import FrameDecoder, frame_decoder
 from ingest.replay import STREAMS
 from ingest.signal_map import SignalMap, load_signal_map
 from rollover_ros.cdr_fields import frame_fields, imu_stamp_and_roll_rate
@@ -71,7 +71,7 @@ class RolloverNode(Node):
         self._estimator = self._new_estimator()
         self._signal_map = self._load_map()
         # per frame id, the channels decoded from it, each decoder built once
-        self._decoders: dict[int, list[tuple[str, Callable[[bytes], float | None]]]] = {}
+        self._decoders: dict[int, list[tuple[str, FrameDecoder]]] = {}
         for spec in (self._signal_map.specs if self._signal_map is not None else ()):
             self._decoders.setdefault(spec.message.frame_id, []).append(
                 (spec.channel, frame_decoder(spec)))
@@ -151,9 +151,9 @@ class RolloverNode(Node):
         return load_signal_map(smap or None, dbc or None)
 
     # ----- input -----------------------------------------------------------------------
-    def _rate(self, t_s: float, rate: float) -> None:
+    def _rate(self, t_s: float, rate: float, clipped: bool = False) -> None:
         with self._lock:
-            estimates = self._estimator.push_roll_rate(t_s, rate)
+            estimates = self._estimator.push_roll_rate(t_s, rate, clipped)
             if self.observe is not None:
                 self.observe(self._estimator, t_s, ROLL_RATE, rate, estimates)
         self._last_rate_wall = time.monotonic()
@@ -178,13 +178,13 @@ class RolloverNode(Node):
 
     def _frame(self, t_s: float, frame_id: int, data: bytes) -> None:
         for channel, decode in self._decoders.get(frame_id, ()):
-            value = decode(data)
-            if value is None:
+            decoded = decode(data)
+            if decoded is None:
                 self._bad_frames += 1
-            elif channel == "roll_rate":
-                self._rate(t_s, value)
+            elif channel == "roll_rate":  # at the DBC's range limit: a bound (clipped)
+                self._rate(t_s, *decoded)
             elif channel == "gps_speed":
-                self._speed(t_s, value, True)
+                self._speed(t_s, decoded[0], True)
 
     def _on_fix(self, msg: NavSatFix) -> None:
         self._gps_fix = int(msg.status.status) >= 0

@@ -47,7 +47,9 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
                        formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--from-record", metavar="RECORD",
                    help="take vehicle, surface, the trip's time, speed, roll rate and angle, "
-                        "and first contact from a test record (.mcap from rollover ingest)")
+                        "first contact and the roll-rate sensor's range (where the record "
+                        "flags clipped samples) from a test record (.mcap from rollover "
+                        "ingest)")
     p.add_argument("-p", "--param", action="append", default=[], metavar="NAME=VALUE",
                    type=_name_value, help="set a node parameter (repeatable)")
     p.add_argument("--print", action="store_true", dest="print_estimates",
@@ -92,9 +94,15 @@ def _name_value(item: str) -> tuple[str, Any]:
 
 def record_parameters(path: str) -> dict[str, Any]:
     """Node parameters from a record: vehicle, surface, the trip's time, speed, roll rate and
-    roll angle, first contact (what `rollover estimate` is told of the record)."""
+    roll angle, first contact (what `rollover estimate` is told of the record), and the
+    roll-rate sensor's range limit where the record flags samples clipped at it (so that the
+    node takes them as bounds, as `rollover estimate` takes the flagged samples)."""
+    import numpy as np
+
     from fit.model.paper import first_surface
+    from fit.model.units import rad_to_deg
     from ingest.mcap_record import read_record
+    from ingest.record import UNUSABLE, SampleFlag
 
     rec = read_record(path)
     origin_s = rec.clock_origin_ns / 1e9  # the node's clock is the messages' stamps
@@ -117,6 +125,11 @@ def record_parameters(path: str) -> dict[str, Any]:
             out["trip_roll_angle_rad"] = abs(ri.roll_angle_rad)
     if rec.first_contact_s is not None:
         out["first_contact_s"] = rec.first_contact_s + origin_s
+    rate = rec.roll_rate
+    if rate is not None:
+        clipped = (rate.flags & UNUSABLE) == SampleFlag.CLIPPED  # as `ingest.replay` feeds them
+        if clipped.any():
+            out["clip_limit_deg_s"] = rad_to_deg(float(np.abs(rate.values[clipped]).min()))
     return out
 
 

@@ -227,6 +227,59 @@ def test_the_live_decoder_gives_the_vectorised_values_frame_by_frame() -> None:
     live = frame_decoder(rr3k.for_frame_id(int(frames.arbitration_id[0]))[0])
     got = [live(bytes(row[:n])) for row, n in zip(frames.data, frames.dlc, strict=True)]
     assert all(v is None for v in got[300:])  # the status reports the fault
-    np.testing.assert_allclose(np.array(got[:300], dtype=float),
+    values = [v for v in got[:300] if v is not None]
+    np.testing.assert_allclose(np.array([v for v, _ in values]),
                                channels["roll_rate"].values[:300], rtol=1e-12)
+    assert not any(clipped for _, clipped in values)
     assert live(bytes(frames.data[0][:7])) is None  # a frame of the wrong length
+
+
+def test_the_live_decoder_finds_the_clipped_frames_the_vectorised_decode_flags() -> None:
+    # OxTS's AngRateX saturates at ±327.67 deg/s: frame by frame, the node's decoder says
+    # which values are at the range limit exactly where the channel's CLIPPED flags are
+    from ingest.can_decode import frame_decoder
+
+    collector = FrameCollector("test")
+    for m in oxts_messages(2000):
+        collector.add(m.timestamp, m.arbitration_id, m.is_extended_id, bytes(m.data))
+    frames = collector.frames()
+    oxts = load_signal_map(None, "oxts")
+    channel = decode(frames, oxts)[0]["roll_rate"]
+    spec = next(s for s in oxts.for_frame_id(int(frames.arbitration_id[0]))
+                if s.channel == "roll_rate")
+    live = frame_decoder(spec)
+    got = [live(bytes(row[:n])) for row, n in zip(frames.data, frames.dlc, strict=True)]
+    assert all(v is not None for v in got)
+    clipped = np.array([v is not None and v[1] for v in got])
+    flagged = (channel.flags & SampleFlag.CLIPPED) != 0
+    assert 0 < flagged.sum() < flagged.size
+    np.testing.assert_array_equal(clipped, flagged)
+    np.testing.assert_allclose([v[0] for v in got if v is not None], channel.values, rtol=1e-12)
+
+
+@pytest.mark.parametrize(("name", "raws"), [
+    ("A", [-32768, -1001, -1000, -999, 0, 999, 1000, 1001, 32767]),  # DBC range ±100 deg/s
+    ("C", [0, 1, 30, 31]),  # unsigned, DBC range [0|31]: both ends are limits
+    ("D", [0, 1, 1022, 1023]),  # unsigned, [0|0]: no range, 1023 the raw maximum
+])
+def test_the_live_decoder_judges_the_range_limit_as_the_channel_does(
+        name: str, raws: list[int]) -> None:
+    from cantools.database.can import Message, Signal
+
+    from ingest.can_decode import at_range_limit, frame_decoder
+    from ingest.signal_map import SignalSpec
+
+    db = cantools.database.load_string(BIG_ENDIAN_DBC.replace("[-3276.8|3276.7]", "[-100|100]"),
+                                       "dbc")
+    assert isinstance(db, Database)
+    msg = db.get_message_by_name("M")
+    sig = msg.get_signal_by_name(name)
+    assert isinstance(msg, Message) and isinstance(sig, Signal)
+    live = frame_decoder(SignalSpec("roll_rate", msg, sig, unit="deg/s"))
+    frames = [msg.encode({s.name: 0 for s in msg.signals} | {name: r * sig.scale + sig.offset},
+                         scaling=True, strict=False) for r in raws]
+    got = [live(f) for f in frames]
+    assert all(g is not None for g in got)
+    expected = at_range_limit(np.array(raws, dtype=np.int64), sig)
+    assert [g[1] for g in got if g is not None] == expected.tolist()
+    assert expected.any() and not expected.all()

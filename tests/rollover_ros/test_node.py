@@ -182,6 +182,43 @@ def test_direct_can_input_from_a_python_can_virtual_bus(ros_env: dict[str, str])
         node.destroy_node()
 
 
+def test_can_frames_at_the_dbc_range_limit_are_bounds_as_offline(ros_env: dict[str, str]) -> None:
+    # OxTS's roll rate saturates at ±327.67 deg/s: the node finds those frames from the DBC,
+    # as the offline reader flags them, and weighs them as bounds (counted clipped), not as
+    # a dead sensor's stuck run; its estimates are the offline estimator's on the same data
+    from fit.online import OnlineConfig, OnlineEstimator, rolling_shape
+    from ingest.can_decode import decode
+    from ingest.can_frames import FrameCollector
+    from ingest.record import SampleFlag
+    from ingest.signal_map import load_signal_map
+    from rollover_ros.node import RolloverNode
+    from tests.ingest.helpers import oxts_messages
+
+    messages = oxts_messages(2000)
+    collector = FrameCollector("test")
+    for m in messages:
+        collector.add(m.timestamp, m.arbitration_id, m.is_extended_id, bytes(m.data))
+    rate = decode(collector.frames(), load_signal_map(None, "oxts"))[0]["roll_rate"]
+    flagged = (rate.flags & SampleFlag.CLIPPED) != 0
+    assert flagged.sum() > 100
+    offline = OnlineEstimator(OnlineConfig(r_m=1.1, k_m=0.68, surface="pavement",
+                                           tuning=rolling_shape("physics")))
+    for t, v, clipped in zip(rate.t_s.tolist(), rate.values.tolist(), flagged.tolist(),
+                             strict=True):
+        offline.push_roll_rate(t, v, clipped)
+    node = RolloverNode(dbc="oxts", r_m=1.1, k_m=0.68, surface="pavement")
+    live: list[Any] = []
+    node.observe = lambda _est, _t, _stream, _value, done: live.extend(done)
+    try:
+        for m in messages:
+            node._frame(float(m.timestamp), int(m.arbitration_id), bytes(m.data))
+        counters = node._estimator.counters
+    finally:
+        node.destroy_node()
+    assert (counters.clipped, counters.stuck) == (int(flagged.sum()), 0)
+    assert live and [repr(e) for e in live] == [repr(e) for e in offline.estimates]  # NaN too
+
+
 def test_parameters_take_their_declared_type_and_unknown_ones_are_named(
         ros_env: dict[str, str]) -> None:
     from fit.errors import RolloverError
