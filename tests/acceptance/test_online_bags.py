@@ -28,8 +28,8 @@ HALF = {"A1": 0.10, "A2": 0.10, "A8": 0.10, "AN": 0.10, "O5": 0.15, "O6": 0.37, 
         "S1": 0.12, "S2": 0.10, "S3": 0.10, "S4": 0.40, "T6": 0.10}
 # rolling declared within 150 ms of the true peak but for S0 (two sliding parts: the model's
 # one part fits them only once well past the peak) and A1 (157 ms: its roll rate is clipped
-# at 327.67 deg/s from roll initiation to 5.4 s, so about the peak the data say only that it
-# is above the sensor's range)
+# at 327.67 deg/s from roll initiation to 5.4 s, and the bounds of its first 0.5 s, where the
+# rate is just above the range, favour particles that declare rolling later)
 DECLARED = {"S0": (0.2, 0.6), "A1": (-0.15, 0.18)}
 # the phase is right ≥ 95 % of the time more than 50 ms from a change where met: the 0.5 s
 # that rest must lead before it is declared costs 3–5 % on a record of 8–12 s (A8: 94.6 %)
