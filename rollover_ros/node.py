@@ -2,11 +2,13 @@
 
 Subscribes (sensor-data QoS): roll rate ``sensor_msgs/msg/Imu`` (``angular_velocity.x``,
 REP 103), CAN frames ``can_msgs/msg/Frame`` decoded with the DBC, GPS
-``sensor_msgs/msg/NavSatFix`` (fix status) and ``geometry_msgs/msg/TwistStamped`` (speed);
-or reads a CAN bus directly through python-can. Publishes ``rollover_msgs/msg/RolloverEstimate``
-on ``/rollover/estimate`` at every update and ``diagnostic_msgs/msg/DiagnosticArray`` on
-``/diagnostics`` once a second. All the estimating is in `fit.online`; this module only
-converts.
+``sensor_msgs/msg/NavSatFix`` (fix status) and ``geometry_msgs/msg/TwistStamped`` (speed),
+roll angles ``geometry_msgs/msg/Vector3Stamped`` (``vector.x``, rad, total) and CG
+distances ``geometry_msgs/msg/PointStamped`` (``point.x``, m from the trip point), as the
+bags carry them (`ingest.mcap_record`); or reads a CAN bus directly through python-can.
+Publishes ``rollover_msgs/msg/RolloverEstimate`` on ``/rollover/estimate`` at every update
+and ``diagnostic_msgs/msg/DiagnosticArray`` on ``/diagnostics`` once a second. All the
+estimating is in `fit.online`; this module only converts.
 """
 
 from __future__ import annotations
@@ -22,7 +24,7 @@ import numpy as np
 import rclpy
 from can_msgs.msg import Frame
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
-from geometry_msgs.msg import TwistStamped
+from geometry_msgs.msg import PointStamped, TwistStamped, Vector3Stamped
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 from rclpy.qos import QoSProfile, qos_profile_sensor_data
@@ -46,6 +48,7 @@ from rollover_ros.estimate_msg import estimate_fields
 from rollover_ros.node_params import check_parameters, declare_parameters, typed_value
 
 ROLL_RATE, GPS_SPEED = STREAMS.index("roll_rate"), STREAMS.index("gps_speed")
+ROLL_ANGLE, DISTANCE = STREAMS.index("roll_angle"), STREAMS.index("distance")
 PushObserver = Callable[[OnlineEstimator, float, int, float, Sequence[Estimate]], object]
 """What the node calls after each sample: the estimator, the sample's time (s), stream
 (`ingest.replay.STREAMS`) and value, and the estimates it completed."""
@@ -100,6 +103,11 @@ class RolloverNode(Node):
                                  qos_profile_sensor_data)
         self.create_subscription(TwistStamped, gp("twist_topic").value, self._on_twist,
                                  qos_profile_sensor_data)
+        sparse = QoSProfile(depth=100)  # reliable: video angles and positions are few
+        self.create_subscription(Vector3Stamped, gp("roll_angle_topic").value,
+                                 self._on_angle, sparse)
+        self.create_subscription(PointStamped, gp("distance_topic").value,
+                                 self._on_distance, sparse)
         self.create_timer(1.0, self._publish_diagnostics)
         self._bus: Any = None
         self._notifier: Any = None
@@ -121,7 +129,8 @@ class RolloverNode(Node):
         log.info(f"vehicle {vehicle}, surface {gp('surface').value}, rolling shape "
                  f"{gp('rolling_shape').value}; roll rate "
                  f"{gp('roll_rate_topic').value} (Imu), {can}{bus}; GPS {gp('fix_topic').value}"
-                 f", {gp('twist_topic').value}")
+                 f", {gp('twist_topic').value}; roll angle {gp('roll_angle_topic').value}, "
+                 f"distance {gp('distance_topic').value}")
         if defaults:
             log.warning(f"default {', '.join(defaults)} (not given): the predictions are for "
                         "that vehicle and surface; set them with -p NAME=VALUE or "
@@ -141,6 +150,7 @@ class RolloverNode(Node):
             first_contact_s=self._opt("first_contact_s"), v0_m_s=self._opt("trip_speed_m_s"),
             omega0_rad_s=self._opt("trip_roll_rate_rad_s"),
             theta0_rad=self._opt("trip_roll_angle_rad"),
+            angle_sd_rad=self._opt("angle_sd_rad"), position_sd_m=self._opt("position_sd_m"),
             clip_rad_s=deg_to_rad(clip) if clip > 0 else None,
             tuning=rolling_shape(str(gp("rolling_shape").value))), keep_estimates=False)
 
@@ -185,6 +195,24 @@ class RolloverNode(Node):
                 self._rate(t_s, *decoded)
             elif channel == "gps_speed":
                 self._speed(t_s, decoded[0], True)
+
+    def _on_angle(self, msg: Vector3Stamped) -> None:
+        self._sparse(ROLL_ANGLE, _stamp_s(msg), float(msg.vector.x))
+
+    def _on_distance(self, msg: PointStamped) -> None:
+        self._sparse(DISTANCE, _stamp_s(msg), float(msg.point.x))
+
+    def _sparse(self, stream: int, t_s: float, value: float) -> None:
+        """A roll angle or a distance (`STREAMS`' number ``stream``), as the estimator takes
+        them: its updates due by then are made and published."""
+        with self._lock:
+            est = self._estimator
+            push = est.push_roll_angle if stream == ROLL_ANGLE else est.push_position
+            estimates = push(t_s, value)
+            if self.observe is not None:
+                self.observe(est, t_s, stream, value, estimates)
+        for e in estimates:
+            self.pub.publish(to_message(e))
 
     def _on_fix(self, msg: NavSatFix) -> None:
         self._gps_fix = int(msg.status.status) >= 0

@@ -47,6 +47,14 @@ def declare_parameters(node: Node) -> None:
     p("fix_topic", "/gps/fix", ParameterDescriptor(description="sensor_msgs/NavSatFix"))
     p("twist_topic", "/gps/speed", ParameterDescriptor(
         description="geometry_msgs/TwistStamped GPS speed"))
+    p("roll_angle_topic", "/roll_angle", ParameterDescriptor(
+        description="geometry_msgs/Vector3Stamped total roll angle, rad, in vector.x"))
+    p("distance_topic", "/distance", ParameterDescriptor(
+        description="geometry_msgs/PointStamped CG distance from the trip point, m, in point.x"))
+    p("angle_sd_rad", float("nan"), ParameterDescriptor(
+        description="a roll angle's error, rad, one SD (NaN: the estimator's default)"))
+    p("position_sd_m", float("nan"), ParameterDescriptor(
+        description="a distance's error, m, one SD (NaN: the estimator's default)"))
     p("can_interface", "", ParameterDescriptor(
         description="python-can interface to read directly (e.g. socketcan, virtual)"))
     p("can_channel", "", ParameterDescriptor(description="python-can channel"))

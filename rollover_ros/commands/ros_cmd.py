@@ -17,17 +17,21 @@ NODE_DESCRIPTION = """\
 Run the rollover estimator as a ROS 2 node. It subscribes to the roll rate (sensor_msgs/Imu on
 /roll_rate, REP 103), CAN frames (can_msgs/Frame on /from_can_bus, decoded with the DBC given
 by -p dbc=FILE), GPS (sensor_msgs/NavSatFix on /gps/fix, geometry_msgs/TwistStamped on
-/gps/speed), or reads a CAN bus through python-can (-p can_interface=NAME -p can_channel=CH);
-it publishes rollover_msgs/RolloverEstimate on /rollover/estimate at every update (100 Hz) and
-diagnostic_msgs/DiagnosticArray on
-/diagnostics (clipped, stale, dead sensor, no GPS fix).
+/gps/speed), roll angles (geometry_msgs/Vector3Stamped on /roll_angle, rad in vector.x) and
+CG distances (geometry_msgs/PointStamped on /distance, m in point.x), as the bags carry them,
+or reads a CAN bus through python-can (-p can_interface=NAME -p can_channel=CH); it publishes
+rollover_msgs/RolloverEstimate on /rollover/estimate at every update (100 Hz while samples
+come) and diagnostic_msgs/DiagnosticArray on /diagnostics (clipped, stale, dead sensor, no
+GPS fix). Its updates are made as samples arrive: with only sparse samples (roll angles,
+distances) they come with each sample.
 
 Vehicle, surface and the known events come from --from-record RECORD (a test record's metadata)
 or from -p NAME=VALUE (parameters: r_m, k_m, surface, trip_time_s, first_contact_s,
-trip_speed_m_s, trip_roll_rate_rad_s, trip_roll_angle_rad, clip_limit_deg_s, dbc, signal_map,
-roll_rate_topic, can_topic, fix_topic, twist_topic, can_interface, can_channel, stale_s,
-rolling_shape). rolling_shape is physics (default) or paper: the prior of how the roll rate
-falls from the peak to rest, as rollover estimate --rolling-shape.
+trip_speed_m_s, trip_roll_rate_rad_s, trip_roll_angle_rad, clip_limit_deg_s, angle_sd_rad,
+position_sd_m, dbc, signal_map, roll_rate_topic, can_topic, fix_topic, twist_topic,
+roll_angle_topic, distance_topic, can_interface, can_channel, stale_s, rolling_shape).
+rolling_shape is physics (default) or paper: the prior of how the roll rate falls from the peak
+to rest, as rollover estimate --rolling-shape.
 
 Loopback only: Fast DDS binds every interface and multicasts unless told otherwise; the repo
 ships a loopback-only profile, used when FASTDDS_DEFAULT_PROFILES_FILE is not set.
@@ -47,9 +51,9 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
                        formatter_class=argparse.RawDescriptionHelpFormatter)
     p.add_argument("--from-record", metavar="RECORD",
                    help="take vehicle, surface, the trip's time, speed, roll rate and angle, "
-                        "first contact and the roll-rate sensor's range (where the record "
-                        "flags clipped samples) from a test record (.mcap from rollover "
-                        "ingest)")
+                        "first contact, the roll angles' and positions' errors and the "
+                        "roll-rate sensor's range (where the record states them) from a "
+                        "test record (.mcap from rollover ingest)")
     p.add_argument("-p", "--param", action="append", default=[], metavar="NAME=VALUE",
                    type=_name_value, help="set a node parameter (repeatable)")
     p.add_argument("--print", action="store_true", dest="print_estimates",
@@ -94,9 +98,10 @@ def _name_value(item: str) -> tuple[str, Any]:
 
 def record_parameters(path: str) -> dict[str, Any]:
     """Node parameters from a record: vehicle, surface, the trip's time, speed, roll rate and
-    roll angle, first contact (what `rollover estimate` is told of the record), and the
-    roll-rate sensor's range limit where the record flags samples clipped at it (so that the
-    node takes them as bounds, as `rollover estimate` takes the flagged samples)."""
+    roll angle, first contact, the roll angles' and positions' errors where it states them
+    (what `rollover estimate` is told of the record), and the roll-rate sensor's range limit
+    where the record flags samples clipped at it (so that the node takes them as bounds, as
+    `rollover estimate` takes the flagged samples)."""
     import numpy as np
 
     from fit.model.paper import first_surface
@@ -125,6 +130,10 @@ def record_parameters(path: str) -> dict[str, Any]:
             out["trip_roll_angle_rad"] = abs(ri.roll_angle_rad)
     if rec.first_contact_s is not None:
         out["first_contact_s"] = rec.first_contact_s + origin_s
+    if rec.roll_angle is not None and rec.roll_angle.error_sd is not None:
+        out["angle_sd_rad"] = rec.roll_angle.error_sd
+    if rec.distance is not None and rec.distance.error_sd is not None:
+        out["position_sd_m"] = rec.distance.error_sd
     rate = rec.roll_rate
     if rate is not None:
         clipped = (rate.flags & UNUSABLE) == SampleFlag.CLIPPED  # as `ingest.replay` feeds them

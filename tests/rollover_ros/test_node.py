@@ -57,6 +57,38 @@ def test_replayed_record_through_the_node(ros_env: dict[str, str]) -> None:
     listener.destroy_node()
 
 
+def test_a_video_only_bag_replayed_through_the_node(ros_env: dict[str, str]) -> None:
+    # AN carries quarter-roll video angles and positions and no roll rate: over the wire
+    # the node takes them (/roll_angle, /distance) and predicts from them
+    from rclpy.node import Node
+    from rollover_msgs.msg import RolloverEstimate
+
+    from ingest.mcap_record import read_record
+
+    listener = Node("test_video_listener")
+    got: list[Any] = []
+    listener.create_subscription(RolloverEstimate, "/rollover/estimate", got.append, 1000)
+    node = subprocess.Popen([*ROLLOVER, "node", "--from-record", str(BAGS / "AN.mcap")],
+                            env=ros_env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
+    try:
+        time.sleep(3.0)
+        replay = subprocess.Popen([*ROLLOVER, "replay", str(BAGS / "AN.mcap"), "--rate", "2"],
+                                  env=ros_env)
+        collect(listener, 25.0, until=lambda: replay.poll() is not None)
+        assert replay.wait(timeout=30) == 0
+        collect(listener, 1.0)
+    finally:
+        node.terminate()
+        out = node.communicate(timeout=10)[0].decode()
+    assert got, f"no estimate arrived; node said: {out[-2000:]}"
+    record = read_record(BAGS / "AN.mcap")
+    assert record.total_roll_rad is not None and record.rest_distance_m is not None
+    assert any(m.phase == RolloverEstimate.PHASE_ROLLING for m in got)
+    assert got[-1].total_roll_angle_rad == pytest.approx(record.total_roll_rad, rel=0.10)
+    assert got[-1].rest_distance_m == pytest.approx(record.rest_distance_m, rel=0.10)
+    listener.destroy_node()
+
+
 def test_bad_input_over_the_wire_is_reported(ros_env: dict[str, str]) -> None:
     from can_msgs.msg import Frame
     from diagnostic_msgs.msg import DiagnosticArray
@@ -217,6 +249,45 @@ def test_can_frames_at_the_dbc_range_limit_are_bounds_as_offline(ros_env: dict[s
         node.destroy_node()
     assert (counters.clipped, counters.stuck) == (int(flagged.sum()), 0)
     assert live and [repr(e) for e in live] == [repr(e) for e in offline.estimates]  # NaN too
+
+
+def test_roll_angles_and_distances_go_in_as_offline(ros_env: dict[str, str]) -> None:
+    # AN has quarter-roll video angles and positions only: told the record (--from-record),
+    # the node given its samples as the messages the bag carries makes the estimates the
+    # offline estimator makes from the same samples at the messages' stamps (without
+    # run_record's ticks)
+    from geometry_msgs.msg import PointStamped, Vector3Stamped
+
+    from fit.online import OnlineEstimator
+    from ingest.mcap_record import read_record
+    from ingest.replay import STREAMS, pushers, record_config, record_samples
+    from rollover_ros.commands.ros_cmd import record_parameters
+    from rollover_ros.node import RolloverNode
+
+    record = read_record(BAGS / "AN.mcap")
+    samples = record_samples(record)
+    assert {STREAMS[k] for _, k, _ in samples} == {"roll_angle", "distance"}
+    assert record.clock_origin_ns == 0  # the stamps are the record's times
+    offline = OnlineEstimator(record_config(record))
+    push = pushers(offline)
+    node = RolloverNode(**record_parameters(str(BAGS / "AN.mcap")))
+    live: list[Any] = []
+    node.observe = lambda _est, _t, _stream, _value, done: live.extend(done)
+    try:
+        for t, kind, value in samples:
+            msg: Any = Vector3Stamped() if STREAMS[kind] == "roll_angle" else PointStamped()
+            msg.header.stamp.sec, msg.header.stamp.nanosec = int(t), round(t % 1 * 1e9)
+            push[kind](msg.header.stamp.sec + 1e-9 * msg.header.stamp.nanosec, value)
+            if STREAMS[kind] == "roll_angle":
+                msg.vector.x = value
+                node._on_angle(msg)
+            else:
+                msg.point.x = value
+                node._on_distance(msg)
+    finally:
+        node.destroy_node()
+    assert len(offline.estimates) > 100
+    assert [repr(e) for e in live] == [repr(e) for e in offline.estimates]
 
 
 def test_parameters_take_their_declared_type_and_unknown_ones_are_named(
