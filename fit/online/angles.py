@@ -29,6 +29,8 @@ from collections import deque
 import numpy as np
 from scipy.special import ndtr
 
+from fit.online.config import time_slack_s
+
 QUARTER_RAD = math.pi / 2
 """A quarter roll, rad: the spacing of quarter-roll video angles."""
 STEP_TOLERANCE_RAD = math.radians(0.5)
@@ -83,7 +85,7 @@ class RollAngles:
     def still_probability(self, t_s: float) -> float:
         """P(the roll rate at ``t_s`` is below the rest rate), from the angles (module
         docstring); 1 when they say nothing."""
-        while self._window and self._window[0][0] < t_s - self.window_s - 1e-9:
+        while self._window and self._window[0][0] < t_s - self.window_s - 1e-9 - time_slack_s(t_s):
             self._window.popleft()
         if self.stepped:
             since = t_s - self._last_s

@@ -3,12 +3,22 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field, replace
 
 import numpy as np
 
 from fit.errors import OnlineError
 from fit.model.units import G_STANDARD_M_S2, deg_to_rad
+
+
+def time_slack_s(t_s: float) -> float:
+    """How much a time near ``t_s`` (s) may be off by its rounding alone: four units in the
+    last place of ``t_s`` (a few fs at 10 s, 1 µs at 1.3·10⁹ s), added to the estimator's
+    time comparisons so that stamps on an epoch clock fall on the update times and windows
+    as the same record's times from 0 do."""
+    return 4 * math.ulp(t_s)
+
 
 ASSUMED_V0_M_S = 18.0
 """The centre of the trip-speed prior when no speed is given, no GPS speed came before trip

@@ -29,7 +29,7 @@ from fit.model import Phase
 from fit.model.paper import published_tests
 from fit.model.priors import Priors
 from fit.online.angles import RollAngles
-from fit.online.config import MAX_SPEED_M_S, OnlineConfig
+from fit.online.config import MAX_SPEED_M_S, OnlineConfig, time_slack_s
 from fit.online.discrepancy import DIM, Discrepancy
 from fit.online.estimate import Estimate
 from fit.online.filtering import Filter
@@ -284,8 +284,9 @@ class OnlineEstimator:
         if self._f is None or self.trip_s is None:
             return []
         step = self.cfg.update_s
-        late = (int((t_s - self.trip_s) / step + 1e-9) if through
-                else math.ceil((t_s - self.trip_s) / step - 1e-9) - 1)
+        slack = 1e-9 + time_slack_s(t_s) / step  # in updates
+        late = (int((t_s - self.trip_s) / step + slack) if through
+                else math.ceil((t_s - self.trip_s) / step - slack) - 1)
         if (late - self._update) * step > self.tuning.max_gap_s:
             self._flush(self.trip_s + self._update * step)
             self._update = late - 1
@@ -343,7 +344,7 @@ class OnlineEstimator:
 
     def _pre_trip(self, t_s: float) -> list[Estimate]:
         """Before roll initiation: an estimate (no prediction) every update interval."""
-        if t_s - self._last_emit < self.cfg.update_s - 1e-9:
+        if t_s - self._last_emit < self.cfg.update_s - 1e-9 - time_slack_s(t_s):
             return []
         self._last_emit = t_s
         est = self._pre.estimate(t_s, self.trip_s)

@@ -22,6 +22,7 @@ from collections.abc import Sequence
 from scipy.special import ndtr
 
 from fit.model import Phase
+from fit.online.config import time_slack_s
 
 
 class PhaseLabel:
@@ -47,8 +48,9 @@ class PhaseLabel:
         best = Phase(max(range(len(probability)), key=lambda i: probability[i]))
         if not self._leads(probability, best):
             return self.phase
+        held_s = self.rest_hold_s - 1e-9 - time_slack_s(t_s)
         if best != Phase.REST or (self._rest_since is not None and
-                                  t_s - self._rest_since >= self.rest_hold_s - 1e-9):
+                                  t_s - self._rest_since >= held_s):
             self.phase = best
             self.first_s.setdefault(best, t_s)
             self._rest_since = None

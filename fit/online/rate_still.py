@@ -27,6 +27,8 @@ import numpy as np
 import numpy.typing as npt
 from scipy.special import ndtr
 
+from fit.online.config import time_slack_s
+
 Values = npt.NDArray[np.float64] | float
 """A number, or an array of them."""
 _Sums = tuple[int, float, float, float, float, float]
@@ -112,7 +114,7 @@ class RateStillness:
     def _drop(self, t_s: float) -> None:
         """Let go of the intervals that ended ``window_s`` or more before ``t_s``."""
         bins = self._bins
-        while bins and bins[0][0] <= t_s - self.window_s + 1e-9:
+        while bins and bins[0][0] <= t_s - self.window_s + 1e-9 + time_slack_s(t_s):
             tb, sums = bins.popleft()
             self._total = _plus(self._total, _shifted(sums, tb - self._ref_s), -1)
             self._dropped += 1
