@@ -13,80 +13,69 @@ import pytest
 from tests.rollover_ros.helpers import BAGS, ROLLOVER, collect
 
 
-def test_replayed_record_through_the_node(ros_env: dict[str, str]) -> None:
+def _replayed(ros_env: dict[str, str], bag: str, *replay_args: str,
+              until_rest: bool = False) -> tuple[list[Any], Any]:
+    """The /rollover/estimate messages of `rollover node --from-record bags/BAG.mcap` while
+    `rollover replay` plays the bag to it (``replay_args``), until the replay has ended (and,
+    ``until_rest``, the node declared rest); and the record. Checks that estimates came and
+    that the last one's df and θf are within 10 % of the record's."""
     from rclpy.node import Node
     from rollover_msgs.msg import RolloverEstimate
 
-    from fit.model import Phase
     from ingest.mcap_record import read_record
 
     listener = Node("test_listener")
     got: list[Any] = []
     listener.create_subscription(RolloverEstimate, "/rollover/estimate", got.append, 1000)
-    node = subprocess.Popen([*ROLLOVER, "node", "--from-record", str(BAGS / "S3.mcap")],
-                            env=ros_env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
+    path = str(BAGS / f"{bag}.mcap")
+    node = subprocess.Popen([*ROLLOVER, "node", "--from-record", path], env=ros_env,
+                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
     try:
         time.sleep(3.0)
-        replay = subprocess.Popen([*ROLLOVER, "replay", str(BAGS / "S3.mcap"), "--topic",
-                                   "/roll_rate"], env=ros_env)
-        collect(listener, 25.0, until=lambda: replay.poll() is not None and got and
-                 got[-1].phase == RolloverEstimate.PHASE_REST)
+        replay = subprocess.Popen([*ROLLOVER, "replay", path, *replay_args], env=ros_env)
+        collect(listener, 25.0, until=lambda: replay.poll() is not None and (
+            not until_rest or (bool(got) and got[-1].phase == RolloverEstimate.PHASE_REST)))
         assert replay.wait(timeout=30) == 0
         collect(listener, 1.0)
     finally:
         node.terminate()
         out = node.communicate(timeout=10)[0].decode()
+        listener.destroy_node()
     assert got, f"no estimate arrived; node said: {out[-2000:]}"
-    assert got[-1].phase == RolloverEstimate.PHASE_REST
-    record = read_record(BAGS / "S3.mcap")
+    record = read_record(path)
     assert record.total_roll_rad is not None and record.rest_distance_m is not None
     assert got[-1].total_roll_angle_rad == pytest.approx(record.total_roll_rad, rel=0.10)
     assert got[-1].rest_distance_m == pytest.approx(record.rest_distance_m, rel=0.10)
+    return got, record
+
+
+def test_replayed_record_through_the_node(ros_env: dict[str, str]) -> None:
+    from rollover_msgs.msg import RolloverEstimate
+
+    from fit.model import Phase
+    from ingest.replay import estimate_record
+
+    got, record = _replayed(ros_env, "S3", "--topic", "/roll_rate", until_rest=True)
+    assert got[-1].phase == RolloverEstimate.PHASE_REST
     stamps = np.array([m.header.stamp.sec + 1e-9 * m.header.stamp.nanosec for m in got
                        if m.phase in (RolloverEstimate.PHASE_SLIDING,
                                       RolloverEstimate.PHASE_ROLLING)])
     assert stamps.size > 100 and np.median(np.diff(stamps)) <= 0.02  # ≥ 50 Hz in the roll
     # told what `rollover estimate` is told (--from-record: the trip's time, speed, roll rate
     # and angle, first contact), the node's first prediction is the offline one
-    from ingest.replay import estimate_record
-
     first = next(m for m in got if m.phase == RolloverEstimate.PHASE_AIRBORNE)
     offline = next(e for e in estimate_record(record) if e.phase == Phase.AIRBORNE)
     assert first.rest_distance_m == pytest.approx(offline.df_m, rel=1e-3)
     assert first.total_roll_angle_rad == pytest.approx(offline.thetaf_rad, rel=1e-3)
-    listener.destroy_node()
 
 
 def test_a_video_only_bag_replayed_through_the_node(ros_env: dict[str, str]) -> None:
     # AN carries quarter-roll video angles and positions and no roll rate: over the wire
     # the node takes them (/roll_angle, /distance) and predicts from them
-    from rclpy.node import Node
     from rollover_msgs.msg import RolloverEstimate
 
-    from ingest.mcap_record import read_record
-
-    listener = Node("test_video_listener")
-    got: list[Any] = []
-    listener.create_subscription(RolloverEstimate, "/rollover/estimate", got.append, 1000)
-    node = subprocess.Popen([*ROLLOVER, "node", "--from-record", str(BAGS / "AN.mcap")],
-                            env=ros_env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
-    try:
-        time.sleep(3.0)
-        replay = subprocess.Popen([*ROLLOVER, "replay", str(BAGS / "AN.mcap"), "--rate", "2"],
-                                  env=ros_env)
-        collect(listener, 25.0, until=lambda: replay.poll() is not None)
-        assert replay.wait(timeout=30) == 0
-        collect(listener, 1.0)
-    finally:
-        node.terminate()
-        out = node.communicate(timeout=10)[0].decode()
-    assert got, f"no estimate arrived; node said: {out[-2000:]}"
-    record = read_record(BAGS / "AN.mcap")
-    assert record.total_roll_rad is not None and record.rest_distance_m is not None
+    got, _ = _replayed(ros_env, "AN", "--rate", "2")
     assert any(m.phase == RolloverEstimate.PHASE_ROLLING for m in got)
-    assert got[-1].total_roll_angle_rad == pytest.approx(record.total_roll_rad, rel=0.10)
-    assert got[-1].rest_distance_m == pytest.approx(record.rest_distance_m, rel=0.10)
-    listener.destroy_node()
 
 
 def test_bad_input_over_the_wire_is_reported(ros_env: dict[str, str]) -> None:
