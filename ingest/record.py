@@ -111,6 +111,12 @@ class Channel:
         """Samples with no `UNUSABLE` flag."""
         return np.asarray((self.flags & UNUSABLE) == 0, dtype=bool)
 
+    @property
+    def clipped_only(self) -> npt.NDArray[np.bool_]:
+        """Samples whose one unusable flag is CLIPPED: not values, but bounds (the true value
+        was at least that far out), which the streaming estimator weighs as such."""
+        return np.asarray((self.flags & UNUSABLE) == SampleFlag.CLIPPED, dtype=bool)
+
     def count(self, flag: SampleFlag) -> int:
         """How many samples carry ``flag``."""
         return int(np.count_nonzero(self.flags & flag))

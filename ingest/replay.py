@@ -12,7 +12,7 @@ import numpy as np
 
 from fit.model.paper import first_surface
 from fit.online import Estimate, OnlineConfig, OnlineError, OnlineEstimator, Tuning
-from ingest.record import UNUSABLE, SampleFlag, TestRecord
+from ingest.record import TestRecord
 
 STREAMS = ("gps_speed", "roll_angle", "roll_rate", "distance", "roll_rate_clipped")
 """The streams `run_record` feeds, by the number it passes to an observer: the last, the roll
@@ -61,8 +61,7 @@ def record_samples(record: TestRecord) -> list[tuple[float, int, float]]:
     times, kinds, values = [], [], []
     for kind, ch in streams:
         if ch is not None:
-            good = (ch.usable if kind != 4 else
-                    (ch.flags & UNUSABLE) == SampleFlag.CLIPPED)
+            good = ch.usable if kind != 4 else ch.clipped_only
             times.append(ch.t_s[good])
             values.append(ch.values[good] * (record.roll_direction if kind in (2, 4) else 1))
             kinds.append(np.full(int(good.sum()), kind))

@@ -162,13 +162,25 @@ class RolloverNode(Node):
 
     # ----- input -----------------------------------------------------------------------
     def _rate(self, t_s: float, rate: float, clipped: bool = False) -> None:
-        with self._lock:
-            estimates = self._estimator.push_roll_rate(t_s, rate, clipped)
-            if self.observe is not None:
-                self.observe(self._estimator, t_s, ROLL_RATE, rate, estimates)
+        self._sample(ROLL_RATE, t_s, rate, clipped)
         self._last_rate_wall = time.monotonic()
-        for est in estimates:
-            self.pub.publish(to_message(est))
+
+    def _sample(self, stream: int, t_s: float, value: float, clipped: bool = False) -> None:
+        """A roll rate (``clipped``: at the sensor's range limit), roll angle or distance
+        (`STREAMS`' number ``stream``) to the estimator; the estimates it completed are
+        published."""
+        with self._lock:
+            est = self._estimator
+            if stream == ROLL_RATE:
+                estimates = est.push_roll_rate(t_s, value, clipped)
+            elif stream == ROLL_ANGLE:
+                estimates = est.push_roll_angle(t_s, value)
+            else:
+                estimates = est.push_position(t_s, value)
+            if self.observe is not None:
+                self.observe(est, t_s, stream, value, estimates)
+        for e in estimates:
+            self.pub.publish(to_message(e))
 
     def _on_imu(self, raw: bytes) -> None:
         try:
@@ -197,22 +209,10 @@ class RolloverNode(Node):
                 self._speed(t_s, decoded[0], True)
 
     def _on_angle(self, msg: Vector3Stamped) -> None:
-        self._sparse(ROLL_ANGLE, _stamp_s(msg), float(msg.vector.x))
+        self._sample(ROLL_ANGLE, _stamp_s(msg), float(msg.vector.x))
 
     def _on_distance(self, msg: PointStamped) -> None:
-        self._sparse(DISTANCE, _stamp_s(msg), float(msg.point.x))
-
-    def _sparse(self, stream: int, t_s: float, value: float) -> None:
-        """A roll angle or a distance (`STREAMS`' number ``stream``), as the estimator takes
-        them: its updates due by then are made and published."""
-        with self._lock:
-            est = self._estimator
-            push = est.push_roll_angle if stream == ROLL_ANGLE else est.push_position
-            estimates = push(t_s, value)
-            if self.observe is not None:
-                self.observe(est, t_s, stream, value, estimates)
-        for e in estimates:
-            self.pub.publish(to_message(e))
+        self._sample(DISTANCE, _stamp_s(msg), float(msg.point.x))
 
     def _on_fix(self, msg: NavSatFix) -> None:
         self._gps_fix = int(msg.status.status) >= 0

@@ -85,7 +85,8 @@ class RollAngles:
     def still_probability(self, t_s: float) -> float:
         """P(the roll rate at ``t_s`` is below the rest rate), from the angles (module
         docstring); 1 when they say nothing."""
-        while self._window and self._window[0][0] < t_s - self.window_s - 1e-9 - time_slack_s(t_s):
+        cutoff = t_s - self.window_s - 1e-9 - time_slack_s(t_s)
+        while self._window and self._window[0][0] < cutoff:
             self._window.popleft()
         if self.stepped:
             since = t_s - self._last_s

@@ -113,8 +113,8 @@ class RateStillness:
 
     def _drop(self, t_s: float) -> None:
         """Let go of the intervals that ended ``window_s`` or more before ``t_s``."""
-        bins = self._bins
-        while bins and bins[0][0] <= t_s - self.window_s + 1e-9 + time_slack_s(t_s):
+        bins, cutoff = self._bins, t_s - self.window_s + 1e-9 + time_slack_s(t_s)
+        while bins and bins[0][0] <= cutoff:
             tb, sums = bins.popleft()
             self._total = _plus(self._total, _shifted(sums, tb - self._ref_s), -1)
             self._dropped += 1

@@ -27,8 +27,8 @@ Per stream (roll rate, roll angle, position, GPS speed, clock ticks), in this or
   is integrated, so a run refused and then taken would otherwise lose the roll it measured.
 
 Skipped samples move neither the state nor the clock (but for clipped and stuck roll rates,
-whose stamps are good, and clipped ones, which the estimator weighs as bounds); each is
-counted in `Counters`, which the node publishes on /diagnostics.
+whose stamps are good; clipped ones the estimator also weighs as bounds); each is counted in
+`Counters`, which the node publishes on /diagnostics.
 """
 
 from __future__ import annotations

@@ -107,7 +107,6 @@ def record_parameters(path: str) -> dict[str, Any]:
     from fit.model.paper import first_surface
     from fit.model.units import rad_to_deg
     from ingest.mcap_record import read_record
-    from ingest.record import UNUSABLE, SampleFlag
 
     rec = read_record(path)
     origin_s = rec.clock_origin_ns / 1e9  # the node's clock is the messages' stamps
@@ -136,7 +135,7 @@ def record_parameters(path: str) -> dict[str, Any]:
         out["position_sd_m"] = rec.distance.error_sd
     rate = rec.roll_rate
     if rate is not None:
-        clipped = (rate.flags & UNUSABLE) == SampleFlag.CLIPPED  # as `ingest.replay` feeds them
+        clipped = rate.clipped_only  # as `ingest.replay` feeds them
         if clipped.any():
             out["clip_limit_deg_s"] = rad_to_deg(float(np.abs(rate.values[clipped]).min()))
     return out
