@@ -3,7 +3,7 @@
 # of the paper from its own numbers and by fitting the (synthetic) test records in bags/, with
 # figures in out/, run the estimator over one bag offline (estimates to out/S3_estimates.mcap,
 # drawn in out/figures), and end by replaying that bag through the ROS 2 node, printing its
-# estimates as they arrive.
+# estimates as they arrive (the same as the offline run's).
 set -euo pipefail
 cd "$(dirname "$0")"
 scripts/venv.sh
@@ -22,7 +22,9 @@ export ROS_DOMAIN_ID="${ROS_DOMAIN_ID:-37}"
 node=$!
 trap 'kill -INT $node 2>/dev/null || true' EXIT
 sleep 3
-.venv/bin/rollover replay bags/S3.mcap --topic /roll_rate
+# every topic the node takes (roll rate, CG distances, GPS speed): its estimates are the
+# offline run's above
+.venv/bin/rollover replay bags/S3.mcap
 sleep 1
 kill -INT "$node"
 wait "$node" || true

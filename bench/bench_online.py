@@ -1,9 +1,10 @@
 """Benchmark of the streaming estimator: speed against real time per input kind, the time of
 one update (median, p99), and how the cost per sample grows with the record's length.
 
-Run: ``.venv/bin/python bench/bench_online.py [--n N] [--repeat K]``. On the first N (default
-10) seeds of the physics evaluation split, per input kind (1 kHz roll rate, quarter-roll video
-angles, digitised angles; positions with each), each record run K times (default 3): the
+Run: ``.venv/bin/python bench/bench_online.py [--n N] [--repeat K] [--kinds KIND ...]``. On
+the first N (default 10) seeds of the physics evaluation split, per input kind (1 kHz roll
+rate, quarter-roll video angles, digitised angles, positions with each; with ``--kinds``
+also the failing sensor's: clipped, dead, clipped-only), each record run K times (default 3): the
 median over the records of each one's fastest run's real-time factor (as `timeit` takes the
 fastest: this machine's other load only slows a run, and it moves a run's speed by up to 2×)
 and of its slowest run's, and over all the pushes that completed an update, the median and
@@ -29,7 +30,13 @@ from scipy.special import ndtr
 from fit.online.estimator import OnlineEstimator
 from ingest.record import Channel, TestRecord
 from ingest.replay import run_record
-from ingest.synth.physics_tests import EVAL_SEEDS, KINDS, physics_record, physics_test
+from ingest.synth.physics_tests import (
+    EVAL_SEEDS,
+    FAULT_KINDS,
+    KINDS,
+    physics_record,
+    physics_test,
+)
 
 
 def update_times(record: TestRecord) -> tuple[float, list[tuple[float, float]]]:
@@ -110,11 +117,14 @@ def main() -> None:
     ap.add_argument("--n", type=int, default=10, help="evaluation seeds (default 10)")
     ap.add_argument("--repeat", type=int, default=3, metavar="K",
                     help="runs of each record (default 3)")
+    ap.add_argument("--kinds", nargs="+", choices=KINDS + FAULT_KINDS, default=list(KINDS),
+                    metavar="KIND", help="input kinds to time (default: "
+                    f"{' '.join(KINDS)}; also {', '.join(FAULT_KINDS)}: the failing sensor's)")
     args = ap.parse_args()
     run_record(physics_record(physics_test(EVAL_SEEDS[0]), "rate"))  # warm-up: imports
     before = reference_ms()  # the machine's speed (it drifts: also between the records)
     tests = [physics_test(seed) for seed in list(EVAL_SEEDS)[: args.n]]
-    for kind in KINDS:
+    for kind in args.kinds:
         fastest, slowest, times, refs = [], [], [], []
         for test in tests:
             record = physics_record(test, kind)
@@ -127,7 +137,7 @@ def main() -> None:
             slowest.append(min(factors))
             refs.append(reference_ms(10))
         ms = 1e3 * np.array(times)
-        print(f"{kind:9s}: {statistics.median(fastest):5.1f}× real time (median of "
+        print(f"{kind:12s}: {statistics.median(fastest):5.1f}× real time (median of "
               f"{len(tests)} records' fastest of {args.repeat} runs, lowest "
               f"{min(fastest):.1f}×; of their slowest runs {statistics.median(slowest):.1f}×); "
               "a push that completes an update: "

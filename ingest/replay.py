@@ -32,7 +32,11 @@ def record_config(record: TestRecord, *, use_given_events: bool = True,
     if record.vehicle is None:
         raise OnlineError(f"{record.test_id}: the record has no vehicle (r, k)")
     if record.roll_rate is None and record.roll_angle is None:
-        raise OnlineError(f"{record.test_id}: no roll rate or roll angle to estimate from")
+        has = [name.replace("_", " ") for name in ("distance", "speed", "gps_speed")
+               if getattr(record, name) is not None]
+        raise OnlineError(f"{record.test_id}: no roll rate or roll angle to estimate from (the "
+                          f"record has {', '.join(has) or 'no channel'}; add the roll-rate "
+                          "log, a CAN log with --dbc, or roll angles)")
     ri = record.roll_initiation if use_given_events else None
     surface = first_surface(record.surface or "pavement")
     return OnlineConfig(

@@ -99,7 +99,23 @@ def _truncated(bounds: FloatArray, mu: FloatArray, s: float
     [upper]]): the log probability inside it, the mean's shift in SDs, and the variance's
     factor (0–1). Computed from the tail the interval lies in (`log_ndtr`), so that a
     mean tens of SDs outside the interval has them too (the shift then tends to the
-    nearer end's distance, the factor to 0). An end may be infinite (a one-sided bound)."""
+    nearer end's distance, the factor to 0). An end may be infinite (a one-sided bound).
+    Short of an upper end only (the next quarter-roll step, at every update with quarter-roll
+    angles), the lower end's terms, which are 0, are left out: the same numbers as
+    `_truncated_in`, to the bit."""
+    if math.isinf(lower := float(bounds[0, 0])) and lower < 0:
+        b = (bounds[1] - mu) / s
+        log_inside = log_ndtr(b)
+        rb = np.exp(-0.5 * b * b - LOG_SQRT_2PI - log_inside)
+        shift = 0.0 - rb
+        b_rb = np.where(np.isfinite(b), b, 0.0) * rb
+        return log_inside, shift, np.clip(1.0 - b_rb - shift * shift, 0.0, 1.0)
+    return _truncated_in(bounds, mu, s)
+
+
+def _truncated_in(bounds: FloatArray, mu: FloatArray, s: float
+                  ) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """`_truncated` for any interval."""
     a, b = (bounds - mu) / s
     upper_tail = a > 0  # by symmetry, as the lower tail's [−b, −a]
     lo = log_ndtr(np.where(upper_tail, -b, a))

@@ -151,12 +151,14 @@ def expected_face(end_rad: FloatArray, sd_rad: FloatArray) -> FloatArray:
     return np.asarray(QUARTER_RAD * out)
 
 
-def _weighted_median(values: FloatArray, weights: FloatArray) -> float:
-    """The smallest value at which the weights of the values at or below it reach half of
-    all."""
-    order = np.argsort(values)
-    cum = np.cumsum(weights[order])
-    return float(values[order][min(int(np.searchsorted(cum, 0.5 * cum[-1])), values.size - 1)])
+def _weighted_medians(rows: FloatArray, weights: FloatArray) -> list[float]:
+    """Of each row of values, the smallest value at which the weights of the values at or
+    below it reach half of all."""
+    order = np.argsort(rows, axis=1)
+    cum = np.cumsum(weights[order], axis=1)
+    last = rows.shape[1] - 1
+    return [float(row[o[min(int(np.searchsorted(c, 0.5 * c[-1])), last)]])
+            for row, o, c in zip(rows, order, cum, strict=True)]
 
 
 def predict(p: Particles, disc_filter: Discrepancy, st: State, t_rel: float, r_m: float,
@@ -241,11 +243,11 @@ def predict(p: Particles, disc_filter: Discrepancy, st: State, t_rel: float, r_m
     moving = probs[Phase.REST] * (1.0 - angle_still)  # at its model's rest, the angles roll
     probs[Phase.REST] -= moving
     probs[Phase.ROLLING] += moving
-    m = [float(x) for x in mean]
+    m: list[float] = mean.tolist()
     # the published θf, df and rest time are the particles' weighted medians (their SDs are
     # the distribution's, about its mean): the remaining roll goes as 1/deceleration, so the
     # particles' spread is skewed high, and the mean sits above most of them
-    m[:3] = [_weighted_median(row, w) for row in rows[:3]]
+    m[:3] = _weighted_medians(rows[:3], w)
     return Prediction(
         thetaf_rad=m[0], thetaf_sd_rad=math.sqrt(float(spread[0]) + m[3]),
         df_m=m[1], df_sd_m=math.sqrt(float(spread[1]) + m[4]),

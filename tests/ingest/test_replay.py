@@ -166,7 +166,8 @@ def test_a_record_without_a_vehicle_or_rotation_is_refused() -> None:
     record = read_record(BAGS / "S3.mcap")
     with pytest.raises(OnlineError, match="no vehicle"):
         run_record(replace(record, vehicle=None))
-    with pytest.raises(OnlineError, match="no roll rate or roll angle"):
+    with pytest.raises(OnlineError, match=r"no roll rate or roll angle .*the record has "
+                       r"distance, gps speed; add"):
         run_record(replace(record, roll_rate=None, roll_angle=None))
 
 
