@@ -81,6 +81,7 @@ class RolloverNode(Node):
         self._last_rate_wall: float | None = None
         self._gps_fix = True
         self._bad_frames = 0
+        self._gps_at_limit = 0
         self._bad_imu = 0
         self.observe: PushObserver | None = None
         """Called with the estimator after each sample it is given, and the estimates that
@@ -206,7 +207,10 @@ class RolloverNode(Node):
             elif channel == "roll_rate":  # at the DBC's range limit: a bound (clipped)
                 self._rate(t_s, *decoded)
             elif channel == "gps_speed":
-                self._speed(t_s, decoded[0], True)
+                if decoded[1]:  # at the range limit: the speed may be beyond it
+                    self._gps_at_limit += 1
+                else:
+                    self._speed(t_s, decoded[0], True)
 
     def _on_angle(self, msg: Vector3Stamped) -> None:
         self._sample(ROLL_ANGLE, _stamp_s(msg), float(msg.vector.x))
@@ -298,11 +302,16 @@ class RolloverNode(Node):
         gps_problems = []
         if not self._gps_fix or c.gps_no_fix:
             gps_problems.append(f"no GPS fix ({c.gps_no_fix} samples without)")
+        if self._gps_at_limit:
+            gps_problems.append(f"{self._gps_at_limit} CAN GPS speeds at the signal's range "
+                                "limit, left out (the speed may be beyond it)")
         if self._estimator.trip_speed_assumed:
             gps_problems.append("no trip speed (none given, no GPS speed before trip): "
                                 f"predictions assume {ASSUMED_V0_M_S:.1f} m/s")
         gps.level = DiagnosticStatus.WARN if gps_problems else DiagnosticStatus.OK
         gps.message = "; ".join(gps_problems) or "ok"
+        gps.values = [KeyValue(key=k, value=str(v)) for k, v in (
+            ("no_fix", c.gps_no_fix), ("at_range_limit", self._gps_at_limit))]
         arr = DiagnosticArray(status=[status, gps])
         arr.header.stamp = self.get_clock().now().to_msg()
         self.diag.publish(arr)

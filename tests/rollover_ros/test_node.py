@@ -240,6 +240,28 @@ def test_can_frames_at_the_dbc_range_limit_are_bounds_as_offline(ros_env: dict[s
     assert live and [repr(e) for e in live] == [repr(e) for e in offline.estimates]  # NaN too
 
 
+def test_can_gps_speeds_at_the_dbc_range_limit_are_left_out(ros_env: dict[str, str]) -> None:
+    # OxTS's VelForward saturates at ±327.67 m/s: such a frame says only that the speed was
+    # at least that; the node leaves it out, as the offline record flags it clipped and
+    # `record_samples` leaves it out, and says so on /diagnostics (it reached the estimator
+    # as a value, refused there as beyond what a vehicle can do)
+    from ingest.signal_map import load_dbc
+    from rollover_ros.node import RolloverNode
+
+    msg = load_dbc("oxts")[0].get_message_by_name("VelocityLevel")
+    speeds = [15.0, 15.1, 327.67, 15.2, -327.68, 15.1]
+    node = RolloverNode(dbc="oxts", r_m=1.1, k_m=0.68, surface="pavement")
+    try:
+        for i, v in enumerate(speeds):
+            node._frame(100.0 + 0.1 * i, msg.frame_id,
+                        msg.encode({"VelForward": v, "VelLateral": 0.0}))
+        counters = node._estimator.counters
+        assert (counters.impossible, counters.outlier, node._estimator.samples) == (0, 0, 4)
+        assert node._gps_at_limit == 2
+    finally:
+        node.destroy_node()
+
+
 def test_roll_angles_and_distances_go_in_as_offline(ros_env: dict[str, str]) -> None:
     # AN has quarter-roll video angles and positions only: told the record (--from-record),
     # the node given its samples as the messages the bag carries makes the estimates the
