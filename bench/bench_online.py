@@ -50,9 +50,9 @@ def update_times(record: TestRecord) -> tuple[float, list[tuple[float, float]]]:
     def timed(method_name: str) -> None:
         method = getattr(OnlineEstimator, method_name)
 
-        def wrapper(self: OnlineEstimator, *args: float) -> object:
+        def wrapper(self: OnlineEstimator, *args: float, **kwargs: bool) -> object:
             start = time.perf_counter()
-            out = method(self, *args)
+            out = method(self, *args, **kwargs)
             if out:
                 times.append((args[0], time.perf_counter() - start))
             return out
