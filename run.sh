@@ -22,8 +22,8 @@ export ROS_DOMAIN_ID="${ROS_DOMAIN_ID:-37}"
 node=$!
 trap 'kill -INT $node 2>/dev/null || true' EXIT
 sleep 3
-# every topic the node takes (roll rate, CG distances, GPS speed): its estimates are the
-# offline run's above
+# every topic of the record (the node takes its roll rate, CG distances and GPS speed): the
+# node's estimates are the offline run's above
 .venv/bin/rollover replay bags/S3.mcap
 sleep 1
 kill -INT "$node"
