@@ -30,7 +30,8 @@ def record_config(record: TestRecord, *, use_given_events: bool = True,
         OnlineError: the record has no vehicle or no rotation data.
     """
     if record.vehicle is None:
-        raise OnlineError(f"{record.test_id}: the record has no vehicle (r, k)")
+        raise OnlineError(f"{record.test_id}: the record has no vehicle (r, k); give it in "
+                          "test.yaml (see the README's video-analysis schema)")
     if record.roll_rate is None and record.roll_angle is None:
         has = [name.replace("_", " ") for name in ("distance", "speed", "gps_speed")
                if getattr(record, name) is not None]

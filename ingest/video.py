@@ -197,7 +197,8 @@ def _shifted(t_s: float | None, origin_s: float) -> float | None:
 
 
 def read_video_folder(path: str | Path) -> Part:
-    """Read a video-analysis folder.
+    """Read a video-analysis folder: test.yaml and the CSVs it has (none: the test's metadata
+    alone, for the other inputs of a test).
 
     Raises:
         IngestError: missing or invalid test.yaml, CSV files with missing or unit-less columns,
@@ -225,8 +226,6 @@ def read_video_folder(path: str | Path) -> Part:
             ch, found = _read_csv(path / name, base, kind, origin)
             channels[channel] = ch
             warnings += found
-    if not channels:
-        raise IngestError(f"{path}: no data file ({', '.join(CSV_FILES)})")
     for channel, sd in _errors(meta.get("errors"), where).items():
         if channel in channels:
             channels[channel] = replace(channels[channel], error_sd=sd)

@@ -112,7 +112,8 @@ def run(args: argparse.Namespace) -> int:
                  f"({m_s_to_mph(from_positions):.0f} mph) from the positions after roll "
                  "initiation (none given, no GPS speed before trip)")
     if not estimates:
-        raise IngestError(f"{record.test_id}: the estimator produced no estimate")
+        raise IngestError(f"{record.test_id}: the estimator produced no estimate: "
+                          f"{_why_none(record, estimator)}")
     if args.output is not None:
         from rollover_ros.estimate_msg import write_estimates
 
@@ -162,6 +163,21 @@ def _progress(record: Any, shown: bool) -> Iterator[Any]:
                 step("")
 
         yield observe
+
+
+def _why_none(record: Any, estimator: Any) -> str:
+    """Why a run made no estimate: what the estimator's screen took and skipped, or, where
+    nothing reached it, the record's usable samples by channel."""
+    skipped = {k: v for k, v in vars(estimator.counters).items() if v and k != "resync"}
+    if estimator.samples or skipped:
+        return (f"it took {estimator.samples} samples and skipped "
+                + (", ".join(f"{k.replace('_', ' ')} {v}" for k, v in skipped.items())
+                   or "none"))
+    have = [f"{name.replace('_', ' ')} {int(ch.usable.sum())} of {ch.t_s.size}"
+            for name in ("roll_rate", "roll_angle", "distance", "gps_speed")
+            if (ch := getattr(record, name)) is not None]
+    return (f"no usable sample ({'; '.join(have) or 'no channel'} usable; 'rollover "
+            "inspect' says why the others are flagged)")
 
 
 def _print_summary(record: Any, estimates: Any, estimator: Any, elapsed: float) -> None:

@@ -15,7 +15,9 @@ if TYPE_CHECKING:  # imported where used: `rollover --help` stays fast
 
 FORMATS = """\
 Inputs (any number; each channel from one of them):
-  folder with test.yaml + CSVs   video analysis / spreadsheet export (see README: schema)
+  folder with test.yaml + CSVs   video analysis / spreadsheet export (see README: schema);
+                                 test.yaml alone: the test (vehicle, surface, events)
+                                 for the other inputs
   folder with *.mme              ISO-MME data set (vehicle roll-rate channel ..VEHC......AVX.)
   .log .asc .blf .trc (.gz)      CAN log (candump, Vector ASC/BLF, PEAK TRC) + --dbc/--map
   .mf4                           ASAM MDF4: CAN bus log + --dbc/--map, or decoded signals +

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import datetime as dt
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -121,6 +122,27 @@ def test_video_folder_round_trip(tmp_path: Path) -> None:
     expected_deg = 90.0 * np.arange(19, dtype=np.float64)
     np.testing.assert_allclose(part.channels["roll_angle"].values, deg_to_rad(expected_deg),
                                rtol=1e-15)
+
+
+def test_a_folder_with_test_yaml_alone_gives_the_other_inputs_their_test(
+        tmp_path: Path) -> None:
+    # a CAN log or bag has no vehicle, surface or events: test.yaml alone gives them
+    from ingest.bag_topics import BagTopics
+    from ingest.readers import IngestOptions, read_inputs
+
+    bags = Path(__file__).resolve().parents[2] / "bags"
+    rr3k = IngestOptions(dbc="rr3k", topics=BagTopics(roll_rate="/from_can_bus"))
+    (tmp_path / "test.yaml").write_bytes((bags / "S3" / "test.yaml").read_bytes())
+    part = read_video_folder(tmp_path)
+    assert part.channels == {} and part.vehicle is not None and part.surface == "dirt"
+    record = read_inputs([bags / "S3" / "bag", tmp_path], rr3k)
+    whole = read_inputs([bags / "S3" / "bag", bags / "S3"], rr3k)
+    assert record.vehicle == whole.vehicle and record.surface == whole.surface
+    assert record.roll_initiation is not None and whole.roll_initiation is not None
+    assert replace(record.roll_initiation, source="") == replace(whole.roll_initiation,
+                                                                 source="")
+    assert record.roll_rate is not None and whole.roll_rate is not None and record.distance is None
+    np.testing.assert_array_equal(record.roll_rate.values, whole.roll_rate.values)
 
 
 @pytest.mark.parametrize(("csv_text", "message"), [

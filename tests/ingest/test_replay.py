@@ -164,7 +164,7 @@ def test_a_dead_sensor_does_not_stop_it() -> None:
 
 def test_a_record_without_a_vehicle_or_rotation_is_refused() -> None:
     record = read_record(BAGS / "S3.mcap")
-    with pytest.raises(OnlineError, match="no vehicle"):
+    with pytest.raises(OnlineError, match=r"no vehicle \(r, k\); give it in test.yaml"):
         run_record(replace(record, vehicle=None))
     with pytest.raises(OnlineError, match=r"no roll rate or roll angle .*the record has "
                        r"distance, gps speed; add"):

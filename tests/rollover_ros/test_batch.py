@@ -86,7 +86,7 @@ def test_a_two_worker_batch_gives_every_row_and_fit_json_as_rollover_fit(
     assert sorted(k for k, v in status.items() if v == "error") == ["X1", "X2"]
     assert sum(v == "ok" for v in status.values()) == 12
     errors = {r.test_id: r.message for r in batch.rows if r.status == "error"}
-    assert "X1.mcap" in errors["X1"] and "no data file" in errors["X2"]
+    assert "X1.mcap" in errors["X1"] and "no channel to write" in errors["X2"]
     # each fit.json is what `rollover fit --json` prints for the same record, test by test
     for test_id in sorted(p.stem for p in BAGS.glob("*.mcap")):
         assert main(["fit", str(programme / f"{test_id}.mcap"), "--json"]) == 0
