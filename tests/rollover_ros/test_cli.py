@@ -132,6 +132,31 @@ def test_bad_numbers_are_reported_in_the_unit_given(capsys: pytest.CaptureFixtur
     assert not list(tmp_path.iterdir())
 
 
+def test_estimate_says_why_no_estimate_came(capsys: pytest.CaptureFixture[str],
+                                           tmp_path: Path) -> None:
+    # S1 with its roll-rate sensor flagged stuck throughout and no other channel: no sample
+    # reaches the estimator, and the error says so by channel, writing nothing
+    from dataclasses import replace
+
+    import numpy as np
+
+    from ingest.mcap_record import read_record, write_record
+    from ingest.record import SampleFlag
+
+    s1 = read_record(Path(__file__).resolve().parents[2] / "bags" / "S1.mcap")
+    assert s1.roll_rate is not None
+    dead = replace(s1.roll_rate, flags=np.full_like(s1.roll_rate.flags, SampleFlag.STUCK))
+    record = tmp_path / "dead.mcap"
+    write_record(replace(s1, roll_rate=dead, roll_angle=None, distance=None, gps_speed=None),
+                 record)
+    status, _, err = run(capsys, "estimate", str(record), "-o", str(tmp_path / "e.mcap"))
+    assert status == 1
+    assert (f"S1: the estimator produced no estimate: no usable sample (roll rate 0 of "
+            f"{s1.roll_rate.t_s.size} usable; 'rollover inspect' says why the others are "
+            "flagged)") in err
+    assert not (tmp_path / "e.mcap").exists()
+
+
 def test_node_parameter_without_a_value_is_a_usage_error(
         capsys: pytest.CaptureFixture[str]) -> None:
     with pytest.raises(SystemExit) as info:
