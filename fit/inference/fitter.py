@@ -207,6 +207,9 @@ class PointFit:
     notes: tuple[str, ...] = field(default_factory=tuple)
     success: bool = True
     message: str = ""
+    f_s_at_edge: bool = False
+    """f_s is at an end of the search range (`F_S_BOUNDS`): the data would take it further,
+    and the parameters are the range's edge, not an optimum (said in ``notes`` too)."""
 
 
 def _one_segment(inputs: FitInputs, trans: Observations | None, rot: Observations | None,
@@ -286,6 +289,24 @@ def _n_segments(inputs: FitInputs, trans: Observations | None, rot: Observations
                         bool(res.success), str(res.message))
 
 
+EDGE_F_S = 1e-3
+"""A fitted f_s this close to an end of `F_S_BOUNDS` is that end: the search stopped there."""
+
+
+def _at_edge(point: PointFit) -> PointFit:
+    """The point fit, with a note where its f_s is at an end of the search range: the data
+    would take it further, and the parameters are the range's edge, not an optimum."""
+    f = float(np.asarray(point.params.f_s).reshape(-1)[0])
+    lo, hi = F_S_BOUNDS
+    if lo + EDGE_F_S < f < hi - EDGE_F_S:
+        return point
+    end = "upper" if f >= hi - EDGE_F_S else "lower"
+    note = (f"f_s = {f:.3g} is the {end} end of the search range ({lo:g}–{hi:g}): the data "
+            "would take it further, so these parameters are the range's edge, not the "
+            "data's optimum (the model does not describe this test well)")
+    return replace(point, notes=(*point.notes, note), f_s_at_edge=True)
+
+
 def _why_unsolvable(inputs: FitInputs) -> str:
     x = inputs
     u = float(x.v0_m_s - x.omega0_rad_s * x.r_m)
@@ -316,8 +337,8 @@ def fit(inputs: FitInputs, trans: Observations | None, rot: Observations | None,
     if segments < 1:
         raise FitError(f"segments must be ≥ 1, got {segments}")
     if segments == 1:
-        return _one_segment(inputs, trans, rot)
-    return _n_segments(inputs, trans, rot, segments)
+        return _at_edge(_one_segment(inputs, trans, rot))
+    return _at_edge(_n_segments(inputs, trans, rot, segments))
 
 
 def split_suggested(point: PointFit, rot: Observations | None) -> str | None:

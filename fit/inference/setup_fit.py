@@ -42,7 +42,8 @@ class TestFit:
 
 def fit_setup(setup: FitSetup, segments: int | Literal["auto"] = "auto") -> TestFit:
     """Fit one test. ``segments="auto"``: one sliding segment, or two where one cannot
-    describe the data (`fit.inference.fitter.split_suggested`), said in the notes.
+    describe the data (`fit.inference.fitter.split_suggested`), said in the notes, as are
+    the search's own (`PointFit.notes`).
 
     Raises:
         FitError: no parameter set fits.
@@ -58,6 +59,7 @@ def fit_setup(setup: FitSetup, segments: int | Literal["auto"] = "auto") -> Test
                          "with two")
         else:
             notes.append(f"one sliding segment does not describe the data: {why}")
+    notes += point.notes  # the search's own: not converged, f_s at an end of its range
     b_trans, b_rot = constant_deceleration(setup.inputs, setup.trans, setup.rot)
     return TestFit(setup, point, b_trans, b_rot, tuple(notes))
 

@@ -32,7 +32,8 @@ class Row:
 
     test_id: str
     status: str
-    """ok, error, or atypical (fitted, but the model describes it poorly: R² < 0.8)."""
+    """ok, error, or atypical (fitted, but the model describes it poorly: R² < 0.8, or f_s at
+    an end of the fitter's search range)."""
     message: str = ""
     surface: str = ""
     synthetic: bool | None = None
@@ -203,7 +204,8 @@ def process(spec: TestSpec, out_dir: str, uncertainty: bool = False,
         extra: dict[str, Any] = {**_estimator_errors(record, estimates),
                                  **_trip_speed(record, draws)}
         r2 = [x for x in (tf.point.r2_trans, tf.point.r2_rot) if x is not None]
-        row = replace(base, status="atypical" if r2 and min(r2) < 0.8 else "ok",
+        poor = bool(r2 and min(r2) < 0.8) or tf.point.f_s_at_edge
+        row = replace(base, status="atypical" if poor else "ok",
                       quantities=quantities, intervals=bands,
                       r2_trans=_num(tf.point.r2_trans), r2_rot=_num(tf.point.r2_rot),
                       data_trans=fitted.get("data_trans"), data_rot=fitted.get("data_rot"),

@@ -21,7 +21,8 @@ test.yaml), a record or bag, or a manifest (YAML):
 Paths in a manifest are relative to it.
 
 Writes, atomically, into OUT:
-  summary.csv        one row per test: status (ok / atypical: R² < 0.8 / error) and the
+  summary.csv        one row per test: status (ok / atypical: R² < 0.8 or f_s at an end of
+                     its search range / error) and the
                      error; every fitted quantity (SI, q_<name>); R² with the data each used;
                      the estimator's relative errors of df and θf at half the measured rest
                      time and at the end; the trip-speed estimate and 90 % interval beside the

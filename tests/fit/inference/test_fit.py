@@ -132,6 +132,25 @@ def test_records_made_with_other_parameters_are_fitted(seed: int) -> None:
                                                                abs=0.05)
 
 
+def test_an_f_s_at_the_end_of_the_search_range_is_said() -> None:
+    # a test made with f_s = 4, beyond the range searched (0.05–3): the fit stops at 3, and
+    # says that its parameters are the range's edge; one made within it says nothing of it
+    rng = np.random.default_rng(100)
+    params = random_params(rng)
+    for f_true, edge in ((4.0, True), (float(np.asarray(params.f_s)), False)):
+        sol = solve(replace(params, f_s=f_true))
+        record = synthetic_record(sol, rng, rotation="rate", measured=None)
+        fit = fit_record(record, g_m_s2=params.g_m_s2)
+        said = [n for n in fit.notes if "end of the search range" in n]
+        assert bool(said) == edge == fit.point.f_s_at_edge, f_true
+        if edge:
+            assert float(np.asarray(fit.point.params.f_s)) == pytest.approx(3.0, abs=1e-3)
+            assert said == ["f_s = 3 is the upper end of the search range (0.05–3): the data "
+                            "would take it further, so these parameters are the range's edge, "
+                            "not the data's optimum (the model does not describe this test "
+                            "well)"]
+
+
 def test_one_kind_of_data_only() -> None:
     rng = np.random.default_rng(7)
     sol = solve(random_params(rng))
