@@ -79,8 +79,7 @@ def programme_index(rows: Sequence[Row], title: str = "Rollover test programme")
     parts = [f"<h1>{esc(title)}</h1>",
              f"<p>{len(rows)} tests: {counts['ok']} ok, {counts['atypical']} atypical "
              f"(R² below 0.8, or f_s at an end of its range), {counts['error']} failed. "
-             "Version "
-             f"{esc(rows[0].rollover_version if rows else '')}. The same rows, in SI with "
+             f"Version {esc(rows[0].rollover_version if rows else '')}. The same rows, in SI with "
              f"every quantity: <a href=\"summary.csv\">summary.csv</a>, "
              f"<a href=\"summary.parquet\">summary.parquet</a>.</p>"]
     if synthetic:

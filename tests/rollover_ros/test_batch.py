@@ -138,6 +138,37 @@ def test_every_test_has_its_report_and_the_index_links_them(batch: Batch) -> Non
         assert (batch.out / "S1" / name).stat().st_size > 1000, name
 
 
+def test_a_fit_at_the_end_of_the_f_s_range_is_atypical(tmp_path: Path) -> None:
+    # a test made with f_s = 4 fits well (R² near 1) at the search range's end, 3: its
+    # parameters are the edge's, and the row and the report say the model describes it
+    # poorly; the same test made within the range is ok
+    from dataclasses import replace
+
+    import numpy as np
+
+    from fit.model import solve
+    from ingest.mcap_record import write_record
+    from ingest.synth.quick import random_params, synthetic_record
+    from rollover_ros.batch.discover import TestSpec
+    from rollover_ros.batch.task import process
+
+    rng = np.random.default_rng(100)
+    params = random_params(rng)
+    status = {}
+    for name, f_s in (("EDGE", 4.0), ("INSIDE", float(np.asarray(params.f_s)))):
+        record = synthetic_record(solve(replace(params, f_s=f_s)), rng, measured=None,
+                                  test_id=name)
+        write_record(record, tmp_path / f"{name}.mcap")
+        row = process(TestSpec(name, (str(tmp_path / f"{name}.mcap"),)), str(tmp_path / "out"),
+                      estimate=False)
+        assert row.r2_trans is not None and row.r2_trans > 0.9, name
+        status[name] = row.status
+    assert status == {"EDGE": "atypical", "INSIDE": "ok"}
+    report = (tmp_path / "out" / "EDGE" / REPORT_FILE).read_text(encoding="utf-8")
+    assert "f_s = 3 is the upper end of the search range" in report
+    assert "Status atypical: an R² below 0.8, or f_s at an end" in report
+
+
 def test_fitted_quantities_name_their_table3_columns() -> None:
     from fit.model.paper import columns
 
