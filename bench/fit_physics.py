@@ -14,13 +14,11 @@ rate|video|digitised] [--n N] [--jobs J]``.
 
 from __future__ import annotations
 
-import argparse
 import statistics
 from collections import Counter
-from concurrent.futures import ProcessPoolExecutor
 
 import numpy as np
-from physics_split import add_arguments, seeds_of
+from physics_split import run_split
 
 from fit.errors import RolloverError
 from ingest.fit_setup import fit_record
@@ -50,12 +48,7 @@ def _num(x: float | None) -> str:
 
 def main() -> None:
     """Print a row per test and the split's summary."""
-    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    add_arguments(ap)
-    args = ap.parse_args()
-    seeds = seeds_of(ap, args)
-    with ProcessPoolExecutor(args.jobs) as pool:
-        rows = list(pool.map(outcome, [(s, args.kind) for s in seeds]))
+    args, _, rows = run_split(__doc__.split("\n\n")[0], outcome)
     print("| test | outcome | f_s | R² translation | R² rotation |\n|---|---|---|---|---|")
     for seed, what, message, f_s, r2t, r2r in rows:
         said = message if message else what

@@ -1,14 +1,19 @@
 """The choice of physics tests on the command line, shared by the evaluations that read one
 split of one input kind at a time (`bench/rest_time.py`, `bench/event_rest.py`,
-`bench/misses.py`): ``--split``, ``--kind``, ``--n`` and, where they run tests in parallel,
-``--jobs``; and the check of ``--n`` for those that read every split
-(`bench/history_regression.py`)."""
+`bench/misses.py`, `bench/fit_physics.py`): ``--split``, ``--kind``, ``--n`` and, where they
+run tests in parallel, ``--jobs`` (`run_split` runs one function on each test); and the
+check of ``--n`` for those that read every split (`bench/history_regression.py`)."""
 
 from __future__ import annotations
 
 import argparse
+from collections.abc import Callable
+from concurrent.futures import ProcessPoolExecutor
+from typing import TypeVar
 
 from ingest.synth.physics_tests import KINDS, SPLITS
+
+T = TypeVar("T")
 
 
 def add_arguments(ap: argparse.ArgumentParser, kind: str | None = "rate",
@@ -36,3 +41,16 @@ def seeds_of(ap: argparse.ArgumentParser, args: argparse.Namespace) -> list[int]
     """The seeds ``args`` choose (`check_n` first)."""
     check_n(ap, args.n)
     return list(SPLITS[args.split])[: args.n]
+
+
+def run_split(description: str, each: Callable[[tuple[int, str]], T]
+              ) -> tuple[argparse.Namespace, list[int], list[T]]:
+    """Parse the split's arguments (`add_arguments`) and run ``each`` on (seed, kind) of
+    every test they choose, in ``--jobs`` processes; returns the arguments, the seeds and
+    the results in seed order."""
+    ap = argparse.ArgumentParser(description=description)
+    add_arguments(ap)
+    args = ap.parse_args()
+    seeds = seeds_of(ap, args)
+    with ProcessPoolExecutor(args.jobs) as pool:
+        return args, seeds, list(pool.map(each, [(s, args.kind) for s in seeds]))

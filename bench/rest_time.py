@@ -13,11 +13,8 @@ rate|video|digitised] [--n N]``.
 
 from __future__ import annotations
 
-import argparse
-from concurrent.futures import ProcessPoolExecutor
-
 import numpy as np
-from physics_split import add_arguments, seeds_of
+from physics_split import run_split
 
 from fit.model import Phase
 from ingest.replay import run_record
@@ -42,12 +39,7 @@ def rest_time_error(seed_kind: tuple[int, str]) -> tuple[float, float] | None:
 
 def main() -> None:
     """Print the split's summary."""
-    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    add_arguments(ap)
-    args = ap.parse_args()
-    seeds = seeds_of(ap, args)
-    with ProcessPoolExecutor(args.jobs) as pool:
-        found = list(pool.map(rest_time_error, [(s, args.kind) for s in seeds]))
+    args, seeds, found = run_split(__doc__.split("\n\n")[0], rest_time_error)
     pairs = np.array([f for f in found if f is not None]).reshape(-1, 2)
     print(f"{args.kind}, {args.split} split ({len(seeds)} tests): rest declared in "
           f"{len(pairs)}", end="")
