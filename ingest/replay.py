@@ -33,8 +33,7 @@ def record_config(record: TestRecord, *, use_given_events: bool = True,
         raise OnlineError(f"{record.test_id}: the record has no vehicle (r, k); give it in "
                           "test.yaml (see the README's video-analysis schema)")
     if record.roll_rate is None and record.roll_angle is None:
-        has = [name.replace("_", " ") for name in ("distance", "speed", "gps_speed")
-               if getattr(record, name) is not None]
+        has = [name.replace("_", " ") for name in record.channels()]
         raise OnlineError(f"{record.test_id}: no roll rate or roll angle to estimate from (the "
                           f"record has {', '.join(has) or 'no channel'}; add the roll-rate "
                           "log, a CAN log with --dbc, or roll angles)")

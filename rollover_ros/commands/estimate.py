@@ -165,17 +165,23 @@ def _progress(record: Any, shown: bool) -> Iterator[Any]:
         yield observe
 
 
+def _skipped(counters: Any) -> dict[str, int]:
+    """The estimator's skipped samples by reason (words), those with any (a resync is not a
+    skip)."""
+    return {name.replace("_", " "): n for name, n in vars(counters).items()
+            if n and name != "resync"}
+
+
 def _why_none(record: Any, estimator: Any) -> str:
     """Why a run made no estimate: what the estimator's screen took and skipped, or, where
-    nothing reached it, the record's usable samples by channel."""
-    skipped = {k: v for k, v in vars(estimator.counters).items() if v and k != "resync"}
+    nothing reached it, the record's usable samples by channel (those it is fed: not the CG
+    speed)."""
+    skipped = _skipped(estimator.counters)
     if estimator.samples or skipped:
         return (f"it took {estimator.samples} samples and skipped "
-                + (", ".join(f"{k.replace('_', ' ')} {v}" for k, v in skipped.items())
-                   or "none"))
+                + (", ".join(f"{why} {n}" for why, n in skipped.items()) or "none"))
     have = [f"{name.replace('_', ' ')} {int(ch.usable.sum())} of {ch.t_s.size}"
-            for name in ("roll_rate", "roll_angle", "distance", "gps_speed")
-            if (ch := getattr(record, name)) is not None]
+            for name, ch in record.channels().items() if name != "speed"]
     return (f"no usable sample ({'; '.join(have) or 'no channel'} usable; 'rollover "
             "inspect' says why the others are flagged)")
 
@@ -202,12 +208,11 @@ def _print_summary(record: Any, estimates: Any, estimator: Any, elapsed: float) 
                   + (f"  still since {est.tf_s - ref:+.2f} ± {est.tf_sd_s:.2f} s"
                      if est.phase == Phase.REST else ""))
             last_phase = est.phase
-    skipped = estimator.counters
-    if skipped.total():
+    if estimator.counters.total():
         print("  skipped samples: " + ", ".join(
-            f"{name.replace('_', ' ')} {n}" + (" (taken as bounds: the roll rate beyond the "
-                                               "range)" if name == "clipped" else "")
-            for name, n in vars(skipped).items() if n and name != "resync"))
+            f"{why} {n}" + (" (taken as bounds: the roll rate beyond the range)"
+                            if why == "clipped" else "")
+            for why, n in _skipped(estimator.counters).items()))
     final = estimates[-1]
     if record.rest_distance_m is not None and record.total_roll_rad is not None:
         print(f"  measured: df {m_to_ft(record.rest_distance_m):.1f} ft, θf "
