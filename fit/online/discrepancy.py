@@ -101,8 +101,8 @@ def _truncated(bounds: FloatArray, mu: FloatArray, s: float
     mean tens of SDs outside the interval has them too (the shift then tends to the
     nearer end's distance, the factor to 0). An end may be infinite (a one-sided bound).
     Short of an upper end only (the next quarter-roll step, at every update with quarter-roll
-    angles), the lower end's terms, which are 0, are left out: the same numbers as
-    `_truncated_in`, to the bit."""
+    angles) or beyond a lower end only (a clipped roll rate), the infinite end's terms,
+    which are 0, are left out: the same numbers as `_truncated_in`, to the bit."""
     if math.isinf(lower := float(bounds[0, 0])) and lower < 0:
         b = (bounds[1] - mu) / s
         log_inside = log_ndtr(b)
@@ -110,6 +110,15 @@ def _truncated(bounds: FloatArray, mu: FloatArray, s: float
         shift = 0.0 - rb
         b_rb = np.where(np.isfinite(b), b, 0.0) * rb
         return log_inside, shift, np.clip(1.0 - b_rb - shift * shift, 0.0, 1.0)
+    if math.isinf(upper := float(bounds[1, 0])) and upper > 0:
+        # the mass above the end: its upper tail where the end is above the mean, else 1
+        # less the lower tail below it (as `_truncated_in` takes them)
+        a = (lower - mu) / s
+        upper_tail = a > 0
+        tail = log_ndtr(np.where(upper_tail, -a, a))
+        log_inside = np.where(upper_tail, tail, np.log1p(-np.exp(tail)))
+        ra = np.exp(-0.5 * a * a - LOG_SQRT_2PI - log_inside)
+        return log_inside, ra, np.clip(1.0 + a * ra - ra * ra, 0.0, 1.0)
     return _truncated_in(bounds, mu, s)
 
 
@@ -143,8 +152,8 @@ def _truncated_step(P: FloatArray, means: FloatArray, model_value: FloatArray,
     s = math.sqrt(S)
     log_inside, shift, factor = _truncated(bounds, model_value + means @ H, s)
     K = P @ H / S
-    return (means + np.outer(s * shift, K), P - np.outer(K, K) * S * (1.0 - float(factor.mean())),
-            np.asarray(log_inside))
+    return (means + (s * shift)[:, None] * K,
+            P - (K[:, None] * K) * S * (1.0 - float(factor.mean())), np.asarray(log_inside))
 
 
 class Discrepancy:

@@ -98,6 +98,7 @@ class Particles:
         self._r, self._k, self._g = r_m, k_m, g_m_s2
         self._w: FloatArray | None = None
         self._log_total = 0.0
+        self._ess: tuple[FloatArray, float] | None = None  # the weights, their ESS
         self.log_evidence = 0.0
         self._natural: FloatArray | None = None
         self.x = x
@@ -199,9 +200,11 @@ class Particles:
         self._log_total = log_scale + math.log(total)
 
     def ess(self) -> float:
-        """Effective sample size."""
+        """Effective sample size (computed once per change of the weights)."""
         w = self.weights
-        return float(1.0 / np.sum(w * w))
+        if self._ess is None or self._ess[0] is not w:
+            self._ess = (w, float(1.0 / (w * w).sum()))
+        return self._ess[1]
 
     def reweight(self, loglik: FloatArray, power: float = 1.0, ess_floor: float = 0.0
                  ) -> None:
@@ -214,21 +217,21 @@ class Particles:
         particle, or that no particle explains, leaves the weights alone (the sample was
         screened; this is a last line of defence)."""
         new = self.logw + (loglik if power == 1.0 else power * loglik)
-        top = float(np.max(new))
+        top = float(new.max())
         if np.isfinite(top):
             kept = np.exp(new - top)
-            if ess_floor > 0.0 and np.all(np.isfinite(loglik)):
+            if ess_floor > 0.0 and np.isfinite(loglik).all():
                 target = ess_floor * self.ess()
                 if _ess(kept) < target:
                     power = self._capped_power(loglik, power, target)
                     new = self.logw + power * loglik
-                    top = float(np.max(new))
+                    top = float(new.max())
                     kept = np.exp(new - top)
             before = self._log_total if self._w is not None else float(logsumexp(self.logw))
             if power != 1.0:  # the log of the likelihood's weighted mean, untempered
                 both = self.logw + loglik
-                peak = float(np.max(both))  # its term is 1: the sum is never 0
-                gained = peak + math.log(float(np.sum(np.exp(both - peak)))) - before
+                peak = float(both.max())  # its term is 1: the sum is never 0
+                gained = peak + math.log(float(np.exp(both - peak).sum())) - before
             self.logw = new - top
             self._set_weights(kept, 0.0)
             self.log_evidence += top + self._log_total - before if power == 1.0 else gained

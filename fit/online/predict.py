@@ -47,9 +47,19 @@ from scipy.special import ndtr
 from fit.model import Phase
 from fit.online.angles import QUARTER_RAD
 from fit.online.config import Tuning
-from fit.online.discrepancy import ANGLE, DIST, FAST, OFFSET, RADIUS, SLOPE, SLOW, Discrepancy
+from fit.online.discrepancy import (
+    ANGLE,
+    DIST,
+    FAST,
+    OFFSET,
+    RADIUS,
+    SLOPE,
+    SLOW,
+    BoolArray,
+    Discrepancy,
+)
 from fit.online.particles import FS, H1, H2, Particles
-from fit.online.trajectory import AIRBORNE, REST, ROLLING, SLIDING, State, Trajectories
+from fit.online.trajectory import AIRBORNE, REST, ROLLING, State, Trajectories
 
 FloatArray = npt.NDArray[np.float64]
 Part = FloatArray | float
@@ -90,25 +100,26 @@ class Prediction:
 
 
 def _to_rolling(tr: Trajectories, st: State, d: FloatArray, omega_slow: FloatArray,
-                t_rel: float, r_m: float) -> tuple[FloatArray, Part, Part, Part, Part, Part, Part]:
-    """The particles not rolling yet (every other rolls on from its roll rate now): airborne
-    to first contact at the model's rates, then sliding until v = ω·r (closing at α1·r +
-    f_s·g > 0 for a valid set), at α1 plus the filtered offset while sliding now; where that
-    stops the roll first, the vehicle slides on at a1 until it stops too. Returns
+                t_rel: float, r_m: float, sliding: BoolArray
+                ) -> tuple[FloatArray, Part, Part, Part, Part, Part, Part]:
+    """The particles not rolling yet (``sliding``: airborne or sliding; every other rolls
+    on from its roll rate now): airborne to first contact at the model's rates, then
+    sliding until v = ω·r (closing at α1·r + f_s·g > 0 for a valid set), at α1 plus the
+    filtered offset while sliding now; where that stops the roll first, the vehicle slides
+    on at a1 until it stops too. Returns
     the roll rate at the start of the rolling still to come (rad/s; the slow roll rate now
     where rolling), and the time (s), roll (rad) and distance (m) to first contact, then
     sliding (0 where none is left: scalars where no particle has any)."""
-    air = st.phase == AIRBORNE
-    slide = st.phase == SLIDING
-    pre = np.flatnonzero(air | slide)
-    if not pre.size:
+    if not sliding.any():
         return omega_slow, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
+    pre = np.flatnonzero(sliding)
+    air = st.phase[pre] == AIRBORNE
     dt_air, th_air, d_air = (np.zeros_like(omega_slow) for _ in range(3))
     t_sl, th_sl, d_sl = (np.zeros_like(omega_slow) for _ in range(3))
     w2 = omega_slow.copy()
     w_pre, v_pre, a1 = omega_slow[pre], st.v_m_s[pre], tr.a1[pre]
-    dt = np.where(air[pre], tr.t1[pre] - t_rel, 0.0)
-    alpha1 = np.where(slide[pre], tr.alpha1[pre] + d[pre, SLOPE], tr.alpha1[pre])
+    dt = np.where(air, tr.t1[pre] - t_rel, 0.0)
+    alpha1 = np.where(air, tr.alpha1[pre], tr.alpha1[pre] + d[pre, SLOPE])
     closing = np.maximum(alpha1 * r_m - a1, 1e-6)
     t = np.maximum(v_pre - w_pre * r_m, 0.0) / closing
     t_stop = np.where(alpha1 < 0, w_pre / np.maximum(-alpha1, 1e-9), np.inf)
@@ -154,11 +165,13 @@ def expected_face(end_rad: FloatArray, sd_rad: FloatArray) -> FloatArray:
 def _weighted_medians(rows: FloatArray, weights: FloatArray) -> list[float]:
     """Of each row of values, the smallest value at which the weights of the values at or
     below it reach half of all."""
-    order = np.argsort(rows, axis=1)
-    cum = np.cumsum(weights[order], axis=1)
-    last = rows.shape[1] - 1
-    return [float(row[o[min(int(np.searchsorted(c, 0.5 * c[-1])), last)]])
-            for row, o, c in zip(rows, order, cum, strict=True)]
+    order = rows.argsort(axis=1)
+    cum = weights[order].cumsum(axis=1)
+    # in each row, the number of partial sums short of half (each row's sums are sorted)
+    at = np.minimum((cum < 0.5 * cum[:, -1:]).sum(axis=1), rows.shape[1] - 1)
+    which = np.arange(rows.shape[0])
+    values: list[float] = rows[which, order[which, at]].tolist()
+    return values
 
 
 def predict(p: Particles, disc_filter: Discrepancy, st: State, t_rel: float, r_m: float,
@@ -181,7 +194,7 @@ def predict(p: Particles, disc_filter: Discrepancy, st: State, t_rel: float, r_m
     dist_now = p.distance(st, r_m)
     sliding = st.phase < ROLLING  # airborne or sliding
     w2, dt_air, th_air, d_air, t_sl, th_sl, d_sl = _to_rolling(tr, st, d, omega_slow, t_rel,
-                                                              r_m)
+                                                              r_m, sliding)
     # rolling until ω = 0: at the model's deceleration (now where rolling, else its shape's at
     # the start of rolling), less the filtered offset of the roll acceleration where rolling
     # now (bounded); what that offset's uncertainty does to the remaining roll, from the
@@ -230,8 +243,9 @@ def predict(p: Particles, disc_filter: Discrepancy, st: State, t_rel: float, r_m
     nat = p.natural
     # the weighted means in one product: θf, df, the remaining time (whose spreads count),
     # the discrepancy's variances of θf and df, then the state now and the parameters
-    rows = np.stack((thetaf, df, remaining_s, var_thetaf, var_df, theta_now, omega_now,
-                     dist_now, st.v_m_s, nat[:, FS], nat[:, H1], nat[:, H2], tr.t1))
+    rows = np.concatenate((thetaf, df, remaining_s, var_thetaf, var_df, theta_now, omega_now,
+                           dist_now, st.v_m_s, nat[:, FS], nat[:, H1], nat[:, H2], tr.t1)
+                          ).reshape(13, -1)
     mean = rows @ w
     spread = ((rows[:3] - mean[:3, None]) ** 2) @ w
     omega_var = (float(((omega_now - mean[6]) ** 2) @ w) + cov[FAST, FAST]

@@ -16,7 +16,7 @@ paper (d − d2 = r·(θ − θ2), v = ω·r).
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 import numpy.typing as npt
@@ -76,6 +76,13 @@ class Trajectories:
     """−q·ω2/T: the roll acceleration at the peak, rad/s²."""
     roll_share: FloatArray
     """q/(q + 1): the roll to rest over ω²/D from a roll rate ω at deceleration D."""
+    rolling_s: tuple[float, float] = field(init=False, repr=False, compare=False)
+    """From the last particle's end of sliding to the first one's rest (s): every particle
+    rolls then (no span where a time is NaN)."""
+
+    def __post_init__(self) -> None:
+        start = float(np.maximum(self.t1, self.t2).max(initial=-math.inf))  # NaN: no span
+        object.__setattr__(self, "rolling_s", (start, float(self.tf.min(initial=math.inf))))
 
     @classmethod
     def of(cls, sol: Solution, q: FloatArray | None = None) -> Trajectories:
@@ -95,12 +102,12 @@ class Trajectories:
 
     def at(self, t_s: float) -> State:
         """Each particle's state at ``t_s`` from roll initiation (≥ 0)."""
+        if self.rolling_s[0] <= t_s < self.rolling_s[1]:  # no other phase's values
+            return State(*self._rolling(t_s), np.full(self.t1.shape, ROLLING, dtype=np.int8))
         air = t_s < self.t1
         slide = ~air & (t_s < self.t2)
         rest = t_s >= self.tf
         before = air | slide
-        if not (before.any() or rest.any()):  # every particle rolls: no other phase's values
-            return State(*self._rolling(t_s), np.full(self.t1.shape, ROLLING, dtype=np.int8))
         if rest.all():
             zero = np.zeros_like(self.t1)
             return State(self.thf.copy(), zero, self.df.copy(), zero.copy(), zero.copy(),

@@ -117,14 +117,17 @@ def test_a_one_sided_truncation_has_the_upper_tails_moments() -> None:
     assert f.P[ANGLE, ANGLE] == pytest.approx(P_before[ANGLE, ANGLE] * factor.mean(), rel=1e-6)
 
 
-def test_short_of_an_upper_end_only_is_the_general_truncation_to_the_bit() -> None:
-    # the quarter-roll censoring's interval (−inf, next step]: the shorter path gives the
-    # general one's numbers exactly, from 60 SDs inside to 60 SDs past the end
+@pytest.mark.parametrize("below", [True, False], ids=["short of an upper end",
+                                                     "beyond a lower end"])
+def test_a_one_sided_interval_is_the_general_truncation_to_the_bit(below: bool) -> None:
+    # the quarter-roll censoring's interval (−inf, next step] and a clipped roll rate's
+    # [limit, inf): the shorter paths give the general one's numbers exactly, from 60 SDs
+    # inside to 60 SDs past the end
     mu = np.concatenate([np.linspace(-60.0, 60.0, 2001), [0.0, -0.0, 1e-300, 37.5]])
-    for upper, s in ((0.0, 1.0), (10.0, 0.37), (-3.2, 2e-3)):
-        bounds = np.array([[-math.inf], [upper]])
-        fast = _truncated(bounds, upper + s * mu, s)
-        general = _truncated_in(bounds, upper + s * mu, s)
+    for end, s in ((0.0, 1.0), (10.0, 0.37), (-3.2, 2e-3)):
+        bounds = np.array([[-math.inf], [end]] if below else [[end], [math.inf]])
+        fast = _truncated(bounds, end + s * mu, s)
+        general = _truncated_in(bounds, end + s * mu, s)
         for x, y in zip(fast, general, strict=True):
             assert x.shape == y.shape and np.array_equal(x, y)
             assert np.array_equal(np.signbit(x), np.signbit(y))

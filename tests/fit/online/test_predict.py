@@ -121,7 +121,8 @@ def test_a_vehicle_whose_roll_stops_while_sliding_slides_on_to_rest() -> None:
     # a roll acceleration offset that stops every roll within a few hundredths of a second
     d = np.zeros((tr.a1.size, DIM))
     d[:, SLOPE] = -200.0
-    w2, _, _, _, t_sl, _, d_sl = _to_rolling(tr, st, d, st.omega_rad_s, 0.4, R_M)
+    w2, _, _, _, t_sl, _, d_sl = _to_rolling(tr, st, d, st.omega_rad_s, 0.4, R_M,
+                                             st.phase < ROLLING)
     v, a1 = st.v_m_s[sliding], tr.a1[sliding]
     assert (a1 < 0).all()
     # from v to rest at a1, whenever the roll stopped on the way
