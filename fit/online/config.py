@@ -268,8 +268,9 @@ class OnlineConfig:
         tuning: the tuned numbers.
 
     Raises:
-        OnlineError: r_m, k_m, update_s or a stated error not a positive number, fewer
-            than 100 particles, or a likelihood power outside (0, 1].
+        OnlineError: r_m, k_m, update_s, a stated error, the band scale or the longest
+            gap not a positive number, a settling SD negative, fewer than 100 particles, or
+            a likelihood power, rest-on-face probability or ESS floor out of range.
     """
 
     r_m: float
@@ -298,9 +299,11 @@ class OnlineConfig:
         if not 0.0 < self.tuning.likelihood_power <= 1.0:
             raise OnlineError(f"online estimator: likelihood_power must be in (0, 1], got "
                               f"{self.tuning.likelihood_power}")
-        if not (np.isfinite(self.tuning.band_scale) and self.tuning.band_scale > 0):
-            raise OnlineError(f"online estimator: band_scale must be a positive number, got "
-                              f"{self.tuning.band_scale}")
+        for name in ("band_scale", "max_gap_s"):
+            value = getattr(self.tuning, name)
+            if not (np.isfinite(value) and value > 0):
+                raise OnlineError(f"online estimator: {name} must be a positive number, got "
+                                  f"{value}")
         for name in ("settle_sd_rad", "settle_sd_m"):
             value = getattr(self.tuning, name)
             if not (np.isfinite(value) and value >= 0):

@@ -284,6 +284,8 @@ class OnlineEstimator:
         if self._f is None or self.trip_s is None:
             return []
         step = self.cfg.update_s
+        if t_s - self.trip_s < (self._update + 0.5) * step:  # half an update short of the
+            return []  # next: none due (what follows finds none, for any rounding slack)
         slack = 1e-9 + time_slack_s(t_s) / step  # in updates
         late = (int((t_s - self.trip_s) / step + slack) if through
                 else math.ceil((t_s - self.trip_s) / step - slack) - 1)

@@ -107,13 +107,13 @@ class Trajectories:
         air = t_s < self.t1
         slide = ~air & (t_s < self.t2)
         rest = t_s >= self.tf
-        before = air | slide
         if rest.all():
             zero = np.zeros_like(self.t1)
             return State(self.thf.copy(), zero, self.df.copy(), zero.copy(), zero.copy(),
                          np.full(self.t1.shape, REST, dtype=np.int8))
-        theta, omega, d, v, alpha = (np.empty_like(self.t1) for _ in range(5))
-        pre = np.flatnonzero(before)
+        # every particle's rolling state (fresh arrays), the others' then put in their place
+        theta, omega, d, v, alpha = self._rolling(t_s)
+        pre = np.flatnonzero(air | slide)
         if pre.size:  # airborne, then sliding: constant accelerations
             up = air[pre]
             s = np.where(up, t_s, t_s - self.t1[pre])
@@ -126,9 +126,6 @@ class Trajectories:
             v[pre] = v0 + acc * s
             d[pre] = np.where(up, 0.0, self.d1[pre]) + v0 * s + acc * half
             alpha[pre] = acc_roll
-        roll = np.flatnonzero(~(before | rest))
-        if roll.size:
-            theta[roll], omega[roll], d[roll], v[roll], alpha[roll] = self._rolling(t_s, roll)
         omega[rest] = alpha[rest] = v[rest] = 0.0
         theta[rest] = self.thf[rest]
         d[rest] = self.df[rest]
@@ -138,20 +135,17 @@ class Trajectories:
         phase[rest] = REST
         return State(theta, omega, d, v, alpha, phase)
 
-    def _rolling(self, t_s: float, which: npt.NDArray[np.intp] | None = None
-                 ) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray, FloatArray]:
-        """The rolling phase's θ, ω, d, v and α at ``t_s`` of the particles ``which`` (None:
-        all): ω2·u^q, u = 1 − τ/T (module docstring)."""
-        def pick(a: FloatArray) -> FloatArray:
-            return a if which is None else a[which]
-
-        q, w2, span, per_rad = pick(self.q), pick(self.w2), pick(self.span), pick(self.per_rad)
-        u = np.minimum(np.maximum(1.0 - (t_s - pick(self.t2)) / span, 1e-9), 1.0)
+    def _rolling(self, t_s: float) -> tuple[FloatArray, FloatArray, FloatArray, FloatArray,
+                                            FloatArray]:
+        """The rolling phase's θ, ω, d, v and α at ``t_s`` of every particle (u held in
+        [1e−9, 1]: finite before and after its rolling): ω2·u^q, u = 1 − τ/T (module
+        docstring)."""
+        q, w2, span, per_rad = self.q, self.w2, self.span, self.per_rad
+        u = np.minimum(np.maximum(1.0 - (t_s - self.t2) / span, 1e-9), 1.0)
         log_u = np.log(u)
         uq = np.exp(q * log_u)
-        gone = pick(self.roll) * (1.0 - uq * u)
+        gone = self.roll * (1.0 - uq * u)
         omega = w2 * uq
         # the deceleration, held finite in the last 1 % of the rolling time (q < 1)
-        alpha = pick(self.decel_peak) * np.exp((q - 1) * np.maximum(log_u, LOG_1_PERCENT))
-        return (pick(self.th2) + gone, omega, pick(self.d2) + per_rad * gone, per_rad * omega,
-                alpha)
+        alpha = self.decel_peak * np.exp((q - 1) * np.maximum(log_u, LOG_1_PERCENT))
+        return self.th2 + gone, omega, self.d2 + per_rad * gone, per_rad * omega, alpha

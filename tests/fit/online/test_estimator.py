@@ -184,7 +184,8 @@ def test_before_roll_initiation_there_is_no_prediction() -> None:
                                  {"tuning": Tuning(likelihood_power=1.5)},
                                  {"tuning": Tuning(settle_sd_rad=-0.1)},
                                  {"tuning": Tuning(settle_sd_m=float("inf"))},
-                                 {"tuning": Tuning(band_scale=0.0)}])
+                                 {"tuning": Tuning(band_scale=0.0)},
+                                 {"tuning": Tuning(max_gap_s=0.0)}])
 def test_a_config_out_of_range_is_refused(bad: dict[str, object]) -> None:
     with pytest.raises(OnlineError, match="online estimator: "):
         OnlineConfig(**{"r_m": 1.0, "k_m": 0.7, **bad})  # type: ignore[arg-type]
