@@ -84,6 +84,10 @@ class Admission:
     they came."""
 
 
+ADMITTED = Admission()
+"""A value let in as it came (no run before it)."""
+
+
 class Screen:
     """The gates of one estimator (see the module docstring).
 
@@ -198,8 +202,9 @@ class Screen:
         None where refused (counted as an outlier)."""
         s = self._streams[stream]
         if abs(value - centre) <= allowance:
-            s.rejected.clear()
-            return Admission()
+            if s.rejected:
+                s.rejected.clear()
+            return ADMITTED
         s.rejected.append((t_s, value, value - centre))
         while len(s.rejected) > self._resync:
             s.rejected.popleft()
