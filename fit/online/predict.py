@@ -106,10 +106,10 @@ def _to_rolling(tr: Trajectories, st: State, d: FloatArray, omega_slow: FloatArr
     on from its roll rate now): airborne to first contact at the model's rates, then
     sliding until v = ω·r (closing at α1·r + f_s·g > 0 for a valid set), at α1 plus the
     filtered offset while sliding now; where that stops the roll first, the vehicle slides
-    on at a1 until it stops too. Returns
-    the roll rate at the start of the rolling still to come (rad/s; the slow roll rate now
-    where rolling), and the time (s), roll (rad) and distance (m) to first contact, then
-    sliding (0 where none is left: scalars where no particle has any)."""
+    on at a1 until it stops too. Returns the roll rate at the start of the rolling still to
+    come (rad/s; the slow roll rate now where rolling), and the time (s), roll (rad) and
+    distance (m) to first contact, then sliding (0 where none is left: scalars where no
+    particle has any)."""
     if not sliding.any():
         return omega_slow, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
     pre = np.flatnonzero(sliding)
