@@ -59,10 +59,19 @@ class Counters:
     restart: int = 0
     """Times a stream's stamps went back and stayed back: the source started over."""
 
+    def skipped(self) -> dict[str, int]:
+        """The skipped samples by reason (field name): every count but `resync` and
+        `restart`, which count events, not samples."""
+        return {name: getattr(self, name) for name in SKIP_REASONS}
+
     def total(self) -> int:
         """Every skipped sample."""
-        return (self.nonfinite + self.impossible + self.out_of_order + self.duplicate
-                + self.time_jump + self.outlier + self.clipped + self.stuck + self.gps_no_fix)
+        return sum(self.skipped().values())
+
+
+SKIP_REASONS = ("nonfinite", "impossible", "out_of_order", "duplicate", "time_jump",
+                "outlier", "clipped", "stuck", "gps_no_fix")
+"""The `Counters` fields that count skipped samples, in their order."""
 
 
 @dataclass

@@ -166,10 +166,9 @@ def _progress(record: Any, shown: bool) -> Iterator[Any]:
 
 
 def _skipped(counters: Any) -> dict[str, int]:
-    """The estimator's skipped samples by reason (words), those with any (a resync is not a
-    skip)."""
-    return {name.replace("_", " "): n for name, n in vars(counters).items()
-            if n and name != "resync"}
+    """The estimator's skipped samples by reason (words), those with any (`Counters.skipped`:
+    a resync or a start over is not a skip)."""
+    return {name.replace("_", " "): n for name, n in counters.skipped().items() if n}
 
 
 def _why_none(record: Any, estimator: Any) -> str:
@@ -213,6 +212,9 @@ def _print_summary(record: Any, estimates: Any, estimator: Any, elapsed: float) 
             f"{why} {n}" + (" (taken as bounds: the roll rate beyond the range)"
                             if why == "clipped" else "")
             for why, n in _skipped(estimator.counters).items()))
+    if estimator.counters.restart:
+        print(f"  started over {estimator.counters.restart} time(s): the stamps went back "
+              "and stayed back")
     final = estimates[-1]
     if record.rest_distance_m is not None and record.total_roll_rad is not None:
         print(f"  measured: df {m_to_ft(record.rest_distance_m):.1f} ft, θf "
@@ -248,4 +250,4 @@ def _json(record: Any, estimates: Any, estimator: Any, elapsed: float, shape: st
                  "thetaf_rad": final.thetaf_rad, "thetaf_sd_rad": final.thetaf_sd_rad,
                  "tf_s": final.tf_s, "tf_sd_s": final.tf_sd_s},
         "measured": {"df_m": record.rest_distance_m, "thetaf_rad": record.total_roll_rad},
-        "skipped": {k: v for k, v in vars(estimator.counters).items() if k != "resync"}})
+        "skipped": estimator.counters.skipped(), "started_over": estimator.counters.restart})

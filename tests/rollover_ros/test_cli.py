@@ -287,3 +287,23 @@ def test_estimate_takes_the_rolling_shape_asked_for(capsys: pytest.CaptureFixtur
     with pytest.raises(SystemExit) as info:  # a shape it does not know: argparse's usage
         main(["estimate", s3, "-o", str(tmp_path / "x.mcap"), "--rolling-shape", "cylinder"])
     assert info.value.code == 2 and "invalid choice: 'cylinder'" in capsys.readouterr().err
+
+
+def test_estimate_tells_a_start_over_apart_from_the_skipped_samples(
+        capsys: pytest.CaptureFixture[str]) -> None:
+    # a start over and a resync count events, not samples: neither is among the skipped
+    # samples of the summary or of the JSON, and a start over has its own line
+    from ingest.mcap_record import read_record
+    from ingest.replay import run_record
+    from rollover_ros.commands.estimate import _json, _print_summary
+
+    record = read_record(Path(__file__).resolve().parents[2] / "bags" / "S1.mcap")
+    est = run_record(record)
+    est.counters.outlier, est.counters.resync, est.counters.restart = 3, 2, 1
+    _print_summary(record, est.estimates, est, 1.0)
+    lines = capsys.readouterr().out.splitlines()
+    assert "  skipped samples: outlier 3" in lines
+    assert "  started over 1 time(s): the stamps went back and stayed back" in lines
+    out = json.loads(_json(record, est.estimates, est, 1.0, "physics"))
+    assert out["skipped"]["outlier"] == 3 and sum(out["skipped"].values()) == 3
+    assert out["started_over"] == 1

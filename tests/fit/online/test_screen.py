@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import math
 
-from fit.online.screen import Screen
+from fit.online.screen import Counters, Screen
 
 
 def _screen(clip: float | None = None) -> Screen:
@@ -137,3 +137,11 @@ def test_values_beyond_what_a_vehicle_can_do_are_impossible_and_never_taken() ->
     # not judged by the gate: however many come, no run of them is ever taken
     assert not any(scr.possible(1e30, 200.0) for _ in range(30))
     assert scr.counters.resync == 0 and scr.counters.outlier == 0
+
+
+def test_the_skipped_samples_leave_out_resyncs_and_start_overs() -> None:
+    c = Counters(outlier=2, clipped=3, resync=5, restart=7)
+    assert c.skipped() == {"nonfinite": 0, "impossible": 0, "out_of_order": 0, "duplicate": 0,
+                           "time_jump": 0, "outlier": 2, "clipped": 3, "stuck": 0,
+                           "gps_no_fix": 0}
+    assert c.total() == 5
