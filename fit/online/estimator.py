@@ -34,7 +34,7 @@ from fit.online.discrepancy import DIM, Discrepancy
 from fit.online.estimate import Estimate
 from fit.online.filtering import Filter
 from fit.online.particles import V0, Particles
-from fit.online.phase import PhaseLabel, RestTime
+from fit.online.phase import PhaseLabel, RestTime, with_trend
 from fit.online.predict import predict
 from fit.online.rate_still import RateStillness
 from fit.online.screen import Counters, Screen
@@ -48,8 +48,7 @@ class OnlineEstimator:
 
     ``keep_estimates``: keep every estimate in `estimates` (a replay reads them afterwards).
     False for a live source that runs for hours (the node): each ``push_*`` returns the
-    estimates it completed and nothing here holds them, where kept they take about 0.4 kB
-    each, 100 a second from the first sample on (140 MB an hour waiting for a trip).
+    estimates it completed and nothing here holds them (kept, 0.4 kB each, 100 a second).
 
     Raises:
         OnlineError: at roll initiation, if no parameter set drawn from the priors is valid
@@ -379,9 +378,7 @@ class OnlineEstimator:
         # hold and the roll rate's trend keeps the vehicle still (fit.online.rate_still)
         probs = pr.phase_probability
         if rate_live and probs[Phase.REST] > 0:
-            moving = probs[Phase.REST] * (1.0 - self._rate_still.still_probability(t_s))
-            probs = (probs[0], probs[1], probs[2], probs[3] + moving,  # rolling (by Phase)
-                     probs[4] - moving)  # rest
+            probs = with_trend(probs, self._rate_still.still_probability(t_s))
         phase = self.label.update(t_s, probs, held=pr.phase_probability)
         self._rest.update(t_s, pr.omega_rad_s, pr.omega_sd_rad_s)
         # at rest, when the vehicle came to rest; before, the particles' prediction

@@ -70,6 +70,16 @@ class PhaseLabel:
             self.first_s.setdefault(Phase.AIRBORNE, t_s)
 
 
+def with_trend(probability: tuple[float, float, float, float, float], still: float
+               ) -> tuple[float, float, float, float, float]:
+    """The phase probabilities (indexed by `Phase`) with a roll rate's trend: of those at
+    rest, the share that the trend says move on (1 less its probability ``still``,
+    `fit.online.rate_still.RateStillness.still_probability`) are rolling."""
+    moving = probability[Phase.REST] * (1.0 - still)
+    return (probability[0], probability[1], probability[2], probability[3] + moving,
+            probability[4] - moving)
+
+
 class RestTime:
     """When the vehicle came to rest, as `ingest.events` marks it in a record: the last
     update at which the filtered roll rate was over the rest rate with probability 0.5, its

@@ -7,7 +7,7 @@ import math
 import pytest
 
 from fit.model import Phase
-from fit.online.phase import PhaseLabel, RestTime
+from fit.online.phase import PhaseLabel, RestTime, with_trend
 
 
 def test_the_label_changes_only_past_the_margin() -> None:
@@ -67,3 +67,13 @@ def test_the_rest_time_is_the_last_update_the_roll_rate_was_over_the_rest_rate()
     t_s, sd_s = rest.rest()
     assert t_s == pytest.approx(0.2)
     assert sd_s == pytest.approx(math.hypot(0.5 * (0.3 - 0.1), 0.1 / math.sqrt(12)))
+
+
+def test_the_trend_moves_its_share_of_rest_to_rolling() -> None:
+    # of P(rest) 0.8, the trend keeps 0.25 still: 0.6 moves on with the rolling, and the
+    # probabilities still sum to 1
+    out = with_trend((0.0, 0.0, 0.05, 0.15, 0.8), still=0.25)
+    assert out[:3] == (0.0, 0.0, 0.05)
+    assert out[Phase.ROLLING] == pytest.approx(0.75, abs=1e-12)
+    assert out[Phase.REST] == pytest.approx(0.2, abs=1e-12)
+    assert with_trend((0.0, 0.0, 0.0, 0.3, 0.7), still=1.0) == (0.0, 0.0, 0.0, 0.3, 0.7)
