@@ -207,6 +207,11 @@ def _print_summary(record: Any, estimates: Any, estimator: Any, elapsed: float) 
                   + (f"  still since {est.tf_s - ref:+.2f} ± {est.tf_sd_s:.2f} s"
                      if est.phase == Phase.REST else ""))
             last_phase = est.phase
+    final = estimates[-1]
+    if final.phase not in (Phase.REST, Phase.PRE_TRIP):
+        ref = final.trip_s if final.trip_s is not None else t0
+        print(f"  {Phase(final.phase).name.lower()} at the data's end ({final.t_s - ref:+.3f} "
+              "s): rest was not declared")
     if estimator.counters.total():
         print("  skipped samples: " + ", ".join(
             f"{why} {n}" + (" (taken as bounds: the roll rate beyond the range)"
@@ -215,7 +220,6 @@ def _print_summary(record: Any, estimates: Any, estimator: Any, elapsed: float) 
     if estimator.counters.restart:
         print(f"  started over {estimator.counters.restart} time(s): the stamps went back "
               "and stayed back")
-    final = estimates[-1]
     if record.rest_distance_m is not None and record.total_roll_rad is not None:
         print(f"  measured: df {m_to_ft(record.rest_distance_m):.1f} ft, θf "
               f"{rad_to_rolls(record.total_roll_rad):.2f} rolls; last prediction "

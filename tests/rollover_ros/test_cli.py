@@ -304,6 +304,24 @@ def test_estimate_tells_a_start_over_apart_from_the_skipped_samples(
     lines = capsys.readouterr().out.splitlines()
     assert "  skipped samples: outlier 3" in lines
     assert "  started over 1 time(s): the stamps went back and stayed back" in lines
+    assert not any("at the data's end" in line for line in lines)  # S1 ends at rest
     out = json.loads(_json(record, est.estimates, est, 1.0, "physics"))
     assert out["skipped"]["outlier"] == 3 and sum(out["skipped"].values()) == 3
     assert out["started_over"] == 1
+
+
+def test_estimate_says_when_the_data_end_before_rest(capsys: pytest.CaptureFixture[str]
+                                                     ) -> None:
+    from fit.model import Phase
+    from ingest.mcap_record import read_record
+    from ingest.replay import run_record
+    from rollover_ros.commands.estimate import _print_summary
+
+    record = read_record(Path(__file__).resolve().parents[2] / "bags" / "S1.mcap")
+    est = run_record(record)
+    rolling = [e for e in est.estimates if e.phase == Phase.ROLLING]
+    cut = est.estimates[:est.estimates.index(rolling[-1]) + 1]  # up to the last rolling one
+    _print_summary(record, cut, est, 1.0)
+    assert rolling[-1].trip_s is not None
+    assert (f"  rolling at the data's end ({rolling[-1].t_s - rolling[-1].trip_s:+.3f} s): "
+            "rest was not declared") in capsys.readouterr().out.splitlines()
