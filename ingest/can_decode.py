@@ -20,7 +20,7 @@ import numpy.typing as npt
 from ingest.can_frames import Frames
 from ingest.errors import DecodeError, IngestError
 from ingest.quality import QualityOptions, assess, describe
-from ingest.record import CHANNEL_UNITS, Channel, SampleFlag
+from ingest.record import CHANNEL_UNITS, MAGNITUDE_CHANNELS, Channel, SampleFlag
 from ingest.signal_map import SignalMap, SignalSpec
 from ingest.unit_names import si_factor
 
@@ -98,19 +98,34 @@ def physical(raw: IntArray, signal: Signal) -> npt.NDArray[np.float64]:
     return np.asarray(raw * float(signal.scale) + float(signal.offset), dtype=np.float64)
 
 
-def at_range_limit(raw: IntArray, signal: Signal) -> npt.NDArray[np.bool_]:
-    """Samples at the signal's range limit: the raw type's extremes or the DBC min/max."""
-    length = int(signal.length)
-    lo, hi = ((-(1 << (length - 1)), (1 << (length - 1)) - 1) if signal.is_signed
-              else (None, (1 << length) - 1))
-    out = raw == hi
-    if lo is not None:
-        out |= raw == lo
-    phys = physical(raw, signal)
+def range_limits(signal: Signal, magnitude: bool = False
+                 ) -> tuple[frozenset[int], float, float]:
+    """Where the signal's range ends: the raw type's extremes (a signed signal's two, an
+    unsigned one's 0 and its maximum) and the DBC's min and max (the signal's unit; −inf and
+    inf where the DBC gives no range). A value there may stand for one beyond it. For a
+    ``magnitude`` (a channel that cannot be below 0: `ingest.record.MAGNITUDE_CHANNELS`) an
+    end at 0 is its floor, not a saturation (a speed signal's [0|250] reads 0 at rest), and
+    is left out."""
+    bits = int(signal.length)
+    raws = ((-(1 << (bits - 1)), (1 << (bits - 1)) - 1) if signal.is_signed
+            else (0, (1 << bits) - 1))
+    scale, offset = float(signal.scale), float(signal.offset)
+    extremes = frozenset(r for r in raws if not (magnitude and r * scale + offset == 0.0))
+    lowest, highest = -math.inf, math.inf
     if signal.minimum is not None and signal.maximum is not None and \
             signal.minimum < signal.maximum:
-        out |= (phys <= float(signal.minimum)) | (phys >= float(signal.maximum))
-    return np.asarray(out)
+        lowest, highest = float(signal.minimum), float(signal.maximum)
+        if magnitude and lowest == 0.0:
+            lowest = -math.inf
+    return extremes, lowest, highest
+
+
+def at_range_limit(raw: IntArray, signal: Signal, magnitude: bool = False
+                   ) -> npt.NDArray[np.bool_]:
+    """Samples at the signal's range limit (`range_limits`)."""
+    extremes, lowest, highest = range_limits(signal, magnitude)
+    phys = physical(raw, signal)
+    return np.asarray(np.isin(raw, list(extremes)) | (phys <= lowest) | (phys >= highest))
 
 
 FrameDecoder = Callable[[bytes], tuple[float, bool] | None]
@@ -134,12 +149,7 @@ def frame_decoder(spec: SignalSpec) -> FrameDecoder:
     factor, _ = si_factor(spec.signal_unit, msg.name)
     scale, offset = float(sig.scale), float(sig.offset)
     to_si, length = factor * spec.sign, msg.length
-    bits = int(sig.length)
-    extremes = ({-(1 << (bits - 1)), (1 << (bits - 1)) - 1} if sig.is_signed
-                else {(1 << bits) - 1})
-    lowest, highest = -math.inf, math.inf
-    if sig.minimum is not None and sig.maximum is not None and sig.minimum < sig.maximum:
-        lowest, highest = float(sig.minimum), float(sig.maximum)
+    extremes, lowest, highest = range_limits(sig, spec.channel in MAGNITUDE_CHANNELS)
 
     def decode(data: bytes) -> tuple[float, bool] | None:
         if len(data) != length or (status is not None and status(data) not in status_ok):
@@ -243,7 +253,8 @@ def decode_channel(frames: Frames, spec: SignalSpec,
     if spec.status is not None:
         status = raw_values(sel.data, spec.status)
         status_bad = ~np.isin(status, spec.status_ok)
-    flags = assess(t, values, raw=raw, clipped=at_range_limit(raw, sig), status_bad=status_bad,
+    clipped = at_range_limit(raw, sig, spec.channel in MAGNITUDE_CHANNELS)
+    flags = assess(t, values, raw=raw, clipped=clipped, status_bad=status_bad,
                    is_rate=spec.channel == "roll_rate", options=options)
     if spec.counter is not None:
         counter = raw_values(sel.data, spec.counter)

@@ -56,6 +56,10 @@ CHANNEL_UNITS = {
 }
 """The record's channels and their SI units."""
 
+MAGNITUDE_CHANNELS = ("distance", "speed", "gps_speed")
+"""The channels whose true values are magnitudes, never below 0 (a signed encoding of one, a
+forward velocity, reads below 0 in reverse)."""
+
 ROTATION_CHANNELS = ("roll_rate", "roll_angle")
 """The channels whose sign follows the roll: REP 103 in the inputs and on disk, positive in
 the direction of the roll (``TestRecord.roll_direction``) inside a record."""

@@ -260,7 +260,7 @@ def test_the_live_decoder_finds_the_clipped_frames_the_vectorised_decode_flags()
 @pytest.mark.parametrize(("name", "raws"), [
     ("A", [-32768, -1001, -1000, -999, 0, 999, 1000, 1001, 32767]),  # DBC range ±100 deg/s
     ("C", [0, 1, 30, 31]),  # unsigned, DBC range [0|31]: both ends are limits
-    ("D", [0, 1, 1022, 1023]),  # unsigned, [0|0]: no range, 1023 the raw maximum
+    ("D", [0, 1, 1022, 1023]),  # unsigned, [0|0]: no range, raw 0 and 1023 its extremes
 ])
 def test_the_live_decoder_judges_the_range_limit_as_the_channel_does(
         name: str, raws: list[int]) -> None:
@@ -283,3 +283,42 @@ def test_the_live_decoder_judges_the_range_limit_as_the_channel_does(
     expected = at_range_limit(np.array(raws, dtype=np.int64), sig)
     assert [g[1] for g in got if g is not None] == expected.tolist()
     assert expected.any() and not expected.all()
+
+
+SPEED_DBC = """VERSION ""
+BS_:
+BU_: X
+BO_ 200 S: 4 X
+ SG_ V : 0|16@1+ (0.01,0) [0|250] "km/h" X
+ SG_ R : 16|16@1+ (0.01,-327.68) [0|0] "deg/s" X
+"""
+
+
+def test_a_magnitude_at_0_is_at_its_floor_and_an_offset_raw_0_at_its_limit() -> None:
+    # an unsigned speed signal [0|250] km/h reads 0 at rest: the floor of a speed, which
+    # cannot be below it, not a saturation; 250 is one. Read as a roll rate, which can be
+    # below 0, the same range is a limit at both ends. An unsigned signal whose offset puts
+    # raw 0 at −327.68 deg/s (no DBC range) saturates there as at its raw maximum
+    from cantools.database.can import Message, Signal
+
+    from ingest.can_decode import at_range_limit, frame_decoder
+    from ingest.signal_map import SignalSpec
+
+    db = cantools.database.load_string(SPEED_DBC, "dbc")
+    assert isinstance(db, Database)
+    msg = db.get_message_by_name("S")
+    v, r = msg.get_signal_by_name("V"), msg.get_signal_by_name("R")
+    assert isinstance(msg, Message) and isinstance(v, Signal) and isinstance(r, Signal)
+    raws = np.array([0, 1, 12500, 25000, 65535], dtype=np.int64)
+    assert at_range_limit(raws, v, magnitude=True).tolist() == [False, False, False, True,
+                                                                  True]
+    assert at_range_limit(raws, v).tolist() == [True, False, False, True, True]
+    assert at_range_limit(raws, r).tolist() == [True, False, False, False, True]
+    for channel, sig, expected in (("gps_speed", v, [False, False, False, True, True]),
+                                   ("roll_rate", v, [True, False, False, True, True]),
+                                   ("roll_rate", r, [True, False, False, False, True])):
+        live = frame_decoder(SignalSpec(channel, msg, sig))
+        frames = [msg.encode({"V": 0.0, "R": 0.0} | {sig.name: x * sig.scale + sig.offset},
+                             scaling=True, strict=False) for x in raws.tolist()]
+        got = [live(f) for f in frames]
+        assert [g is not None and g[1] for g in got] == expected, (channel, sig.name)
