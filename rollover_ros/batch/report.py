@@ -70,8 +70,8 @@ def _undescribed(row: Row, fitted: Mapping[str, Any] | None) -> str:
                          f"(constant-deceleration baseline R² {num(base.get(key), '.3f')}).")
         items += [f"Fitter note: {esc(n)}" for n in fitted.get("notes", [])]
     if row.status == "atypical":
-        items.append("Status atypical: an R² below 0.8, or f_s at an end of the fitter's "
-                     "search range; the model describes this test poorly.")
+        items.append(f"Status atypical ({esc(row.message)}): the model describes this test "
+                     "poorly.")
     errs = [("df", row.estimate_half_df_error, row.estimate_rest_df_error),
             ("θf", row.estimate_half_thetaf_error, row.estimate_rest_thetaf_error)]
     if any(e is not None for _, *pair in errs for e in pair):

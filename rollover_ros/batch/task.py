@@ -57,6 +57,23 @@ class Row:
     seconds: float = 0.0
 
 
+POOR_R2 = 0.8
+"""A fit whose R² (translation or rotation) is below this describes its test poorly."""
+
+
+def _atypical(r2_trans: float | None, r2_rot: float | None, f_s_at_edge: bool,
+              f_s: float | None) -> str:
+    """Why a fit is atypical, in words ("" where it is not): an R² below `POOR_R2`, f_s at
+    an end of the fitter's search range."""
+    why = [f"R² {name} {r2:.3f} < {POOR_R2:g}" for name, r2 in (("translation", r2_trans),
+                                                               ("rotation", r2_rot))
+           if r2 is not None and r2 < POOR_R2]
+    if f_s_at_edge:
+        why.append(f"f_s {f_s:.3g} at an end of the fitter's search range" if f_s is not None
+                   else "f_s at an end of the fitter's search range")
+    return "; ".join(why)
+
+
 def _num(x: float | None) -> float | None:
     return None if x is None or not math.isfinite(float(x)) else float(x)
 
@@ -203,9 +220,9 @@ def process(spec: TestSpec, out_dir: str, uncertainty: bool = False,
         figures = _figures(folder, record, tf, intervals, estimates)
         extra: dict[str, Any] = {**_estimator_errors(record, estimates),
                                  **_trip_speed(record, draws)}
-        r2 = [x for x in (tf.point.r2_trans, tf.point.r2_rot) if x is not None]
-        poor = bool(r2 and min(r2) < 0.8) or tf.point.f_s_at_edge
-        row = replace(base, status="atypical" if poor else "ok",
+        why = _atypical(tf.point.r2_trans, tf.point.r2_rot, tf.point.f_s_at_edge,
+                        quantities.get("f_s"))
+        row = replace(base, status="atypical" if why else "ok", message=why,
                       quantities=quantities, intervals=bands,
                       r2_trans=_num(tf.point.r2_trans), r2_rot=_num(tf.point.r2_rot),
                       data_trans=fitted.get("data_trans"), data_rot=fitted.get("data_rot"),

@@ -22,11 +22,11 @@ Paths in a manifest are relative to it.
 
 Writes, atomically, into OUT:
   summary.csv        one row per test: status (ok / atypical: R² < 0.8 or f_s at an end of
-                     its search range / error) and the error; every fitted quantity (SI,
-                     q_<name>); R² with the data each used; the estimator's relative errors
-                     of df and θf at half the measured rest time and at the end; the
-                     trip-speed estimate and 90 % interval beside the measured speed; the
-                     inputs, their sha256 and the rollover version
+                     its search range / error) and why (which, or the error); every fitted
+                     quantity (SI, q_<name>); R² with the data each used; the estimator's
+                     relative errors of df and θf at half the measured rest time and at
+                     the end; the trip-speed estimate and 90 % interval beside the measured
+                     speed; the inputs, their sha256 and the rollover version
   summary.parquet    the same rows, typed, at full precision
   index.html         the programme at a glance: the table, a link to each report, the
                      across-test figures

@@ -162,11 +162,22 @@ def test_a_fit_at_the_end_of_the_f_s_range_is_atypical(tmp_path: Path) -> None:
         row = process(TestSpec(name, (str(tmp_path / f"{name}.mcap"),)), str(tmp_path / "out"),
                       estimate=False)
         assert row.r2_trans is not None and row.r2_trans > 0.9, name
-        status[name] = row.status
-    assert status == {"EDGE": "atypical", "INSIDE": "ok"}
+        status[name] = (row.status, row.message)
+    assert status == {"EDGE": ("atypical", "f_s 3 at an end of the fitter's search range"),
+                      "INSIDE": ("ok", "")}
     report = (tmp_path / "out" / "EDGE" / REPORT_FILE).read_text(encoding="utf-8")
     assert "f_s = 3 is the upper end of the search range" in report
-    assert "Status atypical: an R² below 0.8, or f_s at an end" in report
+    assert ("Status atypical (f_s 3 at an end of the fitter&#x27;s search range): the model "
+            "describes this test poorly.") in report
+
+
+def test_an_atypical_fit_says_why() -> None:
+    from rollover_ros.batch.task import _atypical
+
+    assert _atypical(0.95, 0.81, False, 1.2) == ""
+    assert _atypical(0.79, None, False, 1.2) == "R² translation 0.790 < 0.8"
+    assert _atypical(0.99, 0.5, True, 0.05) == (
+        "R² rotation 0.500 < 0.8; f_s 0.05 at an end of the fitter's search range")
 
 
 def test_fitted_quantities_name_their_table3_columns() -> None:
