@@ -57,8 +57,10 @@ CHANNEL_UNITS = {
 """The record's channels and their SI units."""
 
 MAGNITUDE_CHANNELS = ("distance", "speed", "gps_speed")
-"""The channels whose true values are magnitudes, never below 0 (a signed encoding of one, a
-forward velocity, reads below 0 in reverse)."""
+"""The channels whose true values are never below 0 (a speed over ground, a distance from the
+trip point): an end of a signal's range at 0 is their floor, not a saturation
+(`ingest.can_decode.range_limits`). A signed encoding of one (a forward velocity) may read
+below 0; the ends of its range stay limits."""
 
 ROTATION_CHANNELS = ("roll_rate", "roll_angle")
 """The channels whose sign follows the roll: REP 103 in the inputs and on disk, positive in
