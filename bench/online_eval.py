@@ -287,9 +287,9 @@ def physics(split: str, kinds: tuple[str, ...], n: int | None, jobs: int,
         print(f"figure: {figure_path}")
 
 
-BAG_HEADER = ("| test | phase right | rolling declared − true peak | df, θf error then | "
-              "worst error from half-time | 1-σ band holds df, θf | θf 2 σ below angle "
-              "reached |\n|---|---|---|---|---|---|---|")
+BAG_HEADER = ("| test | phase right | wrong (true → published) | rolling declared − true "
+              "peak | df, θf error then | worst error from half-time | 1-σ band holds df, "
+              "θf | θf 2 σ below angle reached |\n|---|---|---|---|---|---|---|---|")
 
 
 def bag_one(path: Path, detect: bool, tuning: Tuning) -> str:
@@ -305,7 +305,9 @@ def bag_one(path: Path, detect: bool, tuning: Tuning) -> str:
               measured_roll_angle(rec), times, truth["t2_s"], angle_error(rec, est))
     declared = ("never" if s.rolling_declared_s is None
                 else f"{1000 * s.rolling_declared_s:+.0f} ms")
-    return (f"| {rec.test_id} | {100 * s.phase_right:.1f} % | {declared} | "
+    wrong = ", ".join(f"{a.name.lower()} → {b.name.lower()} {100 * share:.1f} %"
+                      for a, b, share in s.phase_wrong) or "none"
+    return (f"| {rec.test_id} | {100 * s.phase_right:.1f} % | {wrong} | {declared} | "
             f"{100 * s.then_df:.0f} %, {100 * s.then_thetaf:.0f} % | "
             f"{100 * s.worst_half:.1f} % | {100 * s.band1_df:.0f} %, "
             f"{100 * s.band1_thetaf:.0f} % | {s.below_measured} |")

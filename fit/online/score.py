@@ -31,6 +31,8 @@ class Score:
             angle together) below the roll angle measured by then.
         phase_right: the fraction of estimates more than 50 ms from a true phase change whose
             phase is right (NaN without the true phase times).
+        phase_wrong: of those, the wrong ones by (true phase, published phase): the fraction
+            of all of them, largest first (empty without the true phase times).
         rolling_declared_s: when rolling was first declared, less the true peak (None: never).
         then_df, then_thetaf: the relative errors of df, θf at that moment (NaN: never).
         z2_df, z2_thetaf: the mean squared standardised error, ((estimate − final) / SD)²,
@@ -48,6 +50,7 @@ class Score:
     rest_declared_s: float | None
     below_measured: int
     phase_right: float
+    phase_wrong: tuple[tuple[Phase, Phase, float], ...]
     rolling_declared_s: float | None
     then_df: float
     then_thetaf: float
@@ -85,6 +88,7 @@ def score(estimates: Sequence[Estimate], trip_s: float, df_m: float, thetaf_rad:
     first_rest = t[rest][0] - rest_s if rest.any() else None
     below = int(np.count_nonzero(thf + 2 * np.hypot(thf_sd, angle_sd_rad) < angle_at(t) - 1e-9))
     right = float("nan")
+    wrong: list[tuple[Phase, Phase, float]] = []
     declared: float | None = None
     then = (float("nan"), float("nan"))
     if phase_times is not None:
@@ -94,6 +98,12 @@ def score(estimates: Sequence[Estimate], trip_s: float, df_m: float, thetaf_rad:
         truth = np.select([all_t < 0, all_t < t1, all_t < t2, all_t < tf], [0, 1, 2, 3], 4)
         far = np.min(np.abs(all_t[:, None] - np.array([0, t1, t2, tf])[None, :]), axis=1) > 0.05
         right = float(np.mean(all_phase[far] == truth[far]))
+        miss = far & (all_phase != truth)
+        pairs, counts = np.unique(np.stack([truth[miss], all_phase[miss]]), axis=1,
+                                  return_counts=True)
+        wrong = sorted(((Phase(int(a)), Phase(int(b)), float(n / far.sum()))
+                        for (a, b), n in zip(pairs.T, counts, strict=True)),
+                       key=lambda cell: -cell[2])
     rolling = np.flatnonzero(phase >= Phase.ROLLING)
     if rolling.size and peak_s is not None:
         i = int(rolling[0])
@@ -109,7 +119,8 @@ def score(estimates: Sequence[Estimate], trip_s: float, df_m: float, thetaf_rad:
         rest_thetaf_rad=float(np.abs(thf[still] - thetaf_rad).max()) if still.any()
         else float("nan"),
         rest_declared_s=None if first_rest is None else float(first_rest),
-        below_measured=below, phase_right=right, rolling_declared_s=declared,
+        below_measured=below, phase_right=right, phase_wrong=tuple(wrong),
+        rolling_declared_s=declared,
         then_df=then[0], then_thetaf=then[1],
         z2_df=_mean_z2(df[ahead], df_m, df_sd[ahead]),
         z2_thetaf=_mean_z2(thf[ahead], thetaf_rad, thf_sd[ahead]))

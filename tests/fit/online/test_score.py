@@ -42,3 +42,20 @@ def test_bands_and_the_first_rest() -> None:
     # before the true rest (0.1–0.9 s): five estimates 1.5 SDs off, four 0.5; df on the mark
     assert s.z2_thetaf == pytest.approx((5 * 1.5**2 + 4 * 0.5**2) / 9)
     assert s.z2_df == 0.0
+
+
+def test_the_wrong_phases_by_true_and_published() -> None:
+    # true phases: airborne to 0.2 s, sliding to 0.5, rolling to 1.0, then rest; published
+    # rolling until 1.3 s (rest declared late) and sliding for one estimate in the roll
+    t = np.round(np.arange(0.005, 1.6, 0.01), 3)  # off the changes ± 50 ms by 5 ms
+    published = np.select([t < 0.2, t < 0.5, t < 1.3], [Phase.AIRBORNE, Phase.SLIDING,
+                                                         Phase.ROLLING], Phase.REST)
+    published[np.flatnonzero(t == 0.705)] = Phase.SLIDING
+    ests = [_estimate(float(x), 10.0, 0.1, Phase(int(p))) for x, p in zip(t, published,
+                                                                         strict=True)]
+    s = score(ests, 0.0, 20.0, 10.0, 1.0, lambda x: np.zeros(x.shape), (0.2, 0.5, 1.0), 0.5)
+    far = 160 - 5 - 3 * 10  # the 160 estimates, less those within 50 ms of 0, 0.2, 0.5, 1.0
+    # 1.055–1.295 s: 25 estimates at rest published rolling; 0.705 s: one rolling as sliding
+    assert s.phase_wrong == ((Phase.REST, Phase.ROLLING, pytest.approx(25 / far)),
+                             (Phase.ROLLING, Phase.SLIDING, pytest.approx(1 / far)))
+    assert s.phase_right == pytest.approx(1 - 26 / far)
