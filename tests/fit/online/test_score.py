@@ -56,6 +56,7 @@ def test_the_wrong_phases_by_true_and_published() -> None:
     s = score(ests, 0.0, 20.0, 10.0, 1.0, lambda x: np.zeros(x.shape), (0.2, 0.5, 1.0), 0.5)
     far = 160 - 5 - 3 * 10  # the 160 estimates, less those within 50 ms of 0, 0.2, 0.5, 1.0
     # 1.055–1.295 s: 25 estimates at rest published rolling; 0.705 s: one rolling as sliding
-    assert s.phase_wrong == ((Phase.REST, Phase.ROLLING, pytest.approx(25 / far)),
-                             (Phase.ROLLING, Phase.SLIDING, pytest.approx(1 / far)))
+    assert [cell[:2] for cell in s.phase_wrong] == [(Phase.REST, Phase.ROLLING),
+                                                    (Phase.ROLLING, Phase.SLIDING)]
+    assert [cell[2] for cell in s.phase_wrong] == pytest.approx([25 / far, 1 / far])
     assert s.phase_right == pytest.approx(1 - 26 / far)
