@@ -297,8 +297,8 @@ BO_ 200 S: 4 X
 def test_a_magnitude_at_0_is_at_its_floor_and_an_offset_raw_0_at_its_limit() -> None:
     # an unsigned speed signal [0|250] km/h reads 0 at rest: the floor of a speed, which
     # cannot be below it, not a saturation; 250 is one. Read as a roll rate, which can be
-    # below 0, the same range is a limit at both ends. An unsigned signal whose offset puts
-    # raw 0 at −327.68 deg/s (no DBC range) saturates there as at its raw maximum
+    # below 0, the same range is a limit at both ends. An unsigned signal (no DBC range)
+    # saturates at raw 0, the lowest it can encode (here −327.68 deg/s), as at its maximum
     from cantools.database.can import Message, Signal
 
     from ingest.can_decode import at_range_limit, frame_decoder
