@@ -40,7 +40,7 @@ from ingest.part import Part, merge
 from ingest.quality import QualityOptions
 from ingest.record import Channel, RollInitiation, SampleFlag, TestRecord, with_roll_sign
 from ingest.signal_map import SignalMap, load_signal_map
-from ingest.video import is_video_folder, read_video_folder
+from ingest.video import CSV_FILES, is_video_folder, read_video_folder
 
 
 @dataclass(frozen=True)
@@ -222,7 +222,30 @@ def read_inputs(inputs: Sequence[str | Path], options: IngestOptions = IngestOpt
     signal_map, mdf_map = load_maps(options)
     part = merge(common_origin([read_part(p, options, signal_map, k, mdf_map)
                                 for p, k in zip(paths, kinds, strict=True)]))
-    return assemble(part, options, default_id=paths[0].stem)
+    record = assemble(part, options, default_id=paths[0].stem)
+    unread = [f"{folder}: not read: {', '.join(names)} (a folder gives its test.yaml and "
+              "CSVs; give the other files as inputs too)"
+              for folder, k in zip(paths, kinds, strict=True) if k == "video"
+              and (names := unread_in_folder(folder, paths))]
+    return replace(record, warnings=(*record.warnings, *unread)) if unread else record
+
+
+def unread_in_folder(folder: Path, inputs: Sequence[Path]) -> list[str]:
+    """The files and folders in a video-analysis ``folder`` that another reader would take
+    (a CAN log, an NMEA log, a bag) but that are not among the ``inputs``: the folder's own
+    reader takes its test.yaml and CSVs only."""
+    given = {p.resolve() for p in inputs}
+    names = []
+    for child in sorted(folder.iterdir()):
+        if child.name == "test.yaml" or child.name in CSV_FILES or child.resolve() in given:
+            continue
+        try:
+            kind = kind_of(child)
+        except IngestError:
+            continue
+        if kind != "video":
+            names.append(child.name)
+    return names
 
 
 def _roll_direction(part: Part, given: int | None) -> tuple[int, str]:

@@ -60,9 +60,26 @@ def _from_manifest(path: Path) -> list[TestSpec]:
         unknown = set(entry) - {"inputs", "dbc", "map", "trip_time"}
         if unknown:
             raise MetadataError(f"{path}: test {test_id}: unknown key(s) {sorted(unknown)}")
+        options = {k: _beside(path, k, v) for k, v in entry.items() if k != "inputs"}
         out.append(TestSpec(str(test_id), tuple(str(path.parent / i) for i in inputs),
-                            {k: v for k, v in entry.items() if k != "inputs"}))
+                            options))
     return out
+
+
+def _beside(manifest: Path, key: str, value: Any) -> Any:
+    """A manifest's ``dbc`` or ``map`` file relative to the manifest (a shipped DBC's short
+    name, rr3k or oxts, and absolute paths as they are)."""
+    if key in ("dbc", "map") and isinstance(value, str) and Path(value).suffix \
+            and not Path(value).is_absolute():
+        return str(manifest.parent / value)
+    return value
+
+
+def with_defaults(specs: Sequence[TestSpec], **defaults: Any) -> list[TestSpec]:
+    """``specs`` with the reading options ``defaults`` (``dbc``, ``map``: the command
+    line's) where a test does not give its own; None values are left out."""
+    given = {k: v for k, v in defaults.items() if v is not None}
+    return [TestSpec(s.test_id, s.inputs, {**given, **s.options}) for s in specs]
 
 
 def discover(inputs: Sequence[str | Path]) -> list[TestSpec]:

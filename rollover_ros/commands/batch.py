@@ -18,7 +18,9 @@ test.yaml), a record or bag, or a manifest (YAML):
     tests:
       T101: {inputs: [t101/can.blf, t101/video], dbc: rr3k}
       T102: [t102.mcap]
-Paths in a manifest are relative to it.
+Paths in a manifest (inputs, a dbc or map file) are relative to it. --dbc and --map give the
+CAN logs' DBC and signal map to every test whose manifest entry does not (folders of raw test
+inputs need them).
 
 Writes, atomically, into OUT:
   summary.csv        one row per test: status (ok / atypical: R² < 0.8 or f_s at an end of
@@ -65,19 +67,27 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
                    help="90 %% intervals and the ±8 %% trip-speed effect in each fit.json")
     p.add_argument("--no-estimate", action="store_true",
                    help="do not run the streaming estimator")
+    p.add_argument("--dbc", metavar="FILE",
+                   help="the DBC of the tests' CAN logs and bags (a file, or rr3k / oxts for "
+                        "the shipped ones), where a manifest does not give one")
+    p.add_argument("--map", metavar="FILE",
+                   help="a signal map (YAML) for them, where a manifest does not give one")
     p.set_defaults(run=run)
 
 
 def run(args: argparse.Namespace) -> int:
     """Run the batch; 0 when every test is ok or atypical, 1 when any is an error."""
     from fit.errors import RolloverError
-    from rollover_ros.batch.discover import discover
+    from ingest.signal_map import load_signal_map
+    from rollover_ros.batch.discover import discover, with_defaults
     from rollover_ros.batch.run import INDEX, SUMMARY, SUMMARY_PARQUET, run_batch
     from rollover_ros.commands.progress import progress
 
     if args.workers is not None and args.workers < 1:
         raise RolloverError(f"--workers must be >= 1, got {args.workers}")
-    specs = discover(args.inputs)
+    if args.dbc is not None or args.map is not None:  # refused here, not once per test
+        load_signal_map(args.map, args.dbc)
+    specs = with_defaults(discover(args.inputs), dbc=args.dbc, map=args.map)
     out = Path(args.output)
     with progress(len(specs), "batch") as step:
         rows = run_batch(specs, out, workers=args.workers, scheduler=args.scheduler,

@@ -17,7 +17,9 @@ FORMATS = """\
 Inputs (any number; each channel from one of them):
   folder with test.yaml + CSVs   video analysis / spreadsheet export (see README: schema);
                                  test.yaml alone: the test (vehicle, surface, events)
-                                 for the other inputs
+                                 for the other inputs; its CAN logs, NMEA logs and bags
+                                 are read when given as inputs too (a warning names those
+                                 not given)
   folder with *.mme              ISO-MME data set (vehicle roll-rate channel ..VEHC......AVX.)
   .log .asc .blf .trc (.gz)      CAN log (candump, Vector ASC/BLF, PEAK TRC) + --dbc/--map
   .mf4                           ASAM MDF4: CAN bus log + --dbc/--map, or decoded signals +

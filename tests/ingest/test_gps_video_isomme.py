@@ -145,6 +145,21 @@ def test_a_folder_with_test_yaml_alone_gives_the_other_inputs_their_test(
     np.testing.assert_array_equal(record.roll_rate.values, whole.roll_rate.values)
 
 
+def test_a_folders_instrument_files_not_given_are_named_in_a_warning() -> None:
+    # a folder gives its test.yaml and CSVs: S2's CAN and NMEA logs beside them are read only
+    # when given too, and the record says which were left out
+    from ingest.readers import IngestOptions, read_inputs
+
+    s2 = Path(__file__).resolve().parents[2] / "bags" / "S2"
+    alone = read_inputs([s2])
+    assert alone.roll_rate is None and alone.gps_speed is None
+    assert (f"{s2}: not read: can.log, gps.nmea (a folder gives its test.yaml and CSVs; give "
+            "the other files as inputs too)") in alone.warnings
+    named = read_inputs([s2 / "can.log", s2, s2 / "gps.nmea"], IngestOptions(dbc="rr3k"))
+    assert named.roll_rate is not None and named.gps_speed is not None
+    assert not any("not read" in w for w in named.warnings)
+
+
 @pytest.mark.parametrize(("csv_text", "message"), [
     ("t_s,distance\n0,0\n", "'distance' has no unit; name it distance_<unit>"),
     ("t_s,distance_furlongs\n0,0\n", "no distance column with a unit"),

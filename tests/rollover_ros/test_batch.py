@@ -303,3 +303,46 @@ def test_uncertainty_puts_each_quantitys_interval_in_the_summary(tmp_path: Path)
         assert typed[f"q_{name}_lo90"] == lo and typed[f"q_{name}_hi90"] == hi
         assert float(text[f"q_{name}_lo90"]) == pytest.approx(lo, rel=1e-5)
         assert lo <= typed[f"q_{name}"] <= hi and lo < hi, name
+
+
+def test_a_manifests_dbc_is_beside_it_and_the_command_lines_fills_in(tmp_path: Path) -> None:
+    from rollover_ros.batch.discover import with_defaults
+
+    manifest = tmp_path / "programme.yaml"
+    manifest.write_text("tests:\n  T1: {inputs: [t1/can.log], dbc: dbc/vehicle.dbc, "
+                        "map: vehicle.yaml}\n  T2: {inputs: [t2], dbc: rr3k}\n  T3: [t3]\n")
+    specs = discover([manifest])
+    assert [s.options for s in specs] == [
+        {"dbc": str(tmp_path / "dbc" / "vehicle.dbc"), "map": str(tmp_path / "vehicle.yaml")},
+        {"dbc": "rr3k"}, {}]
+    filled = with_defaults(specs, dbc="oxts", map=None)
+    assert [s.options for s in filled] == [specs[0].options, {"dbc": "rr3k"}, {"dbc": "oxts"}]
+
+
+def test_batch_gives_the_dbc_to_tests_whose_manifest_has_none(
+        tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    # a manifest of raw inputs (S2's CAN log, GPS and folder) without a dbc: without --dbc
+    # the test is an error row that says what to give, with it a fitted row; a DBC it
+    # cannot use (a file without its signal map) is refused before any test runs
+    import csv
+
+    from rollover_ros.cli import main
+
+    manifest = tmp_path / "programme.yaml"
+    s2 = BAGS / "S2"
+    manifest.write_text(f"tests:\n  S2: [{s2 / 'can.log'}, {s2 / 'gps.nmea'}, {s2}]\n")
+    for flags, status in (([], "error"), (["--dbc", "rr3k"], "ok")):
+        out = tmp_path / f"out{len(flags)}"
+        code = main(["batch", str(manifest), "-o", str(out), "--workers", "1",
+                     "--no-estimate", *flags])
+        rows = list(csv.DictReader((out / "summary.csv").open(encoding="utf-8")))
+        assert (code, [r["status"] for r in rows]) == (int(status == "error"), [status])
+        if status == "error":
+            assert "a CAN log needs a DBC" in rows[0]["message"]
+    capsys.readouterr()
+    assert main(["batch", str(manifest), "-o", str(tmp_path / "x"), "--dbc",
+                 str(tmp_path / "vehicle.dbc")]) == 1
+    assert capsys.readouterr().err == (f"rollover batch: error: {tmp_path / 'vehicle.dbc'}: no "
+                                       "shipped signal map for this DBC; give one with --map "
+                                       "(see ingest/dbc/*.yaml for the format)\n")
+    assert not (tmp_path / "x").exists()
