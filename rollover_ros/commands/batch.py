@@ -19,8 +19,9 @@ test.yaml), a record or bag, or a manifest (YAML):
       T101: {inputs: [t101/can.blf, t101/video], dbc: rr3k}
       T102: [t102.mcap]
 Paths in a manifest (inputs, a dbc or map file) are relative to it. --dbc and --map give the
-CAN logs' DBC and signal map to every test whose manifest entry does not (folders of raw test
-inputs need them).
+CAN logs' DBC and signal map to every test whose manifest entry does not. A test folder is
+read as 'rollover ingest' reads one: its test.yaml and CSVs (name its CAN and NMEA logs in
+a manifest to read them too).
 
 Writes, atomically, into OUT:
   summary.csv        one row per test: status (ok / atypical: R² < 0.8 or f_s at an end of
