@@ -40,7 +40,7 @@ from ingest.part import Part, merge
 from ingest.quality import QualityOptions
 from ingest.record import Channel, RollInitiation, SampleFlag, TestRecord, with_roll_sign
 from ingest.signal_map import SignalMap, load_signal_map
-from ingest.video import CSV_FILES, is_video_folder, read_video_folder
+from ingest.video import CSV_FILES, can_maps, is_video_folder, read_video_folder
 
 
 @dataclass(frozen=True)
@@ -219,6 +219,8 @@ def read_inputs(inputs: Sequence[str | Path], options: IngestOptions = IngestOpt
     if not paths:
         raise IngestError("no input given")
     kinds = [kind_of(p) for p in paths]
+    if options.dbc is None and options.signal_map is None:
+        options = _folder_maps(paths, kinds, options)
     signal_map, mdf_map = load_maps(options)
     part = merge(common_origin([read_part(p, options, signal_map, k, mdf_map)
                                 for p, k in zip(paths, kinds, strict=True)]))
@@ -228,6 +230,22 @@ def read_inputs(inputs: Sequence[str | Path], options: IngestOptions = IngestOpt
               for folder, k in zip(paths, kinds, strict=True) if k == "video"
               and (names := unread_in_folder(folder, paths))]
     return replace(record, warnings=(*record.warnings, *unread)) if unread else record
+
+
+def _folder_maps(paths: Sequence[Path], kinds: Sequence[str], options: IngestOptions
+                 ) -> IngestOptions:
+    """``options`` with the DBC and signal map that the inputs' test.yaml name (`can_maps`),
+    where one does. Raises IngestError: two that name different ones."""
+    named = {(p, m) for path, k in zip(paths, kinds, strict=True) if k == "video"
+             for p, m in [can_maps(path)] if p is not None or m is not None}
+    if len(named) > 1:
+        raise IngestError("the inputs' test.yaml name different DBCs or signal maps ("
+                          + "; ".join(f"dbc {d}, map {m}" for d, m in sorted(named, key=str))
+                          + "): give --dbc or --map")
+    if not named:
+        return options
+    dbc, signal_map = next(iter(named))
+    return replace(options, dbc=dbc, signal_map=signal_map)
 
 
 def unread_in_folder(folder: Path, inputs: Sequence[Path]) -> list[str]:

@@ -14,10 +14,11 @@ Column names and keys carry their units (``t_s``, ``distance_ft``, ``roll_angle_
 ``roll_initiation`` (``t_s``, ``speed_mph``, ``roll_rate_deg_s``, ``roll_angle_rolls``),
 ``first_contact_s``, ``rest_distance_ft``, ``total_roll_rolls``, ``clock_origin_s``: the
 POSIX time of this folder's t = 0, so that its times line up with CAN logs, bags or GPS of the
-same test (default 0: the folder's times as they are), and ``errors``: the error (one SD) of
+same test (default 0: the folder's times as they are), ``errors``: the error (one SD) of
 one value of a file, by its channel with a unit (``distance_ft``, ``roll_angle_deg``,
-``roll_rate_deg_s``, ``speed_mph``, ``gps_speed_mph``; `ingest.record.Channel.error_sd`). See
-the README for an example.
+``roll_rate_deg_s``, ``speed_mph``, ``gps_speed_mph``; `ingest.record.Channel.error_sd`), and
+``dbc``, ``map``: the DBC and signal map of the test's CAN logs and bags given with the
+folder, where the command line gives none (`can_maps`). See the README for an example.
 """
 
 from __future__ import annotations
@@ -50,6 +51,44 @@ CSV_FILES = {
 def is_video_folder(path: Path) -> bool:
     """A folder with a test.yaml."""
     return path.is_dir() and (path / "test.yaml").is_file()
+
+
+def _test_yaml(path: Path) -> dict[str, Any]:
+    """The folder's test.yaml. Raises IngestError: missing, not UTF-8 or YAML, no test_id."""
+    meta_path = path / "test.yaml"
+    where = str(meta_path)
+    try:
+        meta = yaml.safe_load(meta_path.read_text(encoding="utf-8"))
+    except FileNotFoundError:
+        raise IngestError(f"{path}: no test.yaml") from None
+    except UnicodeDecodeError as exc:
+        raise CorruptInputError(f"{where}: not UTF-8 text: {exc.reason} at byte "
+                                f"{exc.start}") from None
+    except yaml.YAMLError as exc:
+        raise IngestError(f"{where}: not valid YAML: {' '.join(str(exc).split())}") from None
+    if not isinstance(meta, dict) or "test_id" not in meta:
+        raise IngestError(f"{where}: needs at least test_id")
+    return meta
+
+
+def can_maps(path: Path) -> tuple[str | None, str | None]:
+    """The folder's test.yaml ``dbc`` and ``map``: the DBC and the signal map of the test's
+    CAN logs and bags (a file, relative to the folder, or a shipped DBC's short name, rr3k
+    or oxts), None where not given.
+
+    Raises:
+        IngestError: as `read_video_folder` for the test.yaml; a value that is not a string.
+    """
+    meta = _test_yaml(Path(path))
+    out: list[str | None] = []
+    for key in ("dbc", "map"):
+        value = meta.get(key)
+        if value is not None and not isinstance(value, str):
+            raise MetadataError(f"{path / 'test.yaml'}: {key}: give a file name or rr3k / oxts, "
+                                f"not {value!r}")
+        out.append(str(Path(path) / value) if value and Path(value).suffix
+                   and not Path(value).is_absolute() else value)
+    return out[0], out[1]
 
 
 SURFACES = ("pavement", "asphalt", "concrete", "dirt", "soil", "gravel", "grass", "sand")
@@ -205,19 +244,8 @@ def read_video_folder(path: str | Path) -> Part:
             non-numeric values, times not increasing.
     """
     path = Path(path)
-    meta_path = path / "test.yaml"
-    where = str(meta_path)
-    try:
-        meta = yaml.safe_load(meta_path.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise IngestError(f"{path}: no test.yaml") from None
-    except UnicodeDecodeError as exc:
-        raise CorruptInputError(f"{where}: not UTF-8 text: {exc.reason} at byte "
-                                f"{exc.start}") from None
-    except yaml.YAMLError as exc:
-        raise IngestError(f"{where}: not valid YAML: {' '.join(str(exc).split())}") from None
-    if not isinstance(meta, dict) or "test_id" not in meta:
-        raise IngestError(f"{where}: needs at least test_id")
+    where = str(path / "test.yaml")
+    meta = _test_yaml(path)
     origin = q.value(meta, "clock_origin", "time", where) or 0.0
     channels: dict[str, Channel] = {}
     warnings: list[str] = []

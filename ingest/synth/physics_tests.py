@@ -236,7 +236,10 @@ def _write_folder(folder: Path, test: PhysicsTest, kind: str, origin_s: float) -
     pos = test.digitised_positions if kind == "digitised" else test.positions
     ang = {"rate": None, "video": test.video_angles, "digitised": test.digitised_angles}[kind]
     errors = wr.stated_errors(pos.error_sd, None if ang is None else ang.error_sd)
-    wr.write_yaml(folder / "test.yaml", _yaml(test, origin_s if kind == "rate" else 0.0, errors))
+    meta = _yaml(test, origin_s if kind == "rate" else 0.0, errors)
+    if kind == "rate":  # the test of the CAN log beside the folder: its DBC
+        meta["dbc"] = "rr3k"
+    wr.write_yaml(folder / "test.yaml", meta)
     wr.write_csv(folder / "position.csv", "t_s,distance_ft", pos.t_s, m_to_ft(pos.values), 2)
     if ang is not None:
         wr.write_csv(folder / "roll_angle.csv", "t_s,roll_angle_deg", ang.t_s,

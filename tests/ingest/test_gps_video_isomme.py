@@ -268,3 +268,32 @@ def test_isomme_novalue_samples_are_flagged_not_refused(tmp_path: Path) -> None:
     assert ch.t_s.size == 300
     assert np.flatnonzero(~ch.usable).tolist() == [40]
     assert ch.count(SampleFlag.NONFINITE) == 1
+
+
+def test_a_test_yaml_names_the_dbc_of_its_can_logs(tmp_path: Path) -> None:
+    # S2's test.yaml with dbc: rr3k decodes its CAN log given with it, no --dbc; a DBC file
+    # is relative to the folder; two test.yaml naming different ones, or a dbc that is not
+    # a name, are refused with one line
+    from ingest.readers import IngestOptions, read_inputs
+
+    s2 = Path(__file__).resolve().parents[2] / "bags" / "S2"
+    folder = tmp_path / "S2"
+    folder.mkdir()
+    meta = (s2 / "test.yaml").read_text(encoding="utf-8")
+    (folder / "test.yaml").write_text(meta + "dbc: rr3k\n", encoding="utf-8")
+    told = read_inputs([s2 / "can.log", s2 / "gps.nmea", s2], IngestOptions(dbc="rr3k"))
+    named = read_inputs([s2 / "can.log", s2 / "gps.nmea", folder])
+    assert named.roll_rate is not None and told.roll_rate is not None
+    np.testing.assert_array_equal(named.roll_rate.values, told.roll_rate.values)
+    (folder / "test.yaml").write_text(meta + "dbc: vehicle.dbc\n", encoding="utf-8")
+    with pytest.raises(IngestError, match=f"{folder / 'vehicle.dbc'}: no shipped signal map"):
+        read_inputs([s2 / "can.log", folder])
+    other = tmp_path / "other"
+    other.mkdir()
+    (other / "test.yaml").write_text(meta + "dbc: oxts\n", encoding="utf-8")
+    (folder / "test.yaml").write_text(meta + "dbc: rr3k\n", encoding="utf-8")
+    with pytest.raises(IngestError, match="name different DBCs or signal maps"):
+        read_inputs([s2 / "can.log", folder, other])
+    (folder / "test.yaml").write_text(meta + "dbc: [rr3k]\n", encoding="utf-8")
+    with pytest.raises(IngestError, match=r"dbc: give a file name or rr3k / oxts, not \['rr3k'\]"):
+        read_inputs([s2 / "can.log", folder])
