@@ -83,9 +83,10 @@ def can_maps(path: Path) -> tuple[str | None, str | None]:
     out: list[str | None] = []
     for key in ("dbc", "map"):
         value = meta.get(key)
-        if value is not None and not isinstance(value, str):
+        if value is not None and not (isinstance(value, str) and value.strip()):
             raise MetadataError(f"{path / 'test.yaml'}: {key}: give a file name or rr3k / oxts, "
                                 f"not {value!r}")
+        value = value.strip() if value is not None else None
         out.append(str(Path(path) / value) if value and Path(value).suffix
                    and not Path(value).is_absolute() else value)
     return out[0], out[1]

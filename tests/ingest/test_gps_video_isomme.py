@@ -294,6 +294,7 @@ def test_a_test_yaml_names_the_dbc_of_its_can_logs(tmp_path: Path) -> None:
     (folder / "test.yaml").write_text(meta + "dbc: rr3k\n", encoding="utf-8")
     with pytest.raises(IngestError, match="name different DBCs or signal maps"):
         read_inputs([s2 / "can.log", folder, other])
-    (folder / "test.yaml").write_text(meta + "dbc: [rr3k]\n", encoding="utf-8")
-    with pytest.raises(IngestError, match=r"dbc: give a file name or rr3k / oxts, not \['rr3k'\]"):
-        read_inputs([s2 / "can.log", folder])
+    for bad, said in (("[rr3k]", r"\['rr3k'\]"), ('" "', "' '")):
+        (folder / "test.yaml").write_text(meta + f"dbc: {bad}\n", encoding="utf-8")
+        with pytest.raises(IngestError, match=f"dbc: give a file name or rr3k / oxts, not {said}"):
+            read_inputs([s2 / "can.log", folder])
