@@ -74,6 +74,15 @@ class SignalMap:
         return {s.message.frame_id for s in self.specs}
 
 
+def named_beside(base: Path, name: str) -> str:
+    """A DBC or signal map named in a file whose folder is ``base`` (a manifest, a test.yaml):
+    a file name (one with a suffix) relative to that folder; a shipped DBC's short name
+    (rr3k, oxts) or an absolute path as it is (as `load_dbc` tells the two apart)."""
+    if Path(name).suffix and not Path(name).is_absolute():
+        return str(base / name)
+    return name
+
+
 def builtin_path(name: str, suffix: str) -> Path:
     """Path of a shipped DBC (``suffix`` ".dbc") or map (".yaml") by short or file name."""
     stem = BUILTIN_DBCS.get(name, name)

@@ -37,6 +37,7 @@ from ingest import quantities as q
 from ingest.errors import CorruptInputError, IngestError, MetadataError
 from ingest.part import Part
 from ingest.record import Channel, RollInitiation, SampleFlag
+from ingest.signal_map import named_beside
 
 CSV_FILES = {
     "roll_rate.csv": ("roll_rate", "roll_rate", "rate"),
@@ -86,9 +87,7 @@ def can_maps(path: Path) -> tuple[str | None, str | None]:
         if value is not None and not (isinstance(value, str) and value.strip()):
             raise MetadataError(f"{path / 'test.yaml'}: {key}: give a file name or rr3k / oxts, "
                                 f"not {value!r}")
-        value = value.strip() if value is not None else None
-        out.append(str(Path(path) / value) if value and Path(value).suffix
-                   and not Path(value).is_absolute() else value)
+        out.append(None if value is None else named_beside(Path(path), value.strip()))
     return out[0], out[1]
 
 

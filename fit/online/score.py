@@ -101,7 +101,8 @@ def score(estimates: Sequence[Estimate], trip_s: float, df_m: float, thetaf_rad:
         miss = far & (all_phase != truth)
         pairs, counts = np.unique(np.stack([truth[miss], all_phase[miss]]), axis=1,
                                   return_counts=True)
-        wrong = sorted(((Phase(int(a)), Phase(int(b)), float(n / far.sum()))
+        scored = int(far.sum())
+        wrong = sorted(((Phase(int(a)), Phase(int(b)), float(n / scored))
                         for (a, b), n in zip(pairs.T, counts, strict=True)),
                        key=lambda cell: -cell[2])
     rolling = np.flatnonzero(phase >= Phase.ROLLING)

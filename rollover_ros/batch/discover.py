@@ -12,6 +12,7 @@ from typing import Any
 import yaml
 
 from ingest.errors import IngestError, MetadataError
+from ingest.signal_map import named_beside
 
 
 @dataclass(frozen=True)
@@ -67,11 +68,9 @@ def _from_manifest(path: Path) -> list[TestSpec]:
 
 
 def _beside(manifest: Path, key: str, value: Any) -> Any:
-    """A manifest's ``dbc`` or ``map`` file relative to the manifest (a shipped DBC's short
-    name, rr3k or oxts, and absolute paths as they are)."""
-    if key in ("dbc", "map") and isinstance(value, str) and Path(value).suffix \
-            and not Path(value).is_absolute():
-        return str(manifest.parent / value)
+    """A manifest's ``dbc`` or ``map`` relative to the manifest (`named_beside`)."""
+    if key in ("dbc", "map") and isinstance(value, str):
+        return named_beside(manifest.parent, value)
     return value
 
 
