@@ -1,10 +1,12 @@
 """Benchmark of the streaming estimator: speed against real time per input kind, the time of
 one update (median, p99), and how the cost per sample grows with the record's length.
 
-Run: ``.venv/bin/python bench/bench_online.py [--n N] [--repeat K] [--kinds KIND ...]``. On
-the first N (default 10) seeds of the physics evaluation split, per input kind (1 kHz roll
-rate, quarter-roll video angles, digitised angles, positions with each; with ``--kinds``
-also the failing sensor's: clipped, dead, clipped-only), each record run K times (default 3): the
+Run: ``.venv/bin/python bench/bench_online.py [--n N] [--repeat K] [--kinds KIND ...]
+[--update-s S ...]``. On the first N (default 10) seeds of the physics evaluation split, per
+input kind (1 kHz roll rate, quarter-roll video angles, digitised angles, positions with
+each; with ``--kinds`` also the failing sensor's: clipped, dead, clipped-only) and per update
+interval (default `fit.online.UPDATE_S`; several are run in turn on each record, so that
+they compare within the run), each record run K times (default 3): the
 median over the records of each one's fastest run's real-time factor (as `timeit` takes the
 fastest: this machine's other load only slows a run, and it moves a run's speed by up to 2×)
 and of its slowest run's, and over all the pushes that completed an update, the median and
@@ -27,6 +29,7 @@ from dataclasses import replace
 import numpy as np
 from scipy.special import ndtr
 
+from fit.online import UPDATE_S
 from fit.online.estimator import OnlineEstimator
 from ingest.record import Channel, TestRecord
 from ingest.replay import run_record
@@ -39,10 +42,11 @@ from ingest.synth.physics_tests import (
 )
 
 
-def update_times(record: TestRecord) -> tuple[float, list[tuple[float, float]]]:
-    """Replay ``record`` as `run_record` does, timing each push and tick; returns the
-    real-time factor and, for the calls that completed an update, their sample's stamp and
-    how long they took (s)."""
+def update_times(record: TestRecord, update_s: float = UPDATE_S
+                 ) -> tuple[float, list[tuple[float, float]]]:
+    """Replay ``record`` as `run_record` does (an estimate every ``update_s``), timing each
+    push and tick; returns the real-time factor and, for the calls that completed an
+    update, their sample's stamp and how long they took (s)."""
     est_holder: list[OnlineEstimator] = []
     original = OnlineEstimator.__init__
     times: list[tuple[float, float]] = []
@@ -70,7 +74,7 @@ def update_times(record: TestRecord) -> tuple[float, list[tuple[float, float]]]:
         timed(name)
     try:
         start = time.perf_counter()
-        run_record(record)
+        run_record(record, update_s=update_s)
         elapsed = time.perf_counter() - start
     finally:
         OnlineEstimator.__init__ = original  # type: ignore[method-assign]
@@ -117,33 +121,49 @@ def main() -> None:
     ap.add_argument("--n", type=int, default=10, help="evaluation seeds (default 10)")
     ap.add_argument("--repeat", type=int, default=3, metavar="K",
                     help="runs of each record (default 3)")
+    ap.add_argument("--update-s", nargs="+", type=float, default=[UPDATE_S], metavar="S",
+                    help=f"the times between estimates to time, s (default {UPDATE_S}, the "
+                    "estimator's own; several: each record is run at each in turn, so that "
+                    "their speeds compare within the run; the lengths at the first)")
     ap.add_argument("--kinds", nargs="+", choices=KINDS + FAULT_KINDS, default=list(KINDS),
                     metavar="KIND", help="input kinds to time (default: "
                     f"{' '.join(KINDS)}; also {', '.join(FAULT_KINDS)}: the failing sensor's)")
     args = ap.parse_args()
+    if not all(0.001 <= u <= 1.0 for u in args.update_s):
+        ap.error("--update-s: each between 0.001 and 1 s")
+    intervals: list[float] = args.update_s
     run_record(physics_record(physics_test(EVAL_SEEDS[0]), "rate"))  # warm-up: imports
     before = reference_ms()  # the machine's speed (it drifts: also between the records)
     tests = [physics_test(seed) for seed in list(EVAL_SEEDS)[: args.n]]
     for kind in args.kinds:
-        fastest, slowest, times, refs = [], [], [], []
+        fastest: dict[float, list[float]] = {u: [] for u in intervals}
+        slowest: dict[float, list[float]] = {u: [] for u in intervals}
+        times: dict[float, list[float]] = {u: [] for u in intervals}
+        refs = []
         for test in tests:
             record = physics_record(test, kind)
-            factors = []
-            for _ in range(args.repeat):
-                factor, t = update_times(record)
-                factors.append(factor)
-                times += [took for _, took in t]
-            fastest.append(max(factors))
-            slowest.append(min(factors))
+            for u in intervals:
+                factors = []
+                for _ in range(args.repeat):
+                    factor, t = update_times(record, u)
+                    factors.append(factor)
+                    times[u] += [took for _, took in t]
+                fastest[u].append(max(factors))
+                slowest[u].append(min(factors))
             refs.append(reference_ms(10))
-        ms = 1e3 * np.array(times)
-        print(f"{kind:12s}: {statistics.median(fastest):5.1f}× real time (median of "
-              f"{len(tests)} records' fastest of {args.repeat} runs, lowest "
-              f"{min(fastest):.1f}×; of their slowest runs {statistics.median(slowest):.1f}×); "
-              "a push that completes an update: "
-              f"median {np.median(ms):.2f} ms, p99 {np.percentile(ms, 99):.2f} ms, max "
-              f"{ms.max():.2f} ms ({ms.size} updates); the reference workload between the "
-              f"records: median {statistics.median(refs):.2f} ms")
+        for u in intervals:
+            ms = 1e3 * np.array(times[u])
+            label = kind if len(intervals) == 1 else f"{kind}, {1e3 * u:g} ms"
+            speedup = statistics.median(fastest[u]) / statistics.median(fastest[intervals[0]])
+            ratio = ("" if u == intervals[0] else
+                     f"; {speedup:.2f} times the {1e3 * intervals[0]:g} ms updates' speed")
+            print(f"{label:12s}: {statistics.median(fastest[u]):5.1f}× real time (median of "
+                  f"{len(tests)} records' fastest of {args.repeat} runs, lowest "
+                  f"{min(fastest[u]):.1f}×; of their slowest runs "
+                  f"{statistics.median(slowest[u]):.1f}×); a push that completes an update: "
+                  f"median {np.median(ms):.2f} ms, p99 {np.percentile(ms, 99):.2f} ms, max "
+                  f"{ms.max():.2f} ms ({ms.size} updates); the reference workload between "
+                  f"the records: median {statistics.median(refs):.2f} ms{ratio}")
     rng = np.random.default_rng(0)
     base = physics_record(tests[0], "rate")
     for seconds in (5.0, 20.0, 60.0):
@@ -152,7 +172,7 @@ def main() -> None:
         runs: list[float] = []
         for _ in range(3):
             start = time.perf_counter()
-            est = run_record(rec)
+            est = run_record(rec, update_s=intervals[0])
             runs.append(time.perf_counter() - start)
         took = statistics.median(runs)
         n = rec.roll_rate.t_s.size
@@ -162,7 +182,8 @@ def main() -> None:
     # the same 60 s record's updates by when they come (3 runs): the cost does not grow
     # with history
     long = at_length(base, 60.0, rng)
-    stamp, took_s = np.array([x for _ in range(3) for x in update_times(long)[1]]).T
+    stamp, took_s = np.array([x for _ in range(3)
+                              for x in update_times(long, intervals[0])[1]]).T
     spans = [(0.0, 5.0), (5.0, 20.0), (20.0, 40.0), (40.0, 60.0)]
     print("its updates (3 runs), median time of the push that completed one: " + ", ".join(
         f"{lo:.0f}–{hi:.0f} s {1e3 * np.median(took_s[(stamp >= lo) & (stamp < hi)]):.2f} ms"

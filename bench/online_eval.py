@@ -39,7 +39,7 @@ import numpy.typing as npt
 from yardsticks import line_thetaf, shape_yardstick, yardstick
 
 from fit.model.units import rad_to_rolls
-from fit.online import ROLLING_SHAPES, Estimate, OnlineEstimator, Tuning, rolling_shape
+from fit.online import ROLLING_SHAPES, UPDATE_S, Estimate, OnlineEstimator, Tuning, rolling_shape
 from fit.online.score import Score, score
 from ingest.events import measured_roll_angle
 from ingest.mcap_record import read_record
@@ -106,14 +106,17 @@ HEADER = ("| test | worst df error from half-time | worst θf error | 1-σ band 
 
 
 def physics_one(seed: int, kind: str, tuning: Tuning | None = None,
-                estimator_seed: int = 0, detect: bool = False) -> Result:
+                estimator_seed: int = 0, detect: bool = False,
+                update_s: float = UPDATE_S) -> Result:
     """Run and score one physics test of one input kind (with the default tuning, or
     ``tuning``; the estimator's particles drawn with ``estimator_seed``; ``detect``: not
-    told the trip, first contact and trip state, which it then finds itself)."""
+    told the trip, first contact and trip state, which it then finds itself; an estimate
+    every ``update_s``)."""
     test = physics_test(seed)
     rec = physics_record(test, kind)
     start = time.perf_counter()
-    est = run_record(rec, tuning=tuning, seed=estimator_seed, use_given_events=not detect)
+    est = run_record(rec, tuning=tuning, seed=estimator_seed, use_given_events=not detect,
+                     update_s=update_s)
     elapsed = time.perf_counter() - start
     span = est.estimates[-1].t_s - est.estimates[0].t_s
     run = test.run
@@ -261,11 +264,11 @@ def figure(results: list[Result], kinds: tuple[str, ...], title: str, path: Path
 def physics(split: str, kinds: tuple[str, ...], n: int | None, jobs: int,
             figure_path: Path | None = None, estimator_seed: int = 0,
             shape: str = ROLLING_SHAPES[0], changed: dict[str, Any] | None = None,
-            detect: bool = False) -> None:
+            detect: bool = False, update_s: float = UPDATE_S) -> None:
     """Evaluate one split of the physics tests (and draw `figure` at ``figure_path``), the
     estimator's particles drawn with ``estimator_seed``, the rolling shape's prior
     ``shape``, the `Tuning` fields in ``changed`` set, the events found by the estimator
-    where ``detect``."""
+    where ``detect``, an estimate every ``update_s``."""
     seeds = list(SPLITS[split])[:n]
     jobs_list = [(seed, kind) for kind in kinds for seed in seeds]
     tuning = replace(rolling_shape(shape), **(changed or {}))
@@ -273,7 +276,8 @@ def physics(split: str, kinds: tuple[str, ...], n: int | None, jobs: int,
         results = list(pool.map(physics_one, *zip(*jobs_list, strict=True),
                                 [tuning] * len(jobs_list),
                                 [estimator_seed] * len(jobs_list),
-                                [detect] * len(jobs_list)))
+                                [detect] * len(jobs_list),
+                                [update_s] * len(jobs_list)))
     for kind in kinds:
         mine = [r for r in results if r.kind == kind]
         print(f"\n{kind}, {split} split (seeds {seeds[0]}–{seeds[-1]}):\n\n{HEADER}")
@@ -292,14 +296,14 @@ BAG_HEADER = ("| test | phase right | wrong (true → published) | rolling decla
               "θf | θf 2 σ below angle reached |\n|---|---|---|---|---|---|---|---|")
 
 
-def bag_one(path: Path, detect: bool, tuning: Tuning) -> str:
-    """Run and score one bag with ``tuning``."""
+def bag_one(path: Path, detect: bool, tuning: Tuning, update_s: float = UPDATE_S) -> str:
+    """Run and score one bag with ``tuning``, an estimate every ``update_s``."""
     rec = read_record(path)
     truth = json.loads((BAGS / "truth" / f"{rec.test_id}.json").read_text())["model"]
     assert rec.roll_initiation is not None
     assert rec.rest_distance_m is not None and rec.total_roll_rad is not None
     t0 = rec.roll_initiation.t_s
-    est = run_record(rec, use_given_events=not detect, tuning=tuning)
+    est = run_record(rec, use_given_events=not detect, tuning=tuning, update_s=update_s)
     times = (truth["t1_s"], truth["t2_s"], truth["tf_s"])
     s = score(est.estimates, t0, rec.rest_distance_m, rec.total_roll_rad, truth["tf_s"],
               measured_roll_angle(rec), times, truth["t2_s"], angle_error(rec, est))
@@ -314,13 +318,15 @@ def bag_one(path: Path, detect: bool, tuning: Tuning) -> str:
 
 
 def bags(detect: bool, jobs: int, shape: str = ROLLING_SHAPES[0],
-         changed: dict[str, Any] | None = None) -> None:
+         changed: dict[str, Any] | None = None, update_s: float = UPDATE_S) -> None:
     """Evaluate every record in bags/ (with the rolling shape's prior ``shape``,
-    `fit.online.rolling_shape`, and the `fit.online.Tuning` fields ``changed``)."""
+    `fit.online.rolling_shape`, the `fit.online.Tuning` fields ``changed``, an estimate
+    every ``update_s``)."""
     paths = sorted(BAGS.glob("*.mcap"))
     tuning = replace(rolling_shape(shape), **(changed or {}))
     with ProcessPoolExecutor(jobs) as pool:
-        rows = list(pool.map(bag_one, paths, [detect] * len(paths), [tuning] * len(paths)))
+        rows = list(pool.map(bag_one, paths, [detect] * len(paths), [tuning] * len(paths),
+                             [update_s] * len(paths)))
     print(BAG_HEADER)
     print("\n".join(rows))
 
@@ -331,6 +337,17 @@ def tuning_numbers() -> dict[str, type]:
     default = Tuning()
     return {f.name: type(getattr(default, f.name)) for f in fields(Tuning)
             if isinstance(getattr(default, f.name), int | float)}
+
+
+def interval_s(text: str) -> float:
+    """An update interval from the command line, s (0.001–1, as `rollover estimate` takes)."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
+    if not 0.001 <= value <= 1.0:
+        raise argparse.ArgumentTypeError(f"{text} s is not between 0.001 and 1 s")
+    return value
 
 
 def main() -> None:
@@ -365,6 +382,9 @@ def main() -> None:
     ap.add_argument("--set", action="append", default=[], metavar="NAME=V",
                     help="a fit.online.Tuning field set to V (repeatable), to see what a "
                     "tuned number does")
+    ap.add_argument("--update-s", type=interval_s, default=UPDATE_S, metavar="S",
+                    help=f"the time between estimates, s (default {UPDATE_S}, the "
+                    "estimator's own: fit.online.UPDATE_S)")
     ap.add_argument("--jobs", type=int, default=2, help="worker processes (default 2)")
     ap.add_argument("--figure", type=Path, metavar="PNG",
                     help="physics: draw the bands' coverage and the errors over the roll")
@@ -382,9 +402,9 @@ def main() -> None:
     if args.physics:
         physics(args.physics, (args.kind,) if args.kind else KINDS, args.n, args.jobs,
                 args.figure, args.estimator_seed, args.rolling_shape, changed,
-                args.detect_events)
+                args.detect_events, args.update_s)
     else:
-        bags(args.detect_events, args.jobs, args.rolling_shape, changed)
+        bags(args.detect_events, args.jobs, args.rolling_shape, changed, args.update_s)
 
 
 if __name__ == "__main__":

@@ -11,7 +11,7 @@ from typing import Any
 import numpy as np
 
 from fit.model.paper import first_surface
-from fit.online import Estimate, OnlineConfig, OnlineError, OnlineEstimator, Tuning
+from fit.online import UPDATE_S, Estimate, OnlineConfig, OnlineError, OnlineEstimator, Tuning
 from ingest.record import TestRecord
 
 STREAMS = ("gps_speed", "roll_angle", "roll_rate", "distance", "roll_rate_clipped")
@@ -22,7 +22,7 @@ Observer = Callable[[OnlineEstimator, float, int, float], object]
 
 
 def record_config(record: TestRecord, *, use_given_events: bool = True,
-                  update_s: float = 0.01, prior_leave_out: tuple[str, ...] = (),
+                  update_s: float = UPDATE_S, prior_leave_out: tuple[str, ...] = (),
                   tuning: Tuning | None = None, seed: int = 0) -> OnlineConfig:
     """The estimator's configuration for a test record (`run_record`'s arguments).
 
@@ -83,7 +83,7 @@ def pushers(est: OnlineEstimator) -> dict[int, Callable[[float, float], object]]
             3: est.push_position, 4: lambda t, v: est.push_roll_rate(t, v, clipped=True)}
 
 
-def run_record(record: TestRecord, *, use_given_events: bool = True, update_s: float = 0.01,
+def run_record(record: TestRecord, *, use_given_events: bool = True, update_s: float = UPDATE_S,
                prior_leave_out: tuple[str, ...] = (), tuning: Tuning | None = None,
                seed: int = 0, observe: Observer | None = None) -> OnlineEstimator:
     """Run the estimator over a test record's usable samples in time order (and its roll

@@ -128,7 +128,8 @@ class RolloverNode(Node):
         bus = (f", CAN bus {gp('can_interface').value} {gp('can_channel').value}"
                if gp("can_interface").value else "")
         log.info(f"vehicle {vehicle}, surface {gp('surface').value}, rolling shape "
-                 f"{gp('rolling_shape').value}; roll rate "
+                 f"{gp('rolling_shape').value}, an estimate every "
+                 f"{1e3 * float(gp('update_s').value):g} ms; roll rate "
                  f"{gp('roll_rate_topic').value} (Imu), {can}{bus}; GPS {gp('fix_topic').value}"
                  f", {gp('twist_topic').value}; roll angle {gp('roll_angle_topic').value}, "
                  f"distance {gp('distance_topic').value}")
@@ -153,6 +154,7 @@ class RolloverNode(Node):
             theta0_rad=self._opt("trip_roll_angle_rad"),
             angle_sd_rad=self._opt("angle_sd_rad"), position_sd_m=self._opt("position_sd_m"),
             clip_rad_s=deg_to_rad(clip) if clip > 0 else None,
+            update_s=float(gp("update_s").value),
             tuning=rolling_shape(str(gp("rolling_shape").value))), keep_estimates=False)
 
     def _load_map(self) -> SignalMap | None:

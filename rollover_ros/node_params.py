@@ -10,7 +10,7 @@ from rclpy.node import Node
 from rclpy.parameter import Parameter
 
 from fit.errors import RolloverError
-from fit.online import ROLLING_SHAPES
+from fit.online import ROLLING_SHAPES, UPDATE_S
 from ingest.signal_map import load_signal_map
 
 SURFACES = ("pavement", "dirt")
@@ -59,6 +59,8 @@ def declare_parameters(node: Node) -> None:
         description="python-can interface to read directly (e.g. socketcan, virtual)"))
     p("can_channel", "", ParameterDescriptor(description="python-can channel"))
     p("stale_s", 0.5, float_range(0.01, 60.0, "no roll rate for this long: stale, s"))
+    p("update_s", UPDATE_S, float_range(
+        0.001, 1.0, "time between estimates, s (0.02: 50 Hz, about half the CPU)"))
     p("rolling_shape", ROLLING_SHAPES[0], ParameterDescriptor(
         description="the rolling phase's shape prior: physics (the rigid-body rollovers') "
         "or paper (constant deceleration)"))

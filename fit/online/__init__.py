@@ -23,10 +23,17 @@ docs/online.md describes the algorithm, its parameters and its validation.
 """
 
 from fit.errors import OnlineError
-from fit.online.config import ASSUMED_V0_M_S, ROLLING_SHAPES, OnlineConfig, Tuning, rolling_shape
+from fit.online.config import (
+    ASSUMED_V0_M_S,
+    ROLLING_SHAPES,
+    UPDATE_S,
+    OnlineConfig,
+    Tuning,
+    rolling_shape,
+)
 from fit.online.estimate import Estimate
 from fit.online.estimator import OnlineEstimator
 from fit.online.screen import Counters
 
-__all__ = ["ASSUMED_V0_M_S", "ROLLING_SHAPES", "Counters", "Estimate", "OnlineConfig",
-           "OnlineError", "OnlineEstimator", "Tuning", "rolling_shape"]
+__all__ = ["ASSUMED_V0_M_S", "ROLLING_SHAPES", "UPDATE_S", "Counters", "Estimate",
+           "OnlineConfig", "OnlineError", "OnlineEstimator", "Tuning", "rolling_shape"]

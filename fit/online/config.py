@@ -20,6 +20,12 @@ def time_slack_s(t_s: float) -> float:
     return 4 * math.ulp(t_s)
 
 
+UPDATE_S = 0.01
+"""The time between two estimates by default, s (100 Hz). Each update weighs the roll-rate
+samples since the last as their average (`fit.online.discrepancy.gain_h`), so that a longer
+interval (`OnlineConfig.update_s`) loses little of what they measure; it costs the
+estimates' time resolution and saves most of the estimator's work, which is per update
+(docs/online.md, Speed)."""
 ASSUMED_V0_M_S = 18.0
 """The centre of the trip-speed prior when no speed is given, no GPS speed came before trip
 and no position has been seen, m/s (40 mph; Table 3's trip speeds have median 18.6 m/s)."""
@@ -261,7 +267,7 @@ class OnlineConfig:
         position_sd_m, angle_sd_rad: the error (one SD) of a position, m, and of a roll angle's
             reading, rad, where the data state them (`ingest.record.Channel.error_sd`); None:
             `Tuning.position_sd_m`, `Tuning.angle_sd_rad`.
-        update_s: time between two estimates, s.
+        update_s: time between two estimates, s (`UPDATE_S`).
         seed: the random seed of the particles (the estimator is deterministic per seed).
         prior_leave_out: Table 3 test ids left out of the prior population (to evaluate on a
             bag made from a test with priors that test is not part of).
@@ -285,7 +291,7 @@ class OnlineConfig:
     clip_rad_s: float | None = None
     position_sd_m: float | None = None
     angle_sd_rad: float | None = None
-    update_s: float = 0.01
+    update_s: float = UPDATE_S
     seed: int = 0
     prior_leave_out: tuple[str, ...] = ()
     tuning: Tuning = field(default_factory=Tuning)

@@ -260,6 +260,16 @@ def test_long_commands_show_progress_on_a_terminal_only(tmp_path: Path) -> None:
     assert done.returncode == 0 and "estimating" not in done.stderr
 
 
+def test_estimate_updates_at_the_estimators_own_interval_by_default() -> None:
+    from fit.online import UPDATE_S
+    from rollover_ros.cli import build_parser
+
+    args = build_parser().parse_args(["estimate", "x.mcap", "-o", "y.mcap"])
+    assert args.update_s == UPDATE_S
+    args = build_parser().parse_args(["estimate", "x.mcap", "-o", "y.mcap", "--update-s", "0.02"])
+    assert args.update_s == 0.02
+
+
 def test_estimate_takes_the_rolling_shape_asked_for(capsys: pytest.CaptureFixture[str],
                                                      tmp_path: Path) -> None:
     # S3 is made with the paper's constant deceleration: with that prior θf is near the

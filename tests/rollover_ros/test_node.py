@@ -324,17 +324,24 @@ def test_parameters_take_their_declared_type_and_unknown_ones_are_named(
         RolloverNode(rolling_shape="flat")
 
 
-def test_the_rolling_shape_parameter_sets_the_estimators_prior(ros_env: dict[str, str]) -> None:
-    from fit.online import ROLLING_SHAPES, rolling_shape
+def test_the_rolling_shape_and_update_parameters_set_the_estimators(
+        ros_env: dict[str, str]) -> None:
+    from fit.online import ROLLING_SHAPES, UPDATE_S, rolling_shape
     from rollover_ros.node import RolloverNode
 
     for name in ROLLING_SHAPES:
         node = RolloverNode(rolling_shape=name)
         try:
             assert node._estimator.tuning == rolling_shape(name)
+            assert node._estimator.cfg.update_s == UPDATE_S
         finally:
             node.destroy_node()
     assert rolling_shape("paper") != rolling_shape("physics")
+    node = RolloverNode(update_s=0.02)
+    try:
+        assert node._estimator.cfg.update_s == 0.02
+    finally:
+        node.destroy_node()
 
 
 def test_the_node_help_names_every_parameter(ros_env: dict[str, str]) -> None:
@@ -357,11 +364,12 @@ def test_the_node_help_names_every_parameter(ros_env: dict[str, str]) -> None:
 
 
 def test_the_node_says_what_it_uses_and_warns_of_defaults(ros_env: dict[str, str]) -> None:
-    node = subprocess.Popen([*ROLLOVER, "node", "-p", "r_m=1.2", "-p", "k_m=0.7"],
+    node = subprocess.Popen([*ROLLOVER, "node", "-p", "r_m=1.2", "-p", "k_m=0.7", "-p",
+                             "update_s=0.02"],
                             env=ros_env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT)
     time.sleep(4.0)
     node.terminate()
     out = node.communicate(timeout=10)[0].decode()
-    assert ("vehicle r = 1.200 m, k = 0.700 m, surface pavement, rolling shape physics; roll "
-            "rate /roll_rate") in out
+    assert ("vehicle r = 1.200 m, k = 0.700 m, surface pavement, rolling shape physics, an "
+            "estimate every 20 ms; roll rate /roll_rate") in out
     assert "default surface (not given)" in out and "default r_m" not in out
