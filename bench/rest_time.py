@@ -8,15 +8,22 @@ many of them within 0.1 s of the true rest and within their SD, the median and 1
 the difference, and the median SD.
 
 Run: ``.venv/bin/python bench/rest_time.py [--split dev|check|eval|fresh] [--kind
-rate|video|digitised] [--n N]``.
+rate|video|digitised] [--n N] [--update-s S]`` (``--update-s``: the time between estimates,
+default `fit.online.UPDATE_S`).
 """
 
 from __future__ import annotations
 
+import argparse
+from concurrent.futures import ProcessPoolExecutor
+from functools import partial
+
 import numpy as np
-from physics_split import run_split
+from online_eval import interval_s
+from physics_split import add_arguments, seeds_of
 
 from fit.model import Phase
+from fit.online import UPDATE_S
 from ingest.replay import run_record
 from ingest.synth.physics_tests import physics_record, physics_test
 
@@ -24,14 +31,16 @@ NEAR_S = 0.1
 """A rest time within this of the truth's is counted as near, s."""
 
 
-def rest_time_error(seed_kind: tuple[int, str]) -> tuple[float, float] | None:
+def rest_time_error(seed_kind: tuple[int, str], update_s: float = UPDATE_S
+                    ) -> tuple[float, float] | None:
     """The last estimate at rest's rest time less the true rest time, and its SD (s), for
-    test ``seed``'s ``kind`` record; None where rest is not declared."""
+    test ``seed``'s ``kind`` record (an estimate every ``update_s``); None where rest is not
+    declared."""
     seed, kind = seed_kind
     test = physics_test(seed)
     rec = physics_record(test, kind)
     assert rec.roll_initiation is not None
-    rest = [e for e in run_record(rec).estimates if e.phase == Phase.REST]
+    rest = [e for e in run_record(rec, update_s=update_s).estimates if e.phase == Phase.REST]
     if not rest:
         return None
     return rest[-1].tf_s - rec.roll_initiation.t_s - test.run.rest_s, rest[-1].tf_sd_s
@@ -39,9 +48,18 @@ def rest_time_error(seed_kind: tuple[int, str]) -> tuple[float, float] | None:
 
 def main() -> None:
     """Print the split's summary."""
-    args, seeds, found = run_split(__doc__.split("\n\n")[0], rest_time_error)
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    add_arguments(ap)
+    ap.add_argument("--update-s", type=interval_s, default=UPDATE_S, metavar="S",
+                    help=f"the time between estimates, s (default {UPDATE_S})")
+    args = ap.parse_args()
+    seeds = seeds_of(ap, args)
+    with ProcessPoolExecutor(args.jobs) as pool:
+        found = list(pool.map(partial(rest_time_error, update_s=args.update_s),
+                              [(s, args.kind) for s in seeds]))
     pairs = np.array([f for f in found if f is not None]).reshape(-1, 2)
-    print(f"{args.kind}, {args.split} split ({len(seeds)} tests): rest declared in "
+    print(f"{args.kind}, {args.split} split ({len(seeds)} tests, an estimate every "
+          f"{1e3 * args.update_s:g} ms): rest declared in "
           f"{len(pairs)}", end="")
     if not len(pairs):
         print()

@@ -173,6 +173,15 @@ class Tuning:
         rest_hold_s: ... and to rest only once it has done so for this long, s (as
             `ingest.events` marks rest: the roll rate below 10 deg/s for 0.5 s, and its
             trend then, `fit.online.rate_still`).
+        rest_band_rad_s: once at rest, when the vehicle came to rest is timed where the roll
+            rate fell through a band this wide (one SD, rad/s) about `rest_rate_rad_s`,
+            added in quadrature to the SD of the roll rate measured
+            (`fit.online.phase.RestTime`): the roll rate's fall under the rest rate is not
+            the vehicle's rest to better than that (it slides on, it rocks), however well a
+            sensor measures it. 7 deg/s: with it the rest time is within its SD in 85 % of
+            the development split's roll-rate tests and 90 % of the check split's
+            (`bench/rest_time.py`); its errors are heavy-tailed (most under 10 ms, some to
+            0.5 s), so that no one SD suits both.
         gate_sd: a sample more than this many predictive SDs ...
         rate_jump_rad_s, angle_jump_rad, distance_jump_m, speed_jump_m_s: ... plus this much
             from the predicted value is an outlier (the largest change an impact makes).
@@ -219,6 +228,7 @@ class Tuning:
     sensor_rest_rate_rad_s: float = deg_to_rad(7.0)
     phase_margin: float = 0.2
     rest_hold_s: float = 0.5
+    rest_band_rad_s: float = deg_to_rad(7.0)
     gate_sd: float = 6.0
     rate_jump_rad_s: float = 10.0
     angle_jump_rad: float = np.pi
@@ -275,8 +285,9 @@ class OnlineConfig:
 
     Raises:
         OnlineError: r_m, k_m, update_s, a stated error, the band scale or the longest
-            gap not a positive number, a settling SD negative, fewer than 100 particles, or
-            a likelihood power, rest-on-face probability or ESS floor out of range.
+            gap not a positive number, a settling SD or the rest band negative, fewer than
+            100 particles, or a likelihood power, rest-on-face probability or ESS floor out
+            of range.
     """
 
     r_m: float
@@ -310,7 +321,7 @@ class OnlineConfig:
             if not (np.isfinite(value) and value > 0):
                 raise OnlineError(f"online estimator: {name} must be a positive number, got "
                                   f"{value}")
-        for name in ("settle_sd_rad", "settle_sd_m"):
+        for name in ("settle_sd_rad", "settle_sd_m", "rest_band_rad_s"):
             value = getattr(self.tuning, name)
             if not (np.isfinite(value) and value >= 0):
                 raise OnlineError(f"online estimator: {name} must be a number ≥ 0, got "

@@ -91,7 +91,7 @@ class OnlineEstimator:
         self._samples = 0
         self._positions = 0
         self._last_rate_s = -math.inf
-        self._rest = RestTime(tu.rest_rate_rad_s, config.update_s)
+        self._rest = RestTime(tu.rest_rate_rad_s, config.update_s, tu.rest_band_rad_s)
 
     # ----- what the node and the commands read ---------------------------------------
     @property
@@ -380,8 +380,8 @@ class OnlineEstimator:
         if rate_live and probs[Phase.REST] > 0:
             probs = with_trend(probs, self._rate_still.still_probability(t_s))
         phase = self.label.update(t_s, probs, held=pr.phase_probability)
-        self._rest.update(t_s, pr.omega_rad_s, pr.omega_sd_rad_s)
-        # at rest, when the vehicle came to rest; before, the particles' prediction
+        sd = f.measured_sd_rad_s
+        self._rest.update(t_s, pr.omega_rad_s, pr.omega_sd_rad_s if sd is None else sd)
         tf_s, tf_sd_s = (self._rest.rest() if phase == Phase.REST
                          else (self.trip_s + pr.tf_s, pr.tf_sd_s))
         df_sd, thetaf_sd = pr.bands(self.tuning, phase == Phase.REST)

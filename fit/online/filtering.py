@@ -35,6 +35,9 @@ class Filter:
     Attributes:
         rate_gate: the centre and allowance (rad/s) a roll-rate sample is screened against:
             the predictive distribution after the last update.
+        measured_sd_rad_s: how well the last update's roll-rate samples measured the roll
+            rate: the particles' posterior SD of the rate they see (the interval's average,
+            or the rate at their mean time), rad/s; None where the update had none.
     """
 
     def __init__(self, p: Particles, disc: Discrepancy, config: OnlineConfig, trip_s: float,
@@ -47,6 +50,7 @@ class Filter:
         self._rolling_rad_s = 0.0
         self._position_h = position_h(config.r_m)
         self.rate_gate = (0.0, math.inf)
+        self.measured_sd_rad_s: float | None = None
         self._state: tuple[float, Trajectories, State] | None = None
         """The last model state evaluated: its time, the particles' trajectories then, the
         state (the trajectories change only when the particles are resampled)."""
@@ -95,6 +99,7 @@ class Filter:
         weighed as that bound on the roll rate at ``t_s`` (`clip_bound`)."""
         p, tu = self.p, self.tuning
         st = self.at(t_s)
+        self.measured_sd_rad_s = None
         if not samples:
             self.advance(t_s)
             self._restart_gain(t_s, st)
@@ -111,17 +116,28 @@ class Filter:
         if n > 1 and (samples[-1][0] - samples[0][0]) * n / (n - 1) >= COVERED * interval > 0:
             self.advance(t_s)
             model = (st.theta_rad - p.theta_then) / interval
-            self._weigh(self.disc.update(p.disc, model, y, gain_h(interval), noise,
-                                          p.disc_free))
+            h = gain_h(interval)
+            self._weigh(self.disc.update(p.disc, model, y, h, noise, p.disc_free))
+            self._measured(model, h)
         else:
             model = st.omega_rad_s - st.alpha_rad_s2 * (t_s - t)  # the model at the mean time
             self.advance(t)
             self._weigh(self.disc.update(p.disc, model, y, RATE_H, noise, p.disc_free))
+            self._measured(model, RATE_H)
             self.advance(t_s)
         self.clip_bound(st, clipped)
         self._restart_gain(t_s, st)
         self._gate(st)
         return None if self.maybe_resample() else st
+
+    def _measured(self, model: FloatArray, h: FloatArray) -> None:
+        """`measured_sd_rad_s` of the roll rate the samples just weighed see through ``h``
+        (model part ``model`` per particle)."""
+        values = model + self.p.disc @ h
+        w = self.p.weights
+        mean = float(np.dot(w, values))
+        var = float(np.dot(w, (values - mean) ** 2)) + self.disc.innovation_var(h, 0.0)
+        self.measured_sd_rad_s = math.sqrt(var)
 
     def _gate(self, st: State) -> None:
         """`rate_gate` from the filtered roll rate at an update (the model's ``st``)."""

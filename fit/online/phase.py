@@ -84,24 +84,34 @@ class RestTime:
     """When the vehicle came to rest, as `ingest.events` marks it in a record: the last
     update at which the filtered roll rate was over the rest rate with probability 0.5, its
     SD half the time between the last at which it was so with probability 0.84 and with
-    0.16, and the update interval's own (its width over √12).
+    0.16, and the update interval's own (its width over √12). The probability is of the
+    filtered roll rate with the SD of what the update's roll-rate samples measured
+    (`fit.online.filtering.Filter.measured_sd_rad_s`; without any, the filtered rate's
+    own), widened by a band about the rest rate (`fit.online.config.Tuning.rest_band_rad_s`)
+    within which the roll rate's fall under it is not the vehicle's rest to better than
+    that. With a roll-rate sensor it thus does not depend on the update interval, as the
+    filtered rate's own SD does (it holds the step the rate may have taken since the
+    samples).
 
     Args:
         rest_rate_rad_s: the roll rate under which the vehicle is at rest, rad/s.
         update_s: the update interval, s.
+        band_rad_s: the band's SD, rad/s.
     """
 
-    def __init__(self, rest_rate_rad_s: float, update_s: float) -> None:
+    def __init__(self, rest_rate_rad_s: float, update_s: float, band_rad_s: float = 0.0
+                 ) -> None:
         self.rest_rate_rad_s = rest_rate_rad_s
         self.update_s = update_s
+        self.band_rad_s = band_rad_s
         self._moving_s: list[float] | None = None
         """The last updates at which the roll rate was over the rest rate with probability
         0.84, 0.5 and 0.16 (s, input clock)."""
 
     def update(self, t_s: float, omega_rad_s: float, omega_sd_rad_s: float) -> None:
         """The filtered roll rate and its SD (rad/s) at the update ``t_s`` (s)."""
-        over = float(ndtr((abs(omega_rad_s) - self.rest_rate_rad_s)
-                          / max(omega_sd_rad_s, 1e-9)))
+        sd = math.hypot(omega_sd_rad_s, self.band_rad_s)
+        over = float(ndtr((abs(omega_rad_s) - self.rest_rate_rad_s) / max(sd, 1e-9)))
         if self._moving_s is None:
             self._moving_s = [t_s, t_s, t_s]
         for i, level in enumerate((0.84, 0.5, 0.16)):

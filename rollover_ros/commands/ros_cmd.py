@@ -31,9 +31,9 @@ trip_speed_m_s, trip_roll_rate_rad_s, trip_roll_angle_rad, clip_limit_deg_s, ang
 position_sd_m, dbc, signal_map, roll_rate_topic, can_topic, fix_topic, twist_topic,
 roll_angle_topic, distance_topic, can_interface, can_channel, stale_s, update_s,
 rolling_shape). update_s is the time between estimates (0.01 s by default; 0.02 takes about
-half the CPU, but its rest time's SD is then not to be trusted), as rollover estimate
---update-s; rolling_shape is physics (default) or paper: the prior of how the roll rate falls
-from the peak to rest, as rollover estimate --rolling-shape.
+half the CPU), as rollover estimate --update-s; rolling_shape is physics (default) or paper:
+the prior of how the roll rate falls from the peak to rest, as rollover estimate
+--rolling-shape.
 
 Loopback only: Fast DDS binds every interface and multicasts unless told otherwise; the repo
 ships a loopback-only profile, used when FASTDDS_DEFAULT_PROFILES_FILE is not set.

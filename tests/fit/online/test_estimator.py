@@ -67,6 +67,20 @@ def test_at_rest_the_rest_time_is_when_the_roll_rate_fell_under_the_rest_rate(
     rolling = [e for e in ref.estimates if e.phase == Phase.ROLLING]
     assert all(e.tf_s >= e.t_s for e in rolling)
 
+def test_the_rest_time_and_its_sd_do_not_depend_on_the_update_interval(
+        clean: tuple[OnlineConfig, np.ndarray, np.ndarray, OnlineEstimator]) -> None:
+    # the filtered roll rate's own SD grows with the interval (the step it may take since
+    # the samples: 7 deg/s at 10 ms, 10 at 20 ms, near the 10 deg/s rest rate); the rest
+    # time is judged with the SD of what the samples measured and the rest band instead
+    cfg, t, w, ref = clean
+    slow = run_rates(replace(cfg, update_s=0.02), t, w)
+    rest10 = [e for e in ref.estimates if e.phase == Phase.REST]
+    rest20 = [e for e in slow.estimates if e.phase == Phase.REST]
+    assert len(rest20) > 25
+    assert rest20[-1].tf_s == pytest.approx(rest10[-1].tf_s, abs=0.02)
+    assert rest20[-1].tf_sd_s == pytest.approx(rest10[-1].tf_sd_s, abs=0.02)
+    assert all(0.0 < e.tf_sd_s < 0.2 for e in rest20)
+
 
 def test_until_rest_is_declared_the_bands_hold_the_settling_and_are_scaled(
         clean: tuple[OnlineConfig, np.ndarray, np.ndarray, OnlineEstimator]) -> None:

@@ -10,7 +10,7 @@ import pytest
 
 from fit.model import RolloverParams, solve
 from fit.online import OnlineConfig, Tuning
-from fit.online.discrepancy import ANGLE, ANGLE_H, GAIN, RATE_H, Discrepancy
+from fit.online.discrepancy import ANGLE, ANGLE_H, FAST, GAIN, RATE_H, Discrepancy
 from fit.online.filtering import Filter
 from fit.online.trajectory import Trajectories
 from ingest.record import Channel
@@ -50,6 +50,15 @@ def test_an_intervals_samples_are_its_average_roll_rate() -> None:
     # the next samples are screened about the filtered roll rate
     centre, allowance = f.rate_gate
     assert 2.0 < centre < 10.0 and Tuning().rate_jump_rad_s < allowance < np.inf
+    # what the samples measured, they measured to about the sensor's noise over their
+    # number (1 deg/s / √10), once the particles agree: far under the filtered rate's own
+    # SD now, which holds the step the rate may have taken since (FAST's)
+    measured = f.measured_sd_rad_s
+    assert measured is not None and measured == pytest.approx(np.radians(1.0) / np.sqrt(10),
+                                                              rel=0.2)
+    assert np.sqrt(f.disc.P[FAST, FAST]) > 10 * measured
+    f.rate_interval(0.22, [])  # an interval without samples measured nothing
+    assert f.measured_sd_rad_s is None
 
 
 def test_a_slow_sensors_sample_is_a_point_value() -> None:

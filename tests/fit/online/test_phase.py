@@ -69,6 +69,20 @@ def test_the_rest_time_is_the_last_update_the_roll_rate_was_over_the_rest_rate()
     assert sd_s == pytest.approx(math.hypot(0.5 * (0.3 - 0.1), 0.1 / math.sqrt(12)))
 
 
+def test_the_rest_band_widens_the_roll_rate_measured() -> None:
+    # a rate measured to 0.01 rad/s, with a band of 0.05: the levels as for an SD of
+    # hypot(0.01, 0.05) = 0.051 (over with 0.84 last at 0.1 s, 0.16 last at 0.3 s); without
+    # the band the three levels all fall at 0.2 s, the last update over 0.1 + 0.01
+    banded = RestTime(rest_rate_rad_s=0.1, update_s=0.1, band_rad_s=0.05)
+    bare = RestTime(rest_rate_rad_s=0.1, update_s=0.1)
+    for k, rate in enumerate((0.20, 0.16, 0.12, 0.08, 0.04, 0.0, 0.0)):
+        banded.update(0.1 * k, rate, 0.01)
+        bare.update(0.1 * k, rate, 0.01)
+    assert banded.rest() == pytest.approx(
+        (0.2, math.hypot(0.5 * (0.3 - 0.1), 0.1 / math.sqrt(12))))
+    assert bare.rest() == pytest.approx((0.2, 0.1 / math.sqrt(12)))
+
+
 def test_the_trend_moves_its_share_of_rest_to_rolling() -> None:
     # of P(rest) 0.8, the trend keeps 0.25 still: 0.6 moves on with the rolling, and the
     # probabilities still sum to 1
