@@ -2,7 +2,8 @@
 (`ingest.synth.physics_tests.DEV_SEEDS`; with ``--check``, `CHECK_SEEDS`, to see whether a
 choice made on it holds on tests it was not made on; the evaluation split is never used here).
 
-Run: ``.venv/bin/python bench/calibrate_online.py [--n N] [--kind KIND] NAME=V1,V2,... ...``
+Run: ``.venv/bin/python bench/calibrate_online.py [--n N] [--kind KIND] [--update-s S]
+NAME=V1,V2,... ...``
 with `fit.online.Tuning` fields (or ``discrepancy_scale``: a factor on all four discrepancy
 scales, `SCALED`) and the values to try: every combination is run over the
 first N development seeds and summarised (median and lowest 1-σ band coverage of df and θf,
@@ -32,9 +33,9 @@ from typing import Any
 
 import numpy as np
 import numpy.typing as npt
-from online_eval import physics_one, tuning_numbers
+from online_eval import interval_s, physics_one, tuning_numbers
 
-from fit.online import Tuning
+from fit.online import UPDATE_S, Tuning
 from ingest.synth.physics_tests import CHECK_SEEDS, DEV_SEEDS, KINDS
 
 FloatArray = npt.NDArray[np.float64]
@@ -64,6 +65,9 @@ def main() -> None:
     ap.add_argument("--estimator-seeds", type=int, default=1, metavar="K",
                     help="run each test with the estimator's seeds 0 to K-1 and score it by "
                     "the mean (default 1: seed 0)")
+    ap.add_argument("--update-s", type=interval_s, default=UPDATE_S, metavar="S",
+                    help=f"the time between estimates, s (default {UPDATE_S}, the "
+                    "estimator's own)")
     ap.add_argument("--jobs", type=int, default=2)
     args = ap.parse_args()
     numbers = tuning_numbers() | {"discrepancy_scale": float}
@@ -93,7 +97,8 @@ def main() -> None:
             jobs = [(seed, kind, e) for kind in kinds for seed in seeds for e in range(k)]
             seed_list, kind_list, est_list = zip(*jobs, strict=True)
             results = list(pool.map(physics_one, seed_list, kind_list, [tuning] * len(jobs),
-                                    est_list))
+                                    est_list, [False] * len(jobs),
+                                    [args.update_s] * len(jobs)))
             evidence[combo] = {}
             z2: list[FloatArray] = []
             for kind in kinds:
