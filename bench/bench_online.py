@@ -27,6 +27,7 @@ import time
 from dataclasses import replace
 
 import numpy as np
+from physics_split import interval_s
 from scipy.special import ndtr
 
 from fit.online import UPDATE_S
@@ -121,7 +122,7 @@ def main() -> None:
     ap.add_argument("--n", type=int, default=10, help="evaluation seeds (default 10)")
     ap.add_argument("--repeat", type=int, default=3, metavar="K",
                     help="runs of each record (default 3)")
-    ap.add_argument("--update-s", nargs="+", type=float, default=[UPDATE_S], metavar="S",
+    ap.add_argument("--update-s", nargs="+", type=interval_s, default=[UPDATE_S], metavar="S",
                     help=f"the times between estimates to time, s (default {UPDATE_S}, the "
                     "estimator's own; several: each record is run at each in turn, so that "
                     "their speeds compare within the run; the lengths at the first)")
@@ -129,8 +130,6 @@ def main() -> None:
                     metavar="KIND", help="input kinds to time (default: "
                     f"{' '.join(KINDS)}; also {', '.join(FAULT_KINDS)}: the failing sensor's)")
     args = ap.parse_args()
-    if not all(0.001 <= u <= 1.0 for u in args.update_s):
-        ap.error("--update-s: each between 0.001 and 1 s")
     intervals: list[float] = args.update_s
     run_record(physics_record(physics_test(EVAL_SEEDS[0]), "rate"))  # warm-up: imports
     before = reference_ms()  # the machine's speed (it drifts: also between the records)

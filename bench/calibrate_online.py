@@ -33,7 +33,8 @@ from typing import Any
 
 import numpy as np
 import numpy.typing as npt
-from online_eval import interval_s, physics_one, tuning_numbers
+from online_eval import physics_one, tuning_numbers
+from physics_split import interval_s
 
 from fit.online import UPDATE_S, Tuning
 from ingest.synth.physics_tests import CHECK_SEEDS, DEV_SEEDS, KINDS

@@ -36,6 +36,7 @@ from typing import Any
 
 import numpy as np
 import numpy.typing as npt
+from physics_split import interval_s
 from yardsticks import line_thetaf, shape_yardstick, yardstick
 
 from fit.model.units import rad_to_rolls
@@ -337,17 +338,6 @@ def tuning_numbers() -> dict[str, type]:
     default = Tuning()
     return {f.name: type(getattr(default, f.name)) for f in fields(Tuning)
             if isinstance(getattr(default, f.name), int | float)}
-
-
-def interval_s(text: str) -> float:
-    """An update interval from the command line, s (0.001–1, as `rollover estimate` takes)."""
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
-    if not 0.001 <= value <= 1.0:
-        raise argparse.ArgumentTypeError(f"{text} s is not between 0.001 and 1 s")
-    return value
 
 
 def main() -> None:

@@ -1,16 +1,20 @@
 """The choice of physics tests on the command line, shared by the evaluations that read one
 split of one input kind at a time (`bench/rest_time.py`, `bench/event_rest.py`,
 `bench/misses.py`, `bench/fit_physics.py`): ``--split``, ``--kind``, ``--n`` and, where they
-run tests in parallel, ``--jobs`` (`run_split` runs one function on each test); and the
-check of ``--n`` for those that read every split (`bench/history_regression.py`)."""
+run tests in parallel, ``--jobs`` (`run_split` runs one function on each test, and where it
+takes one, at the ``--update-s`` asked for); the check of ``--n`` for those that read every
+split (`bench/history_regression.py`); and an update interval from the command line
+(`interval_s`, as the estimator's benchmarks take it)."""
 
 from __future__ import annotations
 
 import argparse
 from collections.abc import Callable
 from concurrent.futures import ProcessPoolExecutor
+from functools import partial
 from typing import TypeVar
 
+from fit.online import UPDATE_S
 from ingest.synth.physics_tests import KINDS, SPLITS
 
 T = TypeVar("T")
@@ -43,14 +47,30 @@ def seeds_of(ap: argparse.ArgumentParser, args: argparse.Namespace) -> list[int]
     return list(SPLITS[args.split])[: args.n]
 
 
-def run_split(description: str, each: Callable[[tuple[int, str]], T]
+def interval_s(text: str) -> float:
+    """An update interval from the command line, s (0.001–1, as `rollover estimate` takes)."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
+    if not 0.001 <= value <= 1.0:
+        raise argparse.ArgumentTypeError(f"{text} s is not between 0.001 and 1 s")
+    return value
+
+
+def run_split(description: str, each: Callable[..., T], update: bool = False
               ) -> tuple[argparse.Namespace, list[int], list[T]]:
-    """Parse the split's arguments (`add_arguments`) and run ``each`` on (seed, kind) of
-    every test they choose, in ``--jobs`` processes; returns the arguments, the seeds and
-    the results in seed order."""
+    """Parse the split's arguments (`add_arguments`; with ``update``, also ``--update-s``,
+    passed to ``each`` as ``update_s``) and run ``each`` on (seed, kind) of every test they
+    choose, in ``--jobs`` processes; returns the arguments, the seeds and the results in
+    seed order."""
     ap = argparse.ArgumentParser(description=description)
     add_arguments(ap)
+    if update:
+        ap.add_argument("--update-s", type=interval_s, default=UPDATE_S, metavar="S",
+                        help=f"the time between estimates, s (default {UPDATE_S})")
     args = ap.parse_args()
     seeds = seeds_of(ap, args)
+    run = partial(each, update_s=args.update_s) if update else each
     with ProcessPoolExecutor(args.jobs) as pool:
-        return args, seeds, list(pool.map(each, [(s, args.kind) for s in seeds]))
+        return args, seeds, list(pool.map(run, [(s, args.kind) for s in seeds]))

@@ -14,13 +14,8 @@ default `fit.online.UPDATE_S`).
 
 from __future__ import annotations
 
-import argparse
-from concurrent.futures import ProcessPoolExecutor
-from functools import partial
-
 import numpy as np
-from online_eval import interval_s
-from physics_split import add_arguments, seeds_of
+from physics_split import run_split
 
 from fit.model import Phase
 from fit.online import UPDATE_S
@@ -48,15 +43,7 @@ def rest_time_error(seed_kind: tuple[int, str], update_s: float = UPDATE_S
 
 def main() -> None:
     """Print the split's summary."""
-    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    add_arguments(ap)
-    ap.add_argument("--update-s", type=interval_s, default=UPDATE_S, metavar="S",
-                    help=f"the time between estimates, s (default {UPDATE_S})")
-    args = ap.parse_args()
-    seeds = seeds_of(ap, args)
-    with ProcessPoolExecutor(args.jobs) as pool:
-        found = list(pool.map(partial(rest_time_error, update_s=args.update_s),
-                              [(s, args.kind) for s in seeds]))
+    args, seeds, found = run_split(__doc__.split("\n\n")[0], rest_time_error, update=True)
     pairs = np.array([f for f in found if f is not None]).reshape(-1, 2)
     print(f"{args.kind}, {args.split} split ({len(seeds)} tests, an estimate every "
           f"{1e3 * args.update_s:g} ms): rest declared in "
