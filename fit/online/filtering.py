@@ -130,23 +130,29 @@ class Filter:
         self._gate(st)
         return None if self.maybe_resample() else st
 
+    def _predictive(self, model: FloatArray, h: FloatArray, noise_var: float,
+                    means: FloatArray | None = None, free: bool = False
+                    ) -> tuple[float, float]:
+        """The mean and SD over the particles of what a sample seen through ``h`` (model
+        part ``model`` per particle, noise ``noise_var``) reads: the particles' weighted
+        spread and the discrepancy's innovation variance (of the discrepancy means
+        ``means``, the particles' by default; ``free``: the filter's without the
+        censoring)."""
+        values = model + (self.p.disc if means is None else means) @ h
+        w = self.p.weights
+        centre = float(np.dot(w, values))
+        return centre, math.sqrt(float(np.dot(w, (values - centre) ** 2))
+                                 + self.disc.innovation_var(h, noise_var, free=free))
+
     def _measured(self, model: FloatArray, h: FloatArray) -> None:
         """`measured_sd_rad_s` of the roll rate the samples just weighed see through ``h``
         (model part ``model`` per particle)."""
-        values = model + self.p.disc @ h
-        w = self.p.weights
-        mean = float(np.dot(w, values))
-        var = float(np.dot(w, (values - mean) ** 2)) + self.disc.innovation_var(h, 0.0)
-        self.measured_sd_rad_s = math.sqrt(var)
+        self.measured_sd_rad_s = self._predictive(model, h, 0.0)[1]
 
     def _gate(self, st: State) -> None:
         """`rate_gate` from the filtered roll rate at an update (the model's ``st``)."""
         tu = self.tuning
-        filtered = st.omega_rad_s + self.p.disc @ RATE_H
-        w = self.p.weights
-        centre = float(np.dot(w, filtered))
-        sd = math.sqrt(float(np.dot(w, (filtered - centre) ** 2))
-                       + self.disc.innovation_var(RATE_H, tu.rate_noise_rad_s**2))
+        centre, sd = self._predictive(st.omega_rad_s, RATE_H, tu.rate_noise_rad_s**2)
         self.rate_gate = (centre, tu.gate_sd * sd + tu.rate_jump_rad_s)
 
     def clip_bound(self, st: State, clipped: Sequence[float]) -> None:
@@ -193,11 +199,7 @@ class Filter:
         # quarter rolls on, would otherwise be judged against a roll held short of the
         # next step, and every later step with them)
         judged = p.disc_free if stream == "roll_angle" and p.disc_free is not None else p.disc
-        free = judged is not p.disc
-        pred = model + judged @ h
-        centre = float(np.dot(w, pred))
-        sd = math.sqrt(float(np.dot(w, (pred - centre) ** 2))
-                       + self.disc.innovation_var(h, noise, free=free))
+        centre, sd = self._predictive(model, h, noise, judged, free=judged is not p.disc)
         if not admit(centre, tu.gate_sd * sd + jump):
             return False
         if stream == "roll_angle":
