@@ -20,8 +20,8 @@ def time_slack_s(t_s: float) -> float:
     return 4 * math.ulp(t_s)
 
 
-UPDATE_S = 0.01
-"""The time between two estimates by default, s (100 Hz). Each update weighs the roll-rate
+UPDATE_S = 0.02
+"""The time between two estimates by default, s (50 Hz). Each update weighs the roll-rate
 samples since the last as their average (`fit.online.discrepancy.gain_h`), so that a longer
 interval (`OnlineConfig.update_s`) loses little of what they measure; it costs the
 estimates' time resolution and saves most of the estimator's work, which is per update
@@ -178,10 +178,10 @@ class Tuning:
             added in quadrature to the SD of the roll rate measured
             (`fit.online.phase.RestTime`): the roll rate's fall under the rest rate is not
             the vehicle's rest to better than that (it slides on, it rocks), however well a
-            sensor measures it. 7 deg/s: with it the rest time is within its SD in 85 % of
-            the development split's roll-rate tests and 90 % of the check split's
-            (`bench/rest_time.py`); its errors are heavy-tailed (most under 10 ms, some to
-            0.5 s), so that no one SD suits both.
+            sensor measures it. 7 deg/s: with it the rest time is within its SD in 82 % of
+            the development split's roll-rate tests and 72 % of the check split's (85 %
+            and 90 % at 10 ms updates; `bench/rest_time.py`); its errors are heavy-tailed
+            (most under 20 ms, some to 0.5 s), so that no one SD suits both.
         gate_sd: a sample more than this many predictive SDs ...
         rate_jump_rad_s, angle_jump_rad, distance_jump_m, speed_jump_m_s: ... plus this much
             from the predicted value is an outlier (the largest change an impact makes).

@@ -48,7 +48,8 @@ class OnlineEstimator:
 
     ``keep_estimates``: keep every estimate in `estimates` (a replay reads them afterwards).
     False for a live source that runs for hours (the node): each ``push_*`` returns the
-    estimates it completed and nothing here holds them (kept, 0.4 kB each, 100 a second).
+    estimates it completed and nothing here holds them (kept, 0.4 kB each, 50 a second at the
+    default interval).
 
     Raises:
         OnlineError: at roll initiation, if no parameter set drawn from the priors is valid

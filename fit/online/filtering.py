@@ -25,7 +25,7 @@ from fit.online.trajectory import REST, ROLLING, State, Trajectories
 COVERED = 0.85
 """Roll-rate samples whose span (each taken to stand for its share of it: n samples, n spacings)
 is at least this fraction of the update interval are the interval's average roll rate: a 1 kHz
-sensor with one of its ten samples dropped still is, one at 100 Hz (a sample per 10 ms) is not."""
+sensor with one of an interval's samples dropped still is, a sensor with one sample in it is not."""
 
 
 class Filter:

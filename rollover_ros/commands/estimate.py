@@ -51,9 +51,9 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
                    help="do not give the estimator the record's trip, contact and speed")
     # fit.online.UPDATE_S, written out (the parser is built without importing numpy;
     # tests/rollover_ros/test_cli.py holds the two equal)
-    p.add_argument("--update-s", type=number_in(0.001, 1.0, " s"), default=0.01,
-                   help="time between estimates, s (0.001–1; default 0.01: 100 Hz; 0.02 "
-                        "runs 1.7–1.9 times as fast: docs/online.md, Speed)")
+    p.add_argument("--update-s", type=number_in(0.001, 1.0, " s"), default=0.02,
+                   help="time between estimates, s (0.001–1; default 0.02: 50 Hz; 0.01 "
+                        "takes 1.7–1.9 times as long: docs/online.md, Speed)")
     # fit.online.ROLLING_SHAPES, written out: the parser is built without importing numpy
     # (tests/rollover_ros/test_cli.py runs every one of them through this option)
     p.add_argument("--rolling-shape", choices=("physics", "paper"), default="physics",

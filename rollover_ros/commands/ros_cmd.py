@@ -20,9 +20,9 @@ by -p dbc=FILE), GPS (sensor_msgs/NavSatFix on /gps/fix, geometry_msgs/TwistStam
 /gps/speed), roll angles (geometry_msgs/Vector3Stamped on /roll_angle, rad in vector.x) and
 CG distances (geometry_msgs/PointStamped on /distance, m in point.x), as the bags carry them,
 or reads a CAN bus through python-can (-p can_interface=NAME -p can_channel=CH); it publishes
-rollover_msgs/RolloverEstimate on /rollover/estimate at every update (100 Hz while samples
-come) and diagnostic_msgs/DiagnosticArray on /diagnostics (clipped, stale, dead sensor, no
-GPS fix). Its updates are made as samples arrive: with only sparse samples (roll angles,
+rollover_msgs/RolloverEstimate on /rollover/estimate at every update (50 Hz by default
+while samples come) and diagnostic_msgs/DiagnosticArray on /diagnostics (clipped, stale, dead
+sensor, no GPS fix). Its updates are made as samples arrive: with only sparse samples (roll angles,
 distances) they come with each sample.
 
 Vehicle, surface and the known events come from --from-record RECORD (a test record's metadata)
@@ -30,8 +30,8 @@ or from -p NAME=VALUE (parameters: r_m, k_m, surface, trip_time_s, first_contact
 trip_speed_m_s, trip_roll_rate_rad_s, trip_roll_angle_rad, clip_limit_deg_s, angle_sd_rad,
 position_sd_m, dbc, signal_map, roll_rate_topic, can_topic, fix_topic, twist_topic,
 roll_angle_topic, distance_topic, can_interface, can_channel, stale_s, update_s,
-rolling_shape). update_s is the time between estimates (0.01 s by default; 0.02 takes about
-half the CPU), as rollover estimate --update-s; rolling_shape is physics (default) or paper:
+rolling_shape). update_s is the time between estimates (0.02 s by default; 0.01 takes about
+twice the CPU), as rollover estimate --update-s; rolling_shape is physics (default) or paper:
 the prior of how the roll rate falls from the peak to rest, as rollover estimate
 --rolling-shape.
 

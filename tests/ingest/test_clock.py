@@ -11,6 +11,7 @@ import pytest
 from rosbags.highlevel import AnyReader
 from rosbags.rosbag2.enums import StoragePlugin
 
+from fit.online import UPDATE_S
 from ingest import ros_types as rt
 from ingest.clock import common_origin, given_time_s, on_us_grid, rebased
 from ingest.mcap_record import read_record
@@ -58,9 +59,10 @@ def test_the_estimates_mcap_keeps_the_records_stamps(tmp_path: Path) -> None:
     assert _stamps(out, "/roll_rate") == _stamps(BAGS / "S3.mcap", "/roll_rate")
     est, _ = _stamps(out, "/rollover/estimate")
     trip_ns = record.clock_origin_ns + round(record.roll_initiation.t_s * 1e9)
-    # every update after roll initiation on its 10 ms grid, to the nanosecond
+    # every update after roll initiation on its grid (`UPDATE_S`), to the nanosecond
     after = [t for t in est if t >= trip_ns]
-    assert len(after) > 100 and all((t - trip_ns) % 10_000_000 == 0 for t in after)
+    grid_ns = round(UPDATE_S * 1e9)
+    assert len(after) > 100 and all((t - trip_ns) % grid_ns == 0 for t in after)
 
 
 def _part(t0: float, origin_ns: int = 0) -> Part:

@@ -12,7 +12,7 @@ import pytest
 
 from fit.model import Phase
 from fit.model.units import deg_to_rad
-from fit.online import OnlineConfig, OnlineError, OnlineEstimator
+from fit.online import UPDATE_S, OnlineConfig, OnlineError, OnlineEstimator
 from ingest import ros_types as rt
 from ingest.mcap_record import read_record
 from ingest.replay import estimate_record, run_record
@@ -88,18 +88,19 @@ def test_the_figure_shows_the_predictions_in_paper_units() -> None:
 @pytest.mark.parametrize("test_id", ["O5", "AN", "A1"])
 def test_estimates_every_update_between_sparse_angles(test_id: str) -> None:
     # digitised angles every 0.1 s, quarter-roll video every 0.1–0.5 s: the clock moves on
-    # between them (`OnlineEstimator.tick`), an estimate every 10 ms from roll initiation
+    # between them (`OnlineEstimator.tick`), an estimate every update (`UPDATE_S`) from roll
+    # initiation
     rec = read_record(BAGS / f"{test_id}.mcap")
     assert rec.roll_initiation is not None
     t = np.array([e.t_s for e in estimate_record(rec) if e.phase != Phase.PRE_TRIP])
-    assert np.allclose(np.diff(t), 0.01, atol=1e-6)
-    assert t[0] == pytest.approx(rec.roll_initiation.t_s + 0.01, abs=1e-6)
+    assert np.allclose(np.diff(t), UPDATE_S, atol=1e-6)
+    assert t[0] == pytest.approx(rec.roll_initiation.t_s + UPDATE_S, abs=1e-6)
     # up to the record's last sample: the update due then is made at the end
     last = max(float(ch.t_s[-1]) for ch in (rec.roll_rate, rec.roll_angle, rec.distance)
                if ch is not None)
     assert t[-1] == pytest.approx(rec.roll_initiation.t_s
-                                  + np.floor((last - rec.roll_initiation.t_s) / 0.01 + 1e-6)
-                                  * 0.01, abs=1e-6)
+                                  + np.floor((last - rec.roll_initiation.t_s) / UPDATE_S + 1e-6)
+                                  * UPDATE_S, abs=1e-6)
 
 
 def test_trip_from_digitised_angles_and_speed_from_positions(

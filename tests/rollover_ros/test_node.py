@@ -53,14 +53,17 @@ def test_replayed_record_through_the_node(ros_env: dict[str, str]) -> None:
     from rollover_msgs.msg import RolloverEstimate
 
     from fit.model import Phase
+    from fit.online import UPDATE_S
     from ingest.replay import estimate_record
 
     got, record = _replayed(ros_env, "S3", "--topic", "/roll_rate", until_rest=True)
     assert got[-1].phase == RolloverEstimate.PHASE_REST
-    stamps = np.array([m.header.stamp.sec + 1e-9 * m.header.stamp.nanosec for m in got
-                       if m.phase in (RolloverEstimate.PHASE_SLIDING,
-                                      RolloverEstimate.PHASE_ROLLING)])
-    assert stamps.size > 100 and np.median(np.diff(stamps)) <= 0.02  # ≥ 50 Hz in the roll
+    stamps_ns = np.array([m.header.stamp.sec * 10**9 + m.header.stamp.nanosec for m in got
+                          if m.phase in (RolloverEstimate.PHASE_SLIDING,
+                                         RolloverEstimate.PHASE_ROLLING)])
+    # an estimate at every update in the roll
+    assert stamps_ns.size > 100
+    assert np.median(np.diff(stamps_ns)) == round(UPDATE_S * 1e9)
     # told what `rollover estimate` is told (--from-record: the trip's time, speed, roll rate
     # and angle, first contact), the node's first prediction is the offline one
     first = next(m for m in got if m.phase == RolloverEstimate.PHASE_AIRBORNE)
@@ -137,6 +140,8 @@ def test_a_far_future_stamp_does_not_stop_the_node(ros_env: dict[str, str]) -> N
     from rollover_msgs.msg import RolloverEstimate
     from sensor_msgs.msg import Imu
 
+    from fit.online import UPDATE_S
+
     talker = Node("test_far_future")
     pub = talker.create_publisher(Imu, "/roll_rate", 1000)
     got: list[Any] = []
@@ -166,8 +171,9 @@ def test_a_far_future_stamp_does_not_stop_the_node(ros_env: dict[str, str]) -> N
     finally:
         node.terminate()
         out = node.communicate(timeout=10)[0].decode()
+    # an estimate at each update from 10.15 s to the last sample, 10.299 s (less one)
     after = [m for m in got if m.header.stamp.sec == 10 and m.header.stamp.nanosec > 150_000_000]
-    assert len(after) >= 10, out[-2000:]
+    assert len(after) >= int(0.149 / UPDATE_S) - 1, out[-2000:]
     assert all(m.header.stamp.sec < 100 for m in got)
     assert any("1 stamps far ahead of the clock" in s.message for d in diags
                for s in d.status)

@@ -54,11 +54,11 @@ def test_at_rest_the_total_roll_is_the_integrated_roll_rate(
 def test_at_rest_the_rest_time_is_when_the_roll_rate_fell_under_the_rest_rate(
         clean: tuple[OnlineConfig, np.ndarray, np.ndarray, OnlineEstimator]) -> None:
     # as ingest.events marks rest: the last moment over 10 deg/s (here the last sensor
-    # sample over it, to within two updates of 10 ms), the same at every update at rest,
+    # sample over it, to within 20 ms), the same at every update at rest,
     # and at least the 0.5 s hold before rest was declared; before rest, later than now
     cfg, t, w, ref = clean
     rest = [e for e in ref.estimates if e.phase == Phase.REST]
-    assert len(rest) > 50
+    assert len(rest) > 25
     last_over = float(t[np.abs(w) >= cfg.tuning.rest_rate_rad_s][-1])
     assert {e.tf_s for e in rest} == {rest[0].tf_s}
     assert rest[0].tf_s == pytest.approx(last_over, abs=0.02)
@@ -73,13 +73,14 @@ def test_the_rest_time_and_its_sd_do_not_depend_on_the_update_interval(
     # the samples: 7 deg/s at 10 ms, 10 at 20 ms, near the 10 deg/s rest rate); the rest
     # time is judged with the SD of what the samples measured and the rest band instead
     cfg, t, w, ref = clean
-    slow = run_rates(replace(cfg, update_s=0.02), t, w)
-    rest10 = [e for e in ref.estimates if e.phase == Phase.REST]
-    rest20 = [e for e in slow.estimates if e.phase == Phase.REST]
-    assert len(rest20) > 25
+    assert cfg.update_s == 0.02
+    fast = run_rates(replace(cfg, update_s=0.01), t, w)
+    rest20 = [e for e in ref.estimates if e.phase == Phase.REST]
+    rest10 = [e for e in fast.estimates if e.phase == Phase.REST]
+    assert len(rest10) > 50
     assert rest20[-1].tf_s == pytest.approx(rest10[-1].tf_s, abs=0.02)
     assert rest20[-1].tf_sd_s == pytest.approx(rest10[-1].tf_sd_s, abs=0.02)
-    assert all(0.0 < e.tf_sd_s < 0.2 for e in rest20)
+    assert all(0.0 < e.tf_sd_s < 0.2 for e in rest10)
 
 
 def test_until_rest_is_declared_the_bands_hold_the_settling_and_are_scaled(

@@ -8,7 +8,7 @@ from pathlib import Path
 
 import pytest
 
-from fit.online import OnlineEstimator
+from fit.online import UPDATE_S, OnlineEstimator
 from ingest.mcap_record import read_record
 from ingest.replay import pushers, record_config, record_samples
 
@@ -29,13 +29,13 @@ def _run(name: str, shift_s: float) -> OnlineEstimator:
 
 @pytest.mark.parametrize("name", ["A1", "S3"])
 def test_stamps_on_an_epoch_clock_give_the_records_estimates(name: str) -> None:
-    # A1's roll rate comes at 100 Hz, every sample on an update time: at 1.3e9 s a stamp
-    # is only good to 0.24 µs, and without a slack of that size every other pre-trip
-    # estimate was dropped (1085 estimates for 1229) and samples fell in the wrong update
+    # A1's roll rate comes at 100 Hz, a sample on every update time: at 1.3e9 s a stamp
+    # is only good to 0.24 µs, and without a slack of that size pre-trip estimates are
+    # dropped and samples fall in the wrong update
     shift = read_record(BAGS / f"{name}.mcap").clock_origin_ns / 1e9
     assert shift > 1e9
     here, epoch = _run(name, 0.0), _run(name, shift)
-    assert len(epoch.estimates) == len(here.estimates) > 500
+    assert len(epoch.estimates) == len(here.estimates) > 5.0 / UPDATE_S  # over 5 s of them
     assert [e.phase for e in epoch.estimates] == [e.phase for e in here.estimates]
     assert [e.t_s - shift for e in epoch.estimates] == pytest.approx(
         [e.t_s for e in here.estimates], abs=1e-6)

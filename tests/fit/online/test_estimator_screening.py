@@ -3,19 +3,25 @@ source that starts over."""
 
 from __future__ import annotations
 
+import itertools
 from dataclasses import replace
 
 import numpy as np
 import pytest
 
 from fit.model import Phase
-from fit.online import OnlineConfig, OnlineEstimator
+from fit.online import Estimate, OnlineConfig, OnlineEstimator
 from ingest.events import measured_roll_angle
 from ingest.mcap_record import read_record
 from ingest.record import Channel
 from ingest.replay import run_record
 from ingest.synth.physics_tests import physics_record, physics_test
 from tests.fit.online.helpers import BAGS, by_time, run_rates
+
+
+def _changes(ests: list[Estimate]) -> list[tuple[float, Phase]]:
+    """The times (s) and new phases of the published phase's changes."""
+    return [(e.t_s, e.phase) for prev, e in itertools.pairwise(ests) if e.phase != prev.phase]
 
 
 @pytest.mark.parametrize("bad", ["1e30", "nan", "far-future", "out-of-order", "duplicate"])
@@ -42,9 +48,15 @@ def test_a_bad_sample_does_not_move_the_estimates_beyond_one_update(
     assert len(after) > 100 and all(e.t_s in ref_at for e in after)
     for e in after:
         r = ref_at[e.t_s]
-        assert e.phase == r.phase
+        assert max(np.abs(np.subtract(e.phase_probability, r.phase_probability))) <= 0.01
         assert abs(e.thetaf_rad - r.thetaf_rad) <= 0.05 * r.thetaf_sd_rad + 1e-9
         assert abs(e.df_m - r.df_m) <= 0.05 * r.df_sd_m + 1e-9
+    # the published phases change alike: a change whose lead is at the hysteresis margin
+    # may come an update later
+    mine, theirs = _changes(after), _changes([ref_at[e.t_s] for e in after])
+    assert [ph for _, ph in mine] == [ph for _, ph in theirs]
+    assert all(abs(a - b) <= cfg.update_s + 1e-6
+               for (a, _), (b, _) in zip(mine, theirs, strict=True))
     assert all(np.isfinite(e.thetaf_rad) and e.thetaf_rad < 100 for e in est.estimates
                if e.phase != Phase.PRE_TRIP)
 

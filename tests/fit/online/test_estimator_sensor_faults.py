@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from fit.model import Phase
-from fit.online import OnlineEstimator
+from fit.online import UPDATE_S, OnlineEstimator
 from ingest.events import measured_roll_angle
 from ingest.record import Channel, SampleFlag
 from ingest.replay import pushers, record_config, record_samples, run_record
@@ -37,7 +37,7 @@ def test_with_a_failing_sensor_the_video_angles_carry_the_roll() -> None:
     est = run_record(rec)
     dies = DEAD_AT * test.run.rest_s
     after = [e for e in est.estimates if e.t_s > dies]
-    assert len(after) > 200
+    assert len(after) > 2.0 / UPDATE_S  # over 2 s of estimates after it dies
     assert abs(after[-1].thetaf_rad - total) < np.pi / 2
     assert after[-1].roll_angle_rad > float(measured_roll_angle(rec)(np.array([dies]))[0]) + 2
 
