@@ -54,10 +54,10 @@ class Tuning:
     check split (`CHECK_SEEDS`). At power 1 the digitised kind's lowest θf band held 29 %
     on the development split; at factor 0.625, 27 %. So power 0.5 and factor 0.75. Then
     the bands' scale (`band_scale`), which the filter does not see: the root mean square of
-    the standardised errors before rest at scale 1, 0.79 on the development split (0.76 on
-    the check split), so 0.8. With the bands scaled so at every power and factor above,
-    no combination holds every kind's lowest band at 30 % (the digitised kind's θf:
-    21–31 %), and power 0.5 with factor 0.75 stays the most accurate.
+    the standardised errors before rest at scale 1, 0.80 on the development split (0.77 on
+    the check split), so 0.8. With the bands scaled so at every power and factor above
+    (at 10 ms updates), no combination holds every kind's lowest band at 30 % (the
+    digitised kind's θf: 21–31 %), and power 0.5 with factor 0.75 stays the most accurate.
 
     Attributes:
         particles: number of weighted parameter sets.
@@ -92,9 +92,9 @@ class Tuning:
             roll rate less the shape fitted to it in hindsight decorrelates sooner (to 1/e
             after a median 0.16 s on the development split, `bench/rolling_shape.py`), but
             the discrepancy is the data's about each particle's model, and the data's
-            evidence prefers 0.3 s to 0.16 s on 33, 20 and 35 of the 40 development tests
-            (rate, video, digitised; check 35, 22, 39), which are within 10 % from half-time
-            on 62/49/67 % against 60/51/62 % (`bench/calibrate_online.py --n 40
+            evidence prefers 0.3 s to 0.16 s on 37, 22 and 38 of the 40 development tests
+            (rate, video, digitised; check 37, 20, 39), which are within 10 % from half-time
+            on 61/52/66 % against 59/52/62 % (`bench/calibrate_online.py --n 40
             --estimator-seeds 3 fast_tau_s=0.16,0.3`).
         slow_walk_rad_s: the persisting roll-rate offset's random walk: its SD after 1 s,
             rad/s.
