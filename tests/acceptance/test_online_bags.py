@@ -31,10 +31,10 @@ HALF = {"A1": 0.10, "A2": 0.10, "A8": 0.10, "AN": 0.10, "O5": 0.15, "O6": 0.37, 
 # updates, 141 ms at 10 ms: the phase is published only at an update)
 DECLARED = {"S0": (0.2, 0.6), "S1": (-0.15, 0.17)}
 # the phase is right ≥ 95 % of the time more than 50 ms from a change where met: the 0.5 s
-# that rest must lead before it is declared costs 3–5 % on a record of 8–12 s (A8: 94.6 %)
-PHASE_RIGHT = {k: 0.95 for k in ("A1", "A2", "S1")} | {"A8": 0.94, "O6": 0.85}
+# that rest must lead before it is declared costs 3–5 % on a record of 8–12 s (A8: 94.7 %)
+PHASE_RIGHT = {k: 0.95 for k in ("A1", "A2", "S1", "S2")} | {"A8": 0.94, "O6": 0.85}
 # the 1-σ bands of df and θf hold ≥ 60 % of the time but for S4's df (50 %): its vehicle is
-# far from Table 3's (h2/r 0.57) and df is 29 % off when rolling is declared, beyond bands
+# far from Table 3's (h2/r 0.57) and df is 25 % off when rolling is declared, beyond bands
 # scaled to the physics bodies' errors (`fit.online.Tuning.band_scale`)
 BANDS = {"S4": (0.45, 0.60)}
 
