@@ -27,7 +27,6 @@ import time
 from dataclasses import replace
 
 import numpy as np
-from physics_split import interval_s
 from scipy.special import ndtr
 
 from fit.online import UPDATE_S
@@ -41,6 +40,7 @@ from ingest.synth.physics_tests import (
     physics_record,
     physics_test,
 )
+from rollover_ros.commands.arg_types import update_interval_s
 
 
 def update_times(record: TestRecord, update_s: float = UPDATE_S
@@ -122,7 +122,8 @@ def main() -> None:
     ap.add_argument("--n", type=int, default=10, help="evaluation seeds (default 10)")
     ap.add_argument("--repeat", type=int, default=3, metavar="K",
                     help="runs of each record (default 3)")
-    ap.add_argument("--update-s", nargs="+", type=interval_s, default=[UPDATE_S], metavar="S",
+    ap.add_argument("--update-s", nargs="+", type=update_interval_s, default=[UPDATE_S],
+                    metavar="S",
                     help=f"the times between estimates to time, s (default {UPDATE_S}, the "
                     "estimator's own; several: each record is run at each in turn, so that "
                     "their speeds compare within the run; the lengths at the first)")

@@ -34,10 +34,10 @@ from typing import Any
 import numpy as np
 import numpy.typing as npt
 from online_eval import physics_one, tuning_numbers
-from physics_split import interval_s
 
 from fit.online import UPDATE_S, Tuning
 from ingest.synth.physics_tests import CHECK_SEEDS, DEV_SEEDS, KINDS
+from rollover_ros.commands.arg_types import update_interval_s
 
 FloatArray = npt.NDArray[np.float64]
 
@@ -66,7 +66,7 @@ def main() -> None:
     ap.add_argument("--estimator-seeds", type=int, default=1, metavar="K",
                     help="run each test with the estimator's seeds 0 to K-1 and score it by "
                     "the mean (default 1: seed 0)")
-    ap.add_argument("--update-s", type=interval_s, default=UPDATE_S, metavar="S",
+    ap.add_argument("--update-s", type=update_interval_s, default=UPDATE_S, metavar="S",
                     help=f"the time between estimates, s (default {UPDATE_S}, the "
                     "estimator's own)")
     ap.add_argument("--jobs", type=int, default=2)

@@ -36,7 +36,6 @@ from typing import Any
 
 import numpy as np
 import numpy.typing as npt
-from physics_split import interval_s
 from yardsticks import line_thetaf, shape_yardstick, yardstick
 
 from fit.model.units import rad_to_rolls
@@ -54,6 +53,7 @@ from ingest.synth.physics_tests import (
     physics_record,
     physics_test,
 )
+from rollover_ros.commands.arg_types import update_interval_s
 
 BAGS = Path(__file__).resolve().parents[1] / "bags"
 FloatArray = npt.NDArray[np.float64]
@@ -372,7 +372,7 @@ def main() -> None:
     ap.add_argument("--set", action="append", default=[], metavar="NAME=V",
                     help="a fit.online.Tuning field set to V (repeatable), to see what a "
                     "tuned number does")
-    ap.add_argument("--update-s", type=interval_s, default=UPDATE_S, metavar="S",
+    ap.add_argument("--update-s", type=update_interval_s, default=UPDATE_S, metavar="S",
                     help=f"the time between estimates, s (default {UPDATE_S}, the "
                     "estimator's own: fit.online.UPDATE_S)")
     ap.add_argument("--jobs", type=int, default=2, help="worker processes (default 2)")

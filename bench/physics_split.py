@@ -3,8 +3,7 @@ split of one input kind at a time (`bench/rest_time.py`, `bench/event_rest.py`,
 `bench/misses.py`, `bench/fit_physics.py`): ``--split``, ``--kind``, ``--n`` and, where they
 run tests in parallel, ``--jobs`` (`run_split` runs one function on each test, and where it
 takes one, at the ``--update-s`` asked for); the check of ``--n`` for those that read every
-split (`bench/history_regression.py`); and an update interval from the command line
-(`interval_s`, as the estimator's benchmarks take it)."""
+split (`bench/history_regression.py`)."""
 
 from __future__ import annotations
 
@@ -16,6 +15,7 @@ from typing import TypeVar
 
 from fit.online import UPDATE_S
 from ingest.synth.physics_tests import KINDS, SPLITS
+from rollover_ros.commands.arg_types import update_interval_s
 
 T = TypeVar("T")
 
@@ -47,17 +47,6 @@ def seeds_of(ap: argparse.ArgumentParser, args: argparse.Namespace) -> list[int]
     return list(SPLITS[args.split])[: args.n]
 
 
-def interval_s(text: str) -> float:
-    """An update interval from the command line, s (0.001–1, as `rollover estimate` takes)."""
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
-    if not 0.001 <= value <= 1.0:
-        raise argparse.ArgumentTypeError(f"{text} s is not between 0.001 and 1 s")
-    return value
-
-
 def run_split(description: str, each: Callable[..., T], update: bool = False
               ) -> tuple[argparse.Namespace, list[int], list[T]]:
     """Parse the split's arguments (`add_arguments`; with ``update``, also ``--update-s``,
@@ -67,7 +56,7 @@ def run_split(description: str, each: Callable[..., T], update: bool = False
     ap = argparse.ArgumentParser(description=description)
     add_arguments(ap)
     if update:
-        ap.add_argument("--update-s", type=interval_s, default=UPDATE_S, metavar="S",
+        ap.add_argument("--update-s", type=update_interval_s, default=UPDATE_S, metavar="S",
                         help=f"the time between estimates, s (default {UPDATE_S})")
     args = ap.parse_args()
     seeds = seeds_of(ap, args)

@@ -60,7 +60,8 @@ def declare_parameters(node: Node) -> None:
     p("can_channel", "", ParameterDescriptor(description="python-can channel"))
     p("stale_s", 0.5, float_range(0.01, 60.0, "no roll rate for this long: stale, s"))
     p("update_s", UPDATE_S, float_range(
-        0.001, 1.0, "time between estimates, s (0.02: 50 Hz, about half the CPU)"))
+        0.001, 1.0, f"time between estimates, s (default {UPDATE_S:g}; 0.01 takes about twice "
+        "the CPU)"))
     p("rolling_shape", ROLLING_SHAPES[0], ParameterDescriptor(
         description="the rolling phase's shape prior: physics (the rigid-body rollovers') "
         "or paper (constant deceleration)"))

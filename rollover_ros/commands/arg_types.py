@@ -39,6 +39,10 @@ def number_in(low: float, high: float, unit: str, whole: bool = False
     return parse
 
 
+update_interval_s = number_in(0.001, 1.0, " s")
+"""The time between the online estimator's estimates, s (0.001–1): `rollover estimate
+--update-s`, and ``--update-s`` of the estimator's benchmarks in bench/."""
+
 FOXGLOVE_PORT = 8765
 """Foxglove's default WebSocket port."""
 

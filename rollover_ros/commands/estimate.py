@@ -8,7 +8,7 @@ from collections.abc import Iterator
 from contextlib import contextmanager
 from typing import Any
 
-from rollover_ros.commands.arg_types import add_foxglove_option, number_in
+from rollover_ros.commands.arg_types import add_foxglove_option, number_in, update_interval_s
 from rollover_ros.commands.ingest_cmd import FORMATS, add_input_options, ingest_options
 from rollover_ros.commands.log import log
 from rollover_ros.commands.progress import progress
@@ -51,7 +51,7 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
                    help="do not give the estimator the record's trip, contact and speed")
     # fit.online.UPDATE_S, written out (the parser is built without importing numpy;
     # tests/rollover_ros/test_cli.py holds the two equal)
-    p.add_argument("--update-s", type=number_in(0.001, 1.0, " s"), default=0.02,
+    p.add_argument("--update-s", type=update_interval_s, default=0.02,
                    help="time between estimates, s (0.001–1; default 0.02: 50 Hz; 0.01 "
                         "takes 1.7–1.9 times as long: docs/online.md, Speed)")
     # fit.online.ROLLING_SHAPES, written out: the parser is built without importing numpy
