@@ -46,21 +46,29 @@ class Tuning:
     --estimator-seeds 3`); the sensor numbers are the instruments' stated errors. The four
     scales of the roll-rate and distance discrepancy (`fast_sd_rad_s`, `slow_walk_rad_s`,
     `slope_walk_rad_s2`, `distance_walk_m`) move together (`discrepancy_scale=...`). The
-    rule: of the powers 1, 0.5 and 0.25, the largest, and then of the factors 0.625, 0.75,
-    0.875 and 1 on the scales (1.2 rad/s, 0.24 rad/s, 0.32 rad/s², 0.4 m at 1), the
-    smallest, at which every input kind's median 1-σ coverage of df and of θf is at least
-    the nominal 68 % and its lowest (one test's) at least 30 %, with the settling
-    (`settle_sd_rad`, `settle_sd_m`) in the bands, on the development split and then on the
-    check split (`CHECK_SEEDS`). At power 1 the digitised kind's lowest θf band held 29 %
-    on the development split; at factor 0.625, 27 %. So power 0.5 and factor 0.75. Then
-    the bands' scale (`band_scale`), which the filter does not see: the root mean square of
-    the standardised errors before rest at scale 1, 0.80 on the development split (0.77 on
-    the check split), so 0.8. With the bands scaled so at every power and factor above
-    (at 10 ms updates), no combination holds every kind's lowest band at 30 % (the
-    digitised kind's θf: 21–31 %), and power 0.5 with factor 0.75 stays the most accurate.
+    rule: of the powers 1, 0.5 and 0.25 and the factors 0.625, 0.75, 0.875 and 1 on the
+    scales (1.2 rad/s, 0.24 rad/s, 0.32 rad/s², 0.4 m at 1), those at which every input
+    kind's median 1-σ coverage of df and of θf is at least the nominal 68 % and its lowest
+    (one test's) at least 30 %, with the settling (`settle_sd_rad`, `settle_sd_m`) in the
+    bands, on the development split and then on the check split (`CHECK_SEEDS`); of those,
+    the one most often within 10 % from half-time on the development split (a setting is
+    kept unless another is more accurate). Power 1 with factor 0.75 meets the bands'
+    criteria on both splits, less accurately (development 58/48/62 % of the tests within
+    10 %, against 61/48/64 % at power 0.5; check 69/61/68 % against 76/67/76 %); power 0.5
+    with factor 0.625 meets them on the development split, no more accurately (58/52/63 %).
+    So power 0.5 and factor 0.75. Then the bands' scale (`band_scale`), which the filter
+    does not see: the root mean square of the standardised errors before rest at scale 1,
+    0.77 on the development split (0.73 on the check split), so 0.8.
 
     Attributes:
-        particles: number of weighted parameter sets.
+        particles: number of weighted parameter sets. A test's band coverage moves with
+            the seed the particles are drawn with, and a kind's lowest band (one test's)
+            most: on the physics check split, the quarter-roll video kind's lowest bands over
+            particle seeds 0, 1, 2 are 31/32, 23/8 and 17/30 % (df/θf) with 600 particles and
+            33/33, 37/34 and 38/34 % with 1200 (`bench/online_eval.py --physics check
+            --estimator-seed S --set particles=N`); with 2400 the development split's
+            lowest bands are no higher than with 1200. The speed criterion is met with 1200
+            (docs/online.md, Speed).
         resample_ess: resample when the effective sample size falls below this fraction.
         update_ess_floor: no single update may take the effective sample size below this
             fraction of what it was: where a sample's likelihood would, its power is
@@ -78,9 +86,9 @@ class Tuning:
             discrepancy filter's own means take the full sample): the model and its
             discrepancy are an approximation of a rigid body's roll, and at η = 1 the
             weights follow the roll's short-term structure (its staircase) further than
-            where the roll ends warrants: at 1 the digitised kind's lowest θf band holds
-            29 % of the time on the development split, at 0.5 33 % (both at the scales' factor
-            0.875; docs/online.md).
+            where the roll ends warrants: at 1 the estimates are less accurate and the
+            lowest bands lower, on the development and check splits alike (the rule above;
+            docs/online.md).
         prior_widen: f_s, h1/r and h2/r are drawn from the Table 3 sample's posterior
             predictive (`fit.model.priors.predictive_deviates`: a Student t with n − 1
             degrees of freedom, n = 6 tests per surface for f_s, 11 for h1/r, 12 for h2/r),
@@ -92,9 +100,9 @@ class Tuning:
             roll rate less the shape fitted to it in hindsight decorrelates sooner (to 1/e
             after a median 0.16 s on the development split, `bench/rolling_shape.py`), but
             the discrepancy is the data's about each particle's model, and the data's
-            evidence prefers 0.3 s to 0.16 s on 37, 22 and 38 of the 40 development tests
-            (rate, video, digitised; check 37, 20, 39), which are within 10 % from half-time
-            on 61/52/66 % against 59/52/62 % (`bench/calibrate_online.py --n 40
+            evidence prefers 0.3 s to 0.16 s on 36, 23 and 38 of the 40 development tests
+            (rate, video, digitised; check 37, 16, 37), which are within 10 % from half-time
+            on 61/48/64 % against 62/51/63 % at 0.16 s (`bench/calibrate_online.py --n 40
             --estimator-seeds 3 fast_tau_s=0.16,0.3`).
         slow_walk_rad_s: the persisting roll-rate offset's random walk: its SD after 1 s,
             rad/s.
@@ -179,8 +187,8 @@ class Tuning:
             (`fit.online.phase.RestTime`): the roll rate's fall under the rest rate is not
             the vehicle's rest to better than that (it slides on, it rocks), however well a
             sensor measures it. 7 deg/s: with it the rest time is within its SD in 82 % of
-            the development split's roll-rate tests and 72 % of the check split's (85 %
-            and 90 % at 10 ms updates; `bench/rest_time.py`); its errors are heavy-tailed
+            the development split's roll-rate tests and 75 % of the check split's (85 % and 90 %
+            at 10 ms updates; `bench/rest_time.py`); its errors are heavy-tailed
             (most under 20 ms, some to 0.5 s), so that no one SD suits both.
         gate_sd: a sample more than this many predictive SDs ...
         rate_jump_rad_s, angle_jump_rad, distance_jump_m, speed_jump_m_s: ... plus this much
@@ -193,7 +201,7 @@ class Tuning:
             rate integrated from a level start) reaches this, rad.
     """
 
-    particles: int = 600
+    particles: int = 1200
     resample_ess: float = 0.5
     update_ess_floor: float = 0.5
     jitter_shrink: float = 0.97
