@@ -103,7 +103,9 @@ def at_length(record: TestRecord, seconds: float, rng: np.random.Generator) -> T
 def reference_ms(repeat: int = 50) -> float:
     """This machine's speed now: the median time (ms) of a fixed workload shaped like one
     update — array arithmetic, exponentials, normal probabilities and weighted sums on 600
-    values, 20 times over — so that runs on days of different speed can be compared."""
+    values, 20 times over (600 whatever `Tuning.particles` is, so that the reference stays
+    fixed when the estimator's tuning changes) — so that runs on days of different speed can
+    be compared."""
     x = np.random.default_rng(1).standard_normal(600)
     w = np.full(600, 1 / 600)
     took = []

@@ -41,7 +41,8 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
                        formatter_class=argparse.RawDescriptionHelpFormatter)
     add_input_options(p)
     p.add_argument("-o", "--output", metavar="OUT.mcap",
-                   help="the MCAP file to write (whole or not at all); needed unless --live")
+                   help="the MCAP file to write (whole or not at all); needed unless --json, "
+                        "--plot or --live")
     p.add_argument("--json", action="store_true",
                    help="print the run as JSON (phase changes, last prediction, measured, "
                         "skipped samples) instead of the table")
@@ -87,9 +88,9 @@ def run(args: argparse.Namespace) -> int:
 
     if args.live != (args.foxglove is not None):
         raise IngestError("--live and --foxglove go together: --live --foxglove [PORT]")
-    if args.output is None and not args.live:
-        raise IngestError("say where to write the estimates: -o OUT.mcap (or play them live: "
-                          "--live --foxglove [PORT])")
+    if args.output is None and not (args.json or args.plot or args.live):
+        raise IngestError("say where the estimates go: -o OUT.mcap, --json, --plot OUT.png, "
+                          "or play them live: --live --foxglove [PORT]")
     record = read_inputs(args.inputs, ingest_options(args))
     view = serve(record, args.foxglove, args.rate, args.wait_timeout) if args.live else None
     start = time.perf_counter()

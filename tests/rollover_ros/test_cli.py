@@ -299,6 +299,24 @@ def test_estimate_takes_the_rolling_shape_asked_for(capsys: pytest.CaptureFixtur
     assert info.value.code == 2 and "invalid choice: 'cylinder'" in capsys.readouterr().err
 
 
+def test_estimate_prints_json_without_writing_a_file(capsys: pytest.CaptureFixture[str],
+                                                    tmp_path: Path,
+                                                    monkeypatch: pytest.MonkeyPatch) -> None:
+    # --json (or --plot) is somewhere for the estimates to go: no -o needed, nothing written;
+    # with none of -o, --json, --plot, --live the command says what it needs, reading nothing
+    s3 = str(Path(__file__).resolve().parents[2] / "bags" / "S3.mcap")
+    monkeypatch.chdir(tmp_path)
+    status, out, _ = run(capsys, "estimate", s3, "--json")
+    data = json.loads(out)
+    assert status == 0 and data["phase_changes"][-1]["phase"] == "rest"
+    assert abs(data["last"]["thetaf_rad"] / data["measured"]["thetaf_rad"] - 1) < 0.01
+    assert list(tmp_path.iterdir()) == []
+    status, out, err = run(capsys, "estimate", str(tmp_path / "absent.mcap"))
+    assert status == 1 and out == ""
+    assert ("say where the estimates go: -o OUT.mcap, --json, --plot OUT.png, or play them "
+            "live: --live --foxglove [PORT]") in err
+
+
 def test_estimate_tells_a_start_over_apart_from_the_skipped_samples(
         capsys: pytest.CaptureFixture[str]) -> None:
     # a start over and a resync count events, not samples: neither is among the skipped
