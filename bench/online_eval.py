@@ -2,26 +2,25 @@
 source: not made from the model the estimator assumes) and the 12 records in bags/.
 
 Run: ``.venv/bin/python bench/online_eval.py --physics eval`` (the evaluation split, the
-numbers we report), ``--physics dev`` (the development split, to calibrate on),
-``--physics check`` (seeds a development choice was not made on, to check it), ``--bags``
-(the 12 bags: it reads the generator's truth for the true phase times), ``--kind`` to take one
-input kind (or a failing sensor's: ``clipped``, ``dead``, ``clipped-only``), ``--n`` to take
-the first N seeds of a split, ``--detect-events`` not to tell the estimator the trip and
-first contact,
+numbers we report), ``--physics dev`` (the development split, to calibrate on), ``--physics
+check`` (seeds a development choice was not made on, to check it), ``--bags`` (the 12 bags: it
+reads the generator's truth for the true phase times), ``--kind`` to take one input kind (or a
+failing sensor's: ``clipped``, ``dead``, ``clipped-only``), ``--n`` to take the first N seeds
+of a split, ``--detect-events`` not to tell the estimator the trip and first contact,
 ``--rolling-shape paper`` to give the estimator the paper's constant deceleration (the bags'
 own) instead of the physics bodies' shape prior, ``--set NAME=V`` to change a
 `fit.online.Tuning` field, ``--jobs`` worker processes, ``--figure PNG`` to draw the bands'
 coverage and the errors over the roll (`figure`).
 
-Prints a row per test and a summary per input kind against the criteria: the worst error of
-df and θf from half-time, how often the 1-σ and 2-σ bands hold the final values, the root
-mean square of the standardised errors before rest (1 where the bands are as wide as the
-errors; `fit.online.Tuning.band_scale`), θf at rest,
-when rest is declared against the true rest, estimates whose θf is 2 SDs below the angle
-measured by then, the speed against real time, θf's signed error at half-time against
-the yardstick line's, the yardsticks: what a line (`yardsticks.yardstick`) and the rolling
-shape (`yardsticks.shape_yardstick`) fitted to the true roll rate so far can say, and how
-the bands hold by stretch of the roll (`stage_calibration`).
+Prints a row per test and a summary per input kind against the criteria: the worst error of df
+and θf from half-time, how often the 1-σ and 2-σ bands hold the final values, the root mean
+square of the standardised errors before rest (1 where the bands are as wide as the errors;
+`fit.online.Tuning.band_scale`), θf at rest, when rest is declared against the true rest,
+estimates whose θf is 2 SDs below the angle measured by then, the speed against real time, θf's
+signed error at half-time against the yardstick line's, the yardsticks: what a line
+(`yardsticks.yardstick`) and the rolling shape (`yardsticks.shape_yardstick`) fitted to the
+true roll rate so far can say, and how the bands hold by stretch of the roll
+(`stage_calibration`).
 """
 
 from __future__ import annotations

@@ -78,3 +78,12 @@ def test_an_upward_import_is_found(tmp_path: Path) -> None:
     (tmp_path / "fit" / "model" / "good.py").write_text("from fit.model.units import FT_M\n")
     assert _upward_imports("fit.model", ("fit.inference",), top=tmp_path) == [
         "fit/model/bad.py: fit.inference.fitter"]
+
+
+def test_no_module_is_over_400_lines() -> None:
+    # every module small enough to read whole
+    sizes = {path.relative_to(REPO): len(path.read_text(encoding="utf-8").splitlines())
+             for top in ("fit", "ingest", "rollover_ros", "bench", "scripts")
+             for path in (REPO / top).rglob("*.py")}
+    assert len(sizes) > 100 and sizes[Path("fit/online/estimator.py")] > 200
+    assert {str(p): n for p, n in sizes.items() if n > 400} == {}

@@ -359,9 +359,7 @@ class OnlineEstimator:
         f = self._f
         assert f is not None and self.trip_s is not None
         f.advance(t_s)
-        rel = t_s - self.trip_s
-        if state is None:
-            state = f.at(t_s)
+        state = f.at(t_s) if state is None else state
         span = self._angles.interval()
         if span is not None and f.censor(state, span):
             state = f.at(t_s)
@@ -372,7 +370,7 @@ class OnlineEstimator:
         last = self._angles.last_rad
         face = ((last, self.tuning.rest_on_face)
                 if self._angles.stepped and last is not None and not rate_live else None)
-        pr = predict(f.p, f.disc, state, rel, self.cfg.r_m,
+        pr = predict(f.p, f.disc, state, t_s - self.trip_s, self.cfg.r_m,
                      self.tuning.sensor_rest_rate_rad_s, self.tuning.decel_factor, rate_live,
                      still, face)
         # with a roll rate, rest is declared once the particles have been at rest for the
