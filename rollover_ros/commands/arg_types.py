@@ -1,11 +1,13 @@
-"""Option types that refuse what a command cannot use: not a number, not finite, or outside
-the range that keeps memory and time bounded (argparse reports a usage error, exit 2)."""
+"""Option types that refuse what a command cannot use: not a number, not finite, outside the
+range that keeps memory and time bounded, or a file that cannot be written (argparse reports
+a usage error, exit 2)."""
 
 from __future__ import annotations
 
 import argparse
 import math
 from collections.abc import Callable
+from pathlib import Path
 
 
 def finite_float(text: str) -> float:
@@ -37,6 +39,17 @@ def number_in(low: float, high: float, unit: str, whole: bool = False
         return int(value) if whole else value
 
     return parse
+
+
+def output_file(text: str) -> str:
+    """A file to write: its folder must exist and it must not be a folder itself, so that a
+    command refuses a path it cannot write before it reads or computes anything."""
+    path = Path(text).expanduser()
+    if path.is_dir():
+        raise argparse.ArgumentTypeError(f"{text}: is a folder, not a file")
+    if not path.parent.is_dir():
+        raise argparse.ArgumentTypeError(f"{text}: no folder {str(path.parent)!r} to write in")
+    return text
 
 
 update_interval_s = number_in(0.001, 1.0, " s")

@@ -8,7 +8,12 @@ from collections.abc import Iterator
 from contextlib import contextmanager
 from typing import Any
 
-from rollover_ros.commands.arg_types import add_foxglove_option, number_in, update_interval_s
+from rollover_ros.commands.arg_types import (
+    add_foxglove_option,
+    number_in,
+    output_file,
+    update_interval_s,
+)
 from rollover_ros.commands.ingest_cmd import FORMATS, add_input_options, ingest_options
 from rollover_ros.commands.log import log
 from rollover_ros.commands.progress import progress
@@ -40,13 +45,13 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
     p = sub.add_parser("estimate", help=HELP, description=DESCRIPTION,
                        formatter_class=argparse.RawDescriptionHelpFormatter)
     add_input_options(p)
-    p.add_argument("-o", "--output", metavar="OUT.mcap",
+    p.add_argument("-o", "--output", metavar="OUT.mcap", type=output_file,
                    help="the MCAP file to write (whole or not at all); needed unless --json, "
                         "--plot or --live")
     p.add_argument("--json", action="store_true",
                    help="print the run as JSON (phase changes, last prediction, measured, "
                         "skipped samples) instead of the table")
-    p.add_argument("--plot", metavar="OUT.png",
+    p.add_argument("--plot", metavar="OUT.png", type=output_file,
                    help="also draw the predictions over time with their 1-σ bands (PNG)")
     p.add_argument("--detect-events", action="store_true",
                    help="do not give the estimator the record's trip, contact and speed")

@@ -5,6 +5,7 @@ from __future__ import annotations
 import argparse
 
 from fit.model.units import G_PAPER_M_S2, G_STANDARD_M_S2
+from rollover_ros.commands.arg_types import output_file
 from rollover_ros.commands.ingest_cmd import FORMATS, add_input_options, ingest_options
 from rollover_ros.commands.log import log
 
@@ -43,7 +44,7 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
                    help="bootstrap replicates (default 200)")
     p.add_argument("--seed", type=int, default=0, help="bootstrap seed (default 0)")
     p.add_argument("--json", action="store_true", help="print the fit as JSON")
-    p.add_argument("--plot", metavar="OUT.png",
+    p.add_argument("--plot", metavar="OUT.png", type=output_file,
                    help="draw distance, speed, roll rate or angle and v − ω·r: data and fit")
     p.set_defaults(run=run)
 

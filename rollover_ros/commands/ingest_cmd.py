@@ -6,7 +6,7 @@ import argparse
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from rollover_ros.commands.arg_types import finite_float
+from rollover_ros.commands.arg_types import finite_float, output_file
 from rollover_ros.commands.log import log
 
 if TYPE_CHECKING:  # imported where used: `rollover --help` stays fast
@@ -79,7 +79,7 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
                                    "data) that Foxglove and rosbags open.\n\n" + FORMATS,
                        formatter_class=argparse.RawDescriptionHelpFormatter)
     add_input_options(p)
-    p.add_argument("-o", "--output", required=True, metavar="RECORD.mcap",
+    p.add_argument("-o", "--output", required=True, metavar="RECORD.mcap", type=output_file,
                    help="the record to write (written whole or not at all)")
     p.add_argument("--json", action="store_true",
                    help="print the record's summary as JSON (as 'inspect --json' does)")

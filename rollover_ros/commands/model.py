@@ -19,7 +19,7 @@ from fit.model.units import (
 from fit.present.atomic import write_text_atomic
 from fit.present.model_report import history_csv, model_json, model_rows, model_text
 from fit.table3.recompute import published_inputs
-from rollover_ros.commands.arg_types import number_in
+from rollover_ros.commands.arg_types import number_in, output_file
 from rollover_ros.commands.log import log
 
 HELP = "evaluate the model for one parameter set: phases, rest distance, rolls, time history"
@@ -93,11 +93,11 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
                         "default with --test)")
     p.add_argument("--json", action="store_true", help="print the results as JSON (SI and "
                    "paper units)")
-    p.add_argument("--history", metavar="OUT.csv",
+    p.add_argument("--history", metavar="OUT.csv", type=output_file,
                    help="write the time history v, d, ω, θ and the phase (SI columns) to a CSV")
     p.add_argument("--dt", type=number_in(1e-4, 1.0, " s"), default=0.01, metavar="S",
                    help="time step of --history in s (1e-4–1; default 0.01)")
-    p.add_argument("--plot", metavar="OUT.png",
+    p.add_argument("--plot", metavar="OUT.png", type=output_file,
                    help="draw speed, roll rate and sliding velocity v − ω·r vs time, phases "
                         "shaded (PNG)")
     p.set_defaults(run=run)

@@ -9,7 +9,7 @@ from typing import Any
 from fit.errors import RolloverError
 from fit.model.units import deg_to_rad, ft_to_m, rolls_to_rad
 from fit.present.atomic import write_text_atomic
-from rollover_ros.commands.arg_types import number_in
+from rollover_ros.commands.arg_types import number_in, output_file
 from rollover_ros.commands.log import log
 
 HELP = "estimate the trip speed from rest distance, number of rolls, vehicle and surface"
@@ -58,7 +58,8 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
     p.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
     p.add_argument("--json", action="store_true",
                    help="print the result (or with --validate, every test's) as JSON")
-    p.add_argument("--plot", metavar="OUT.png", help="tornado chart of what drives the answer")
+    p.add_argument("--plot", metavar="OUT.png", type=output_file,
+                   help="tornado chart of what drives the answer")
     p.add_argument("--validate", action="store_true",
                    help="leave-one-out check on the 12 Table 3 tests instead of an estimate")
     p.add_argument("--markdown", metavar="OUT.md", help="with --validate: write the table")

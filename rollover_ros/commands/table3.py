@@ -11,6 +11,7 @@ from typing import TYPE_CHECKING
 from fit.present.atomic import write_text_atomic
 from fit.present.table3_report import format_table, interval_notes, table_csv
 from fit.table3.recompute import ave_sd, reproduce_all
+from rollover_ros.commands.arg_types import output_file
 from rollover_ros.commands.log import log
 
 if TYPE_CHECKING:
@@ -47,7 +48,7 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
     p.add_argument("--json", action="store_true",
                    help="print every cell as JSON: printed, computed, 90 %% interval, "
                         "tolerance, within it or not")
-    p.add_argument("--csv", metavar="OUT",
+    p.add_argument("--csv", metavar="OUT", type=output_file,
                    help="write the computed table as CSV instead: one row per test, the "
                         "column names of the paper's table2_table3.csv ('-' for standard "
                         "output)")

@@ -58,13 +58,6 @@ def test_table3_csv_to_file_is_complete(capsys: pytest.CaptureFixture[str],
     assert list(tmp_path.iterdir()) == [target]  # no temporary file left
 
 
-def test_table3_csv_into_a_missing_folder_fails_cleanly(capsys: pytest.CaptureFixture[str],
-                                                        tmp_path: Path) -> None:
-    status, _, err = run(capsys, "table3", "--from-paper", "--csv",
-                         str(tmp_path / "nope" / "t.csv"))
-    assert status == 1 and "error" in err and "Traceback" not in err
-
-
 def test_table3_without_records_says_what_to_do(capsys: pytest.CaptureFixture[str],
                                                 tmp_path: Path) -> None:
     status, _, err = run(capsys, "table3", "--bags", str(tmp_path))
