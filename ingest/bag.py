@@ -12,7 +12,8 @@ Times are the header stamps (the log time where a stamp is zero).
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+import tempfile
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
@@ -32,6 +33,8 @@ from ingest.cdr_bulk import stacked
 from ingest.clock import seconds_from, whole_second_ns
 from ingest.errors import CorruptInputError, IngestError
 from ingest.mcap_chunks import topic_block
+from ingest.mcap_record import RECORD_LIBRARY
+from ingest.mcap_recover import cut_off, recover
 from ingest.part import Part
 from ingest.quality import QualityOptions, assess, describe
 from ingest.record import Channel, SampleFlag
@@ -275,13 +278,52 @@ def read_bag(path: str | Path, topics: BagTopics = BagTopics(),
              signal_map: SignalMap | None = None,
              options: QualityOptions = QualityOptions()) -> Part:
     """Read roll rate and GPS channels from a ROS bag: choose the topics, read their samples,
-    make the channels (Imu roll rate, CAN frames decoded, GPS speed with its fix).
+    make the channels (Imu roll rate, CAN frames decoded, GPS speed with its fix). A bare
+    MCAP file cut off while it was written is read up to the cut (`ingest.mcap_recover`),
+    with a warning that says how much was kept.
 
     Raises:
-        IngestError: unreadable or truncated bag, ambiguous or missing topics, CAN frames
-            without a DBC, roll rate from both an Imu and CAN frames with no choice made.
+        IngestError: unreadable bag (or a cut-off one with no whole message), ambiguous or
+            missing topics, CAN frames without a DBC, roll rate from both an Imu and CAN
+            frames with no choice made.
     """
     path = Path(path)
+    if path.is_file() and path.suffix.lower() == ".mcap" and cut_off(path):
+        return _read_cut_off(path, topics, signal_map, options)
+    return _read_bag(path, topics, signal_map, options)
+
+
+def _read_cut_off(path: Path, topics: BagTopics, signal_map: SignalMap | None,
+                  options: QualityOptions) -> Part:
+    """`read_bag` of a cut-off MCAP file: its whole records copied into a temporary file
+    and read from there; every message and source names ``path``."""
+    with tempfile.TemporaryDirectory(prefix="rollover-recovered-") as tmp:
+        copy = Path(tmp) / path.name
+        kept = recover(path, copy)
+        if kept.library == RECORD_LIBRARY:  # written whole or not at all: a broken copy
+            raise CorruptInputError(f"{path}: a test record cut off after {kept.read_bytes} "
+                                    f"of its bytes (its metadata is at the end): copy it "
+                                    "again, or write it again with 'rollover ingest'")
+        try:
+            part = _read_bag(copy, topics, signal_map, options)
+        except IngestError as exc:
+            raise type(exc)(str(exc).replace(str(copy), str(path))) from None
+
+    def named(text: str) -> str:
+        return text.replace(str(copy), str(path))
+
+    lost = (f"{path}: the MCAP file ends early (cut off while it was written?): read "
+            f"{kept.messages} whole messages in its first {kept.read_bytes} of "
+            f"{kept.size_bytes} bytes; what was recorded after them is lost")
+    return replace(part, source=named(part.source),
+                   channels={k: replace(c, source=named(c.source))
+                             for k, c in part.channels.items()},
+                   warnings=(lost, *map(named, part.warnings)))
+
+
+def _read_bag(path: Path, topics: BagTopics, signal_map: SignalMap | None,
+              options: QualityOptions) -> Part:
+    """`read_bag` of a bag that is whole (or refused as corrupt)."""
     warnings: list[str] = []
     try:
         bag = _Bag(path, rt.typestore())

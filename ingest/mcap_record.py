@@ -62,6 +62,8 @@ from ingest.record_marks import marks
 from ingest.rosbag2_metadata import rosbag2_metadata
 
 RECORD_KEY = "rollover.record"
+RECORD_LIBRARY = "rollover"
+"""The MCAP header's library of a test record (a cut-off record is refused, not recovered)."""
 CHANNELS_KEY = "rollover.channels"
 FORMAT_VERSION = 2
 COLUMNS_ATTACHMENT = "rollover/columns.npz.zst"
@@ -201,7 +203,7 @@ def write_record(record: TestRecord, path: str | os.PathLike[str],
     topics: list[tuple[str, str, int]] = []
     try:
         with atomic_output(target) as tmp, tmp.open("wb") as fh:
-            out = BulkMcapWriter(fh, profile="ros2", library="rollover")
+            out = BulkMcapWriter(fh, profile="ros2", library=RECORD_LIBRARY)
             own = [TopicMessages(*CHANNEL_TOPICS[name], stamps[name],
                                  template(name).payloads(stamps[name], ch.values))
                    for name, ch in signed.items()]

@@ -131,8 +131,8 @@ def test_ambiguous_missing_and_truncated(tmp_path: Path) -> None:
     mcap = tmp_path / "two" / "two.mcap"
     cut = tmp_path / "cut.mcap"
     cut.write_bytes(mcap.read_bytes()[: mcap.stat().st_size // 2])
-    with pytest.raises(IngestError, match=r"cut.mcap: cannot read the bag"):
-        read_bag(cut)
+    with pytest.raises(IngestError, match=r"cut.mcap: the MCAP file ends early"):
+        read_bag(cut)  # cut within its one chunk: tests/ingest/test_mcap_recover.py
 
 
 def test_repeated_stamps_and_nan_rates(tmp_path: Path) -> None:

@@ -156,7 +156,9 @@ def test_truncated_record_and_atomic_write(inputs: list[Path], tmp_path: Path) -
     write_record(rec, out)
     cut = tmp_path / "cut.mcap"
     cut.write_bytes(out.read_bytes()[: out.stat().st_size // 3])
-    with pytest.raises(IngestError, match=r"cut.mcap"):
+    with pytest.raises(IngestError, match=r"cut.mcap: a test record cut off after \d+ of "
+                                          r"its bytes \(its metadata is at the end\): copy it "
+                                          "again, or write it again with 'rollover ingest'"):
         read_inputs([cut])
     with pytest.raises(IngestError, match="cannot write"):
         write_record(rec, tmp_path / "no" / "such" / "dir.mcap")
