@@ -106,6 +106,33 @@ def detect_trip(record: TestRecord, options: EventOptions = EventOptions()
     return None
 
 
+def rest_from_roll_rate(rate: Channel, options: EventOptions = EventOptions()) -> float | None:
+    """The rest time the roll rate shows, s on its clock: the first after its peak from which
+    it stays under `EventOptions.rest_rate_rad_s` for the hold, its trend too. None where it
+    has fewer than 3 usable samples or does not settle (the data end before rest)."""
+    if rate.usable.sum() < 3:
+        return None
+    smooth = smoothed_rate(rate)
+    return _settled(rate, smooth, int(np.nanargmax(smooth)), options)
+
+
+def _settled(rate: Channel, smooth: FloatArray, peak: int, options: EventOptions
+             ) -> float | None:
+    """`rest_from_roll_rate` of the smoothed roll rate ``smooth`` peaking at index ``peak``."""
+    quiet = np.abs(smooth) < options.rest_rate_rad_s
+    dt = float(np.median(np.diff(rate.t_s)))
+    hold = max(1, round(options.rest_hold_s / dt))
+    if quiet.size < hold:
+        return None
+    # quiet_from[j]: the `hold` samples from j on are all quiet
+    # (a rolling count by cumulative sums: linear in the samples, any hold)
+    count = np.concatenate([[0], np.cumsum(quiet, dtype=np.int64)])
+    quiet_from = (count[hold:] - count[:-hold]) == hold
+    start = _still_start(rate.t_s, smooth, peak + 1 + np.flatnonzero(quiet_from[peak + 1:]),
+                         hold, options)
+    return None if start is None else float(rate.t_s[start])
+
+
 def detect_events(record: TestRecord, options: EventOptions = EventOptions()) -> Events:
     """Every event the record holds or its data show."""
     ri = record.roll_initiation
@@ -128,20 +155,10 @@ def detect_events(record: TestRecord, options: EventOptions = EventOptions()) ->
             peak_note = (f"uncertain: unusable samples next to it (from "
                          f"{rate.t_s[bad[0]] - (t0 or 0.0):+.3f} s); the true peak may be "
                          "later or higher")
-        quiet = np.abs(smooth) < options.rest_rate_rad_s
-        dt = float(np.median(np.diff(rate.t_s)))
-        hold = max(1, round(options.rest_hold_s / dt))
-        if quiet.size >= hold:
-            # quiet_from[j]: the `hold` samples from j on are all quiet
-            # (a rolling count by cumulative sums: linear in the samples, any hold)
-            count = np.concatenate([[0], np.cumsum(quiet, dtype=np.int64)])
-            quiet_from = (count[hold:] - count[:-hold]) == hold
-            start = _still_start(rate.t_s, smooth, i + 1 + np.flatnonzero(quiet_from[i + 1:]),
-                                 hold, options)
-            if start is not None:
-                rest_t = float(rate.t_s[start])
-                rest_src = (f"roll rate below {np.degrees(options.rest_rate_rad_s):.0f} deg/s "
-                            f"for {options.rest_hold_s:g} s, its trend too")
+        rest_t = _settled(rate, smooth, i, options)
+        if rest_t is not None:
+            rest_src = (f"roll rate below {np.degrees(options.rest_rate_rad_s):.0f} deg/s "
+                        f"for {options.rest_hold_s:g} s, its trend too")
     for ch, tol, what in ((record.roll_angle, options.settle_angle_rad, "roll angle"),
                           (record.distance, options.settle_distance_m, "distance")):
         if rest_t is None and ch is not None and ch.usable.sum() >= 2:

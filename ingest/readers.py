@@ -31,7 +31,7 @@ from ingest.can_frames import CAN_LOG_SUFFIXES, GZIP_SUFFIXES, is_blf
 from ingest.can_log import read_can_part
 from ingest.clock import common_origin, given_time_s, rebased
 from ingest.errors import IngestError, UnknownFormatError, reading
-from ingest.events import EventOptions, detect_trip, integrated_angle
+from ingest.events import EventOptions, detect_trip, integrated_angle, rest_from_roll_rate
 from ingest.isomme import is_isomme, read_isomme
 from ingest.mcap_record import is_record, read_record
 from ingest.mdf import MdfMap, is_mdf_map, load_mdf_map, read_mdf
@@ -379,5 +379,21 @@ def assemble(part: Part, options: IngestOptions = IngestOptions(),
         else:
             warnings.append("total roll angle not known: the roll rate has unusable samples "
                             "and no roll angle is given")
+    taken = [what for what, given, value in (("total roll angle", part.total_roll_rad, total),
+                                             ("rest distance", part.rest_distance_m, rest))
+             if given is None and value is not None]
+    if taken and _ends_rolling(record.roll_rate, options.events):
+        ev = options.events
+        warnings.append(f"the data end before rest (the roll rate does not stay under "
+                        f"{np.degrees(ev.rest_rate_rad_s):.0f} deg/s for {ev.rest_hold_s:g} s "
+                        f"after its peak): the {' and the '.join(taken)} from the last data "
+                        + ("are what was reached by then, not the final values" if len(taken) > 1
+                           else "is what was reached by then, not the final value"))
     return replace(record, roll_initiation=ri, rest_distance_m=rest, total_roll_rad=total,
                    provenance=provenance, warnings=tuple(warnings)).with_channels(channels)
+
+
+def _ends_rolling(rate: Channel | None, options: EventOptions) -> bool:
+    """Whether a roll rate that is live to its end shows the vehicle not yet at rest."""
+    return (rate is not None and rate.usable.sum() >= 3 and bool(rate.usable[-1])
+            and rest_from_roll_rate(rate, options) is None)

@@ -62,3 +62,28 @@ def test_rest_is_where_the_roll_rate_stays_low_and_does_not_trend_away() -> None
     rock = np.where((tau >= 0.9) & (tau < 1.2), -13.5 * (1.2 - tau) / 0.3, rock)
     rest = _rest_of(rock, t)
     assert rest is not None and 2.47 <= rest <= 2.6
+
+
+def test_totals_taken_from_data_that_end_before_rest_are_said_to_be_so() -> None:
+    # the decelerating roll above, recorded to 5 s (at rest from 1.45 s) and cut at 1.2 s
+    # (still at 60 deg/s): the total roll angle is the integrated roll rate either way, and
+    # only the cut one says it is what was reached by then
+    from ingest.events import rest_from_roll_rate
+    from ingest.part import Part
+    from ingest.readers import assemble
+
+    t = np.round(np.arange(0.0, 5.0, 0.001), 6)
+    w = np.radians(np.maximum(300.0 - 200.0 * t, 0.0)
+                   + np.random.default_rng(9).normal(0.0, 1.0, t.size))
+    for end_s, ends_rolling in ((5.0, False), (1.2, True)):
+        keep = t <= end_s
+        rate = Channel(t[keep], w[keep], "rad/s", "sensor")
+        assert (rest_from_roll_rate(rate) is None) == ends_rolling
+        rec = assemble(Part(source="x", channels={"roll_rate": rate}))
+        assert rec.total_roll_rad is not None
+        assert abs(rec.total_roll_rad - np.trapezoid(w[keep], t[keep])) < 1e-9
+        said = [m for m in rec.warnings if m.startswith("the data end before rest")]
+        assert said == ([
+            "the data end before rest (the roll rate does not stay under 10 deg/s for 0.5 s "
+            "after its peak): the total roll angle from the last data is what was reached "
+            "by then, not the final value"] if ends_rolling else [])
