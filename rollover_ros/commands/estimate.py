@@ -14,7 +14,7 @@ from rollover_ros.commands.arg_types import (
     output_file,
     update_interval_s,
 )
-from rollover_ros.commands.ingest_cmd import FORMATS, add_input_options, ingest_options
+from rollover_ros.commands.ingest_cmd import FORMATS, add_input_options, read_and_warn
 from rollover_ros.commands.log import log
 from rollover_ros.commands.progress import progress
 
@@ -87,7 +87,6 @@ def run(args: argparse.Namespace) -> int:
     from fit.model.units import m_s_to_mph
     from fit.online import ASSUMED_V0_M_S, rolling_shape
     from ingest.errors import IngestError
-    from ingest.readers import read_inputs
     from ingest.replay import run_record
     from rollover_ros.live_view import LINGER_S, serve
 
@@ -96,7 +95,7 @@ def run(args: argparse.Namespace) -> int:
     if args.output is None and not (args.json or args.plot or args.live):
         raise IngestError("say where the estimates go: -o OUT.mcap, --json, --plot OUT.png, "
                           "or play them live: --live --foxglove [PORT]")
-    record = read_inputs(args.inputs, ingest_options(args))
+    record = read_and_warn(args)
     view = serve(record, args.foxglove, args.rate, args.wait_timeout) if args.live else None
     start = time.perf_counter()
     try:

@@ -6,7 +6,7 @@ import argparse
 
 from fit.model.units import G_PAPER_M_S2, G_STANDARD_M_S2
 from rollover_ros.commands.arg_types import output_file
-from rollover_ros.commands.ingest_cmd import FORMATS, add_input_options, ingest_options
+from rollover_ros.commands.ingest_cmd import FORMATS, add_input_options, read_and_warn
 from rollover_ros.commands.log import log
 
 HELP = "fit the model to one test (f_s, h1, h2), with R², intervals and figures"
@@ -54,9 +54,8 @@ def run(args: argparse.Namespace) -> int:
     from fit.inference.setup_fit import fit_uncertainty
     from fit.present.fit_report import fit_document, format_fit
     from ingest.fit_setup import fit_record
-    from ingest.readers import read_inputs
 
-    record = read_inputs(args.inputs, ingest_options(args))
+    record = read_and_warn(args)
     segments = "auto" if args.segments == "auto" else int(args.segments)
     g = G_PAPER_M_S2 if args.g == "paper" else G_STANDARD_M_S2
     tf = fit_record(record, segments, g)  # type: ignore[arg-type]

@@ -98,6 +98,21 @@ def add_parser(sub: argparse._SubParsersAction[argparse.ArgumentParser]) -> None
     q.set_defaults(run=run_inspect)
 
 
+def read_and_warn(args: argparse.Namespace) -> TestRecord:
+    """The record of the command line's inputs, its warnings logged: a command that prints
+    its results and not the record (fit, estimate) would otherwise not say them.
+
+    Raises:
+        IngestError: bad input.
+    """
+    from ingest.readers import read_inputs
+
+    record = read_inputs(args.inputs, ingest_options(args))
+    for warning in record.warnings:
+        log.warning(warning)
+    return record
+
+
 def run_ingest(args: argparse.Namespace) -> int:
     """Read the inputs, write the record, print its summary. Raises IngestError."""
     from ingest.errors import IngestError

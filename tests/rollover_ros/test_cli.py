@@ -346,3 +346,20 @@ def test_estimate_says_when_the_data_end_before_rest(capsys: pytest.CaptureFixtu
     assert rolling[-1].trip_s is not None
     assert (f"  rolling at the data's end ({rolling[-1].t_s - rolling[-1].trip_s:+.3f} s): "
             "rest was not declared") in capsys.readouterr().out.splitlines()
+
+
+@pytest.mark.parametrize("command", ["fit", "estimate"])
+def test_fit_and_estimate_say_the_records_warnings(capsys: pytest.CaptureFixture[str],
+                                                   command: str) -> None:
+    # they print results, not the record: what the record warns of goes to stderr
+    from ingest.mcap_record import read_record
+
+    s1 = Path(__file__).resolve().parents[2] / "bags" / "S1.mcap"
+    warnings = read_record(s1).warnings
+    assert warnings  # its GPS epochs without a fix
+    extra = ["--json"] if command == "estimate" else []
+    status, _, err = run(capsys, command, str(s1), *extra)
+    assert status == 0
+    assert all(f"rollover {command}: warning: {w}\n" in err for w in warnings), err
+    status, _, err = run(capsys, command, str(s1), *extra, "-qq")
+    assert status == 0 and "warning" not in err
