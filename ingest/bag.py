@@ -31,9 +31,9 @@ from ingest.can_decode import decode
 from ingest.can_frames import FrameCollector
 from ingest.cdr_bulk import stacked
 from ingest.clock import seconds_from, whole_second_ns
-from ingest.errors import CorruptInputError, IngestError
+from ingest.errors import CorruptInputError, IngestError, UnknownFormatError
 from ingest.mcap_chunks import topic_block
-from ingest.mcap_record import RECORD_LIBRARY
+from ingest.mcap_record import RECORD_LIBRARY, is_record
 from ingest.mcap_recover import cut_off, recover
 from ingest.part import Part
 from ingest.quality import QualityOptions, assess, describe
@@ -272,6 +272,23 @@ def gps_channel(samples: BagSamples, picked: dict[str, Connection | None], path:
             warnings.append(f"{path}: {int(no_fix.sum())} GPS speed sample(s) without a fix")
     return Channel(t_s=t, values=v, unit="m/s", flags=flags,
                    source=f"{path}: {topic} (TwistStamped, horizontal)")
+
+
+def unclosed_bag(folder: Path) -> UnknownFormatError | None:
+    """The error for a folder of rosbag2 storage files without the metadata.yaml that rosbag2
+    writes when a recording is closed (None where it holds none)."""
+    storage = sorted(p.name for p in folder.iterdir() if p.suffix.lower() in (".mcap", ".db3"))
+    if not storage:
+        return None
+    if all(is_record(folder / name) for name in storage):
+        return UnknownFormatError(
+            f"{folder}: a folder of test records ({', '.join(storage[:3])}"
+            f"{', ...' if len(storage) > 3 else ''}): give one of them ('rollover batch' "
+            "takes many)")
+    return UnknownFormatError(
+        f"{folder}: a rosbag2 bag without its metadata.yaml ({', '.join(storage[:3])}"
+        f"{', ...' if len(storage) > 3 else ''}; a recording not closed?): give its storage "
+        "file itself as the input, or rebuild the metadata with 'ros2 bag reindex'")
 
 
 def read_bag(path: str | Path, topics: BagTopics = BagTopics(),

@@ -116,6 +116,13 @@ def rest_from_roll_rate(rate: Channel, options: EventOptions = EventOptions()) -
     return _settled(rate, smooth, int(np.nanargmax(smooth)), options)
 
 
+def ends_rolling(rate: Channel | None, options: EventOptions = EventOptions()) -> bool:
+    """Whether a roll rate that is live to its end shows the vehicle not yet at rest
+    (`rest_from_roll_rate` finds none)."""
+    return (rate is not None and rate.usable.sum() >= 3 and bool(rate.usable[-1])
+            and rest_from_roll_rate(rate, options) is None)
+
+
 def _settled(rate: Channel, smooth: FloatArray, peak: int, options: EventOptions
              ) -> float | None:
     """`rest_from_roll_rate` of the smoothed roll rate ``smooth`` peaking at index ``peak``."""

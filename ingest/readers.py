@@ -25,13 +25,13 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from ingest.bag import BAG_SUFFIXES, read_bag
+from ingest.bag import BAG_SUFFIXES, read_bag, unclosed_bag
 from ingest.bag_topics import BagTopics
 from ingest.can_frames import CAN_LOG_SUFFIXES, GZIP_SUFFIXES, is_blf
 from ingest.can_log import read_can_part
 from ingest.clock import common_origin, given_time_s, rebased
 from ingest.errors import IngestError, UnknownFormatError, reading
-from ingest.events import EventOptions, detect_trip, integrated_angle, rest_from_roll_rate
+from ingest.events import EventOptions, detect_trip, ends_rolling, integrated_angle
 from ingest.isomme import is_isomme, read_isomme
 from ingest.mcap_record import is_record, read_record
 from ingest.mdf import MdfMap, is_mdf_map, load_mdf_map, read_mdf
@@ -151,6 +151,8 @@ def kind_of(path: Path) -> str:
             if f.by_content(path):
                 return f.kind
     if path.is_dir():
+        if (unclosed := unclosed_bag(path)) is not None:
+            raise unclosed
         raise UnknownFormatError(f"{path}: a folder, but not a video-analysis export "
                                  "(test.yaml), an ISO-MME data set (*.mme) or a rosbag2 bag "
                                  "(metadata.yaml)")
@@ -382,7 +384,7 @@ def assemble(part: Part, options: IngestOptions = IngestOptions(),
     taken = [what for what, given, value in (("total roll angle", part.total_roll_rad, total),
                                              ("rest distance", part.rest_distance_m, rest))
              if given is None and value is not None]
-    if taken and _ends_rolling(record.roll_rate, options.events):
+    if taken and ends_rolling(record.roll_rate, options.events):
         ev = options.events
         warnings.append(f"the data end before rest (the roll rate does not stay under "
                         f"{np.degrees(ev.rest_rate_rad_s):.0f} deg/s for {ev.rest_hold_s:g} s "
@@ -392,8 +394,3 @@ def assemble(part: Part, options: IngestOptions = IngestOptions(),
     return replace(record, roll_initiation=ri, rest_distance_m=rest, total_roll_rad=total,
                    provenance=provenance, warnings=tuple(warnings)).with_channels(channels)
 
-
-def _ends_rolling(rate: Channel | None, options: EventOptions) -> bool:
-    """Whether a roll rate that is live to its end shows the vehicle not yet at rest."""
-    return (rate is not None and rate.usable.sum() >= 3 and bool(rate.usable[-1])
-            and rest_from_roll_rate(rate, options) is None)

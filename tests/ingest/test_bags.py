@@ -222,3 +222,30 @@ def test_imu_read_in_bulk_equals_deserialising_each(tmp_path: Path) -> None:
         assert rr.values.tolist() == rates.tolist(), name
         assert stamps_ns(rr.t_s, part.clock_origin_ns) == [_ns(T0 + i / 1000)
                                                            for i in range(200)], name
+
+
+def test_a_folder_of_storage_files_without_metadata_says_what_it_is(tmp_path: Path) -> None:
+    # a recording that was not closed (rosbag2 writes metadata.yaml then): its storage file
+    # reads on its own; a folder of test records is named as such
+    import shutil
+
+    from ingest.errors import UnknownFormatError
+    from ingest.readers import read_inputs
+
+    write_bag2(tmp_path / "bag", StoragePlugin.MCAP)
+    (tmp_path / "bag" / "metadata.yaml").unlink()
+    with pytest.raises(UnknownFormatError, match=r"bag: a rosbag2 bag without its metadata."
+                                                 r"yaml \(bag.mcap; a recording not closed\?\)"
+                                                 r": give its storage file itself as the "
+                                                 "input, or rebuild the metadata with 'ros2 "
+                                                 "bag reindex'"):
+        read_inputs([tmp_path / "bag"])
+    assert read_bag(tmp_path / "bag" / "bag.mcap").channels["roll_rate"].values.size == N
+    bags = Path(__file__).resolve().parents[2] / "bags"
+    (tmp_path / "records").mkdir()
+    for name in ("S1.mcap", "S2.mcap"):
+        shutil.copy(bags / name, tmp_path / "records" / name)
+    with pytest.raises(UnknownFormatError, match=r"records: a folder of test records \(S1.mcap, "
+                                                 r"S2.mcap\): give one of them \('rollover "
+                                                 r"batch' takes many\)"):
+        read_inputs([tmp_path / "records"])
