@@ -393,4 +393,3 @@ def assemble(part: Part, options: IngestOptions = IngestOptions(),
                            else "is what was reached by then, not the final value"))
     return replace(record, roll_initiation=ri, rest_distance_m=rest, total_roll_rad=total,
                    provenance=provenance, warnings=tuple(warnings)).with_channels(channels)
-
