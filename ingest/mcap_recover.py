@@ -15,11 +15,9 @@ from pathlib import Path
 
 from mcap import records
 from mcap.stream_reader import StreamReader
-from mcap.writer import CompressionType, Writer
+from mcap.writer import MCAP0_MAGIC, CompressionType, Writer
 
 from ingest.errors import CorruptInputError
-
-MAGIC = b"\x89MCAP0\r\n"
 
 
 def cut_off(path: str | os.PathLike[str]) -> bool:
@@ -27,12 +25,12 @@ def cut_off(path: str | os.PathLike[str]) -> bool:
     magic: the writer never finished it). False where it cannot be read at all."""
     try:
         with Path(path).open("rb") as fh:
-            head = fh.read(len(MAGIC))
+            head = fh.read(len(MCAP0_MAGIC))
             size = fh.seek(0, os.SEEK_END)
-            if head != MAGIC or size < 2 * len(MAGIC):
-                return head == MAGIC
-            fh.seek(size - len(MAGIC))
-            return fh.read(len(MAGIC)) != MAGIC
+            if head != MCAP0_MAGIC or size < 2 * len(MCAP0_MAGIC):
+                return head == MCAP0_MAGIC
+            fh.seek(size - len(MCAP0_MAGIC))
+            return fh.read(len(MCAP0_MAGIC)) != MCAP0_MAGIC
     except OSError:
         return False
 

@@ -24,6 +24,7 @@ from pathlib import Path
 
 import numpy as np
 import yaml
+from mcap.writer import MCAP0_MAGIC
 
 from ingest.bag import BAG_SUFFIXES, read_bag, unclosed_bag
 from ingest.bag_topics import BagTopics
@@ -68,7 +69,7 @@ class IngestOptions:
     roll_direction: int | None = None
 
 
-MAGIC = {"mcap": b"\x89MCAP0\r\n", "sqlite": b"SQLite format 3\x00", "rosbag1": b"#ROSBAG V2.0",
+MAGIC = {"mcap": MCAP0_MAGIC, "sqlite": b"SQLite format 3\x00", "rosbag1": b"#ROSBAG V2.0",
          "mdf": b"MDF     "}
 """The first bytes of the binary formats recognised by content (a BLF's: `is_blf`)."""
 
